@@ -1,0 +1,1 @@
+//! The pursuit command line.

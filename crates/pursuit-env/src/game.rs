@@ -1,0 +1,554 @@
+//! [`Game`], the validated rules, and [`State`], one position of play.
+//!
+//! The state is a plain value and randomness is an argument: [`Game::reset`] draws a start from
+//! the caller's generator, [`Game::step`] is a pure function of the state and the joint move.
+
+use crate::config::{ConfigError, GameConfig, MAX_SIDE, RewardMode, StartError};
+use crate::geometry::{Boundary, Move, Pos};
+use rand::Rng;
+
+/// Whether an agent is a pursuer or the evader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// One of the `n_pursuers` pursuers.
+    Pursuer,
+    /// The evader.
+    Evader,
+}
+
+impl Role {
+    /// `pursuer` or `evader`, as written in files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Role::Pursuer => "pursuer",
+            Role::Evader => "evader",
+        }
+    }
+}
+
+/// Where the game stands after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Status {
+    /// The game goes on.
+    #[default]
+    Running,
+    /// A pursuer is within the capture radius; `capturer` is the nearest such pursuer (lowest
+    /// index on ties).
+    Captured {
+        /// Index of the capturing pursuer.
+        capturer: usize,
+    },
+    /// `max_steps` rounds passed without capture.
+    Escaped,
+}
+
+impl Status {
+    /// Whether the game has ended.
+    #[inline]
+    pub const fn is_done(self) -> bool {
+        !matches!(self, Status::Running)
+    }
+}
+
+/// Where the evader's final cell is, from how many of its four neighbours are blocked
+/// (SPEC section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CaptureLocation {
+    /// Two perpendicular neighbours blocked (a wall or an obstacle).
+    Corner,
+    /// At least one neighbour blocked, but no perpendicular pair.
+    Boundary,
+    /// No neighbour blocked.
+    Interior,
+}
+
+impl CaptureLocation {
+    /// All locations in file order.
+    pub const ALL: [CaptureLocation; 3] =
+        [CaptureLocation::Corner, CaptureLocation::Boundary, CaptureLocation::Interior];
+
+    /// `corner`, `boundary` or `interior`, as written in files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            CaptureLocation::Corner => "corner",
+            CaptureLocation::Boundary => "boundary",
+            CaptureLocation::Interior => "interior",
+        }
+    }
+
+    /// Parses a name written by [`CaptureLocation::name`].
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|l| l.name() == s)
+    }
+}
+
+/// One position of play: where every agent is, how many rounds have passed, and whether the game
+/// has ended. Agents are ordered pursuers first (`0..n_pursuers`), then the evader.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Default)]
+pub struct State {
+    /// Agent positions, `[n_agents]`.
+    pub positions: Vec<Pos>,
+    /// Rounds played so far, `t` of the paper.
+    pub t: u32,
+    /// Running, captured or escaped.
+    pub status: Status,
+}
+
+impl State {
+    /// The evader's position (the last agent).
+    #[inline]
+    pub fn evader(&self) -> Pos {
+        self.positions[self.positions.len() - 1]
+    }
+
+    /// The pursuers' positions.
+    #[inline]
+    pub fn pursuers(&self) -> &[Pos] {
+        &self.positions[..self.positions.len() - 1]
+    }
+}
+
+/// The validated rules of one game variant. Built only by [`GameConfig::validate`], so every
+/// `Game` satisfies every rule of [`ConfigError`].
+#[derive(Clone, Debug)]
+pub struct Game {
+    config: GameConfig,
+    n_pursuers: usize,
+    width: i32,
+    height: i32,
+    /// `blocked[y * width + x]`: an obstacle cell of the `width x height` box.
+    blocked: Vec<bool>,
+    /// Every free cell of the box, row-major: where pursuers start.
+    free_cells: Vec<Pos>,
+    /// The central 2 x 2 cells: where the evader starts.
+    evader_starts: Vec<Pos>,
+    /// `1 / (max(width, height) - 1)`, the observation scale.
+    obs_scale: f32,
+}
+
+impl Game {
+    pub(crate) fn new(config: GameConfig) -> Result<Self, ConfigError> {
+        for (field, value) in [("game.width", config.width), ("game.height", config.height)] {
+            if value < 2 {
+                return Err(ConfigError::GridTooSmall { field, value });
+            }
+            if value > MAX_SIDE {
+                return Err(ConfigError::GridTooLarge { field, value });
+            }
+        }
+        if config.n_pursuers == 0 {
+            return Err(ConfigError::NoPursuers);
+        }
+        for (field, value) in [
+            ("game.pursuer_speed", config.pursuer_speed),
+            ("game.evader_speed", config.evader_speed),
+        ] {
+            if value == 0 {
+                return Err(ConfigError::ZeroSpeed { field });
+            }
+        }
+        if config.max_steps == 0 {
+            return Err(ConfigError::ZeroMaxSteps);
+        }
+        for (field, value) in [("game.rho", config.rho), ("game.d_l", config.d_l)] {
+            if !value.is_finite() {
+                return Err(ConfigError::NotFinite { field, value });
+            }
+        }
+        let (width, height) = (config.width as i32, config.height as i32);
+        let mut blocked = vec![false; (width * height) as usize];
+        for (index, r) in config.obstacles.iter().enumerate() {
+            if r.width == 0 || r.height == 0 {
+                return Err(ConfigError::EmptyObstacle { index, width: r.width, height: r.height });
+            }
+            let inside = r.x >= 0
+                && r.y >= 0
+                && i64::from(r.x) + i64::from(r.width) <= i64::from(width)
+                && i64::from(r.y) + i64::from(r.height) <= i64::from(height);
+            if !inside {
+                return Err(ConfigError::ObstacleOutsideGrid {
+                    index,
+                    x: r.x,
+                    y: r.y,
+                    w: r.width,
+                    h: r.height,
+                    width: config.width,
+                    height: config.height,
+                });
+            }
+            for y in r.y..r.y + r.height as i32 {
+                for x in r.x..r.x + r.width as i32 {
+                    blocked[(y * width + x) as usize] = true;
+                }
+            }
+        }
+        let (cx, cy) = ((width - 1) / 2, (height - 1) / 2);
+        let evader_starts: Vec<Pos> = [(0, 0), (1, 0), (0, 1), (1, 1)]
+            .into_iter()
+            .map(|(dx, dy)| Pos::new(cx + dx, cy + dy))
+            .collect();
+        for &cell in &evader_starts {
+            if let Some(index) = config.obstacles.iter().position(|r| r.contains(cell)) {
+                return Err(ConfigError::ObstacleCoversEvaderStart { index, cell });
+            }
+        }
+        let free_cells: Vec<Pos> = (0..height)
+            .flat_map(|y| (0..width).map(move |x| Pos::new(x, y)))
+            .filter(|p| !blocked[(p.y * width + p.x) as usize])
+            .collect();
+        let n_pursuers = config.n_pursuers as usize;
+        if free_cells.len() < n_pursuers + 1 {
+            return Err(ConfigError::TooFewFreeCells {
+                free: free_cells.len(),
+                needed: n_pursuers + 1,
+            });
+        }
+        let radius = config.capture_radius;
+        for &cell in &evader_starts {
+            let available =
+                free_cells.iter().filter(|p| i64::from(p.l1(cell)) > i64::from(radius)).count();
+            if available < n_pursuers {
+                return Err(ConfigError::CaptureRadiusTooLarge {
+                    radius,
+                    cell,
+                    available,
+                    needed: n_pursuers,
+                });
+            }
+        }
+        let obs_scale = 1.0 / (width.max(height) - 1) as f32;
+        let game = Self {
+            n_pursuers,
+            width,
+            height,
+            blocked,
+            free_cells,
+            evader_starts,
+            obs_scale,
+            config,
+        };
+        if let Some(start) = &game.config.start {
+            game.state_at(start.positions())?;
+        }
+        Ok(game)
+    }
+
+    /// The configuration this game was built from.
+    pub fn config(&self) -> &GameConfig {
+        &self.config
+    }
+
+    /// Grid width.
+    pub fn width(&self) -> i32 {
+        self.width
+    }
+
+    /// Grid height.
+    pub fn height(&self) -> i32 {
+        self.height
+    }
+
+    /// Number of pursuers.
+    #[inline]
+    pub fn n_pursuers(&self) -> usize {
+        self.n_pursuers
+    }
+
+    /// Number of agents: the pursuers and the evader.
+    #[inline]
+    pub fn n_agents(&self) -> usize {
+        self.n_pursuers + 1
+    }
+
+    /// The evader's agent index (the last one).
+    #[inline]
+    pub fn evader(&self) -> usize {
+        self.n_pursuers
+    }
+
+    /// Length of one agent's observation: `2 * n_agents` (6 in the paper's game).
+    #[inline]
+    pub fn obs_dim(&self) -> usize {
+        2 * self.n_agents()
+    }
+
+    /// Length of the global state for centralised critics: `n_agents * obs_dim` (18).
+    #[inline]
+    pub fn state_dim(&self) -> usize {
+        self.n_agents() * self.obs_dim()
+    }
+
+    /// The role of agent `i`.
+    #[inline]
+    pub fn role(&self, agent: usize) -> Role {
+        if agent < self.n_pursuers { Role::Pursuer } else { Role::Evader }
+    }
+
+    /// The id of agent `i` used in files: `pursuer_0`, `pursuer_1`, ..., `evader`.
+    pub fn agent_id(&self, agent: usize) -> String {
+        if agent < self.n_pursuers { format!("pursuer_{agent}") } else { "evader".to_owned() }
+    }
+
+    /// The index of an agent id written by [`Game::agent_id`].
+    pub fn agent_index(&self, id: &str) -> Option<usize> {
+        if id == "evader" {
+            return Some(self.n_pursuers);
+        }
+        let i: usize = id.strip_prefix("pursuer_")?.parse().ok()?;
+        (i < self.n_pursuers && id == format!("pursuer_{i}")).then_some(i)
+    }
+
+    /// Cells agent `i` moves per step.
+    #[inline]
+    pub fn speed(&self, agent: usize) -> u32 {
+        if agent < self.n_pursuers { self.config.pursuer_speed } else { self.config.evader_speed }
+    }
+
+    /// Whether `p` lies in the `width x height` box.
+    #[inline]
+    pub fn in_grid(&self, p: Pos) -> bool {
+        p.x >= 0 && p.y >= 0 && p.x < self.width && p.y < self.height
+    }
+
+    /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.
+    #[inline]
+    pub fn is_free(&self, p: Pos) -> bool {
+        if self.in_grid(p) {
+            return !self.blocked[(p.y * self.width + p.x) as usize];
+        }
+        match self.config.boundary {
+            Boundary::Bounded => false,
+            Boundary::Semi => p.x >= 0 && p.y >= 0,
+            Boundary::Free => true,
+        }
+    }
+
+    /// Every free cell of the box, row-major (bottom row first).
+    pub fn free_cells(&self) -> &[Pos] {
+        &self.free_cells
+    }
+
+    /// The cells the evader's random start is drawn from (the central 2 x 2).
+    pub fn evader_starts(&self) -> &[Pos] {
+        &self.evader_starts
+    }
+
+    /// Where a move of `speed` cells in direction `m` from `p` ends: one cell at a time, stopping
+    /// at the last free cell before a wall or an obstacle.
+    #[inline]
+    pub fn moved(&self, p: Pos, m: Move, speed: u32) -> Pos {
+        let mut at = p;
+        if m == Move::Stay {
+            return at;
+        }
+        for _ in 0..speed {
+            let next = at.offset(m);
+            if !self.is_free(next) {
+                break;
+            }
+            at = next;
+        }
+        at
+    }
+
+    /// Where a move of `m` takes agent `agent` from `p`.
+    #[inline]
+    pub fn moved_agent(&self, agent: usize, p: Pos, m: Move) -> Pos {
+        self.moved(p, m, self.speed(agent))
+    }
+
+    /// The capture location of an evader on `p` (SPEC section 4).
+    pub fn capture_location(&self, p: Pos) -> CaptureLocation {
+        let blocked = |m: Move| !self.is_free(p.offset(m));
+        let vertical = blocked(Move::Up) || blocked(Move::Down);
+        let horizontal = blocked(Move::Left) || blocked(Move::Right);
+        match (vertical, horizontal) {
+            (true, true) => CaptureLocation::Corner,
+            (false, false) => CaptureLocation::Interior,
+            _ => CaptureLocation::Boundary,
+        }
+    }
+
+    /// Whether pursuer position `p` captures an evader on `e`.
+    #[inline]
+    pub fn within_capture(&self, p: Pos, e: Pos) -> bool {
+        i64::from(p.l1(e)) <= i64::from(self.config.capture_radius)
+    }
+
+    /// The status of positions after `t` rounds: captured by the nearest pursuer within the
+    /// capture radius (lowest index on ties), else escaped if `t >= max_steps`, else running.
+    #[inline]
+    pub fn judge(&self, positions: &[Pos], t: u32) -> Status {
+        let e = positions[self.n_pursuers];
+        let mut best: Option<(i32, usize)> = None;
+        for (i, &p) in positions[..self.n_pursuers].iter().enumerate() {
+            let d = p.l1(e);
+            if i64::from(d) <= i64::from(self.config.capture_radius)
+                && best.is_none_or(|(bd, _)| d < bd)
+            {
+                best = Some((d, i));
+            }
+        }
+        match best {
+            Some((_, capturer)) => Status::Captured { capturer },
+            None if t >= self.config.max_steps => Status::Escaped,
+            None => Status::Running,
+        }
+    }
+
+    /// A validated state at round 0 from explicit positions (pursuers, then the evader): every
+    /// agent on a free cell of the box, no two on one cell, no pursuer within the capture radius.
+    pub fn state_at(&self, positions: Vec<Pos>) -> Result<State, StartError> {
+        if positions.len() != self.n_agents() {
+            return Err(StartError::WrongPursuerCount {
+                given: positions.len().saturating_sub(1),
+                expected: self.n_pursuers,
+            });
+        }
+        for (i, &p) in positions.iter().enumerate() {
+            if !self.in_grid(p) || !self.is_free(p) {
+                return Err(StartError::NotFree { agent: self.agent_id(i), cell: p });
+            }
+            if let Some(j) = positions[..i].iter().position(|&q| q == p) {
+                return Err(StartError::SharedCell {
+                    first: self.agent_id(j),
+                    second: self.agent_id(i),
+                    cell: p,
+                });
+            }
+        }
+        let e = positions[self.n_pursuers];
+        for (i, &p) in positions[..self.n_pursuers].iter().enumerate() {
+            if self.within_capture(p, e) {
+                return Err(StartError::StartsCaptured {
+                    agent: self.agent_id(i),
+                    distance: p.l1(e),
+                    radius: self.config.capture_radius,
+                });
+            }
+        }
+        Ok(State { positions, t: 0, status: Status::Running })
+    }
+
+    /// Draws a random start (SPEC section 1): the evader uniform over the central 2 x 2 cells,
+    /// each pursuer uniform over the free cells; a draw in which a pursuer starts within the
+    /// capture radius or two agents share a cell is thrown away and drawn again.
+    pub fn random_start<R: Rng + ?Sized>(&self, rng: &mut R, positions: &mut Vec<Pos>) {
+        let n = self.n_pursuers;
+        positions.clear();
+        positions.resize(n + 1, Pos::default());
+        loop {
+            let e = self.evader_starts[rng.random_range(0..self.evader_starts.len())];
+            positions[n] = e;
+            let mut ok = true;
+            for i in 0..n {
+                let p = self.free_cells[rng.random_range(0..self.free_cells.len())];
+                positions[i] = p;
+                ok &= p != e && !self.within_capture(p, e) && !positions[..i].contains(&p);
+            }
+            if ok {
+                return;
+            }
+        }
+    }
+
+    /// Starts a game: the configured explicit start if there is one, else a random start drawn
+    /// from `rng`.
+    pub fn reset<R: Rng + ?Sized>(&self, rng: &mut R) -> State {
+        let mut state = State::default();
+        self.reset_into(rng, &mut state);
+        state
+    }
+
+    /// [`Game::reset`] into an existing state, reusing its allocation.
+    pub fn reset_into<R: Rng + ?Sized>(&self, rng: &mut R, state: &mut State) {
+        match &self.config.start {
+            Some(start) => {
+                state.positions.clear();
+                state.positions.extend(start.positions());
+            }
+            None => self.random_start(rng, &mut state.positions),
+        }
+        state.t = 0;
+        state.status = Status::Running;
+    }
+
+    /// Plays one round: every agent moves at once (Eq. 1), then capture is judged (Eqs. 4-6).
+    /// `moves` holds one move per agent, pursuers first. Stepping a game that has ended leaves it
+    /// unchanged.
+    #[inline]
+    pub fn step(&self, state: &mut State, moves: &[Move]) -> Status {
+        assert_eq!(moves.len(), self.n_agents(), "one move per agent");
+        if state.status.is_done() {
+            return state.status;
+        }
+        for (i, (p, &m)) in state.positions.iter_mut().zip(moves).enumerate() {
+            *p = self.moved_agent(i, *p, m);
+        }
+        state.t += 1;
+        state.status = self.judge(&state.positions, state.t);
+        state.status
+    }
+
+    /// The rewards of the round that led to `state`, one per agent (Eqs. 9-15 and 34):
+    /// before the end, `-rho` for each pursuer and `+rho` for the evader; at the end the time
+    /// term is 0 and the outcome term applies: `+-D_L` as the reward mode says.
+    #[inline]
+    pub fn rewards_into(&self, state: &State, out: &mut [f32]) {
+        let (rho, d_l) = (self.config.rho, self.config.d_l);
+        let n = self.n_pursuers;
+        let (pursuers, evader) = out.split_at_mut(n);
+        match state.status {
+            Status::Running => {
+                pursuers.fill(-rho);
+                evader[0] = rho;
+            }
+            Status::Escaped => {
+                pursuers.fill(-d_l);
+                evader[0] = d_l;
+            }
+            Status::Captured { .. } => {
+                let e = state.evader();
+                match self.config.reward_mode {
+                    RewardMode::Shared => pursuers.fill(d_l),
+                    RewardMode::Individual => {
+                        for (r, &p) in pursuers.iter_mut().zip(state.pursuers()) {
+                            *r = if self.within_capture(p, e) { d_l } else { -d_l };
+                        }
+                    }
+                }
+                evader[0] = -d_l;
+            }
+        }
+    }
+
+    /// Agent `agent`'s observation `O_i = [X_i, X_j - X_i, X_k - X_i, ...]`, the others in agent
+    /// order (pursuers by index, then the evader), coordinates scaled by
+    /// `1 / (max(width, height) - 1)`. `out` has length [`Game::obs_dim`]:
+    /// `[x_i, y_i, dx_1, dy_1, dx_2, dy_2, ...]`.
+    #[inline]
+    pub fn observe(&self, positions: &[Pos], agent: usize, out: &mut [f32]) {
+        let s = self.obs_scale;
+        let me = positions[agent];
+        out[0] = me.x as f32 * s;
+        out[1] = me.y as f32 * s;
+        let mut k = 2;
+        for (j, p) in positions.iter().enumerate() {
+            if j != agent {
+                out[k] = (p.x - me.x) as f32 * s;
+                out[k + 1] = (p.y - me.y) as f32 * s;
+                k += 2;
+            }
+        }
+    }
+
+    /// Every agent's observation, concatenated in agent order: the global state of the
+    /// centralised critics, `[n_agents * obs_dim]`.
+    #[inline]
+    pub fn observe_all(&self, positions: &[Pos], out: &mut [f32]) {
+        let d = self.obs_dim();
+        for (agent, chunk) in out[..self.state_dim()].chunks_exact_mut(d).enumerate() {
+            self.observe(positions, agent, chunk);
+        }
+    }
+}

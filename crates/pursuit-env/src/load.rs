@@ -1,0 +1,166 @@
+//! Reading configuration: a TOML file, then `--set path.to.field=value` overrides (as Hydra
+//! does), then typed deserialisation that rejects unknown keys and names the field at fault.
+//!
+//! Generic over the configuration type, so every crate's settings load the same way.
+
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a configuration could not be loaded.
+#[derive(Debug, Error)]
+pub enum LoadError {
+    /// The file could not be read.
+    #[error("cannot read config file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("config file {path} is not valid TOML: {message}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A `--set` argument is malformed or cannot be applied.
+    #[error("--set {arg}: {reason}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A value has the wrong type, or a key is unknown.
+    #[error("{origin}: {field}: {message}")]
+    Field {
+        /// The file (and `with --set overrides` when there were any).
+        origin: String,
+        /// The dotted path of the field, e.g. `game.width`.
+        field: String,
+        /// The deserialiser's message.
+        message: String,
+    },
+}
+
+/// Applies one `path.to.field=value` override to `table`. The value is read as a TOML value
+/// (`12`, `true`, `"semi"`, `[1, 2]`, `{ x = 1 }`), or taken as a bare string if it is not one
+/// (`--set game.boundary=semi`).
+pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), LoadError> {
+    let err = |reason: &str| LoadError::Override { arg: arg.to_owned(), reason: reason.to_owned() };
+    let (path, raw) = arg.split_once('=').ok_or_else(|| err("expected path.to.field=value"))?;
+    let path = path.trim();
+    if path.is_empty() || path.split('.').any(|k| k.trim().is_empty()) {
+        return Err(err("the path must be dot-separated keys, e.g. game.width"));
+    }
+    let value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").expect("parsed table has key v"),
+        Err(_) => toml::Value::String(raw.to_owned()),
+    };
+    let keys: Vec<&str> = path.split('.').map(str::trim).collect();
+    let mut here = table;
+    for (i, key) in keys[..keys.len() - 1].iter().enumerate() {
+        let entry = here.entry((*key).to_owned()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        here = match entry {
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(err(&format!("{} is not a table", keys[..=i].join("."))));
+            }
+        };
+    }
+    here.insert(keys[keys.len() - 1].to_owned(), value);
+    Ok(())
+}
+
+/// Deserialises `table` into `T`, naming the field at fault on error.
+pub fn from_table<T: DeserializeOwned>(table: toml::Table, source: &str) -> Result<T, LoadError> {
+    let value = toml::Value::Table(table);
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        LoadError::Field { origin: source.to_owned(), field, message: e.into_inner().to_string() }
+    })
+}
+
+/// Parses TOML `text` (named `source` in errors), applies `overrides`, and deserialises.
+pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String]) -> Result<T, LoadError> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| LoadError::Syntax {
+        path: source.to_owned(),
+        message: e.message().to_owned()
+            + &e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default(),
+    })?;
+    for arg in overrides {
+        apply_override(&mut table, arg)?;
+    }
+    let name = if overrides.is_empty() {
+        source.display().to_string()
+    } else {
+        format!("{} with --set overrides", source.display())
+    };
+    from_table(table, &name)
+}
+
+/// Reads the TOML file `path`, applies `overrides`, and deserialises.
+pub fn load<T: DeserializeOwned>(path: &Path, overrides: &[String]) -> Result<T, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
+    parse(&text, path, overrides)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GameConfig;
+    use serde::Deserialize;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct File {
+        #[serde(default)]
+        game: GameConfig,
+    }
+
+    fn parse_with(text: &str, sets: &[&str]) -> Result<File, LoadError> {
+        let sets: Vec<String> = sets.iter().map(|s| (*s).to_owned()).collect();
+        parse(text, Path::new("test.toml"), &sets)
+    }
+
+    #[test]
+    fn overrides_replace_values_and_create_tables() {
+        let f = parse_with("[game]\nwidth = 8\n", &["game.width=12", "game.boundary=semi"]).unwrap();
+        assert_eq!(f.game.width, 12);
+        assert_eq!(f.game.boundary, crate::Boundary::Semi);
+        let f = parse_with("", &["game.height=7"]).unwrap();
+        assert_eq!(f.game.height, 7);
+    }
+
+    #[test]
+    fn unknown_key_names_the_field() {
+        let err = parse_with("[game]\nwidht = 8\n", &[]).unwrap_err().to_string();
+        assert!(err.contains("game.widht") && err.contains("unknown field"), "{err}");
+        let err = parse_with("", &["game.speed=2"]).unwrap_err().to_string();
+        assert!(err.contains("game.speed") && err.contains("--set"), "{err}");
+    }
+
+    #[test]
+    fn wrong_type_names_the_field() {
+        let err = parse_with("[game]\nwidth = -3\n", &[]).unwrap_err().to_string();
+        assert!(err.contains("game.width"), "{err}");
+    }
+
+    #[test]
+    fn malformed_override_is_refused() {
+        for bad in ["game.width", "=3", "game..width=3"] {
+            assert!(matches!(parse_with("", &[bad]), Err(LoadError::Override { .. })), "{bad}");
+        }
+        let err = parse_with("[game]\nwidth = 8\n", &["game.width.x=1"]).unwrap_err().to_string();
+        assert!(err.contains("game.width is not a table"), "{err}");
+    }
+
+    #[test]
+    fn syntax_error_names_the_file() {
+        let err = parse_with("[game\n", &[]).unwrap_err().to_string();
+        assert!(err.contains("test.toml") && err.contains("not valid TOML"), "{err}");
+    }
+}

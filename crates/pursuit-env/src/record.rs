@@ -1,0 +1,113 @@
+//! [`GameRecord`]: one played game, kept whole (SPEC section 4), and its [`Outcome`].
+
+use crate::game::{CaptureLocation, Game, State, Status};
+use crate::geometry::{Move, Pos};
+
+/// How a game ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Outcome {
+    /// Rounds played, `t_f`.
+    pub steps: u32,
+    /// Whether the evader was captured.
+    pub captured: bool,
+    /// The capturing pursuer's index (the nearest within the radius, lowest index on ties).
+    pub capturer: Option<usize>,
+    /// Where the evader was captured (SPEC section 4); `None` when it escaped.
+    pub capture_location: Option<CaptureLocation>,
+}
+
+impl Outcome {
+    /// The outcome of a finished state.
+    pub fn of(game: &Game, state: &State) -> Self {
+        let capturer = match state.status {
+            Status::Captured { capturer } => Some(capturer),
+            _ => None,
+        };
+        Self {
+            steps: state.t,
+            captured: capturer.is_some(),
+            capturer,
+            capture_location: capturer.map(|_| game.capture_location(state.evader())),
+        }
+    }
+}
+
+/// One game: every agent's position at every step, the moves chosen, the outcome and the seed.
+///
+/// Positions are stored flat, `[(steps + 1) * n_agents]`: row `t` holds the positions at step
+/// `t`, agents in order (pursuers, then the evader). Moves are `[steps * n_agents]`: row `t`
+/// holds the moves chosen at step `t`, which lead to row `t + 1` of the positions.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct GameRecord {
+    /// The seed this game was played with (see [`crate::seed`]).
+    pub seed: u64,
+    /// Agents per step.
+    pub n_agents: usize,
+    /// `[(steps + 1) * n_agents]` positions.
+    pub positions: Vec<Pos>,
+    /// `[steps * n_agents]` moves.
+    pub moves: Vec<Move>,
+    /// How it ended.
+    pub outcome: Outcome,
+}
+
+impl GameRecord {
+    /// Rounds played.
+    pub fn steps(&self) -> usize {
+        self.outcome.steps as usize
+    }
+
+    /// Positions at step `t` (`0..=steps`), `[n_agents]`.
+    pub fn positions_at(&self, t: usize) -> &[Pos] {
+        &self.positions[t * self.n_agents..(t + 1) * self.n_agents]
+    }
+
+    /// Moves chosen at step `t` (`0..steps`), `[n_agents]`.
+    pub fn moves_at(&self, t: usize) -> &[Move] {
+        &self.moves[t * self.n_agents..(t + 1) * self.n_agents]
+    }
+
+    /// The path of agent `agent`, `[steps + 1]`.
+    pub fn path(&self, agent: usize) -> impl Iterator<Item = Pos> + '_ {
+        self.positions.chunks_exact(self.n_agents).map(move |row| row[agent])
+    }
+
+    /// The state at step `t`, as a [`State`] (status judged by the game's rules).
+    pub fn state_at(&self, game: &Game, t: usize) -> State {
+        let positions = self.positions_at(t).to_vec();
+        let status = if t == 0 { Status::Running } else { game.judge(&positions, t as u32) };
+        State { positions, t: t as u32, status }
+    }
+
+    /// Step `t` drawn as text: `.` free, `#` blocked, `0`-`9` pursuers (`P` beyond 9), `E` the
+    /// evader, `X` a pursuer on the evader's cell. Row `height - 1` comes first, so up is up.
+    /// Under the `semi` and `free` modes the frame grows to show agents outside the box.
+    pub fn ascii_frame(&self, game: &Game, t: usize) -> String {
+        let row = self.positions_at(t);
+        let (mut x0, mut y0, mut x1, mut y1) = (0, 0, game.width() - 1, game.height() - 1);
+        for p in row {
+            x0 = x0.min(p.x);
+            y0 = y0.min(p.y);
+            x1 = x1.max(p.x);
+            y1 = y1.max(p.y);
+        }
+        let e = row[row.len() - 1];
+        let mut out = String::new();
+        for y in (y0..=y1).rev() {
+            for x in x0..=x1 {
+                let p = Pos::new(x, y);
+                let pursuer = row[..row.len() - 1].iter().position(|&q| q == p);
+                let c = match (pursuer, p == e) {
+                    (Some(_), true) => 'X',
+                    (Some(i), false) => char::from_digit(i as u32, 10).unwrap_or('P'),
+                    (None, true) => 'E',
+                    (None, false) if game.is_free(p) => '.',
+                    (None, false) => '#',
+                };
+                out.push(c);
+            }
+            out.push('\n');
+        }
+        out
+    }
+}

@@ -1,0 +1,198 @@
+//! The Parquet copies of `games.csv` and `trajectories.csv`, for large sets of games (columnar,
+//! typed, compact; read directly by pandas, polars or DuckDB). Same columns and rows as the CSV
+//! files; an empty CSV field (`capturer`, `capture_location`, the last step's `move`) is a null.
+//!
+//! Written with the `parquet` crate's low-level column writers, without Arrow, to keep the game
+//! crate's dependencies small.
+
+use super::RecordError;
+use crate::game::Game;
+use crate::record::GameRecord;
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, Int32Type, Int64Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::record::Field;
+use parquet::schema::parser::parse_message_type;
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+const GAMES_SCHEMA: &str = "message games {
+    REQUIRED INT64 game;
+    REQUIRED INT64 seed (INTEGER(64, false));
+    REQUIRED INT32 steps;
+    REQUIRED BOOLEAN captured;
+    OPTIONAL BYTE_ARRAY capturer (UTF8);
+    OPTIONAL BYTE_ARRAY capture_location (UTF8);
+}";
+
+const TRAJECTORIES_SCHEMA: &str = "message trajectories {
+    REQUIRED INT64 game;
+    REQUIRED INT32 step;
+    REQUIRED BYTE_ARRAY agent (UTF8);
+    REQUIRED BYTE_ARRAY role (UTF8);
+    REQUIRED INT32 x;
+    REQUIRED INT32 y;
+    OPTIONAL BYTE_ARRAY move (UTF8);
+}";
+
+/// One column's values, with definition levels for the optional ones.
+enum Column {
+    I64(Vec<i64>),
+    I32(Vec<i32>),
+    Bool(Vec<bool>),
+    Str(Vec<ByteArray>),
+    OptStr(Vec<ByteArray>, Vec<i16>),
+}
+
+fn opt_str(values: &mut Vec<ByteArray>, levels: &mut Vec<i16>, s: Option<&str>) {
+    match s {
+        Some(s) => {
+            values.push(ByteArray::from(s));
+            levels.push(1);
+        }
+        None => levels.push(0),
+    }
+}
+
+fn write_columns(path: &Path, schema: &str, columns: Vec<Column>) -> Result<(), RecordError> {
+    let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
+    let schema = Arc::new(parse_message_type(schema).map_err(pq)?);
+    let props = Arc::new(WriterProperties::builder().set_created_by("pursuit".to_owned()).build());
+    let file = File::create(path).map_err(RecordError::io(path))?;
+    let mut writer = SerializedFileWriter::new(file, schema, props).map_err(pq)?;
+    let mut group = writer.next_row_group().map_err(pq)?;
+    for column in &columns {
+        let mut col = group.next_column().map_err(pq)?.expect("schema has one column per value list");
+        match column {
+            Column::I64(v) => col.typed::<Int64Type>().write_batch(v, None, None),
+            Column::I32(v) => col.typed::<Int32Type>().write_batch(v, None, None),
+            Column::Bool(v) => col.typed::<BoolType>().write_batch(v, None, None),
+            Column::Str(v) => col.typed::<ByteArrayType>().write_batch(v, None, None),
+            Column::OptStr(v, d) => col.typed::<ByteArrayType>().write_batch(v, Some(d), None),
+        }
+        .map_err(pq)?;
+        col.close().map_err(pq)?;
+    }
+    group.close().map_err(pq)?;
+    let file = writer.into_inner().map_err(pq)?;
+    file.sync_all().map_err(RecordError::io(path))
+}
+
+/// Writes `games.parquet`.
+pub(crate) fn write_games(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
+    let n = games.len();
+    let (mut ids, mut seeds, mut steps, mut captured) =
+        (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut cap, mut cap_d, mut loc, mut loc_d) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (i, g) in games.iter().enumerate() {
+        ids.push(i as i64);
+        // Stored as the same 64 bits; the column's logical type says unsigned.
+        seeds.push(g.seed as i64);
+        steps.push(g.outcome.steps as i32);
+        captured.push(g.outcome.captured);
+        let capturer = g.outcome.capturer.map(|c| game.agent_id(c));
+        opt_str(&mut cap, &mut cap_d, capturer.as_deref());
+        opt_str(&mut loc, &mut loc_d, g.outcome.capture_location.map(|l| l.name()));
+    }
+    write_columns(
+        path,
+        GAMES_SCHEMA,
+        vec![
+            Column::I64(ids),
+            Column::I64(seeds),
+            Column::I32(steps),
+            Column::Bool(captured),
+            Column::OptStr(cap, cap_d),
+            Column::OptStr(loc, loc_d),
+        ],
+    )
+}
+
+/// Writes `trajectories.parquet`.
+pub(crate) fn write_trajectories(
+    path: &Path,
+    game: &Game,
+    games: &[GameRecord],
+) -> Result<(), RecordError> {
+    let ids: Vec<ByteArray> = (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect();
+    let roles: Vec<ByteArray> = (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect();
+    let rows: usize = games.iter().map(|g| g.positions.len()).sum();
+    let mut cols = (
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+        Vec::with_capacity(rows),
+    );
+    for (i, g) in games.iter().enumerate() {
+        for t in 0..=g.steps() {
+            for (a, p) in g.positions_at(t).iter().enumerate() {
+                cols.0.push(i as i64);
+                cols.1.push(t as i32);
+                cols.2.push(ids[a].clone());
+                cols.3.push(roles[a].clone());
+                cols.4.push(p.x);
+                cols.5.push(p.y);
+                let m = (t < g.steps()).then(|| g.moves_at(t)[a].name());
+                opt_str(&mut cols.6, &mut cols.7, m);
+            }
+        }
+    }
+    write_columns(
+        path,
+        TRAJECTORIES_SCHEMA,
+        vec![
+            Column::I64(cols.0),
+            Column::I32(cols.1),
+            Column::Str(cols.2),
+            Column::Str(cols.3),
+            Column::I32(cols.4),
+            Column::I32(cols.5),
+            Column::OptStr(cols.6, cols.7),
+        ],
+    )
+}
+
+fn read_rows(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
+    let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
+    let file = match File::open(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(RecordError::Missing(path.to_owned()));
+        }
+        r => r.map_err(RecordError::io(path))?,
+    };
+    let reader = SerializedFileReader::new(file).map_err(pq)?;
+    let mut out = Vec::new();
+    for row in reader.get_row_iter(None).map_err(pq)? {
+        let row = row.map_err(pq)?;
+        let fields = row
+            .get_column_iter()
+            .map(|(_, f)| match f {
+                Field::Null => String::new(),
+                Field::Str(s) => s.clone(),
+                Field::Bool(b) => b.to_string(),
+                Field::Int(v) => v.to_string(),
+                Field::Long(v) => v.to_string(),
+                Field::ULong(v) => v.to_string(),
+                other => other.to_string(),
+            })
+            .collect();
+        out.push(fields);
+    }
+    Ok(out)
+}
+
+/// The rows of a `games.parquet`, each field formatted as in `games.csv`.
+pub fn read_games_parquet(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
+    read_rows(path)
+}
+
+/// The rows of a `trajectories.parquet`, each field formatted as in `trajectories.csv`.
+pub fn read_trajectories_parquet(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
+    read_rows(path)
+}
