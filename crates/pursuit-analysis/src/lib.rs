@@ -1,1 +1,6 @@
-//! Analysis and figures.
+//! Analysis and figures of pursuit-evasion games.
+//!
+//! Now: [`render`], one game drawn in the paper's style as PNG and SVG. The action taxonomy,
+//! behaviours, clustering and strategies of the paper come in this crate too.
+
+pub mod render;

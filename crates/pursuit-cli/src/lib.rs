@@ -1,1 +1,37 @@
-//! The pursuit command line.
+//! The `pursuit` command line: one module per subcommand, each a thin layer that parses its
+//! arguments, calls the libraries and writes artefacts.
+
+pub mod commands;
+pub mod progress;
+pub mod scenario;
+
+use clap::{Parser, Subcommand};
+
+/// Pursuit-evasion games on a grid: simulate, render and benchmark.
+#[derive(Debug, Parser)]
+#[command(name = "pursuit", version, about, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Play a set of games between two players and write them as a folder of game records.
+    Simulate(commands::simulate::Args),
+    /// Draw one game of a folder as PNG and SVG, or as ASCII frames in the terminal.
+    Render(commands::render::Args),
+    /// Measure a hot path.
+    Bench(commands::bench::Args),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Render(args) => commands::render::run(args),
+        Command::Bench(args) => commands::bench::run(args),
+    }
+}

@@ -1,0 +1,237 @@
+//! One game drawn as the paper draws its trajectories (Figs. 9-17): the grid, its walls and
+//! obstacles, each agent's path with a start mark (circle) and an end mark (square), a legend,
+//! and the capture point (a ring on the evader's last cell).
+//!
+//! Text in PNG files uses DejaVu Sans, embedded in the binary (`assets/fonts`), so figures look
+//! the same on a machine without fonts; SVG files leave text to the viewer's fonts.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use pursuit_env::{Boundary, Game, GameRecord, Pos};
+use std::path::Path;
+use std::sync::Once;
+use thiserror::Error;
+
+/// A figure that could not be drawn or written.
+#[derive(Debug, Error)]
+pub enum RenderError {
+    /// The drawing backend failed (for example, the file could not be written).
+    #[error("cannot draw {path}: {message}")]
+    Draw {
+        /// The output file.
+        path: String,
+        /// The backend's message.
+        message: String,
+    },
+}
+
+/// Pursuer colours in agent order (then repeating); the evader is green.
+pub const PURSUER_COLOURS: [RGBColor; 6] = [
+    RGBColor(214, 39, 40),
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+];
+/// The evader's colour.
+pub const EVADER_COLOUR: RGBColor = RGBColor(44, 160, 44);
+
+/// The colour of agent `agent` in `game`.
+pub fn agent_colour(game: &Game, agent: usize) -> RGBColor {
+    if agent == game.evader() { EVADER_COLOUR } else { PURSUER_COLOURS[agent % PURSUER_COLOURS.len()] }
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let font: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+        // The embedded font is known to be valid; a failure would only lose the text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, font);
+    });
+}
+
+/// Width and height of a rendering in pixels.
+pub const SIZE: (u32, u32) = (900, 720);
+
+/// Draws game `record` of `game` with `title` into `png` and `svg`.
+pub fn render_game(game: &Game, record: &GameRecord, title: &str, png: &Path, svg: &Path) -> Result<(), RenderError> {
+    register_font();
+    let err = |path: &Path| {
+        let path = path.display().to_string();
+        move |e: String| RenderError::Draw { path: path.clone(), message: e }
+    };
+    {
+        let root = BitMapBackend::new(png, SIZE).into_drawing_area();
+        draw(&root, game, record, title).map_err(err(png))?;
+        root.present().map_err(|e| e.to_string()).map_err(err(png))?;
+    }
+    {
+        let root = SVGBackend::new(svg, SIZE).into_drawing_area();
+        draw(&root, game, record, title).map_err(err(svg))?;
+        root.present().map_err(|e| e.to_string()).map_err(err(svg))?;
+    }
+    Ok(())
+}
+
+/// Draws the game into any plotters drawing area.
+pub fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    game: &Game,
+    record: &GameRecord,
+    title: &str,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (plot_area, legend_area) = root.split_horizontally(SIZE.1);
+
+    // The view: the grid, grown to show any agent that left it (semi and free boundaries).
+    let (mut x0, mut y0, mut x1, mut y1) = (0, 0, game.width() - 1, game.height() - 1);
+    for p in &record.positions {
+        x0 = x0.min(p.x);
+        y0 = y0.min(p.y);
+        x1 = x1.max(p.x);
+        y1 = y1.max(p.y);
+    }
+    let span = (x1 - x0).max(y1 - y0);
+    let (x1, y1) = (x0 + span, y0 + span);
+    let xr = f64::from(x0) - 0.5..f64::from(x1) + 0.5;
+    let yr = f64::from(y0) - 0.5..f64::from(y1) + 0.5;
+    let mut chart = ChartBuilder::on(&plot_area)
+        .margin(16)
+        .caption(title, ("sans-serif", 20))
+        .x_label_area_size(30)
+        .y_label_area_size(30)
+        .build_cartesian_2d(xr, yr)
+        .map_err(e)?;
+    let labels = (span + 1).min(20) as usize;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(labels)
+        .y_labels(labels)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(e)?;
+
+    // Cells, obstacles and grid lines.
+    let grey = RGBColor(160, 160, 160);
+    let line = RGBColor(215, 215, 215);
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let p = Pos::new(x, y);
+            let cell = [(f64::from(x) - 0.5, f64::from(y) - 0.5), (f64::from(x) + 0.5, f64::from(y) + 0.5)];
+            let style = if game.is_free(p) {
+                ShapeStyle::from(&line)
+            } else if game.in_grid(p) {
+                grey.filled()
+            } else {
+                RGBColor(235, 235, 235).filled()
+            };
+            chart.draw_series(std::iter::once(Rectangle::new(cell, style))).map_err(e)?;
+        }
+    }
+    // Walls as thick black lines.
+    let (w, h) = (f64::from(game.width()) - 0.5, f64::from(game.height()) - 0.5);
+    let wall = BLACK.stroke_width(4);
+    let mut walls = vec![vec![(-0.5, -0.5), (w, -0.5)], vec![(-0.5, -0.5), (-0.5, h)]];
+    if game.config().boundary == Boundary::Bounded {
+        walls.push(vec![(w, -0.5), (w, h)]);
+        walls.push(vec![(-0.5, h), (w, h)]);
+    }
+    if game.config().boundary != Boundary::Free {
+        for wl in walls {
+            chart.draw_series(std::iter::once(PathElement::new(wl, wall))).map_err(e)?;
+        }
+    }
+
+    // Paths, each agent slightly offset so that shared cells stay readable.
+    let n = game.n_agents();
+    for agent in 0..n {
+        let colour = agent_colour(game, agent);
+        let off = (agent as f64 - (n as f64 - 1.0) / 2.0) * 0.08;
+        let pts: Vec<(f64, f64)> =
+            record.path(agent).map(|p| (f64::from(p.x) + off, f64::from(p.y) + off)).collect();
+        chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(3))).map_err(e)?;
+        let (start, end) = (pts[0], pts[pts.len() - 1]);
+        chart.draw_series(std::iter::once(Circle::new(start, 7, colour.filled()))).map_err(e)?;
+        let s = 0.16;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(end.0 - s, end.1 - s), (end.0 + s, end.1 + s)],
+                ShapeStyle::from(&colour).stroke_width(3),
+            )))
+            .map_err(e)?;
+    }
+    if record.outcome.captured {
+        let ev = record.positions_at(record.steps())[game.evader()];
+        let c = (f64::from(ev.x), f64::from(ev.y));
+        chart.draw_series(std::iter::once(Circle::new(c, 18, BLACK.stroke_width(3)))).map_err(e)?;
+    }
+
+    // Legend panel.
+    let font = ("sans-serif", 16).into_font();
+    let mut y = 60;
+    let mut entry = |text: &str, colour: RGBColor, shape: u8| -> Result<(), String> {
+        let x = 20;
+        match shape {
+            0 => {
+                legend_area.draw(&PathElement::new(vec![(x, y), (x + 30, y)], colour.stroke_width(3))).map_err(e)?;
+            }
+            1 => legend_area.draw(&Circle::new((x + 15, y), 7, colour.filled())).map_err(e)?,
+            2 => legend_area
+                .draw(&Rectangle::new([(x + 9, y - 6), (x + 21, y + 6)], ShapeStyle::from(&colour).stroke_width(3)))
+                .map_err(e)?,
+            _ => legend_area.draw(&Circle::new((x + 15, y), 10, colour.stroke_width(3))).map_err(e)?,
+        }
+        legend_area.draw(&Text::new(text.to_owned(), (x + 40, y - 8), font.clone())).map_err(e)?;
+        y += 30;
+        Ok(())
+    };
+    for agent in 0..n {
+        entry(&game.agent_id(agent), agent_colour(game, agent), 0)?;
+    }
+    entry("start", RGBColor(90, 90, 90), 1)?;
+    entry("end", RGBColor(90, 90, 90), 2)?;
+    if record.outcome.captured {
+        entry("capture", BLACK, 3)?;
+    }
+    if !game.config().obstacles.is_empty() {
+        legend_area
+            .draw(&Rectangle::new([(29, y - 8), (45, y + 8)], grey.filled()))
+            .map_err(e)?;
+        legend_area.draw(&Text::new("obstacle".to_owned(), (60, y - 8), font.clone())).map_err(e)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pursuit_env::players::{GreedyEvader, GreedyPursuers};
+    use pursuit_env::{GameConfig, play};
+
+    #[test]
+    fn renders_png_and_svg_with_every_agent_and_the_legend() {
+        let game = GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }
+            .validate()
+            .unwrap();
+        let record = play(&game, &mut GreedyPursuers, &mut GreedyEvader, 3);
+        let dir = tempfile::tempdir().unwrap();
+        let (png, svg) = (dir.path().join("g.png"), dir.path().join("g.svg"));
+        render_game(&game, &record, "game 0", &png, &svg).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        for label in ["pursuer_0", "pursuer_1", "evader", "start", "end", "obstacle", "game 0"] {
+            assert!(text.contains(label), "legend lacks {label}");
+        }
+        // Each agent's path colour appears in the SVG.
+        for agent in 0..game.n_agents() {
+            let RGBColor(r, g, b) = agent_colour(&game, agent);
+            assert!(text.contains(&format!("#{r:02X}{g:02X}{b:02X}")), "no path for agent {agent}");
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! A scenario file: one experiment's settings (the files in `configs/`).
+//!
+//! ```toml
+//! name = "e1-default"   # the experiment id
+//! seed = 1              # master seed of every random stream
+//! [game]                # pursuit_env::GameConfig; omitted fields take the paper's defaults
+//! width = 10
+//! ```
+//!
+//! Later sections (training, analysis, solver) join this struct as their crates arrive.
+
+use anyhow::Context;
+use pursuit_env::{Game, GameConfig};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The settings of one experiment.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// The experiment id, e.g. `e1-default`.
+    pub name: String,
+    /// Master seed; `--seed` on the command line replaces it.
+    pub seed: u64,
+    /// The game's rules.
+    pub game: GameConfig,
+}
+
+impl Scenario {
+    /// Reads `path`, applies the `--set` overrides, and validates the game.
+    pub fn load(path: &Path, overrides: &[String]) -> anyhow::Result<(Scenario, Game)> {
+        let scenario: Scenario = pursuit_env::load::load(path, overrides)?;
+        let game = scenario
+            .game
+            .clone()
+            .validate()
+            .with_context(|| format!("invalid configuration {}", path.display()))?;
+        Ok((scenario, game))
+    }
+}
