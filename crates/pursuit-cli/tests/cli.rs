@@ -1,0 +1,208 @@
+//! The `pursuit` command line, run as a user runs it.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn config(name: &str) -> String {
+    root().join("configs").join(name).display().to_string()
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A refused command: exit status 2, one line on standard error naming the problem, and no
+/// output folder left behind.
+fn assert_refused(out: &Output, words: &[&str], no_dir: &Path) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one-line reason, got: {stderr}");
+    for w in words {
+        assert!(stderr.contains(w), "'{stderr}' should mention '{w}'");
+    }
+    assert!(!no_dir.exists(), "{} was left behind", no_dir.display());
+    let parent = no_dir.parent().unwrap();
+    if parent.exists() {
+        let leftovers: Vec<_> = fs::read_dir(parent).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(leftovers.is_empty(), "left behind: {leftovers:?}");
+    }
+}
+
+#[test]
+fn simulate_writes_a_complete_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--games", "40", "--out", path(&out)]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    for f in ["trajectories.csv", "games.csv", "trajectories.parquet", "games.parquet", "config.toml", "summary.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let summary: serde_json::Value = serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["games"], 40);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("40 games, greedy vs random"), "{stdout}");
+    // The folder reads back.
+    pursuit_env::records::read_folder(&out).unwrap();
+}
+
+#[test]
+fn simulate_output_does_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut folders = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("t{threads}"));
+        let run = pursuit(&[
+            "simulate", "--config", &config("e3-obstacles.toml"), "--pursuers", "random", "--evader", "greedy",
+            "--games", "300", "--seed", "9", "--threads", threads, "--out", path(&out),
+        ]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let mut files: Vec<(PathBuf, Vec<u8>)> = fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| (p.file_name().unwrap().into(), fs::read(&p).unwrap()))
+            .collect();
+        files.sort();
+        folders.push(files);
+    }
+    assert_eq!(folders[0].len(), 6);
+    assert_eq!(folders[0], folders[1]);
+}
+
+#[test]
+fn set_overrides_reach_the_game() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let run = pursuit(&[
+        "simulate", "--config", &config("tiny.toml"), "--set", "game.width=7", "--set", "game.boundary=semi",
+        "--games", "3", "--out", path(&out),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(text.contains("width = 7") && text.contains("boundary = \"semi\""), "{text}");
+}
+
+#[test]
+fn a_missing_config_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").join("sim");
+    let run = pursuit(&["simulate", "--config", "no/such.toml", "--out", path(&out)]);
+    assert_refused(&run, &["error:", "no/such.toml"], &out);
+}
+
+#[test]
+fn a_malformed_config_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    fs::write(&bad, "[game\nwidth = 3\n").unwrap();
+    let out = dir.path().join("o").join("sim");
+    let run = pursuit(&["simulate", "--config", path(&bad), "--out", path(&out)]);
+    assert_refused(&run, &["bad.toml", "not valid TOML"], &out);
+}
+
+#[test]
+fn an_unknown_key_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    fs::write(&bad, "[game]\nspeed = 3\n").unwrap();
+    let out = dir.path().join("o").join("sim");
+    let run = pursuit(&["simulate", "--config", path(&bad), "--out", path(&out)]);
+    assert_refused(&run, &["game.speed", "unknown field"], &out);
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--set", "gmae.width=3", "--out", path(&out)]);
+    assert_refused(&run, &["gmae", "unknown field"], &out);
+}
+
+#[test]
+fn an_invalid_value_is_refused_with_its_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").join("sim");
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--set", "game.pursuer_speed=0", "--out", path(&out)]);
+    assert_refused(&run, &["game.pursuer_speed must be at least 1"], &out);
+}
+
+#[test]
+fn an_unknown_player_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").join("sim");
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--evader", "clever", "--out", path(&out)]);
+    assert_refused(&run, &["--evader", "unknown player 'clever'", "random, greedy"], &out);
+}
+
+#[test]
+fn an_existing_output_folder_is_not_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    fs::create_dir(&out).unwrap();
+    fs::write(out.join("keep.txt"), "mine").unwrap();
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--games", "2", "--out", path(&out)]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("already exists"));
+    assert_eq!(fs::read_to_string(out.join("keep.txt")).unwrap(), "mine");
+}
+
+#[test]
+fn every_scenario_file_loads() {
+    let mut n = 0;
+    for entry in fs::read_dir(root().join("configs")).unwrap() {
+        let p = entry.unwrap().path();
+        let (scenario, _) = pursuit_cli::scenario::Scenario::load(&p, &[])
+            .unwrap_or_else(|e| panic!("{}: {e:#}", p.display()));
+        let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+        assert_eq!(scenario.name, stem, "the name field matches the file name");
+        n += 1;
+    }
+    for id in ["e1-", "e2-", "e3-", "e4-semi-ratio1", "e4-semi-ratio2", "e4-free-ratio1", "e4-free-ratio2", "e5-", "tiny"] {
+        assert!(fs::read_dir(root().join("configs")).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().starts_with(id)), "no {id} config");
+    }
+    assert!(n >= 9);
+}
+
+#[test]
+fn render_draws_png_and_svg_and_ascii_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--games", "3", "--evader", "greedy", "--out", path(&out)]);
+    assert!(run.status.success());
+    let run = pursuit(&["render", path(&out), "--game", "2"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let png = fs::read(out.join("figures/game-2.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let svg = fs::read_to_string(out.join("figures/game-2.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("game 2"));
+    let run = pursuit(&["render", path(&out), "--game", "1", "--ascii"]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    let games = fs::read_to_string(out.join("games.csv")).unwrap();
+    let steps: usize = games.lines().nth(2).unwrap().split(',').nth(2).unwrap().parse().unwrap();
+    assert_eq!(text.lines().filter(|l| l.starts_with("step ")).count(), steps + 1, "one frame per step:\n{text}");
+    // 5 x 4 grid: each frame has 4 rows of 5 cells, the obstacle drawn as '#'.
+    let frame: Vec<&str> = text.lines().skip(1).take(4).collect();
+    assert!(frame.iter().all(|l| l.len() == 5), "{frame:?}");
+    assert!(frame[3].ends_with('#'), "the obstacle at (4, 0) is bottom right: {frame:?}");
+    let run = pursuit(&["render", path(&out), "--game", "3"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("has 3 games"));
+}
+
+#[test]
+fn render_refuses_a_folder_that_is_not_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = pursuit(&["render", path(dir.path())]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("config.toml is missing"));
+}
+
+#[test]
+fn bench_env_reports_a_rate() {
+    let run = pursuit(&["bench", "env", "--rounds", "100000", "--repeats", "1"]);
+    assert!(run.status.success());
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(text.contains("M agent-steps/s"), "{text}");
+}
