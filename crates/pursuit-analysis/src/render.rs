@@ -56,7 +56,13 @@ fn register_font() {
 pub const SIZE: (u32, u32) = (900, 720);
 
 /// Draws game `record` of `game` with `title` into `png` and `svg`.
-pub fn render_game(game: &Game, record: &GameRecord, title: &str, png: &Path, svg: &Path) -> Result<(), RenderError> {
+pub fn render_game(
+    game: &Game,
+    record: &GameRecord,
+    title: &str,
+    png: &Path,
+    svg: &Path,
+) -> Result<(), RenderError> {
     register_font();
     let err = |path: &Path| {
         let path = path.display().to_string();
@@ -178,11 +184,16 @@ pub fn draw<DB: DrawingBackend>(
         let x = 20;
         match shape {
             0 => {
-                legend_area.draw(&PathElement::new(vec![(x, y), (x + 30, y)], colour.stroke_width(3))).map_err(e)?;
+                legend_area
+                    .draw(&PathElement::new(vec![(x, y), (x + 30, y)], colour.stroke_width(3)))
+                    .map_err(e)?;
             }
             1 => legend_area.draw(&Circle::new((x + 15, y), 7, colour.filled())).map_err(e)?,
             2 => legend_area
-                .draw(&Rectangle::new([(x + 9, y - 6), (x + 21, y + 6)], ShapeStyle::from(&colour).stroke_width(3)))
+                .draw(&Rectangle::new(
+                    [(x + 9, y - 6), (x + 21, y + 6)],
+                    ShapeStyle::from(&colour).stroke_width(3),
+                ))
                 .map_err(e)?,
             _ => legend_area.draw(&Circle::new((x + 15, y), 10, colour.stroke_width(3))).map_err(e)?,
         }
@@ -199,9 +210,7 @@ pub fn draw<DB: DrawingBackend>(
         entry("capture", BLACK, 3)?;
     }
     if !game.config().obstacles.is_empty() {
-        legend_area
-            .draw(&Rectangle::new([(29, y - 8), (45, y + 8)], grey.filled()))
-            .map_err(e)?;
+        legend_area.draw(&Rectangle::new([(29, y - 8), (45, y + 8)], grey.filled())).map_err(e)?;
         legend_area.draw(&Text::new("obstacle".to_owned(), (60, y - 8), font.clone())).map_err(e)?;
     }
     Ok(())

@@ -43,10 +43,18 @@ fn simulate_writes_a_complete_folder() {
     let out = dir.path().join("sim");
     let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--games", "40", "--out", path(&out)]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    for f in ["trajectories.csv", "games.csv", "trajectories.parquet", "games.parquet", "config.toml", "summary.json"] {
+    for f in [
+        "trajectories.csv",
+        "games.csv",
+        "trajectories.parquet",
+        "games.parquet",
+        "config.toml",
+        "summary.json",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let summary: serde_json::Value = serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["games"], 40);
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(stdout.contains("40 games, greedy vs random"), "{stdout}");
@@ -61,8 +69,21 @@ fn simulate_output_does_not_depend_on_the_thread_count() {
     for threads in ["1", "2"] {
         let out = dir.path().join(format!("t{threads}"));
         let run = pursuit(&[
-            "simulate", "--config", &config("e3-obstacles.toml"), "--pursuers", "random", "--evader", "greedy",
-            "--games", "300", "--seed", "9", "--threads", threads, "--out", path(&out),
+            "simulate",
+            "--config",
+            &config("e3-obstacles.toml"),
+            "--pursuers",
+            "random",
+            "--evader",
+            "greedy",
+            "--games",
+            "300",
+            "--seed",
+            "9",
+            "--threads",
+            threads,
+            "--out",
+            path(&out),
         ]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         let mut files: Vec<(PathBuf, Vec<u8>)> = fs::read_dir(&out)
@@ -82,8 +103,17 @@ fn set_overrides_reach_the_game() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sim");
     let run = pursuit(&[
-        "simulate", "--config", &config("tiny.toml"), "--set", "game.width=7", "--set", "game.boundary=semi",
-        "--games", "3", "--out", path(&out),
+        "simulate",
+        "--config",
+        &config("tiny.toml"),
+        "--set",
+        "game.width=7",
+        "--set",
+        "game.boundary=semi",
+        "--games",
+        "3",
+        "--out",
+        path(&out),
     ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let text = fs::read_to_string(out.join("config.toml")).unwrap();
@@ -116,7 +146,15 @@ fn an_unknown_key_is_refused() {
     let out = dir.path().join("o").join("sim");
     let run = pursuit(&["simulate", "--config", path(&bad), "--out", path(&out)]);
     assert_refused(&run, &["game.speed", "unknown field"], &out);
-    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--set", "gmae.width=3", "--out", path(&out)]);
+    let run = pursuit(&[
+        "simulate",
+        "--config",
+        &config("tiny.toml"),
+        "--set",
+        "gmae.width=3",
+        "--out",
+        path(&out),
+    ]);
     assert_refused(&run, &["gmae", "unknown field"], &out);
 }
 
@@ -124,7 +162,15 @@ fn an_unknown_key_is_refused() {
 fn an_invalid_value_is_refused_with_its_rule() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o").join("sim");
-    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--set", "game.pursuer_speed=0", "--out", path(&out)]);
+    let run = pursuit(&[
+        "simulate",
+        "--config",
+        &config("tiny.toml"),
+        "--set",
+        "game.pursuer_speed=0",
+        "--out",
+        path(&out),
+    ]);
     assert_refused(&run, &["game.pursuer_speed must be at least 1"], &out);
 }
 
@@ -132,7 +178,8 @@ fn an_invalid_value_is_refused_with_its_rule() {
 fn an_unknown_player_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o").join("sim");
-    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--evader", "clever", "--out", path(&out)]);
+    let run =
+        pursuit(&["simulate", "--config", &config("tiny.toml"), "--evader", "clever", "--out", path(&out)]);
     assert_refused(&run, &["--evader", "unknown player 'clever'", "random, greedy"], &out);
 }
 
@@ -159,8 +206,25 @@ fn every_scenario_file_loads() {
         assert_eq!(scenario.name, stem, "the name field matches the file name");
         n += 1;
     }
-    for id in ["e1-", "e2-", "e3-", "e4-semi-ratio1", "e4-semi-ratio2", "e4-free-ratio1", "e4-free-ratio2", "e5-", "tiny"] {
-        assert!(fs::read_dir(root().join("configs")).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().starts_with(id)), "no {id} config");
+    for id in [
+        "e1-",
+        "e2-",
+        "e3-",
+        "e4-semi-ratio1",
+        "e4-semi-ratio2",
+        "e4-free-ratio1",
+        "e4-free-ratio2",
+        "e5-",
+        "tiny",
+    ] {
+        assert!(
+            fs::read_dir(root().join("configs")).unwrap().any(|e| e
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(id)),
+            "no {id} config"
+        );
     }
     assert!(n >= 9);
 }
@@ -169,7 +233,17 @@ fn every_scenario_file_loads() {
 fn render_draws_png_and_svg_and_ascii_frames() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sim");
-    let run = pursuit(&["simulate", "--config", &config("tiny.toml"), "--games", "3", "--evader", "greedy", "--out", path(&out)]);
+    let run = pursuit(&[
+        "simulate",
+        "--config",
+        &config("tiny.toml"),
+        "--games",
+        "3",
+        "--evader",
+        "greedy",
+        "--out",
+        path(&out),
+    ]);
     assert!(run.status.success());
     let run = pursuit(&["render", path(&out), "--game", "2"]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
@@ -181,7 +255,11 @@ fn render_draws_png_and_svg_and_ascii_frames() {
     let text = String::from_utf8_lossy(&run.stdout);
     let games = fs::read_to_string(out.join("games.csv")).unwrap();
     let steps: usize = games.lines().nth(2).unwrap().split(',').nth(2).unwrap().parse().unwrap();
-    assert_eq!(text.lines().filter(|l| l.starts_with("step ")).count(), steps + 1, "one frame per step:\n{text}");
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("step ")).count(),
+        steps + 1,
+        "one frame per step:\n{text}"
+    );
     // 5 x 4 grid: each frame has 4 rows of 5 cells, the obstacle drawn as '#'.
     let frame: Vec<&str> = text.lines().skip(1).take(4).collect();
     assert!(frame.iter().all(|l| l.len() == 5), "{frame:?}");

@@ -8,9 +8,7 @@ fn step(c: &mut Criterion) {
     let mut b = EnvBench::new(pursuit_env::GameConfig::default().validate().unwrap(), 1);
     let steps = 10_000;
     group.throughput(Throughput::Elements((steps * b.n_agents()) as u64));
-    group.bench_function("step_observe_reward_10x10", |bench| {
-        bench.iter(|| black_box(b.run(steps)))
-    });
+    group.bench_function("step_observe_reward_10x10", |bench| bench.iter(|| black_box(b.run(steps))));
     group.finish();
 }
 

@@ -31,15 +31,7 @@ impl EnvBench {
         let n = game.n_agents();
         let moves = (0..MOVE_TABLE * n).map(|_| Move::ALL[rng.random_range(0..5)]).collect();
         let state = game.reset(&mut rng);
-        Self {
-            obs: vec![0.0; game.state_dim()],
-            rewards: vec![0.0; n],
-            state,
-            rng,
-            moves,
-            cursor: 0,
-            game,
-        }
+        Self { obs: vec![0.0; game.state_dim()], rewards: vec![0.0; n], state, rng, moves, cursor: 0, game }
     }
 
     /// Agents per round.

@@ -61,11 +61,7 @@ pub struct StartConfig {
 impl StartConfig {
     /// The positions in agent order: pursuers, then the evader.
     pub fn positions(&self) -> Vec<Pos> {
-        self.pursuers
-            .iter()
-            .chain(std::iter::once(&self.evader))
-            .map(|&[x, y]| Pos::new(x, y))
-            .collect()
+        self.pursuers.iter().chain(std::iter::once(&self.evader)).map(|&[x, y]| Pos::new(x, y)).collect()
     }
 }
 
@@ -130,10 +126,7 @@ impl GameConfig {
     /// The paper's obstacle scenario (E3): a 3 x 3 block in the upper-right corner
     /// (x 7..=9, y 7..=9) and a 3 x 4 block on the left side (x 0..=2, y 3..=6).
     pub fn paper_obstacles() -> Vec<Rect> {
-        vec![
-            Rect { x: 7, y: 7, width: 3, height: 3 },
-            Rect { x: 0, y: 3, width: 3, height: 4 },
-        ]
+        vec![Rect { x: 7, y: 7, width: 3, height: 3 }, Rect { x: 0, y: 3, width: 3, height: 4 }]
     }
 
     /// Checks every rule and builds the game. See [`ConfigError`] for the rules.
@@ -192,9 +185,7 @@ pub enum ConfigError {
         height: u32,
     },
     /// An obstacle reaching outside the grid.
-    #[error(
-        "game.obstacles[{index}] (x {x}, y {y}, {w} x {h}) must lie inside the {width} x {height} grid"
-    )]
+    #[error("game.obstacles[{index}] (x {x}, y {y}, {w} x {h}) must lie inside the {width} x {height} grid")]
     ObstacleOutsideGrid {
         /// Index in `game.obstacles`.
         index: usize,
@@ -212,7 +203,9 @@ pub enum ConfigError {
         height: u32,
     },
     /// An obstacle covering one of the evader's central start cells.
-    #[error("game.obstacles[{index}] covers the evader's start cell {cell}: the central 2 x 2 cells must stay free")]
+    #[error(
+        "game.obstacles[{index}] covers the evader's start cell {cell}: the central 2 x 2 cells must stay free"
+    )]
     ObstacleCoversEvaderStart {
         /// Index in `game.obstacles`.
         index: usize,

@@ -118,6 +118,11 @@ pub struct Game {
     height: i32,
     /// `blocked[y * width + x]`: an obstacle cell of the `width x height` box.
     blocked: Vec<bool>,
+    /// Whether an agent may stand on each cell of the box grown by one cell on every side,
+    /// `free_padded[(y + 1) * (width + 2) + (x + 1)]`: the hot path of every move is one look-up
+    /// here, since a move from inside the box stops at the first blocked cell and so never looks
+    /// further out than the padding. Only under `semi` and `free` can an agent stand beyond it.
+    free_padded: Vec<bool>,
     /// Every free cell of the box, row-major: where pursuers start.
     free_cells: Vec<Pos>,
     /// The central 2 x 2 cells: where the evader starts.
@@ -139,10 +144,9 @@ impl Game {
         if config.n_pursuers == 0 {
             return Err(ConfigError::NoPursuers);
         }
-        for (field, value) in [
-            ("game.pursuer_speed", config.pursuer_speed),
-            ("game.evader_speed", config.evader_speed),
-        ] {
+        for (field, value) in
+            [("game.pursuer_speed", config.pursuer_speed), ("game.evader_speed", config.evader_speed)]
+        {
             if value == 0 {
                 return Err(ConfigError::ZeroSpeed { field });
             }
@@ -183,10 +187,8 @@ impl Game {
             }
         }
         let (cx, cy) = ((width - 1) / 2, (height - 1) / 2);
-        let evader_starts: Vec<Pos> = [(0, 0), (1, 0), (0, 1), (1, 1)]
-            .into_iter()
-            .map(|(dx, dy)| Pos::new(cx + dx, cy + dy))
-            .collect();
+        let evader_starts: Vec<Pos> =
+            [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().map(|(dx, dy)| Pos::new(cx + dx, cy + dy)).collect();
         for &cell in &evader_starts {
             if let Some(index) = config.obstacles.iter().position(|r| r.contains(cell)) {
                 return Err(ConfigError::ObstacleCoversEvaderStart { index, cell });
@@ -198,15 +200,11 @@ impl Game {
             .collect();
         let n_pursuers = config.n_pursuers as usize;
         if free_cells.len() < n_pursuers + 1 {
-            return Err(ConfigError::TooFewFreeCells {
-                free: free_cells.len(),
-                needed: n_pursuers + 1,
-            });
+            return Err(ConfigError::TooFewFreeCells { free: free_cells.len(), needed: n_pursuers + 1 });
         }
         let radius = config.capture_radius;
         for &cell in &evader_starts {
-            let available =
-                free_cells.iter().filter(|p| i64::from(p.l1(cell)) > i64::from(radius)).count();
+            let available = free_cells.iter().filter(|p| i64::from(p.l1(cell)) > i64::from(radius)).count();
             if available < n_pursuers {
                 return Err(ConfigError::CaptureRadiusTooLarge {
                     radius,
@@ -217,7 +215,8 @@ impl Game {
             }
         }
         let obs_scale = 1.0 / (width.max(height) - 1) as f32;
-        let game = Self {
+        let mut game = Self {
+            free_padded: Vec::new(),
             n_pursuers,
             width,
             height,
@@ -227,6 +226,10 @@ impl Game {
             obs_scale,
             config,
         };
+        game.free_padded = (-1..=height)
+            .flat_map(|y| (-1..=width).map(move |x| Pos::new(x, y)))
+            .map(|p| game.is_free_slow(p))
+            .collect();
         if let Some(start) = &game.config.start {
             game.state_at(start.positions())?;
         }
@@ -311,8 +314,19 @@ impl Game {
     }
 
     /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.
-    #[inline]
+    #[inline(always)]
     pub fn is_free(&self, p: Pos) -> bool {
+        let (px, py) = (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32);
+        let (pw, ph) = ((self.width + 2) as u32, (self.height + 2) as u32);
+        if px < pw && py < ph {
+            return self.free_padded[(py * pw + px) as usize];
+        }
+        self.is_free_slow(p)
+    }
+
+    /// [`Game::is_free`] from the rules, without the padded table.
+    #[cold]
+    fn is_free_slow(&self, p: Pos) -> bool {
         if self.in_grid(p) {
             return !self.blocked[(p.y * self.width + p.x) as usize];
         }
@@ -335,24 +349,23 @@ impl Game {
 
     /// Where a move of `speed` cells in direction `m` from `p` ends: one cell at a time, stopping
     /// at the last free cell before a wall or an obstacle.
-    #[inline]
+    #[inline(always)]
     pub fn moved(&self, p: Pos, m: Move, speed: u32) -> Pos {
+        // Branch-free on purpose: with random or learned moves the direction is unpredictable,
+        // and a mispredicted branch per agent costs more than the whole move. `stay` has delta
+        // (0, 0), so it ends where it starts; a blocked step leaves the agent in place, and every
+        // later step of the same move is blocked in the same way.
+        let (dx, dy) = m.delta();
         let mut at = p;
-        if m == Move::Stay {
-            return at;
-        }
         for _ in 0..speed {
-            let next = at.offset(m);
-            if !self.is_free(next) {
-                break;
-            }
-            at = next;
+            let next = Pos::new(at.x + dx, at.y + dy);
+            at = if self.is_free(next) { next } else { at };
         }
         at
     }
 
     /// Where a move of `m` takes agent `agent` from `p`.
-    #[inline]
+    #[inline(always)]
     pub fn moved_agent(&self, agent: usize, p: Pos, m: Move) -> Pos {
         self.moved(p, m, self.speed(agent))
     }
@@ -380,19 +393,26 @@ impl Game {
     #[inline]
     pub fn judge(&self, positions: &[Pos], t: u32) -> Status {
         let e = positions[self.n_pursuers];
-        let mut best: Option<(i32, usize)> = None;
+        // Branch-free nearest pursuer; strict `<` keeps the lowest index on ties.
+        let (mut best_d, mut best_i) = (i32::MAX, 0);
         for (i, &p) in positions[..self.n_pursuers].iter().enumerate() {
             let d = p.l1(e);
-            if i64::from(d) <= i64::from(self.config.capture_radius)
-                && best.is_none_or(|(bd, _)| d < bd)
-            {
-                best = Some((d, i));
-            }
+            let nearer = d < best_d;
+            best_d = if nearer { d } else { best_d };
+            best_i = if nearer { i } else { best_i };
         }
-        match best {
-            Some((_, capturer)) => Status::Captured { capturer },
-            None if t >= self.config.max_steps => Status::Escaped,
-            None => Status::Running,
+        self.status_of(best_d, best_i, t)
+    }
+
+    /// The status after `t` rounds when the nearest pursuer, `nearest`, is at `distance`.
+    #[inline(always)]
+    fn status_of(&self, distance: i32, nearest: usize, t: u32) -> Status {
+        if i64::from(distance) <= i64::from(self.config.capture_radius) {
+            Status::Captured { capturer: nearest }
+        } else if t >= self.config.max_steps {
+            Status::Escaped
+        } else {
+            Status::Running
         }
     }
 
@@ -482,11 +502,23 @@ impl Game {
         if state.status.is_done() {
             return state.status;
         }
-        for (i, (p, &m)) in state.positions.iter_mut().zip(moves).enumerate() {
-            *p = self.moved_agent(i, *p, m);
+        // Move the evader first, then each pursuer, judging capture on the fly: the same result
+        // as moving everyone and then calling `judge`, but without reading back positions just
+        // written (a store-forwarding stall that cost a third of the step).
+        let n = self.n_pursuers;
+        let e = self.moved_agent(n, state.positions[n], moves[n]);
+        state.positions[n] = e;
+        let (mut best_d, mut best_i) = (i32::MAX, 0);
+        for (i, (p, &m)) in state.positions[..n].iter_mut().zip(moves).enumerate() {
+            let q = self.moved_agent(i, *p, m);
+            *p = q;
+            let d = q.l1(e);
+            let nearer = d < best_d;
+            best_d = if nearer { d } else { best_d };
+            best_i = if nearer { i } else { best_i };
         }
         state.t += 1;
-        state.status = self.judge(&state.positions, state.t);
+        state.status = self.status_of(best_d, best_i, state.t);
         state.status
     }
 

@@ -67,13 +67,8 @@ impl Move {
     /// Unit displacement `(dx, dy)`.
     #[inline]
     pub const fn delta(self) -> (i32, i32) {
-        match self {
-            Move::Stay => (0, 0),
-            Move::Up => (0, 1),
-            Move::Down => (0, -1),
-            Move::Left => (-1, 0),
-            Move::Right => (1, 0),
-        }
+        const DELTAS: [(i32, i32); 5] = [(0, 0), (0, 1), (0, -1), (-1, 0), (1, 0)];
+        DELTAS[self as usize]
     }
 
     /// The action index `0..5`.

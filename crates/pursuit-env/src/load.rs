@@ -104,7 +104,8 @@ pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String
 
 /// Reads the TOML file `path`, applies `overrides`, and deserialises.
 pub fn load<T: DeserializeOwned>(path: &Path, overrides: &[String]) -> Result<T, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
     parse(&text, path, overrides)
 }
 

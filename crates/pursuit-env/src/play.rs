@@ -37,23 +37,12 @@ pub fn play_from(
         moves_log.extend_from_slice(&moves);
         positions.extend_from_slice(&state.positions);
     }
-    GameRecord {
-        seed,
-        n_agents: n,
-        positions,
-        moves: moves_log,
-        outcome: Outcome::of(game, &state),
-    }
+    GameRecord { seed, n_agents: n, positions, moves: moves_log, outcome: Outcome::of(game, &state) }
 }
 
 /// Plays one game with seed `seed`: the start comes from [`Game::reset`] with the
 /// [`Stream::Start`] stream (the configured explicit start, if any, else a random one).
-pub fn play(
-    game: &Game,
-    pursuers: &mut dyn Policy,
-    evader: &mut dyn Policy,
-    seed: u64,
-) -> GameRecord {
+pub fn play(game: &Game, pursuers: &mut dyn Policy, evader: &mut dyn Policy, seed: u64) -> GameRecord {
     let state = game.reset(&mut stream_rng(seed, Stream::Start));
     play_from(game, state, pursuers, evader, seed)
 }
@@ -72,12 +61,8 @@ pub fn simulate(
     (0..games)
         .into_par_iter()
         .map(|g| {
-            let record = play(
-                game,
-                pursuers.fresh().as_mut(),
-                evader.fresh().as_mut(),
-                game_seed(seed, g as u64),
-            );
+            let record =
+                play(game, pursuers.fresh().as_mut(), evader.fresh().as_mut(), game_seed(seed, g as u64));
             on_game();
             record
         })

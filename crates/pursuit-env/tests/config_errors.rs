@@ -70,13 +70,20 @@ fn capture_radius_too_large_for_any_start_is_refused() {
     // 9 is still fine on 10 x 10: the far corners are at distance 10 from some central cells,
     // but from (4, 4) only (9, 9) lies beyond 9 and two pursuers need two cells.
     let e = err(GameConfig { capture_radius: 9, ..Default::default() });
-    assert!(matches!(e, ConfigError::CaptureRadiusTooLarge { cell: Pos { x: 4, y: 4 }, available: 1, needed: 2, .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            ConfigError::CaptureRadiusTooLarge { cell: Pos { x: 4, y: 4 }, available: 1, needed: 2, .. }
+        ),
+        "{e:?}"
+    );
     assert!(GameConfig { capture_radius: 8, ..Default::default() }.validate().is_ok());
 }
 
 #[test]
 fn obstacle_outside_the_grid_is_refused() {
-    let e = err(GameConfig { obstacles: vec![Rect { x: 8, y: 0, width: 3, height: 1 }], ..Default::default() });
+    let e =
+        err(GameConfig { obstacles: vec![Rect { x: 8, y: 0, width: 3, height: 1 }], ..Default::default() });
     assert!(matches!(e, ConfigError::ObstacleOutsideGrid { index: 0, .. }));
     says(&e, &["game.obstacles[0]", "inside the 10 x 10 grid"]);
     let e = err(GameConfig {
@@ -98,13 +105,15 @@ fn obstacles_outside_the_box_are_refused_under_free_boundaries_too() {
 
 #[test]
 fn empty_obstacle_is_refused() {
-    let e = err(GameConfig { obstacles: vec![Rect { x: 0, y: 0, width: 0, height: 2 }], ..Default::default() });
+    let e =
+        err(GameConfig { obstacles: vec![Rect { x: 0, y: 0, width: 0, height: 2 }], ..Default::default() });
     says(&e, &["game.obstacles[0]", "at least 1"]);
 }
 
 #[test]
 fn obstacle_covering_the_evaders_start_cells_is_refused() {
-    let e = err(GameConfig { obstacles: vec![Rect { x: 5, y: 5, width: 1, height: 1 }], ..Default::default() });
+    let e =
+        err(GameConfig { obstacles: vec![Rect { x: 5, y: 5, width: 1, height: 1 }], ..Default::default() });
     assert_eq!(e, ConfigError::ObstacleCoversEvaderStart { index: 0, cell: Pos::new(5, 5) });
     says(&e, &["game.obstacles[0]", "evader's start cell (5, 5)"]);
 }
@@ -136,9 +145,12 @@ fn explicit_start_must_be_valid() {
     says(&with(vec![[0, 0], [0, 0]], [4, 4]), &["game.start", "pursuer_0 and pursuer_1", "same cell"]);
     says(&with(vec![[0, 0], [4, 3]], [4, 4]), &["game.start", "pursuer_1", "capture radius"]);
     assert!(
-        GameConfig { start: Some(StartConfig { pursuers: vec![[0, 0], [9, 9]], evader: [4, 4] }), ..Default::default() }
-            .validate()
-            .is_ok()
+        GameConfig {
+            start: Some(StartConfig { pursuers: vec![[0, 0], [9, 9]], evader: [4, 4] }),
+            ..Default::default()
+        }
+        .validate()
+        .is_ok()
     );
 }
 

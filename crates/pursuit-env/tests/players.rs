@@ -4,7 +4,11 @@ use pursuit_env::players::{GreedyEvader, GreedyPursuers};
 use pursuit_env::{GameConfig, Move, Pos, Rect, State, Status};
 
 fn state(positions: &[(i32, i32)]) -> State {
-    State { positions: positions.iter().map(|&(x, y)| Pos::new(x, y)).collect(), t: 0, status: Status::Running }
+    State {
+        positions: positions.iter().map(|&(x, y)| Pos::new(x, y)).collect(),
+        t: 0,
+        status: Status::Running,
+    }
 }
 
 #[test]
@@ -19,9 +23,10 @@ fn a_greedy_pursuer_steps_to_reduce_the_distance_along_the_larger_gap() {
 
 #[test]
 fn a_greedy_pursuer_blocked_by_an_obstacle_waits_rather_than_backing_off() {
-    let game = GameConfig { obstacles: vec![Rect { x: 2, y: 1, width: 1, height: 1 }], ..GameConfig::default() }
-        .validate()
-        .unwrap();
+    let game =
+        GameConfig { obstacles: vec![Rect { x: 2, y: 1, width: 1, height: 1 }], ..GameConfig::default() }
+            .validate()
+            .unwrap();
     // pursuer_0 at (1, 1), evader at (6, 1): right is blocked and every other move increases the
     // distance, so one-step greed stays (a known limit of the greedy baseline, which the learned
     // and exact players do not share).

@@ -2,7 +2,9 @@
 //! files, and a reader that refuses truncated or inconsistent folders.
 
 use pursuit_env::players::{GreedyPursuers, RandomPlayer};
-use pursuit_env::records::{WriteOptions, read_folder, read_games_parquet, read_trajectories_parquet, write_folder};
+use pursuit_env::records::{
+    WriteOptions, read_folder, read_games_parquet, read_trajectories_parquet, write_folder,
+};
 use pursuit_env::{GameConfig, PlayerSpec, RecordError, RecordSet, Rect, RunInfo, Side, simulate};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -45,7 +47,13 @@ fn folder_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn a_folder_reads_back_equal() {
-    let set = play_set(&GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }, "greedy", "greedy", 60, 5);
+    let set = play_set(
+        &GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() },
+        "greedy",
+        "greedy",
+        60,
+        5,
+    );
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("games");
     let summary = write_folder(&out, &set, WriteOptions::default()).unwrap();
@@ -97,7 +105,9 @@ fn the_same_seed_gives_byte_identical_folders_with_one_and_two_threads() {
 #[test]
 fn golden_games_of_the_tiny_game() {
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
-    for (pursuers, evader, seed) in [("greedy", "random", 1), ("greedy", "greedy", 2), ("random", "greedy", 3)] {
+    for (pursuers, evader, seed) in
+        [("greedy", "random", 1), ("greedy", "greedy", 2), ("random", "greedy", 3)]
+    {
         let set = play_set(&tiny_config(), pursuers, evader, 4, seed);
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("g");
@@ -110,7 +120,8 @@ fn golden_games_of_the_tiny_game() {
                 fs::create_dir_all(path.parent().unwrap()).unwrap();
                 fs::write(&path, &got).unwrap();
             }
-            let want = fs::read_to_string(&path).unwrap_or_else(|_| panic!("missing golden file {}", path.display()));
+            let want = fs::read_to_string(&path)
+                .unwrap_or_else(|_| panic!("missing golden file {}", path.display()));
             assert_eq!(got, want, "{name}/{file} differs from the golden file");
         }
     }
@@ -221,14 +232,24 @@ fn a_missing_file_is_named() {
 
 #[test]
 fn a_bad_config_is_refused() {
-    refused(|d| edit(&d.join("config.toml"), |t| t.replace("width = 5", "width = 1")), &["config.toml", "game.width"]);
-    refused(|d| edit(&d.join("config.toml"), |t| t.replace("width = 5", "widht = 5")), &["config.toml", "widht"]);
+    refused(
+        |d| edit(&d.join("config.toml"), |t| t.replace("width = 5", "width = 1")),
+        &["config.toml", "game.width"],
+    );
+    refused(
+        |d| edit(&d.join("config.toml"), |t| t.replace("width = 5", "widht = 5")),
+        &["config.toml", "widht"],
+    );
 }
 
 #[test]
 fn a_bad_move_name_is_refused() {
     refused(
-        |d| edit(&d.join("trajectories.csv"), |t| t.replacen(",up\n", ",north\n", 1).replacen(",down\n", ",north\n", 1)),
+        |d| {
+            edit(&d.join("trajectories.csv"), |t| {
+                t.replacen(",up\n", ",north\n", 1).replacen(",down\n", ",north\n", 1)
+            })
+        },
         &["trajectories.csv line", "move 'north'"],
     );
 }

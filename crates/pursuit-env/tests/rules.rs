@@ -3,9 +3,7 @@
 
 use proptest::prelude::*;
 use pursuit_env::seed::{Stream, stream_rng};
-use pursuit_env::{
-    Boundary, CaptureLocation, Game, GameConfig, Move, Pos, Rect, RewardMode, State, Status,
-};
+use pursuit_env::{Boundary, CaptureLocation, Game, GameConfig, Move, Pos, Rect, RewardMode, State, Status};
 use rand::Rng;
 
 /// A random valid game: non-square sides, any boundary, speeds 1-3, up to three pursuers, a few
@@ -24,10 +22,8 @@ fn arb_game() -> impl Strategy<Value = Game> {
         5u32..40,
     )
         .prop_filter_map("valid game", |(w, h, n, up, ue, r, b, mode, obs, max)| {
-            let obstacles = obs
-                .into_iter()
-                .map(|(x, y, rw, rh)| Rect { x, y, width: rw, height: rh })
-                .collect();
+            let obstacles =
+                obs.into_iter().map(|(x, y, rw, rh)| Rect { x, y, width: rw, height: rh }).collect();
             GameConfig {
                 width: w,
                 height: h + 1, // never square when w == h
@@ -262,9 +258,8 @@ fn semi_boundary_walls_only_left_and_bottom() {
 
 #[test]
 fn capture_locations_count_blocked_neighbours() {
-    let game = GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }
-        .validate()
-        .unwrap();
+    let game =
+        GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
     assert_eq!(game.capture_location(Pos::new(0, 0)), CaptureLocation::Corner);
     assert_eq!(game.capture_location(Pos::new(9, 0)), CaptureLocation::Corner);
     assert_eq!(game.capture_location(Pos::new(4, 0)), CaptureLocation::Boundary);
@@ -315,9 +310,8 @@ fn capture_beats_the_last_round() {
 
 #[test]
 fn the_same_seed_gives_the_same_game_in_lockstep() {
-    let game = GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }
-        .validate()
-        .unwrap();
+    let game =
+        GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
     let a = play_random(&game, 42, |_, _, _| {});
     let b = play_random(&game, 42, |_, _, _| {});
     assert_eq!(a, b);

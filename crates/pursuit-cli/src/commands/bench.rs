@@ -42,8 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 None if set.is_empty() => pursuit_env::GameConfig::default().validate()?,
                 None => {
                     let cfg = ConfigArgs { config: "<defaults>".into(), set };
-                    let scenario: Scenario =
-                        pursuit_env::load::parse("", &cfg.config, &cfg.set)?;
+                    let scenario: Scenario = pursuit_env::load::parse("", &cfg.config, &cfg.set)?;
                     scenario.game.validate()?
                 }
             };

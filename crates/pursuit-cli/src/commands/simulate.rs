@@ -45,7 +45,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let pursuers: PlayerSpec = args.pursuers.parse().context("--pursuers")?;
     let evader: PlayerSpec = args.evader.parse().context("--evader")?;
     if args.out.exists() && !args.overwrite {
-        anyhow::bail!("--out {} already exists (choose another folder or pass --overwrite)", args.out.display());
+        anyhow::bail!(
+            "--out {} already exists (choose another folder or pass --overwrite)",
+            args.out.display()
+        );
     }
     let seed = args.seed.unwrap_or(scenario.seed);
     let (p, e) = (pursuers.build(Side::Pursuers), evader.build(Side::Evader));

@@ -113,10 +113,7 @@ impl FromStr for PlayerSpec {
             _ => return Err(PlayerSpecError::Unknown(s.to_owned())),
         };
         if let Some(arg) = arg {
-            return Err(PlayerSpecError::UnexpectedArgument {
-                kind: kind.to_owned(),
-                arg: arg.to_owned(),
-            });
+            return Err(PlayerSpecError::UnexpectedArgument { kind: kind.to_owned(), arg: arg.to_owned() });
         }
         Ok(spec)
     }
@@ -154,9 +151,6 @@ mod tests {
         let err = "smart".parse::<PlayerSpec>().unwrap_err();
         assert!(err.to_string().contains("unknown player 'smart'"), "{err}");
         assert!(err.to_string().contains("random, greedy"), "{err}");
-        assert!(matches!(
-            "greedy:x".parse::<PlayerSpec>(),
-            Err(PlayerSpecError::UnexpectedArgument { .. })
-        ));
+        assert!(matches!("greedy:x".parse::<PlayerSpec>(), Err(PlayerSpecError::UnexpectedArgument { .. })));
     }
 }

@@ -10,8 +10,7 @@ use std::path::Path;
 
 pub(crate) const GAMES_HEADER: [&str; 6] =
     ["game", "seed", "steps", "captured", "capturer", "capture_location"];
-pub(crate) const TRAJECTORIES_HEADER: [&str; 7] =
-    ["game", "step", "agent", "role", "x", "y", "move"];
+pub(crate) const TRAJECTORIES_HEADER: [&str; 7] = ["game", "step", "agent", "role", "x", "y", "move"];
 
 fn writer(path: &Path) -> Result<csv::Writer<BufWriter<File>>, RecordError> {
     let file = File::create(path).map_err(RecordError::io(path))?;
@@ -60,11 +59,7 @@ pub(crate) fn write_games(path: &Path, game: &Game, games: &[GameRecord]) -> Res
 }
 
 /// Writes `trajectories.csv`.
-pub(crate) fn write_trajectories(
-    path: &Path,
-    game: &Game,
-    games: &[GameRecord],
-) -> Result<(), RecordError> {
+pub(crate) fn write_trajectories(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
     let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
     let file = File::create(path).map_err(RecordError::io(path))?;
     let mut out = BufWriter::with_capacity(1 << 20, file);
@@ -106,17 +101,17 @@ fn reader(path: &Path) -> Result<csv::Reader<File>, RecordError> {
     Ok(csv::ReaderBuilder::new().has_headers(true).from_reader(file))
 }
 
-fn check_header(
-    path: &Path,
-    r: &mut csv::Reader<File>,
-    expected: &[&str],
-) -> Result<(), RecordError> {
+fn check_header(path: &Path, r: &mut csv::Reader<File>, expected: &[&str]) -> Result<(), RecordError> {
     let header = r.headers().map_err(|e| csv_err(path, e))?;
     if header.iter().ne(expected.iter().copied()) {
         return Err(RecordError::invalid(
             path,
             Some(1),
-            format!("header must be '{}', found '{}'", expected.join(","), header.iter().collect::<Vec<_>>().join(",")),
+            format!(
+                "header must be '{}', found '{}'",
+                expected.join(","),
+                header.iter().collect::<Vec<_>>().join(",")
+            ),
         ));
     }
     Ok(())
@@ -154,14 +149,22 @@ pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, Recor
         let captured: bool = field(path, line, &rec, 3, "captured")?;
         let capturer = match &rec[4] {
             "" => None,
-            id => Some(game.agent_index(id).filter(|&i| i < game.n_pursuers()).ok_or_else(
-                || RecordError::invalid(path, Some(line), format!("capturer '{id}' is not a pursuer of this game")),
-            )?),
+            id => Some(game.agent_index(id).filter(|&i| i < game.n_pursuers()).ok_or_else(|| {
+                RecordError::invalid(
+                    path,
+                    Some(line),
+                    format!("capturer '{id}' is not a pursuer of this game"),
+                )
+            })?),
         };
         let capture_location = match &rec[5] {
             "" => None,
             s => Some(CaptureLocation::from_name(s).ok_or_else(|| {
-                RecordError::invalid(path, Some(line), format!("capture_location '{s}' is not corner, boundary or interior"))
+                RecordError::invalid(
+                    path,
+                    Some(line),
+                    format!("capture_location '{s}' is not corner, boundary or interior"),
+                )
             })?),
         };
         if captured != capturer.is_some() || captured != capture_location.is_some() {
@@ -171,14 +174,13 @@ pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, Recor
                 "captured, capturer and capture_location disagree (a captured game names both, an escape neither)",
             ));
         }
-        rows.push(GameRow {
-            seed,
-            outcome: Outcome { steps, captured, capturer, capture_location },
-            line,
-        });
+        rows.push(GameRow { seed, outcome: Outcome { steps, captured, capturer, capture_location }, line });
     }
     Ok(rows)
 }
+
+/// One game's rows of `trajectories.csv`: its positions and moves, flat as in `GameRecord`.
+pub(crate) type Trajectory = (Vec<Pos>, Vec<Move>);
 
 /// Reads `trajectories.csv` into per-game positions and moves, checking that the rows are
 /// exactly those `rows` announce, in order.
@@ -186,7 +188,7 @@ pub(crate) fn read_trajectories(
     path: &Path,
     game: &Game,
     rows: &[GameRow],
-) -> Result<Vec<(Vec<Pos>, Vec<Move>)>, RecordError> {
+) -> Result<Vec<Trajectory>, RecordError> {
     let mut r = reader(path)?;
     check_header(path, &mut r, &TRAJECTORIES_HEADER)?;
     let n = game.n_agents();
@@ -204,7 +206,9 @@ pub(crate) fn read_trajectories(
                     return Err(RecordError::invalid(
                         path,
                         Some(last_line + 1),
-                        format!("ends early: game {g} needs rows up to step {steps}, but the file stops at step {t} (truncated?)"),
+                        format!(
+                            "ends early: game {g} needs rows up to step {steps}, but the file stops at step {t} (truncated?)"
+                        ),
                     ));
                 };
                 let rec = rec.map_err(|e| csv_err(path, e))?;
@@ -219,12 +223,19 @@ pub(crate) fn read_trajectories(
                     return Err(RecordError::invalid(
                         path,
                         Some(line),
-                        format!("expected game {g} step {t} agent {id}, found game {} step {} agent {}", here.0, here.1, here.2),
+                        format!(
+                            "expected game {g} step {t} agent {id}, found game {} step {} agent {}",
+                            here.0, here.1, here.2
+                        ),
                     ));
                 }
                 let role = game.role(a).name();
                 if &rec[3] != role {
-                    return Err(RecordError::invalid(path, Some(line), format!("role of {id} must be '{role}', found '{}'", &rec[3])));
+                    return Err(RecordError::invalid(
+                        path,
+                        Some(line),
+                        format!("role of {id} must be '{role}', found '{}'", &rec[3]),
+                    ));
                 }
                 let x: i32 = field(path, line, &rec, 4, "x")?;
                 let y: i32 = field(path, line, &rec, 5, "y")?;
@@ -232,10 +243,18 @@ pub(crate) fn read_trajectories(
                 let m = &rec[6];
                 if t < steps {
                     moves.push(Move::from_name(m).ok_or_else(|| {
-                        RecordError::invalid(path, Some(line), format!("move '{m}' is not one of stay, up, down, left, right"))
+                        RecordError::invalid(
+                            path,
+                            Some(line),
+                            format!("move '{m}' is not one of stay, up, down, left, right"),
+                        )
                     })?);
                 } else if !m.is_empty() {
-                    return Err(RecordError::invalid(path, Some(line), format!("the last step of game {g} has move '{m}'; it must be empty")));
+                    return Err(RecordError::invalid(
+                        path,
+                        Some(line),
+                        format!("the last step of game {g} has move '{m}'; it must be empty"),
+                    ));
                 }
             }
         }
@@ -243,7 +262,11 @@ pub(crate) fn read_trajectories(
     }
     if let Some(rec) = records.next() {
         let line = rec.ok().and_then(|r| r.position().map(|p| p.line()));
-        return Err(RecordError::invalid(path, line, format!("has rows beyond the {} games of games.csv", rows.len())));
+        return Err(RecordError::invalid(
+            path,
+            line,
+            format!("has rows beyond the {} games of games.csv", rows.len()),
+        ));
     }
     Ok(out)
 }

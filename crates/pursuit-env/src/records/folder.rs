@@ -67,7 +67,12 @@ pub fn write_folder(dir: &Path, set: &RecordSet, options: WriteOptions) -> Resul
     Ok(summary)
 }
 
-fn write_files(dir: &Path, game: &Game, set: &RecordSet, options: WriteOptions) -> Result<Summary, RecordError> {
+fn write_files(
+    dir: &Path,
+    game: &Game,
+    set: &RecordSet,
+    options: WriteOptions,
+) -> Result<Summary, RecordError> {
     csv_tables::write_trajectories(&dir.join("trajectories.csv"), game, &set.games)?;
     csv_tables::write_games(&dir.join("games.csv"), game, &set.games)?;
     if options.parquet {
@@ -96,9 +101,10 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
-    let config: FolderConfig =
-        toml::from_str(&text).map_err(|e| RecordError::invalid(&path, None, e.to_string().trim().to_owned()))?;
-    let game = config.game.clone().validate().map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
+    let config: FolderConfig = toml::from_str(&text)
+        .map_err(|e| RecordError::invalid(&path, None, e.to_string().trim().to_owned()))?;
+    let game =
+        config.game.clone().validate().map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
 
     let games_path = dir.join("games.csv");
     let rows = csv_tables::read_games(&games_path, &game)?;
@@ -114,7 +120,8 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
     let mut games = Vec::with_capacity(rows.len());
     let mut first_line = 2; // header is line 1
     for (g, (row, (positions, moves))) in rows.iter().zip(tables).enumerate() {
-        let record = GameRecord { seed: row.seed, n_agents: game.n_agents(), positions, moves, outcome: row.outcome };
+        let record =
+            GameRecord { seed: row.seed, n_agents: game.n_agents(), positions, moves, outcome: row.outcome };
         replay(&game, g, &record, row, first_line, &traj_path, &games_path)?;
         first_line += record.positions.len() as u64;
         games.push(record);
@@ -125,8 +132,8 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
-    let stored: Summary =
-        serde_json::from_str(&text).map_err(|e| RecordError::invalid(&path, Some(e.line() as u64), e.to_string()))?;
+    let stored: Summary = serde_json::from_str(&text)
+        .map_err(|e| RecordError::invalid(&path, Some(e.line() as u64), e.to_string()))?;
     let actual = Summary::of(&config.game, &games);
     if stored != actual {
         return Err(RecordError::invalid(
@@ -161,7 +168,10 @@ fn replay(
             return Err(RecordError::invalid(
                 traj_path,
                 Some(line_of(t, 0)),
-                format!("game {g} is over at step {t} by the rules, but its rows go on to step {}", record.steps()),
+                format!(
+                    "game {g} is over at step {t} by the rules, but its rows go on to step {}",
+                    record.steps()
+                ),
             ));
         }
         game.step(&mut state, record.moves_at(t));
@@ -184,7 +194,10 @@ fn replay(
         return Err(RecordError::invalid(
             games_path,
             Some(row.line),
-            format!("game {g} stops at step {} but is not over by the rules (no capture, max_steps not reached)", record.steps()),
+            format!(
+                "game {g} stops at step {} but is not over by the rules (no capture, max_steps not reached)",
+                record.steps()
+            ),
         ));
     }
     let expected = Outcome::of(game, &state);

@@ -111,12 +111,9 @@ pub(crate) fn write_games(path: &Path, game: &Game, games: &[GameRecord]) -> Res
 }
 
 /// Writes `trajectories.parquet`.
-pub(crate) fn write_trajectories(
-    path: &Path,
-    game: &Game,
-    games: &[GameRecord],
-) -> Result<(), RecordError> {
-    let ids: Vec<ByteArray> = (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect();
+pub(crate) fn write_trajectories(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
+    let ids: Vec<ByteArray> =
+        (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect();
     let roles: Vec<ByteArray> = (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect();
     let rows: usize = games.iter().map(|g| g.positions.len()).sum();
     let mut cols = (
