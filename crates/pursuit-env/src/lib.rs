@@ -107,6 +107,7 @@
 //! # Ok::<(), pursuit_env::ConfigError>(())
 //! ```
 
+pub mod atomic;
 pub mod bench;
 pub mod config;
 pub mod game;

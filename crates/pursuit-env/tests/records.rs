@@ -22,8 +22,8 @@ fn tiny_config() -> GameConfig {
 
 fn play_set(config: &GameConfig, pursuers: &str, evader: &str, games: usize, seed: u64) -> RecordSet {
     let game = config.clone().validate().unwrap();
-    let p = pursuers.parse::<PlayerSpec>().unwrap().build(Side::Pursuers);
-    let e = evader.parse::<PlayerSpec>().unwrap().build(Side::Evader);
+    let p = pursuers.parse::<PlayerSpec>().unwrap().build_scripted(Side::Pursuers).unwrap();
+    let e = evader.parse::<PlayerSpec>().unwrap().build_scripted(Side::Evader).unwrap();
     RecordSet {
         run: RunInfo { pursuers: pursuers.into(), evader: evader.into(), seed, games },
         game: config.clone(),

@@ -78,10 +78,16 @@ pub enum PlayerSpec {
     Random,
     /// `greedy`: the greedy pursuer or greedy evader of SPEC section 2.
     Greedy,
+    /// `optimal`: the exact solver's optimal pursuers (from `V+`) or optimal evader (from
+    /// `V-`); built by `pursuit-solver`.
+    Optimal,
+    /// `best-response`: the evader's exact best response to the pursuers it meets (which must
+    /// be deterministic); built by `pursuit-solver`.
+    BestResponse,
 }
 
 /// The player kinds [`PlayerSpec`] accepts, for error messages.
-pub const PLAYER_KINDS: &str = "random, greedy";
+pub const PLAYER_KINDS: &str = "random, greedy, optimal, best-response";
 
 /// A player name that [`PlayerSpec`] does not accept.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
@@ -110,6 +116,8 @@ impl FromStr for PlayerSpec {
         let spec = match kind {
             "random" => PlayerSpec::Random,
             "greedy" => PlayerSpec::Greedy,
+            "optimal" => PlayerSpec::Optimal,
+            "best-response" => PlayerSpec::BestResponse,
             _ => return Err(PlayerSpecError::Unknown(s.to_owned())),
         };
         if let Some(arg) = arg {
@@ -124,17 +132,21 @@ impl fmt::Display for PlayerSpec {
         f.write_str(match self {
             PlayerSpec::Random => "random",
             PlayerSpec::Greedy => "greedy",
+            PlayerSpec::Optimal => "optimal",
+            PlayerSpec::BestResponse => "best-response",
         })
     }
 }
 
 impl PlayerSpec {
-    /// Builds the scripted player of this spec for `side`.
-    pub fn build(&self, side: Side) -> Box<dyn Policy> {
+    /// Builds the scripted player of this spec for `side`; `None` for the players that other
+    /// crates build (`optimal`, `best-response`).
+    pub fn build_scripted(&self, side: Side) -> Option<Box<dyn Policy>> {
         match (self, side) {
-            (PlayerSpec::Random, side) => Box::new(RandomPlayer::new(side)),
-            (PlayerSpec::Greedy, Side::Pursuers) => Box::new(GreedyPursuers),
-            (PlayerSpec::Greedy, Side::Evader) => Box::new(GreedyEvader),
+            (PlayerSpec::Random, side) => Some(Box::new(RandomPlayer::new(side))),
+            (PlayerSpec::Greedy, Side::Pursuers) => Some(Box::new(GreedyPursuers)),
+            (PlayerSpec::Greedy, Side::Evader) => Some(Box::new(GreedyEvader)),
+            (PlayerSpec::Optimal | PlayerSpec::BestResponse, _) => None,
         }
     }
 }
@@ -145,12 +157,12 @@ mod tests {
 
     #[test]
     fn player_names_parse_and_print() {
-        for name in ["random", "greedy"] {
+        for name in ["random", "greedy", "optimal", "best-response"] {
             assert_eq!(name.parse::<PlayerSpec>().unwrap().to_string(), name);
         }
         let err = "smart".parse::<PlayerSpec>().unwrap_err();
         assert!(err.to_string().contains("unknown player 'smart'"), "{err}");
-        assert!(err.to_string().contains("random, greedy"), "{err}");
+        assert!(err.to_string().contains("random, greedy, optimal, best-response"), "{err}");
         assert!(matches!("greedy:x".parse::<PlayerSpec>(), Err(PlayerSpecError::UnexpectedArgument { .. })));
     }
 }

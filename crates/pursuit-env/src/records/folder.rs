@@ -6,7 +6,7 @@ use super::{FolderConfig, RecordError, RecordSet, parquet_tables};
 use crate::game::{Game, State, Status};
 use crate::record::{GameRecord, Outcome};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// How [`write_folder`] treats an existing folder, and which files it writes.
 #[derive(Clone, Copy, Debug)]
@@ -23,12 +23,6 @@ impl Default for WriteOptions {
     }
 }
 
-/// A hidden sibling of `dir` for work in progress: `.{name}.{tag}-{pid}`.
-fn sibling(dir: &Path, tag: &str) -> PathBuf {
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    dir.with_file_name(format!(".{name}.{tag}-{}", std::process::id()))
-}
-
 /// Writes `set` as the folder `dir` and returns its summary. Every file is written into a
 /// temporary sibling folder that is renamed to `dir` only when complete.
 pub fn write_folder(dir: &Path, set: &RecordSet, options: WriteOptions) -> Result<Summary, RecordError> {
@@ -40,30 +34,15 @@ pub fn write_folder(dir: &Path, set: &RecordSet, options: WriteOptions) -> Resul
     if dir.exists() && !options.overwrite {
         return Err(RecordError::AlreadyExists(dir.to_owned()));
     }
-    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-        fs::create_dir_all(parent).map_err(RecordError::io(parent))?;
-    }
-    let tmp = sibling(dir, "tmp");
-    if tmp.exists() {
-        fs::remove_dir_all(&tmp).map_err(RecordError::io(&tmp))?;
-    }
-    fs::create_dir(&tmp).map_err(RecordError::io(&tmp))?;
-    let written = write_files(&tmp, &game, set, options);
-    let summary = match written {
+    let tmp = crate::atomic::begin(dir).map_err(RecordError::io(dir))?;
+    let summary = match write_files(&tmp, &game, set, options) {
         Ok(s) => s,
         Err(e) => {
-            let _ = fs::remove_dir_all(&tmp);
+            crate::atomic::abandon(&tmp);
             return Err(e);
         }
     };
-    if dir.exists() {
-        let old = sibling(dir, "old");
-        fs::rename(dir, &old).map_err(RecordError::io(dir))?;
-        fs::rename(&tmp, dir).map_err(RecordError::io(dir))?;
-        fs::remove_dir_all(&old).map_err(RecordError::io(&old))?;
-    } else {
-        fs::rename(&tmp, dir).map_err(RecordError::io(dir))?;
-    }
+    crate::atomic::commit(&tmp, dir).map_err(RecordError::io(dir))?;
     Ok(summary)
 }
 

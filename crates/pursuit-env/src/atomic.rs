@@ -1,0 +1,43 @@
+//! Writing a folder so that a killed run leaves nothing half-written: fill a hidden temporary
+//! sibling, then rename it into place. Used by every command that writes a results folder.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// A hidden sibling of `dir` for work in progress: `.{name}.{tag}-{pid}`.
+pub fn sibling(dir: &Path, tag: &str) -> PathBuf {
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    dir.with_file_name(format!(".{name}.{tag}-{}", std::process::id()))
+}
+
+/// Creates a fresh, empty temporary sibling of `dir` (and `dir`'s parent if needed).
+pub fn begin(dir: &Path) -> io::Result<PathBuf> {
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent)?;
+    }
+    let tmp = sibling(dir, "tmp");
+    if tmp.exists() {
+        fs::remove_dir_all(&tmp)?;
+    }
+    fs::create_dir(&tmp)?;
+    Ok(tmp)
+}
+
+/// Moves the completed temporary folder `tmp` to `dir`, replacing an existing `dir` (which is
+/// removed only once the new one is in place).
+pub fn commit(tmp: &Path, dir: &Path) -> io::Result<()> {
+    if dir.exists() {
+        let old = sibling(dir, "old");
+        fs::rename(dir, &old)?;
+        fs::rename(tmp, dir)?;
+        fs::remove_dir_all(&old)
+    } else {
+        fs::rename(tmp, dir)
+    }
+}
+
+/// Removes an abandoned temporary folder, ignoring errors (used on the failure path).
+pub fn abandon(tmp: &Path) {
+    let _ = fs::remove_dir_all(tmp);
+}

@@ -1,0 +1,94 @@
+//! # Exact solver of the grid pursuit-evasion game
+//!
+//! Beyond the paper (SPEC section 7): on a bounded grid the game is small enough to solve
+//! exactly. For every state (pursuers' cells, evader's cell) the solver computes, by retrograde
+//! dynamic programming ([`solve()`]):
+//!
+//! - `V+`, the guaranteed capture time when the pursuers commit to their joint move first and
+//!   the evader answers knowing it (`min` over pursuer moves of `max` over evader moves), and
+//! - `V-`, the capture time when the evader commits first (`max` of `min`),
+//!
+//! in rounds, with `V = 0` exactly on captured states and [`UNREACHABLE`] where the evader can
+//! avoid capture forever. `V- <= V+` everywhere: committing first can only hurt.
+//!
+//! From them come the players ([`players`]): optimal pursuers (greedy on `V+`, so capture comes
+//! within `V+` rounds against every evader), the optimal evader (greedy on `V-`, so capture
+//! takes at least `V-` rounds against every pursuer team), and the best-response evader to any
+//! deterministic pursuer policy (dynamic programming over the evader's induced problem within
+//! `max_steps`). [`exploit`] measures a pursuer team against its best response and against `V+`.
+//!
+//! Pursuers are interchangeable, so the tables hold one entry per *placement* (multiset of
+//! pursuer cells) rather than per ordered tuple: half the states for two pursuers.
+
+pub mod exploit;
+pub mod output;
+pub mod players;
+pub mod solve;
+pub mod space;
+
+pub use solve::{Order, UNREACHABLE};
+pub use space::Space;
+
+use pursuit_env::{Boundary, Game, Pos};
+use std::time::Instant;
+use thiserror::Error;
+
+/// Why a game cannot be solved.
+#[derive(Debug, Error)]
+pub enum SolveError {
+    /// The state space is infinite.
+    #[error("the exact solver needs a bounded grid (game.boundary = \"bounded\"), not \"{0}\"")]
+    Unbounded(Boundary),
+    /// Too many pursuer placements for memory.
+    #[error("the game has {placements} pursuer placements, more than the solver's limit of {limit}")]
+    TooLarge {
+        /// Placements of the game.
+        placements: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// A policy that is not a function of the state was given where one is needed.
+    #[error("the best response needs a deterministic pursuer policy; '{0}' is not one")]
+    NotDeterministic(String),
+    /// A player was asked to play a side it cannot.
+    #[error("{0}")]
+    WrongSide(String),
+}
+
+/// Both values of every state of a game.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// The state space the values index.
+    pub space: Space,
+    /// `V+[placement * n_cells + e]`.
+    pub v_upper: Vec<u16>,
+    /// `V-[placement * n_cells + e]`.
+    pub v_lower: Vec<u16>,
+    /// Sweeps until the upper sets stopped growing.
+    pub sweeps_upper: u32,
+    /// Sweeps until the lower sets stopped growing.
+    pub sweeps_lower: u32,
+    /// Wall time of the solve, seconds.
+    pub seconds: f64,
+}
+
+impl Solution {
+    /// `(V+, V-)` of the state with these positions (pursuers, then the evader).
+    ///
+    /// # Panics
+    /// If an agent is not on a free cell.
+    pub fn value(&self, positions: &[Pos]) -> (u16, u16) {
+        let (p, e) = self.space.state_of(positions).expect("agents on free cells");
+        let i = p * self.space.n_cells() + e as usize;
+        (self.v_upper[i], self.v_lower[i])
+    }
+}
+
+/// Solves `game`: both values of every state.
+pub fn solve(game: &Game) -> Result<Solution, SolveError> {
+    let t0 = Instant::now();
+    let space = Space::new(game)?;
+    let (v_upper, sweeps_upper) = solve::values(&space, Order::PursuersFirst);
+    let (v_lower, sweeps_lower) = solve::values(&space, Order::EvaderFirst);
+    Ok(Solution { space, v_upper, v_lower, sweeps_upper, sweeps_lower, seconds: t0.elapsed().as_secs_f64() })
+}

@@ -1,0 +1,198 @@
+//! The finite state space of a bounded game: free cells, pursuer placements up to
+//! interchangeability, and the move tables every sweep of the solver reads.
+
+use crate::SolveError;
+use pursuit_env::{Boundary, Game, Move, Pos};
+
+/// Binomial coefficient `C(n, k)` (0 when `k > n`), saturating.
+fn binom(n: u64, k: u64) -> u64 {
+    if k > n {
+        return 0;
+    }
+    let k = k.min(n - k);
+    let mut r: u64 = 1;
+    for i in 0..k {
+        r = r.saturating_mul(n - i) / (i + 1);
+    }
+    r
+}
+
+/// The most pursuer placements the solver accepts (tables grow with them).
+pub const MAX_PLACEMENTS: u64 = 1 << 22;
+
+/// The state space: a state is a *placement* of the pursuers (a multiset of free cells, since
+/// pursuers are interchangeable and the values do not depend on their order) and the evader's
+/// free cell.
+#[derive(Clone, Debug)]
+pub struct Space {
+    /// Free cells in row-major order; cells are referred to by their index here.
+    pub cells: Vec<Pos>,
+    /// `cell_of[y * width + x]`: index of a free cell, `u16::MAX` for a blocked one.
+    cell_of: Vec<u16>,
+    width: i32,
+    /// Number of pursuers.
+    pub n: usize,
+    /// Number of placements, `C(cells + n - 1, n)`.
+    pub placements: usize,
+    /// `u64` words per bit set over the evader's cells.
+    pub words: usize,
+    /// `evader_dest[e * 5 + m]`: the evader's cell after move `m` from cell `e`.
+    pub evader_dest: Vec<u16>,
+    /// The distinct placements one joint pursuer move can reach from each placement, in CSR
+    /// form: `succ[succ_start[p]..succ_start[p + 1]]`.
+    pub succ_start: Vec<u32>,
+    /// See `succ_start`.
+    pub succ: Vec<u32>,
+    /// `captured[p * words..][e]`: some pursuer of placement `p` is within the capture radius of
+    /// cell `e`.
+    pub captured: Vec<u64>,
+}
+
+impl Space {
+    /// Builds the space of `game`. Needs a bounded grid.
+    pub fn new(game: &Game) -> Result<Self, SolveError> {
+        if game.config().boundary != Boundary::Bounded {
+            return Err(SolveError::Unbounded(game.config().boundary));
+        }
+        let cells: Vec<Pos> = game.free_cells().to_vec();
+        let n = game.n_pursuers();
+        let f = cells.len();
+        let placements = binom((f + n - 1) as u64, n as u64);
+        if placements > MAX_PLACEMENTS {
+            return Err(SolveError::TooLarge { placements, limit: MAX_PLACEMENTS });
+        }
+        let placements = placements as usize;
+        let width = game.width();
+        let mut cell_of = vec![u16::MAX; (game.width() * game.height()) as usize];
+        for (i, p) in cells.iter().enumerate() {
+            cell_of[(p.y * width + p.x) as usize] = i as u16;
+        }
+        let mut space = Space {
+            cells,
+            cell_of,
+            width,
+            n,
+            placements,
+            words: f.div_ceil(64),
+            evader_dest: Vec::new(),
+            succ_start: Vec::new(),
+            succ: Vec::new(),
+            captured: Vec::new(),
+        };
+        let ev = game.evader();
+        space.evader_dest = (0..f)
+            .flat_map(|e| Move::ALL.map(|m| space.cell(game.moved_agent(ev, space.cells[e], m))))
+            .collect();
+
+        // Successor placements and capture sets, placement by placement.
+        let mut members = vec![0u16; n];
+        let mut next = vec![0u16; n];
+        let joint = 5usize.pow(n as u32);
+        space.succ_start.reserve(placements + 1);
+        space.captured = vec![0u64; placements * space.words];
+        let mut list = Vec::with_capacity(joint);
+        for p in 0..placements {
+            space.unrank(p, &mut members);
+            space.succ_start.push(space.succ.len() as u32);
+            list.clear();
+            for j in 0..joint {
+                let mut code = j;
+                for (k, &c) in members.iter().enumerate() {
+                    let m = Move::ALL[code % 5];
+                    code /= 5;
+                    next[k] = space.cell(game.moved_agent(k, space.cells[c as usize], m));
+                }
+                list.push(space.rank_unsorted(&mut next) as u32);
+            }
+            list.sort_unstable();
+            list.dedup();
+            space.succ.extend_from_slice(&list);
+            let bits = &mut space.captured[p * space.words..(p + 1) * space.words];
+            for e in 0..f {
+                if members.iter().any(|&c| game.within_capture(space.cells[c as usize], space.cells[e])) {
+                    bits[e / 64] |= 1 << (e % 64);
+                }
+            }
+        }
+        space.succ_start.push(space.succ.len() as u32);
+        Ok(space)
+    }
+
+    /// Number of free cells.
+    pub fn n_cells(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// The index of the free cell `p`.
+    ///
+    /// # Panics
+    /// If `p` is not a free cell of the grid.
+    pub fn cell(&self, p: Pos) -> u16 {
+        let c = self.cell_of[(p.y * self.width + p.x) as usize];
+        assert!(c != u16::MAX, "{p} is not a free cell");
+        c
+    }
+
+    /// The index of the free cell `p`, if it is one.
+    pub fn try_cell(&self, p: Pos) -> Option<u16> {
+        let in_box =
+            p.x >= 0 && p.y >= 0 && p.x < self.width && (p.y * self.width + p.x) < self.cell_of.len() as i32;
+        in_box.then(|| self.cell_of[(p.y * self.width + p.x) as usize]).filter(|&c| c != u16::MAX)
+    }
+
+    /// The placement index of pursuer cells in any order (sorted in place).
+    ///
+    /// Placements are ranked in the combinatorial number system: the sorted cells
+    /// `c_1 <= ... <= c_n` become the distinct `d_i = c_i + i`, ranked `sum C(d_i, i + 1)`.
+    pub fn rank_unsorted(&self, members: &mut [u16]) -> usize {
+        members.sort_unstable();
+        members.iter().enumerate().map(|(i, &c)| binom(u64::from(c) + i as u64, i as u64 + 1) as usize).sum()
+    }
+
+    /// The sorted pursuer cells of placement `rank`.
+    pub fn unrank(&self, mut rank: usize, members: &mut [u16]) {
+        for i in (0..self.n).rev() {
+            // The largest d with C(d, i + 1) <= rank.
+            let k = i as u64 + 1;
+            let mut d = i as u64;
+            while binom(d + 1, k) as usize <= rank {
+                d += 1;
+            }
+            rank -= binom(d, k) as usize;
+            members[i] = (d - i as u64) as u16;
+        }
+    }
+
+    /// The placement index and evader cell of a state given as positions (pursuers, then the
+    /// evader), or `None` if some agent is not on a free cell.
+    pub fn state_of(&self, positions: &[Pos]) -> Option<(usize, u16)> {
+        let mut members: Vec<u16> =
+            positions[..self.n].iter().map(|&p| self.try_cell(p)).collect::<Option<_>>()?;
+        let e = self.try_cell(positions[self.n])?;
+        Some((self.rank_unsorted(&mut members), e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pursuit_env::GameConfig;
+
+    #[test]
+    fn ranks_are_a_bijection() {
+        for n in 1..=3u32 {
+            let game =
+                GameConfig { width: 4, height: 3, n_pursuers: n, capture_radius: 0, ..GameConfig::default() }
+                    .validate()
+                    .unwrap();
+            let space = Space::new(&game).unwrap();
+            assert_eq!(space.placements as u64, binom(12 + u64::from(n) - 1, u64::from(n)));
+            let mut m = vec![0u16; n as usize];
+            for r in 0..space.placements {
+                space.unrank(r, &mut m);
+                assert!(m.windows(2).all(|w| w[0] <= w[1]));
+                assert_eq!(space.rank_unsorted(&mut m.clone()), r);
+            }
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! The exact solver against a brute-force minimax, and the guarantees of its players.
+
+use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
+use pursuit_env::seed::{Stream, game_seed, stream_rng};
+use pursuit_env::{Game, GameConfig, Move, Policy, Pos, Rect, Side, play_from};
+use pursuit_solver::players::{BestResponse, OptimalEvader, OptimalPursuers};
+use pursuit_solver::{UNREACHABLE, solve};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Plain recursion with memoisation, written from the definitions and the game's own move
+/// rules (no shared tables with the solver): whether capture is forced within `k` rounds.
+struct Brute<'a> {
+    game: &'a Game,
+    upper: bool,
+    memo: HashMap<(Vec<Pos>, u32), bool>,
+}
+
+impl Brute<'_> {
+    fn captured(&self, s: &[Pos]) -> bool {
+        let e = s[s.len() - 1];
+        s[..s.len() - 1].iter().any(|&p| self.game.within_capture(p, e))
+    }
+
+    fn after(&self, s: &[Pos], pm: (Move, Move), em: Move) -> Vec<Pos> {
+        vec![
+            self.game.moved_agent(0, s[0], pm.0),
+            self.game.moved_agent(1, s[1], pm.1),
+            self.game.moved_agent(2, s[2], em),
+        ]
+    }
+
+    fn won(&mut self, s: &[Pos], k: u32) -> bool {
+        if self.captured(s) {
+            return true;
+        }
+        if k == 0 {
+            return false;
+        }
+        if let Some(&v) = self.memo.get(&(s.to_vec(), k)) {
+            return v;
+        }
+        let joint: Vec<(Move, Move)> = Move::ALL.iter().flat_map(|&a| Move::ALL.map(|b| (a, b))).collect();
+        let v = if self.upper {
+            joint.iter().any(|&pm| Move::ALL.iter().all(|&em| self.won(&self.after(s, pm, em), k - 1)))
+        } else {
+            Move::ALL.iter().all(|&em| joint.iter().any(|&pm| self.won(&self.after(s, pm, em), k - 1)))
+        };
+        self.memo.insert((s.to_vec(), k), v);
+        v
+    }
+
+    fn value(&mut self, s: &[Pos], horizon: u32) -> u16 {
+        (0..=horizon).find(|&k| self.won(s, k)).map_or(UNREACHABLE, |k| k as u16)
+    }
+}
+
+fn all_states(game: &Game) -> Vec<Vec<Pos>> {
+    let cells = game.free_cells();
+    let mut out = Vec::new();
+    for &a in cells {
+        for &b in cells {
+            for &e in cells {
+                out.push(vec![a, b, e]);
+            }
+        }
+    }
+    out
+}
+
+fn agrees_with_brute_force(config: GameConfig) {
+    let game = config.validate().unwrap();
+    let solution = solve(&game).unwrap();
+    let horizon = 40;
+    let mut up = Brute { game: &game, upper: true, memo: HashMap::new() };
+    let mut low = Brute { game: &game, upper: false, memo: HashMap::new() };
+    let mut finite = 0;
+    for s in all_states(&game) {
+        let (vu, vl) = solution.value(&s);
+        assert_eq!(vu, up.value(&s, horizon), "V+ of {s:?}");
+        assert_eq!(vl, low.value(&s, horizon), "V- of {s:?}");
+        finite += usize::from(vu != UNREACHABLE);
+    }
+    assert!(finite > 0);
+}
+
+#[test]
+fn agrees_with_brute_force_on_3x3() {
+    agrees_with_brute_force(GameConfig { width: 3, height: 3, capture_radius: 0, ..GameConfig::default() });
+    agrees_with_brute_force(GameConfig { width: 3, height: 3, ..GameConfig::default() });
+}
+
+#[test]
+fn agrees_with_brute_force_on_4x4_with_an_obstacle() {
+    agrees_with_brute_force(GameConfig {
+        width: 4,
+        height: 4,
+        capture_radius: 0,
+        obstacles: vec![Rect { x: 0, y: 3, width: 1, height: 1 }],
+        ..GameConfig::default()
+    });
+}
+
+#[test]
+fn agrees_with_brute_force_on_a_non_square_grid_with_a_fast_evader() {
+    agrees_with_brute_force(GameConfig {
+        width: 5,
+        height: 3,
+        evader_speed: 2,
+        capture_radius: 0,
+        ..GameConfig::default()
+    });
+}
+
+fn paper_game() -> Game {
+    GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap()
+}
+
+#[test]
+fn lower_value_never_exceeds_upper_and_zero_is_exactly_capture() {
+    let game = paper_game();
+    let solution = solve(&game).unwrap();
+    let f = solution.space.n_cells();
+    let mut members = vec![0u16; 2];
+    for p in 0..solution.space.placements {
+        solution.space.unrank(p, &mut members);
+        for e in 0..f {
+            let (vu, vl) = (solution.v_upper[p * f + e], solution.v_lower[p * f + e]);
+            assert!(vl <= vu, "V- {vl} > V+ {vu}");
+            let ep = solution.space.cells[e];
+            let caught = members.iter().any(|&c| game.within_capture(solution.space.cells[c as usize], ep));
+            assert_eq!(vu == 0, caught);
+            assert_eq!(vl == 0, caught);
+        }
+    }
+}
+
+#[test]
+fn optimal_pursuers_capture_within_v_upper_against_every_evader() {
+    let game = paper_game();
+    let solution = Arc::new(solve(&game).unwrap());
+    let evaders: Vec<Box<dyn Policy>> = vec![
+        Box::new(RandomPlayer::new(Side::Evader)),
+        Box::new(GreedyEvader),
+        Box::new(OptimalEvader::new(solution.clone())),
+    ];
+    let mut pursuers = OptimalPursuers::new(solution.clone());
+    for seed in 0..60 {
+        let seed = game_seed(5, seed);
+        let start = game.reset(&mut stream_rng(seed, Stream::Start));
+        let (vu, vl) = solution.value(&start.positions);
+        for evader in &evaders {
+            let record = play_from(&game, start.clone(), &mut pursuers, evader.fresh().as_mut(), seed);
+            if vu != UNREACHABLE && u32::from(vu) <= game.config().max_steps {
+                assert!(record.outcome.captured, "{} escaped from V+ = {vu}", evader.name());
+                assert!(
+                    record.outcome.steps <= u32::from(vu),
+                    "{} took {} > V+ {vu}",
+                    evader.name(),
+                    record.outcome.steps
+                );
+            }
+            if evader.name() == "optimal" && record.outcome.captured {
+                assert!(record.outcome.steps >= u32::from(vl), "optimal evader caught before V-");
+            }
+        }
+    }
+}
+
+#[test]
+fn best_response_does_at_least_as_well_as_every_scripted_evader() {
+    let game = paper_game();
+    let greedy = GreedyPursuers;
+    let br = BestResponse::new(&game, &greedy).unwrap();
+    let scripted: Vec<Box<dyn Policy>> =
+        vec![Box::new(RandomPlayer::new(Side::Evader)), Box::new(GreedyEvader)];
+    // Escaping counts as surviving max_steps + 1 rounds.
+    let survival = |r: &pursuit_env::GameRecord| if r.outcome.captured { r.outcome.steps } else { u32::MAX };
+    let mut strictly_better = 0;
+    for seed in 0..100 {
+        let seed = game_seed(9, seed);
+        let start = game.reset(&mut stream_rng(seed, Stream::Start));
+        let best = play_from(&game, start.clone(), &mut GreedyPursuers, &mut br.clone(), seed);
+        assert_eq!(best.outcome.captured.then_some(best.outcome.steps), br.capture_time(&start.positions, 0));
+        for evader in &scripted {
+            let other = play_from(&game, start.clone(), &mut GreedyPursuers, evader.fresh().as_mut(), seed);
+            assert!(survival(&best) >= survival(&other), "best response worse than {}", evader.name());
+            strictly_better += usize::from(survival(&best) > survival(&other));
+        }
+    }
+    assert!(strictly_better > 50, "the best response should often beat the scripted evaders");
+}
+
+#[test]
+fn best_response_refuses_a_random_pursuer_and_unbounded_games_are_refused() {
+    let game = paper_game();
+    let err = BestResponse::new(&game, &RandomPlayer::new(Side::Pursuers)).err().unwrap();
+    assert!(err.to_string().contains("deterministic"), "{err}");
+    let free =
+        GameConfig { boundary: pursuit_env::Boundary::Free, ..GameConfig::default() }.validate().unwrap();
+    let err = solve(&free).err().unwrap();
+    assert!(err.to_string().contains("bounded"), "{err}");
+}
+
+#[test]
+fn the_solution_does_not_depend_on_the_thread_count() {
+    let game = paper_game();
+    let one =
+        rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| solve(&game).unwrap());
+    let two =
+        rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| solve(&game).unwrap());
+    assert_eq!(one.v_upper, two.v_upper);
+    assert_eq!(one.v_lower, two.v_lower);
+}
