@@ -1,6 +1,8 @@
 //! Analysis and figures of pursuit-evasion games.
 //!
-//! Now: [`render`], one game drawn in the paper's style as PNG and SVG. The action taxonomy,
+//! Now: [`render`], one game drawn in the paper's style as PNG and SVG, and [`figures`] of
+//! measured results. The action taxonomy,
 //! behaviours, clustering and strategies of the paper come in this crate too.
 
+pub mod figures;
 pub mod render;

@@ -43,7 +43,7 @@ pub fn agent_colour(game: &Game, agent: usize) -> RGBColor {
     if agent == game.evader() { EVADER_COLOUR } else { PURSUER_COLOURS[agent % PURSUER_COLOURS.len()] }
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let font: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");

@@ -2,12 +2,13 @@
 //! arguments, calls the libraries and writes artefacts.
 
 pub mod commands;
+pub mod players;
 pub mod progress;
 pub mod scenario;
 
 use clap::{Parser, Subcommand};
 
-/// Pursuit-evasion games on a grid: simulate, render and benchmark.
+/// Pursuit-evasion games on a grid: simulate, render, solve exactly, measure exploitability, benchmark.
 #[derive(Debug, Parser)]
 #[command(name = "pursuit", version, about, propagate_version = true)]
 pub struct Cli {
@@ -23,6 +24,10 @@ pub enum Command {
     Simulate(commands::simulate::Args),
     /// Draw one game of a folder as PNG and SVG, or as ASCII frames in the terminal.
     Render(commands::render::Args),
+    /// Solve a bounded game exactly: V+ and V- of every state.
+    Solve(commands::solve::Args),
+    /// Measure a pursuer team against its best-response evader and the exact optimum.
+    Exploit(commands::exploit::Args),
     /// Measure a hot path.
     Bench(commands::bench::Args),
 }
@@ -32,6 +37,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Render(args) => commands::render::run(args),
+        Command::Solve(args) => commands::solve::run(args),
+        Command::Exploit(args) => commands::exploit::run(args),
         Command::Bench(args) => commands::bench::run(args),
     }
 }

@@ -1,6 +1,5 @@
 //! `pursuit bench`: measure a hot path and print its rate.
 
-use super::ConfigArgs;
 use crate::scenario::Scenario;
 use pursuit_env::bench::EnvBench;
 use std::time::Instant;
@@ -31,21 +30,62 @@ pub enum What {
         #[arg(long, default_value_t = 5)]
         repeats: usize,
     },
+    /// The exact solver (V+ and V- of every state), on all cores: seconds.
+    Solve {
+        /// Scenario file (default: the paper's game).
+        #[arg(long, value_name = "FILE")]
+        config: Option<std::path::PathBuf>,
+        /// Override a setting (repeatable), e.g. `--set game.width=7 --set game.height=7`.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Measurements; the median is reported.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+    },
+}
+
+/// The game of an optional scenario file with overrides (default: the paper's game).
+fn game_of(config: Option<std::path::PathBuf>, set: Vec<String>) -> anyhow::Result<pursuit_env::Game> {
+    Ok(match config {
+        Some(path) => Scenario::load(&path, &set)?.1,
+        None => {
+            let scenario: Scenario = pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &set)?;
+            scenario.game.validate()?
+        }
+    })
 }
 
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.what {
+        What::Solve { config, set, repeats } => {
+            let game = game_of(config, set)?;
+            let mut times = Vec::new();
+            let mut last = None;
+            for _ in 0..repeats.max(1) {
+                let s = pursuit_solver::solve(&game)?;
+                times.push(s.seconds);
+                last = Some(s);
+            }
+            times.sort_by(f64::total_cmp);
+            let s = last.expect("at least one solve");
+            println!(
+                "solve {} x {} ({} pursuers, {} placements x {} cells, {} + {} sweeps), {} threads: {:.4} s (median of {})",
+                game.width(),
+                game.height(),
+                game.n_pursuers(),
+                s.space.placements,
+                s.space.n_cells(),
+                s.sweeps_upper,
+                s.sweeps_lower,
+                rayon::current_num_threads(),
+                times[times.len() / 2],
+                times.len()
+            );
+            Ok(())
+        }
         What::Env { config, set, rounds, repeats } => {
-            let game = match config {
-                Some(path) => Scenario::load(&path, &set)?.1,
-                None if set.is_empty() => pursuit_env::GameConfig::default().validate()?,
-                None => {
-                    let cfg = ConfigArgs { config: "<defaults>".into(), set };
-                    let scenario: Scenario = pursuit_env::load::parse("", &cfg.config, &cfg.set)?;
-                    scenario.game.validate()?
-                }
-            };
+            let game = game_of(config, set)?;
             let mut bench = EnvBench::new(game, 1);
             let agents = bench.n_agents();
             bench.run(rounds / 10); // warm up

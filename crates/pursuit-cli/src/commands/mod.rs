@@ -1,8 +1,10 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod exploit;
 pub mod render;
 pub mod simulate;
+pub mod solve;
 
 use clap::Args as ClapArgs;
 use std::path::PathBuf;

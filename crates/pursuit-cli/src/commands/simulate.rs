@@ -1,11 +1,11 @@
 //! `pursuit simulate`: play games between two players, in parallel, and write the folder.
 
 use super::ConfigArgs;
+use crate::players::{self, Players};
 use crate::progress;
 use crate::scenario::Scenario;
-use anyhow::Context;
 use pursuit_env::records::{self, WriteOptions};
-use pursuit_env::{PlayerSpec, RecordSet, RunInfo, Side, simulate};
+use pursuit_env::{RecordSet, RunInfo, simulate};
 use std::path::PathBuf;
 
 /// Arguments of `pursuit simulate`.
@@ -13,10 +13,10 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     config: ConfigArgs,
-    /// The pursuers' player: `random` or `greedy`.
+    /// The pursuers' player: `random`, `greedy` or `optimal`.
     #[arg(long, default_value = "greedy")]
     pursuers: String,
-    /// The evader's player: `random` or `greedy`.
+    /// The evader's player: `random`, `greedy`, `optimal` or `best-response`.
     #[arg(long, default_value = "random")]
     evader: String,
     /// Number of games.
@@ -42,8 +42,6 @@ pub struct Args {
 /// Runs `pursuit simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (scenario, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    let pursuers: PlayerSpec = args.pursuers.parse().context("--pursuers")?;
-    let evader: PlayerSpec = args.evader.parse().context("--evader")?;
     if args.out.exists() && !args.overwrite {
         anyhow::bail!(
             "--out {} already exists (choose another folder or pass --overwrite)",
@@ -51,7 +49,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let seed = args.seed.unwrap_or(scenario.seed);
-    let (p, e) = (pursuers.build(Side::Pursuers), evader.build(Side::Evader));
+    let Players { pursuers: p, evader: e } = players::build(&game, &args.pursuers, &args.evader)?;
     let bar = progress::bar(args.games as u64, "simulate", "games");
     let play = || simulate(&game, p.as_ref(), e.as_ref(), args.games, seed, &|| bar.inc(1));
     let games = match args.threads {
@@ -60,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     bar.finish_and_clear();
     let set = RecordSet {
-        run: RunInfo { pursuers: pursuers.to_string(), evader: evader.to_string(), seed, games: args.games },
+        run: RunInfo { pursuers: p.name(), evader: e.name(), seed, games: args.games },
         game: scenario.game,
         games,
     };
@@ -71,8 +69,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!(
         "{} games, {} vs {}: success {:.1}%, mean capture {mean} steps (corner {}, boundary {}, interior {}) -> {}",
         summary.games,
-        pursuers,
-        evader,
+        p.name(),
+        e.name(),
         100.0 * summary.success_rate,
         loc.corner,
         loc.boundary,

@@ -1,0 +1,62 @@
+//! `pursuit solve`: the exact values of every state of a bounded game.
+
+use super::ConfigArgs;
+use crate::scenario::Scenario;
+use anyhow::Context;
+use pursuit_env::atomic;
+use pursuit_solver::output::{self, SolveSummary};
+use std::path::PathBuf;
+
+/// Arguments of `pursuit solve`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    config: ConfigArgs,
+    /// Output folder: values.csv (grids up to 8 x 8), values.bin, summary.json.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Replace an existing output folder.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// Runs `pursuit solve`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (_, game) = Scenario::load(&args.config.config, &args.config.set)?;
+    if args.out.exists() && !args.overwrite {
+        anyhow::bail!(
+            "--out {} already exists (choose another folder or pass --overwrite)",
+            args.out.display()
+        );
+    }
+    let solution = pursuit_solver::solve(&game)?;
+    let summary: SolveSummary = output::summarize(&game, &solution);
+    let tmp = atomic::begin(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let written = (|| -> anyhow::Result<()> {
+        if output::writes_csv(&game) {
+            output::write_values_csv(&tmp.join("values.csv"), &solution).context("writing values.csv")?;
+        }
+        output::write_values_bin(&tmp.join("values.bin"), &game, &solution).context("writing values.bin")?;
+        let mut text = serde_json::to_string_pretty(&summary)?;
+        text.push('\n');
+        std::fs::write(tmp.join("summary.json"), text).context("writing summary.json")?;
+        Ok(())
+    })();
+    if let Err(e) = written {
+        atomic::abandon(&tmp);
+        return Err(e);
+    }
+    atomic::commit(&tmp, &args.out).with_context(|| format!("moving results into {}", args.out.display()))?;
+    println!(
+        "solved {} states ({} placements) in {:.2} s: max V+ {}, mean V+ {:.2}, capture guaranteed within {} rounds from {:.1}% of random starts -> {}",
+        summary.states,
+        summary.placements,
+        solution.seconds,
+        summary.max_v_upper,
+        summary.mean_v_upper,
+        game.config().max_steps,
+        100.0 * summary.guaranteed_share,
+        args.out.display()
+    );
+    Ok(())
+}
