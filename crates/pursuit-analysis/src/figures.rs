@@ -1,6 +1,6 @@
 //! Figures of measured results.
 
-use crate::render::{RenderError, register_font};
+use crate::figure::{Figure, RenderError, save};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -14,16 +14,23 @@ pub fn capture_vs_optimum(
     png: &Path,
     svg: &Path,
 ) -> Result<(), RenderError> {
-    register_font();
-    let err = |path: &Path| {
-        let path = path.display().to_string();
-        move |message: String| RenderError::Draw { path: path.clone(), message }
-    };
-    draw_capture(&BitMapBackend::new(png, (720, 640)).into_drawing_area(), points, max_steps, title)
-        .map_err(err(png))?;
-    draw_capture(&SVGBackend::new(svg, (720, 640)).into_drawing_area(), points, max_steps, title)
-        .map_err(err(svg))?;
-    Ok(())
+    save(&CaptureVsOptimum { points, max_steps, title }, png, svg)
+}
+
+struct CaptureVsOptimum<'a> {
+    points: &'a [(u16, Option<u32>)],
+    max_steps: u32,
+    title: &'a str,
+}
+
+impl Figure for CaptureVsOptimum<'_> {
+    fn size(&self) -> (u32, u32) {
+        (720, 640)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+        draw_capture(root, self.points, self.max_steps, self.title)
+    }
 }
 
 fn draw_capture<DB: DrawingBackend>(
@@ -90,7 +97,7 @@ fn draw_capture<DB: DrawingBackend>(
         .position(SeriesLabelPosition::UpperLeft)
         .draw()
         .map_err(e)?;
-    root.present().map_err(e)
+    Ok(())
 }
 
 #[cfg(test)]

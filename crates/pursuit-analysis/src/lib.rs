@@ -4,5 +4,6 @@
 //! measured results. The action taxonomy,
 //! behaviours, clustering and strategies of the paper come in this crate too.
 
+pub mod figure;
 pub mod figures;
 pub mod render;

@@ -1,30 +1,12 @@
 //! One game drawn as the paper draws its trajectories (Figs. 9-17): the grid, its walls and
 //! obstacles, each agent's path with a start mark (circle) and an end mark (square), a legend,
 //! and the capture point (a ring on the evader's last cell).
-//!
-//! Text in PNG files uses DejaVu Sans, embedded in the binary (`assets/fonts`), so figures look
-//! the same on a machine without fonts; SVG files leave text to the viewer's fonts.
 
+use crate::figure::{Figure, RenderError, save};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use pursuit_env::{Boundary, Game, GameRecord, Pos};
 use std::path::Path;
-use std::sync::Once;
-use thiserror::Error;
-
-/// A figure that could not be drawn or written.
-#[derive(Debug, Error)]
-pub enum RenderError {
-    /// The drawing backend failed (for example, the file could not be written).
-    #[error("cannot draw {path}: {message}")]
-    Draw {
-        /// The output file.
-        path: String,
-        /// The backend's message.
-        message: String,
-    },
-}
 
 /// Pursuer colours in agent order (then repeating); the evader is green.
 pub const PURSUER_COLOURS: [RGBColor; 6] = [
@@ -43,17 +25,28 @@ pub fn agent_colour(game: &Game, agent: usize) -> RGBColor {
     if agent == game.evader() { EVADER_COLOUR } else { PURSUER_COLOURS[agent % PURSUER_COLOURS.len()] }
 }
 
-pub(crate) fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        let font: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-        // The embedded font is known to be valid; a failure would only lose the text.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, font);
-    });
-}
-
 /// Width and height of a rendering in pixels.
 pub const SIZE: (u32, u32) = (900, 720);
+
+/// One game of a set, with its title, as a [`Figure`].
+pub struct GameFigure<'a> {
+    /// The rules.
+    pub game: &'a Game,
+    /// The game.
+    pub record: &'a GameRecord,
+    /// The caption.
+    pub title: &'a str,
+}
+
+impl Figure for GameFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self.game, self.record, self.title)
+    }
+}
 
 /// Draws game `record` of `game` with `title` into `png` and `svg`.
 pub fn render_game(
@@ -63,22 +56,7 @@ pub fn render_game(
     png: &Path,
     svg: &Path,
 ) -> Result<(), RenderError> {
-    register_font();
-    let err = |path: &Path| {
-        let path = path.display().to_string();
-        move |e: String| RenderError::Draw { path: path.clone(), message: e }
-    };
-    {
-        let root = BitMapBackend::new(png, SIZE).into_drawing_area();
-        draw(&root, game, record, title).map_err(err(png))?;
-        root.present().map_err(|e| e.to_string()).map_err(err(png))?;
-    }
-    {
-        let root = SVGBackend::new(svg, SIZE).into_drawing_area();
-        draw(&root, game, record, title).map_err(err(svg))?;
-        root.present().map_err(|e| e.to_string()).map_err(err(svg))?;
-    }
-    Ok(())
+    save(&GameFigure { game, record, title }, png, svg)
 }
 
 /// Draws the game into any plotters drawing area.

@@ -41,3 +41,44 @@ pub fn commit(tmp: &Path, dir: &Path) -> io::Result<()> {
 pub fn abandon(tmp: &Path) {
     let _ = fs::remove_dir_all(tmp);
 }
+
+/// Fills a fresh temporary sibling of `dir` with `fill`, then renames it to `dir` (replacing an
+/// existing one); on failure the temporary folder is removed and `dir` is left as it was.
+pub fn write_dir<T, E: From<io::Error>>(
+    dir: &Path,
+    fill: impl FnOnce(&Path) -> Result<T, E>,
+) -> Result<T, E> {
+    let tmp = begin(dir)?;
+    match fill(&tmp) {
+        Ok(value) => {
+            commit(&tmp, dir)?;
+            Ok(value)
+        }
+        Err(e) => {
+            abandon(&tmp);
+            Err(e)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_fill_leaves_nothing_and_a_good_one_replaces() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let failed: Result<(), io::Error> = write_dir(&out, |tmp| {
+            fs::write(tmp.join("half"), "x")?;
+            Err(io::Error::other("killed"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0, "nothing left behind");
+        for content in ["first", "second"] {
+            write_dir(&out, |tmp| fs::write(tmp.join("f"), content)).unwrap();
+            assert_eq!(fs::read_to_string(out.join("f")).unwrap(), content);
+        }
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}

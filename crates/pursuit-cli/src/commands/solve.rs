@@ -31,8 +31,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let solution = pursuit_solver::solve(&game)?;
     let summary: SolveSummary = output::summarize(&game, &solution);
-    let tmp = atomic::begin(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let written = (|| -> anyhow::Result<()> {
+    atomic::write_dir(&args.out, |tmp| -> anyhow::Result<()> {
         if output::writes_csv(&game) {
             output::write_values_csv(&tmp.join("values.csv"), &solution).context("writing values.csv")?;
         }
@@ -41,12 +40,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         text.push('\n');
         std::fs::write(tmp.join("summary.json"), text).context("writing summary.json")?;
         Ok(())
-    })();
-    if let Err(e) = written {
-        atomic::abandon(&tmp);
-        return Err(e);
-    }
-    atomic::commit(&tmp, &args.out).with_context(|| format!("moving results into {}", args.out.display()))?;
+    })
+    .with_context(|| format!("writing {}", args.out.display()))?;
     println!(
         "solved {} states ({} placements) in {:.2} s: max V+ {}, mean V+ {:.2}, capture guaranteed within {} rounds from {:.1}% of random starts -> {}",
         summary.states,

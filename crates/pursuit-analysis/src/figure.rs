@@ -1,0 +1,62 @@
+//! One mechanism for every figure: a [`Figure`] draws itself on any plotters backend, and
+//! [`save`] writes it as PNG and SVG.
+//!
+//! Text in PNG files uses DejaVu Sans, embedded in the binary (`assets/fonts`), so figures look
+//! the same on a machine without fonts; SVG files leave text to the viewer's fonts.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+use thiserror::Error;
+
+/// A figure that could not be drawn or written.
+#[derive(Debug, Error)]
+pub enum RenderError {
+    /// The drawing backend failed (for example, the file could not be written).
+    #[error("cannot draw {path}: {message}")]
+    Draw {
+        /// The output file.
+        path: String,
+        /// The backend's message.
+        message: String,
+    },
+}
+
+/// Something drawn the same way as PNG and as SVG.
+pub trait Figure {
+    /// Width and height in pixels.
+    fn size(&self) -> (u32, u32);
+
+    /// Draws the figure on `root` (already sized).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// The `Display` of a plotters drawing error, for [`Figure::draw`] implementations.
+pub fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let font: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+        // The embedded font is known to be valid; a failure would only lose the text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, font);
+    });
+}
+
+/// Writes `figure` to `png` and to `svg`.
+pub fn save(figure: &impl Figure, png: &Path, svg: &Path) -> Result<(), RenderError> {
+    register_font();
+    let err = |path: &Path| {
+        let path = path.display().to_string();
+        move |message: String| RenderError::Draw { path: path.clone(), message }
+    };
+    let root = BitMapBackend::new(png, figure.size()).into_drawing_area();
+    figure.draw(&root).and_then(|()| root.present().map_err(draw_err)).map_err(err(png))?;
+    let root = SVGBackend::new(svg, figure.size()).into_drawing_area();
+    figure.draw(&root).and_then(|()| root.present().map_err(draw_err)).map_err(err(svg))?;
+    Ok(())
+}
