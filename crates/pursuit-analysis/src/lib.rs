@@ -4,6 +4,11 @@
 //! measured results. The action taxonomy,
 //! behaviours, clustering and strategies of the paper come in this crate too.
 
+pub mod behaviours;
+pub mod cluster;
+pub mod features;
 pub mod figure;
 pub mod figures;
+pub mod labels;
 pub mod render;
+pub mod taxonomy;

@@ -1,0 +1,378 @@
+//! Clustering games into strategies (the paper's section "Identification of cooperative
+//! behaviors"): K-means with the paper's random initial centroids or k-means++, the elbow curve
+//! with its knee found by Kneedle, outlier removal, t-SNE for the scatter, a Gaussian mixture on
+//! PCA-reduced features for comparison, and the usual quality scores.
+//!
+//! K-means, the Gaussian mixture, PCA, t-SNE and the silhouette come from linfa. Davies-Bouldin,
+//! Calinski-Harabasz and the adjusted Rand index are a few lines each and not in linfa, so they
+//! are written here (and tested on known cases).
+
+use linfa::DatasetBase;
+use linfa::prelude::*;
+use linfa_clustering::{GaussianMixtureModel, KMeans, KMeansInit};
+use linfa_reduction::Pca;
+use linfa_tsne::TSneParams;
+use ndarray::{Array1, Array2, ArrayView1, Axis};
+use rand_xoshiro::Xoshiro256Plus;
+use rand_xoshiro::rand_core::SeedableRng;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// How K-means picks its first centroids.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// Random games as the initial centroids (the paper's choice).
+    Random,
+    /// k-means++.
+    KmeansPlusPlus,
+}
+
+/// A clustering step that failed.
+#[derive(Debug, Error)]
+pub enum ClusterError {
+    /// Too few games for the requested method.
+    #[error("{0}")]
+    TooFew(String),
+    /// A linfa algorithm failed.
+    #[error("{method}: {message}")]
+    Linfa {
+        /// Which method.
+        method: &'static str,
+        /// Its message.
+        message: String,
+    },
+}
+
+fn linfa_err(method: &'static str) -> impl Fn(String) -> ClusterError {
+    move |message| ClusterError::Linfa { method, message }
+}
+
+/// A K-means fit.
+#[derive(Clone, Debug)]
+pub struct KMeansFit {
+    /// Cluster of each game.
+    pub labels: Vec<usize>,
+    /// `[k, dims]` centroids.
+    pub centroids: Array2<f64>,
+    /// Sum of squared distances to the nearest centroid (inertia).
+    pub sse: f64,
+}
+
+/// K-means with `k` clusters, the best of `restarts` seeded runs.
+pub fn kmeans(
+    data: &Array2<f64>,
+    k: usize,
+    init: Init,
+    restarts: usize,
+    seed: u64,
+) -> Result<KMeansFit, ClusterError> {
+    if data.nrows() < k {
+        return Err(ClusterError::TooFew(format!(
+            "K-means with K = {k} needs at least {k} games, got {}",
+            data.nrows()
+        )));
+    }
+    let rng = Xoshiro256Plus::seed_from_u64(seed);
+    let init = match init {
+        Init::Random => KMeansInit::Random,
+        Init::KmeansPlusPlus => KMeansInit::KMeansPlusPlus,
+    };
+    let dataset = DatasetBase::from(data.clone());
+    let model = KMeans::params_with_rng(k, rng)
+        .init_method(init)
+        .n_runs(restarts.max(1))
+        .tolerance(1e-6)
+        .max_n_iterations(300)
+        .fit(&dataset)
+        .map_err(|e| e.to_string())
+        .map_err(linfa_err("K-means"))?;
+    let labels: Array1<usize> = model.predict(data);
+    let centroids = model.centroids().clone();
+    let sse = sse(data, &labels.to_vec(), &centroids);
+    Ok(KMeansFit { labels: labels.to_vec(), centroids, sse })
+}
+
+fn dist2(a: ArrayView1<f64>, b: ArrayView1<f64>) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Sum of squared distances of each row to its cluster's centroid.
+pub fn sse(data: &Array2<f64>, labels: &[usize], centroids: &Array2<f64>) -> f64 {
+    data.outer_iter().zip(labels).map(|(row, &c)| dist2(row, centroids.row(c))).sum()
+}
+
+/// The elbow curve: SSE of the best K-means fit for each `k` in `ks`.
+pub fn elbow(
+    data: &Array2<f64>,
+    ks: &[usize],
+    init: Init,
+    restarts: usize,
+    seed: u64,
+) -> Result<Vec<f64>, ClusterError> {
+    use rayon::prelude::*;
+    ks.par_iter()
+        .map(|&k| kmeans(data, k, init, restarts, seed.wrapping_add(k as u64)).map(|f| f.sse))
+        .collect()
+}
+
+/// Kneedle (Satopaa et al. 2011) for a decreasing convex curve: normalise both axes to `[0, 1]`
+/// and take the point farthest below the chord from the first to the last point. Returns its
+/// index, or `None` if the curve is flat or has fewer than three points.
+pub fn kneedle(xs: &[f64], ys: &[f64]) -> Option<usize> {
+    if xs.len() < 3 || xs.len() != ys.len() {
+        return None;
+    }
+    let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+    let (ymin, ymax) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));
+    if (x1 - x0).abs() < 1e-12 || (ymax - ymin).abs() < 1e-12 {
+        return None;
+    }
+    let diff = |i: usize| {
+        let xn = (xs[i] - x0) / (x1 - x0);
+        let yn = (ys[i] - ymin) / (ymax - ymin);
+        (1.0 - xn) - yn
+    };
+    let best = (0..xs.len()).max_by(|&a, &b| diff(a).total_cmp(&diff(b)))?;
+    (diff(best) > 1e-9).then_some(best)
+}
+
+/// Outliers: games farther from their centroid than the mean plus two standard deviations of
+/// their cluster's distances.
+pub fn outliers(data: &Array2<f64>, labels: &[usize], centroids: &Array2<f64>, std_devs: f64) -> Vec<bool> {
+    let k = centroids.nrows();
+    let d: Vec<f64> =
+        data.outer_iter().zip(labels).map(|(r, &c)| dist2(r, centroids.row(c)).sqrt()).collect();
+    let mut out = vec![false; d.len()];
+    for c in 0..k {
+        let members: Vec<usize> = (0..d.len()).filter(|&i| labels[i] == c).collect();
+        if members.len() < 2 {
+            continue;
+        }
+        let mean = members.iter().map(|&i| d[i]).sum::<f64>() / members.len() as f64;
+        let var = members.iter().map(|&i| (d[i] - mean).powi(2)).sum::<f64>() / members.len() as f64;
+        let limit = mean + std_devs * var.sqrt();
+        for &i in &members {
+            out[i] = d[i] > limit + 1e-12;
+        }
+    }
+    out
+}
+
+/// PCA to `dims` dimensions (at most the data's rank).
+pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError> {
+    let dims = dims.min(data.ncols()).min(data.nrows().saturating_sub(1)).max(1);
+    let dataset = DatasetBase::from(data.clone());
+    let model = Pca::params(dims).fit(&dataset).map_err(|e| e.to_string()).map_err(linfa_err("PCA"))?;
+    Ok(model.predict(data))
+}
+
+/// t-SNE to two dimensions (Barnes-Hut), seeded.
+pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
+    let n = data.nrows();
+    if n < 5 {
+        return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 games, got {n}")));
+    }
+    // linfa-tsne requires n - 1 >= 3 * perplexity.
+    let perplexity = perplexity.min((n as f64 - 1.0) / 3.0 - 1e-9).max(1.0);
+    let rng = Xoshiro256Plus::seed_from_u64(seed);
+    TSneParams::embedding_size_with_rng(2, rng)
+        .perplexity(perplexity)
+        .approx_threshold(0.5)
+        .max_iter(1000)
+        .transform(data.clone())
+        .map_err(|e| e.to_string())
+        .map_err(linfa_err("t-SNE"))
+}
+
+/// A Gaussian mixture with `k` components (full covariances, regularised), seeded; the
+/// component of each game.
+pub fn gmm(data: &Array2<f64>, k: usize, restarts: usize, seed: u64) -> Result<Vec<usize>, ClusterError> {
+    if data.nrows() < k {
+        return Err(ClusterError::TooFew(format!("a mixture of {k} needs at least {k} games")));
+    }
+    let rng = Xoshiro256Plus::seed_from_u64(seed);
+    let dataset = DatasetBase::from(data.clone());
+    let model = GaussianMixtureModel::params_with_rng(k, rng)
+        .n_runs(restarts.max(1) as u64)
+        .reg_covariance(1e-3)
+        .tolerance(1e-4)
+        .max_n_iterations(200)
+        .fit(&dataset)
+        .map_err(|e| e.to_string())
+        .map_err(linfa_err("Gaussian mixture"))?;
+    let labels: Array1<usize> = model.predict(data);
+    Ok(labels.to_vec())
+}
+
+/// Clustering quality scores.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scores {
+    /// Mean silhouette, in `[-1, 1]`, higher is better.
+    pub silhouette: f64,
+    /// Davies-Bouldin index, lower is better.
+    pub davies_bouldin: f64,
+    /// Calinski-Harabasz index, higher is better.
+    pub calinski_harabasz: f64,
+}
+
+fn centroids_of(data: &Array2<f64>, labels: &[usize], k: usize) -> (Array2<f64>, Vec<usize>) {
+    let mut c = Array2::<f64>::zeros((k, data.ncols()));
+    let mut counts = vec![0usize; k];
+    for (row, &l) in data.outer_iter().zip(labels) {
+        c.row_mut(l).scaled_add(1.0, &row);
+        counts[l] += 1;
+    }
+    for (mut r, &n) in c.outer_iter_mut().zip(&counts) {
+        if n > 0 {
+            r /= n as f64;
+        }
+    }
+    (c, counts)
+}
+
+/// Silhouette (linfa), Davies-Bouldin and Calinski-Harabasz of a labelling. `NaN` where a score
+/// is undefined (a single cluster).
+pub fn scores(data: &Array2<f64>, labels: &[usize]) -> Scores {
+    let k = labels.iter().max().map_or(0, |m| m + 1);
+    let (c, counts) = centroids_of(data, labels, k);
+    let used: Vec<usize> = (0..k).filter(|&i| counts[i] > 0).collect();
+    if used.len() < 2 {
+        return Scores { silhouette: f64::NAN, davies_bouldin: f64::NAN, calinski_harabasz: f64::NAN };
+    }
+    let dataset = DatasetBase::new(data.clone(), Array1::from(labels.to_vec()));
+    let silhouette = dataset.silhouette_score().unwrap_or(f64::NAN);
+    // Davies-Bouldin: mean over clusters of max_j (s_i + s_j) / d(c_i, c_j).
+    let mut spread = vec![0.0; k];
+    for (row, &l) in data.outer_iter().zip(labels) {
+        spread[l] += dist2(row, c.row(l)).sqrt();
+    }
+    for i in &used {
+        spread[*i] /= counts[*i] as f64;
+    }
+    let db = used
+        .iter()
+        .map(|&i| {
+            used.iter()
+                .filter(|&&j| j != i)
+                .map(|&j| (spread[i] + spread[j]) / dist2(c.row(i), c.row(j)).sqrt().max(1e-12))
+                .fold(0.0, f64::max)
+        })
+        .sum::<f64>()
+        / used.len() as f64;
+    // Calinski-Harabasz: (between / (k - 1)) / (within / (n - k)).
+    let n = data.nrows();
+    let mean = data.mean_axis(Axis(0)).expect("non-empty");
+    let between: f64 = used.iter().map(|&i| counts[i] as f64 * dist2(c.row(i), mean.view())).sum();
+    let within: f64 = data.outer_iter().zip(labels).map(|(r, &l)| dist2(r, c.row(l))).sum();
+    let kk = used.len() as f64;
+    let ch = if within > 0.0 && n as f64 > kk {
+        (between / (kk - 1.0)) / (within / (n as f64 - kk))
+    } else {
+        f64::NAN
+    };
+    Scores { silhouette, davies_bouldin: db, calinski_harabasz: ch }
+}
+
+/// The adjusted Rand index of two labellings (1 identical up to renaming, about 0 by chance).
+pub fn adjusted_rand(a: &[usize], b: &[usize]) -> f64 {
+    let ka = a.iter().max().map_or(0, |m| m + 1);
+    let kb = b.iter().max().map_or(0, |m| m + 1);
+    let mut table = vec![vec![0u64; kb]; ka];
+    for (&x, &y) in a.iter().zip(b) {
+        table[x][y] += 1;
+    }
+    let c2 = |n: u64| (n * n.saturating_sub(1)) as f64 / 2.0;
+    let index: f64 = table.iter().flatten().map(|&n| c2(n)).sum();
+    let rows: f64 = table.iter().map(|r| c2(r.iter().sum())).sum();
+    let cols: f64 = (0..kb).map(|j| c2(table.iter().map(|r| r[j]).sum())).sum();
+    let total = c2(a.len() as u64);
+    let expected = rows * cols / total.max(1.0);
+    let max = (rows + cols) / 2.0;
+    if (max - expected).abs() < 1e-12 { 1.0 } else { (index - expected) / (max - expected) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_xoshiro::rand_core::RngCore;
+
+    /// Three well-separated blobs in 5 dimensions, 40 points each.
+    fn blobs() -> (Array2<f64>, Vec<usize>) {
+        let mut rng = Xoshiro256Plus::seed_from_u64(3);
+        let centres = [[0.0, 0.0, 0.0, 0.0, 0.0], [10.0, 0.0, 5.0, 0.0, 0.0], [0.0, 10.0, 0.0, -5.0, 3.0]];
+        let mut rows = Vec::new();
+        let mut truth = Vec::new();
+        for (c, centre) in centres.iter().enumerate() {
+            for _ in 0..40 {
+                for &m in centre {
+                    let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+                    rows.push(m + (u - 0.5));
+                }
+                truth.push(c);
+            }
+        }
+        (Array2::from_shape_vec((120, 5), rows).unwrap(), truth)
+    }
+
+    #[test]
+    fn kmeans_recovers_known_blobs_with_both_inits() {
+        let (x, truth) = blobs();
+        for init in [Init::Random, Init::KmeansPlusPlus] {
+            let fit = kmeans(&x, 3, init, 10, 1).unwrap();
+            assert!((adjusted_rand(&fit.labels, &truth) - 1.0).abs() < 1e-12, "{init:?}");
+        }
+        let gmm_labels = gmm(&x, 3, 3, 1).unwrap();
+        assert!(adjusted_rand(&gmm_labels, &truth) > 0.99);
+        let s = scores(&x, &truth);
+        assert!(s.silhouette > 0.8 && s.davies_bouldin < 0.3 && s.calinski_harabasz > 100.0, "{s:?}");
+    }
+
+    #[test]
+    fn the_elbow_of_three_blobs_is_at_three() {
+        let (x, _) = blobs();
+        let ks: Vec<usize> = (1..=10).collect();
+        let sse = elbow(&x, &ks, Init::KmeansPlusPlus, 5, 2).unwrap();
+        assert!(sse.windows(2).all(|w| w[1] <= w[0] + 1e-9), "SSE falls with K: {sse:?}");
+        let xs: Vec<f64> = ks.iter().map(|&k| k as f64).collect();
+        assert_eq!(kneedle(&xs, &sse).map(|i| ks[i]), Some(3));
+    }
+
+    #[test]
+    fn kneedle_finds_the_knee_of_a_known_curve() {
+        // y = 1 / x on 1..=10 has its Kneedle knee at x = 3 (normalised distance 0.52).
+        let xs: Vec<f64> = (1..=10).map(f64::from).collect();
+        let ys: Vec<f64> = xs.iter().map(|x| 1.0 / x).collect();
+        assert_eq!(kneedle(&xs, &ys), Some(2));
+        let flat = vec![1.0; 10];
+        assert_eq!(kneedle(&xs, &flat), None);
+    }
+
+    #[test]
+    fn adjusted_rand_is_one_for_renamed_labels_and_near_zero_for_unrelated() {
+        assert!((adjusted_rand(&[0, 0, 1, 1, 2, 2], &[2, 2, 0, 0, 1, 1]) - 1.0).abs() < 1e-12);
+        let a: Vec<usize> = (0..1000).map(|i| i % 4).collect();
+        let b: Vec<usize> = (0..1000).map(|i| (i / 4) % 3).collect();
+        assert!(adjusted_rand(&a, &b).abs() < 0.02);
+    }
+
+    #[test]
+    fn an_outlier_far_from_its_cluster_is_flagged() {
+        let (mut x, truth) = blobs();
+        x[[0, 0]] = 6.0; // far from blob 0's centre yet nearest to it
+        let fit = kmeans(&x, 3, Init::KmeansPlusPlus, 5, 1).unwrap();
+        let out = outliers(&x, &fit.labels, &fit.centroids, 2.0);
+        assert!(out[0]);
+        assert!(out.iter().filter(|&&o| o).count() < 12);
+        let _ = truth;
+    }
+
+    #[test]
+    fn tsne_is_seeded() {
+        let (x, _) = blobs();
+        let a = tsne(&x, 30.0, 4).unwrap();
+        let b = tsne(&x, 30.0, 4).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.dim(), (120, 2));
+    }
+}
