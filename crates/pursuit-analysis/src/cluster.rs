@@ -82,7 +82,8 @@ pub fn kmeans(
     let model = KMeans::params_with_rng(k, rng)
         .init_method(init)
         .n_runs(restarts.max(1))
-        .tolerance(1e-6)
+        // scikit-learn's defaults: relative tolerance 1e-4, at most 300 iterations.
+        .tolerance(1e-4)
         .max_n_iterations(300)
         .fit(&dataset)
         .map_err(|e| e.to_string())
@@ -167,22 +168,57 @@ pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError>
     Ok(model.predict(data))
 }
 
-/// t-SNE to two dimensions (Barnes-Hut), seeded.
+/// t-SNE to two dimensions, seeded, with the exact gradient.
+///
+/// Exact rather than Barnes-Hut: bhtsne's Barnes-Hut tree recursed without end (a stack
+/// overflow, which aborts the process) on the features of 150 ordinary games, while the exact
+/// gradient is always safe; it costs O(n^2) per iteration (about 2 s more for 1000 games, run
+/// alongside K-means). Games with identical feature vectors are embedded once and share their
+/// point (zero distances break the perplexity search).
 pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
-    let n = data.nrows();
+    let mut unique: Vec<usize> = Vec::new();
+    let mut index_of: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+    let slot: Vec<usize> = data
+        .outer_iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+            *index_of.entry(key).or_insert_with(|| {
+                unique.push(i);
+                unique.len() - 1
+            })
+        })
+        .collect();
+    let n = unique.len();
     if n < 5 {
-        return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 games, got {n}")));
+        return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 distinct games, got {n}")));
     }
     // linfa-tsne requires n - 1 >= 3 * perplexity.
     let perplexity = perplexity.min((n as f64 - 1.0) / 3.0 - 1e-9).max(1.0);
     let rng = Xoshiro256Plus::seed_from_u64(seed);
-    TSneParams::embedding_size_with_rng(2, rng)
+    let params = TSneParams::embedding_size_with_rng(2, rng)
         .perplexity(perplexity)
-        .approx_threshold(0.5)
-        .max_iter(1000)
-        .transform(data.clone())
-        .map_err(|e| e.to_string())
-        .map_err(linfa_err("t-SNE"))
+        .approx_threshold(0.0)
+        .max_iter(1000);
+    // bhtsne reads one row-major slice; it runs on its own thread with a generous stack.
+    let input = data.select(Axis(0), &unique).as_standard_layout().into_owned();
+    let embedded = std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .stack_size(64 << 20)
+            .spawn_scoped(scope, move || params.transform(input))
+            .map_err(|e| ClusterError::Linfa { method: "t-SNE", message: e.to_string() })?
+            .join()
+            .map_err(|_| ClusterError::Linfa {
+                method: "t-SNE",
+                message: "the t-SNE thread panicked".into(),
+            })?
+            .map_err(|e| e.to_string())
+            .map_err(linfa_err("t-SNE"))
+    })?;
+    if embedded.iter().any(|v| !v.is_finite()) {
+        return Err(ClusterError::Linfa { method: "t-SNE", message: "the embedding is not finite".into() });
+    }
+    Ok(embedded.select(Axis(0), &slot))
 }
 
 /// A Gaussian mixture with `k` components (full covariances, regularised), seeded; the

@@ -4,6 +4,7 @@
 //! measured results. The action taxonomy,
 //! behaviours, clustering and strategies of the paper come in this crate too.
 
+pub mod analysis;
 pub mod behaviours;
 pub mod cluster;
 pub mod features;
@@ -11,4 +12,6 @@ pub mod figure;
 pub mod figures;
 pub mod labels;
 pub mod render;
+pub mod report;
+pub mod strategies;
 pub mod taxonomy;

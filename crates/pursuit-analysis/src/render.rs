@@ -44,7 +44,7 @@ impl Figure for GameFigure<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        draw(root, self.game, self.record, self.title)
+        draw(root, self.game, self.record, self.title, true)
     }
 }
 
@@ -59,16 +59,20 @@ pub fn render_game(
     save(&GameFigure { game, record, title }, png, svg)
 }
 
-/// Draws the game into any plotters drawing area.
+/// Draws the game into any plotters drawing area: a square plot on the left and, with `legend`,
+/// the legend in the space to its right.
 pub fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     game: &Game,
     record: &GameRecord,
     title: &str,
+    legend: bool,
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let (plot_area, legend_area) = root.split_horizontally(SIZE.1);
+    let (w, h) = root.dim_in_pixel();
+    let (plot_area, legend_area) = root.split_horizontally(if legend { h.min(w) } else { w });
+    let small = h < 400;
 
     // The view: the grid, grown to show any agent that left it (semi and free boundaries).
     let (mut x0, mut y0, mut x1, mut y1) = (0, 0, game.width() - 1, game.height() - 1);
@@ -83,10 +87,10 @@ pub fn draw<DB: DrawingBackend>(
     let xr = f64::from(x0) - 0.5..f64::from(x1) + 0.5;
     let yr = f64::from(y0) - 0.5..f64::from(y1) + 0.5;
     let mut chart = ChartBuilder::on(&plot_area)
-        .margin(16)
-        .caption(title, ("sans-serif", 20))
-        .x_label_area_size(30)
-        .y_label_area_size(30)
+        .margin(if small { 6 } else { 16 })
+        .caption(title, ("sans-serif", if small { 13 } else { 20 }))
+        .x_label_area_size(if small { 18 } else { 30 })
+        .y_label_area_size(if small { 18 } else { 30 })
         .build_cartesian_2d(xr, yr)
         .map_err(e)?;
     let labels = (span + 1).min(20) as usize;
@@ -133,26 +137,33 @@ pub fn draw<DB: DrawingBackend>(
 
     // Paths, each agent slightly offset so that shared cells stay readable.
     let n = game.n_agents();
+    let width = if small { 2 } else { 3 };
     for agent in 0..n {
         let colour = agent_colour(game, agent);
         let off = (agent as f64 - (n as f64 - 1.0) / 2.0) * 0.08;
         let pts: Vec<(f64, f64)> =
             record.path(agent).map(|p| (f64::from(p.x) + off, f64::from(p.y) + off)).collect();
-        chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(3))).map_err(e)?;
+        chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(width))).map_err(e)?;
         let (start, end) = (pts[0], pts[pts.len() - 1]);
-        chart.draw_series(std::iter::once(Circle::new(start, 7, colour.filled()))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Circle::new(start, if small { 4 } else { 7 }, colour.filled())))
+            .map_err(e)?;
         let s = 0.16;
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(end.0 - s, end.1 - s), (end.0 + s, end.1 + s)],
-                ShapeStyle::from(&colour).stroke_width(3),
+                ShapeStyle::from(&colour).stroke_width(width),
             )))
             .map_err(e)?;
     }
     if record.outcome.captured {
         let ev = record.positions_at(record.steps())[game.evader()];
         let c = (f64::from(ev.x), f64::from(ev.y));
-        chart.draw_series(std::iter::once(Circle::new(c, 18, BLACK.stroke_width(3)))).map_err(e)?;
+        let r = if small { 9 } else { 18 };
+        chart.draw_series(std::iter::once(Circle::new(c, r, BLACK.stroke_width(width)))).map_err(e)?;
+    }
+    if !legend {
+        return Ok(());
     }
 
     // Legend panel.

@@ -24,6 +24,8 @@ pub enum Command {
     Simulate(commands::simulate::Args),
     /// Draw one game of a folder as PNG and SVG, or as ASCII frames in the terminal.
     Render(commands::render::Args),
+    /// Label, describe and cluster a folder of games: the paper's behaviour analysis.
+    Analyze(commands::analyze::Args),
     /// Solve a bounded game exactly: V+ and V- of every state.
     Solve(commands::solve::Args),
     /// Measure a pursuer team against its best-response evader and the exact optimum.
@@ -37,6 +39,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Render(args) => commands::render::run(args),
+        Command::Analyze(args) => commands::analyze::run(args),
         Command::Solve(args) => commands::solve::run(args),
         Command::Exploit(args) => commands::exploit::run(args),
         Command::Bench(args) => commands::bench::run(args),

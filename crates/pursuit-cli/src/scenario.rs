@@ -7,9 +7,11 @@
 //! width = 10
 //! ```
 //!
-//! Later sections (training, analysis, solver) join this struct as their crates arrive.
+//! `[analysis]` holds the settings of `pursuit analyze` (`pursuit_analysis::analysis::AnalysisConfig`);
+//! later sections (training) join this struct as their crates arrive.
 
 use anyhow::Context;
+use pursuit_analysis::analysis::AnalysisConfig;
 use pursuit_env::{Game, GameConfig};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -24,6 +26,8 @@ pub struct Scenario {
     pub seed: u64,
     /// The game's rules.
     pub game: GameConfig,
+    /// The behaviour analysis (`pursuit analyze`).
+    pub analysis: AnalysisConfig,
 }
 
 impl Scenario {

@@ -1,0 +1,428 @@
+//! The whole analysis of a set of games, as one value ([`Analysis`]) computed from the games
+//! and an [`AnalysisConfig`]; [`crate::report`] writes it out.
+
+use crate::behaviours::{self, Behaviour, BehaviourConfig, Span};
+use crate::cluster::{self, ClusterError, Init, Scores};
+use crate::features::{FeatureSet, features};
+use crate::labels::{GameLabels, LabelConfig, evader_headings, label_game};
+use crate::strategies::{self, GameFacts, Strategy};
+use crate::taxonomy::{Action, COOP};
+use ndarray::Array2;
+use pursuit_env::{Game, GameRecord};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Every setting of the analysis (the `[analysis]` table of a scenario file).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisConfig {
+    /// Seed of every random choice (K-means starts, t-SNE, the mixture). Default 0.
+    pub seed: u64,
+    /// Labelling settings.
+    pub labels: LabelConfig,
+    /// Behaviour thresholds.
+    pub behaviours: BehaviourConfig,
+    /// Feature set for clustering: `sequence` (the paper's, default) or `histogram`.
+    pub features: FeatureSet,
+    /// Cluster only the captured games (the strategies of capture). Default true.
+    pub captured_only: bool,
+    /// The elbow curve runs K = 1..=k_max. Default 10.
+    pub k_max: usize,
+    /// The number of clusters; `None` (default) takes the elbow's knee.
+    pub k: Option<usize>,
+    /// K-means initialisation: `random` (the paper's, default) or `kmeans-plus-plus`.
+    pub init: Init,
+    /// K-means restarts per fit (the best is kept). Default 10.
+    pub restarts: usize,
+    /// Outliers lie farther from their centroid than mean + this many standard deviations of
+    /// their cluster's distances. Default 2.
+    pub outlier_std: f64,
+    /// t-SNE perplexity. Default 30.
+    pub perplexity: f64,
+    /// At most this many games are embedded by t-SNE (an evenly spaced subset beyond it; the
+    /// exact t-SNE costs O(n^2) per iteration). Default 3000.
+    pub tsne_max_games: usize,
+    /// PCA dimensions for the Gaussian mixture. Default 10.
+    pub pca_dims: usize,
+    /// Gaussian mixture restarts. Default 3.
+    pub gmm_restarts: usize,
+    /// Games drawn per cluster in the panels (Fig. 9). Default 4.
+    pub panels_per_cluster: usize,
+    /// Smallest score for a paper strategy name. Default 0.05.
+    pub min_strategy_score: f64,
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            labels: LabelConfig::default(),
+            behaviours: BehaviourConfig::default(),
+            features: FeatureSet::Sequence,
+            captured_only: true,
+            k_max: 10,
+            k: None,
+            init: Init::Random,
+            restarts: 10,
+            outlier_std: 2.0,
+            perplexity: 30.0,
+            tsne_max_games: 3000,
+            pca_dims: 10,
+            gmm_restarts: 3,
+            panels_per_cluster: 4,
+            min_strategy_score: 0.05,
+        }
+    }
+}
+
+/// One row of the Table 3 equivalent.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BehaviourRow {
+    /// The behaviour.
+    pub behaviour: Behaviour,
+    /// Occurrences.
+    pub instances: usize,
+    /// Games showing it at least once.
+    pub games: usize,
+    /// Single actions of the agent inside the occurrences, `[8]` in [`Action::ALL`] order
+    /// (for evader behaviours: of the pursuers during them).
+    pub actions: Vec<u64>,
+    /// The most frequent cooperative actions during the occurrences, with counts.
+    pub top_coop: Vec<(String, u64)>,
+}
+
+/// The clustering of games into strategies.
+#[derive(Clone, Debug)]
+pub struct Clustering {
+    /// Indices (into the set) of the clustered games.
+    pub games: Vec<usize>,
+    /// The full feature matrix, `[games, dims]`.
+    pub features: Array2<f64>,
+    /// K of the elbow curve.
+    pub ks: Vec<usize>,
+    /// Feature columns that vary across the clustered games (the others are constant, so
+    /// dropping them changes no distance, no SSE and no assignment: an exact reduction).
+    pub varying_columns: usize,
+    /// SSE per K with the configured initialisation.
+    pub sse: Vec<f64>,
+    /// SSE at the chosen K with the other initialisation, for comparison.
+    pub sse_other_init: f64,
+    /// The knee of the elbow curve.
+    pub knee: Option<usize>,
+    /// The K used.
+    pub k: usize,
+    /// Cluster of each clustered game (outliers get their nearest centroid's).
+    pub labels: Vec<usize>,
+    /// Outlier flags.
+    pub outliers: Vec<bool>,
+    /// t-SNE coordinates, `[games, 2]` (`NaN` for games left out of the embedding).
+    pub tsne: Array2<f64>,
+    /// Gaussian-mixture component of each clustered game.
+    pub gmm_labels: Vec<usize>,
+    /// Scores of K-means (inliers).
+    pub kmeans_scores: Scores,
+    /// Scores of the mixture (inliers, same features).
+    pub gmm_scores: Scores,
+    /// Adjusted Rand index between K-means and the mixture (inliers).
+    pub ari_kmeans_gmm: f64,
+    /// Adjusted Rand index between the two K-means initialisations at K (inliers).
+    pub ari_inits: f64,
+    /// The named strategies, one per cluster.
+    pub strategies: Vec<Strategy>,
+    /// Per cluster: the inlier nearest its centroid.
+    pub representatives: Vec<usize>,
+    /// Per cluster: a few inliers for the panels, nearest first.
+    pub panels: Vec<Vec<usize>>,
+}
+
+/// Everything the analysis finds in a set of games.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// Per game labels.
+    pub labels: Vec<GameLabels>,
+    /// Per game behaviour occurrences.
+    pub spans: Vec<Vec<Span>>,
+    /// Symmetric counts of cooperative actions over captured games, `[6][6]` in
+    /// [`Action::PURSUIT`] order (a pair `i != j` counted in both cells).
+    pub coop_table: [[u64; 6]; 6],
+    /// Steps of captured games with no cooperative action (a pursuer idle or invalid).
+    pub no_coop_steps: u64,
+    /// Single action counts over all games, `[8]`.
+    pub action_counts: [u64; 8],
+    /// Lazy pursuer-games over all games, and games with a lazy pursuer.
+    pub lazy_games: usize,
+    /// The Table 3 equivalent.
+    pub behaviours: Vec<BehaviourRow>,
+    /// The clustering, when there are enough games.
+    pub clustering: Option<Clustering>,
+    /// Why there is no clustering, if there is none.
+    pub clustering_skipped: Option<String>,
+}
+
+/// Runs the analysis.
+pub fn analyze(game: &Game, records: &[GameRecord], config: &AnalysisConfig) -> Analysis {
+    let n = game.n_pursuers();
+    let labels: Vec<GameLabels> = records.par_iter().map(|r| label_game(game, r, &config.labels)).collect();
+    let spans: Vec<Vec<Span>> = records
+        .par_iter()
+        .zip(&labels)
+        .map(|(r, l)| {
+            let mut s: Vec<Span> = (0..n)
+                .flat_map(|k| {
+                    let seq: Vec<Action> = l.actions.iter().map(|row| row[k]).collect();
+                    behaviours::pursuer_behaviours(&seq, k, &config.behaviours)
+                })
+                .collect();
+            for (k, &lazy) in l.lazy.iter().enumerate() {
+                if lazy {
+                    s.push(Span { behaviour: Behaviour::Lazy, agent: k, start: 0, end: r.steps() });
+                }
+            }
+            s.extend(behaviours::evader_behaviours(game, r, &config.behaviours));
+            s
+        })
+        .collect();
+
+    let mut coop_table = [[0u64; 6]; 6];
+    let mut no_coop_steps = 0;
+    let mut action_counts = [0u64; 8];
+    for (r, l) in records.iter().zip(&labels) {
+        for row in &l.actions {
+            for a in row {
+                action_counts[a.index()] += 1;
+            }
+            if r.outcome.captured && n == 2 {
+                let (a, b) = (row[0], row[1]);
+                if a.is_pursuit() && b.is_pursuit() {
+                    coop_table[a.index()][b.index()] += 1;
+                    if a != b {
+                        coop_table[b.index()][a.index()] += 1;
+                    }
+                } else {
+                    no_coop_steps += 1;
+                }
+            }
+        }
+    }
+    let behaviours = behaviour_rows(game, &labels, &spans);
+    let lazy_games = labels.iter().filter(|l| l.lazy.iter().any(|&x| x)).count();
+    let (clustering, clustering_skipped) = match cluster_games(game, records, &labels, &spans, config) {
+        Ok(c) => (Some(c), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    Analysis {
+        labels,
+        spans,
+        coop_table,
+        no_coop_steps,
+        action_counts,
+        lazy_games,
+        behaviours,
+        clustering,
+        clustering_skipped,
+    }
+}
+
+fn behaviour_rows(game: &Game, labels: &[GameLabels], spans: &[Vec<Span>]) -> Vec<BehaviourRow> {
+    let ev = game.evader();
+    Behaviour::ALL
+        .iter()
+        .map(|&b| {
+            let mut actions = vec![0u64; 8];
+            let mut coop: Vec<(String, u64)> = Vec::new();
+            let (mut instances, mut games) = (0, 0);
+            for (l, s) in labels.iter().zip(spans) {
+                let mine: Vec<&Span> = s.iter().filter(|x| x.behaviour == b).collect();
+                instances += mine.len();
+                games += usize::from(!mine.is_empty());
+                for span in mine {
+                    for t in span.start..span.end.min(l.actions.len()) {
+                        if span.agent == ev {
+                            for a in &l.actions[t] {
+                                actions[a.index()] += 1;
+                            }
+                        } else {
+                            actions[l.actions[t][span.agent].index()] += 1;
+                        }
+                        if let Some(c) = l.coop[t] {
+                            match coop.iter_mut().find(|(n, _)| n == c) {
+                                Some((_, k)) => *k += 1,
+                                None => coop.push((c.to_owned(), 1)),
+                            }
+                        }
+                    }
+                }
+            }
+            coop.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+            coop.truncate(3);
+            BehaviourRow { behaviour: b, instances, games, actions, top_coop: coop }
+        })
+        .collect()
+}
+
+fn cluster_games(
+    game: &Game,
+    records: &[GameRecord],
+    labels: &[GameLabels],
+    spans: &[Vec<Span>],
+    config: &AnalysisConfig,
+) -> Result<Clustering, ClusterError> {
+    let chosen: Vec<usize> =
+        (0..records.len()).filter(|&g| !config.captured_only || records[g].outcome.captured).collect();
+    let k_max = config.k_max.max(1);
+    if chosen.len() < k_max.max(config.k.unwrap_or(1)) + 2 || chosen.len() < 10 {
+        return Err(ClusterError::TooFew(format!(
+            "clustering needs at least {} games to cluster, got {}",
+            (k_max + 2).max(10),
+            chosen.len()
+        )));
+    }
+    let recs: Vec<GameRecord> = chosen.iter().map(|&g| records[g].clone()).collect();
+    let labs: Vec<GameLabels> = chosen.iter().map(|&g| labels[g].clone()).collect();
+    let full = features(config.features, game, &recs, &labs);
+    // Drop the columns that are constant over these games: an exact reduction (every distance
+    // and SSE is unchanged) that makes K-means several times faster on the zero-padded
+    // sequence features.
+    let varying: Vec<usize> = (0..full.ncols())
+        .filter(|&j| {
+            let col = full.column(j);
+            col.iter().any(|&v| v != col[0])
+        })
+        .collect();
+    let varying = if varying.is_empty() { vec![0] } else { varying };
+    let x = full.select(ndarray::Axis(1), &varying);
+    // t-SNE does not depend on K: it runs on its own thread while K-means uses the pool.
+    let stride = x.nrows().div_ceil(config.tsne_max_games.max(5));
+    let embedded: Vec<usize> = (0..x.nrows()).step_by(stride.max(1)).collect();
+    let sample = x.select(ndarray::Axis(0), &embedded);
+    std::thread::scope(|scope| {
+        let tsne_job = scope.spawn(|| cluster::tsne(&sample, config.perplexity, config.seed));
+        let rest = fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, &x);
+        let tsne_part = tsne_job
+            .join()
+            .unwrap_or_else(|_| Err(ClusterError::TooFew("the t-SNE thread panicked".into())))?;
+        let mut tsne = Array2::<f64>::from_elem((x.nrows(), 2), f64::NAN);
+        for (j, &i) in embedded.iter().enumerate() {
+            tsne[[i, 0]] = tsne_part[[j, 0]];
+            tsne[[i, 1]] = tsne_part[[j, 1]];
+        }
+        let mut c = rest?;
+        c.tsne = tsne;
+        c.features = full.clone();
+        c.varying_columns = varying.len();
+        Ok(c)
+    })
+}
+
+/// K-means, outliers, the mixture and the strategies on the reduced features `x`.
+#[allow(clippy::too_many_arguments)]
+fn fit_clusters(
+    game: &Game,
+    recs: &[GameRecord],
+    labs: &[GameLabels],
+    spans: &[Vec<Span>],
+    chosen: &[usize],
+    config: &AnalysisConfig,
+    k_max: usize,
+    x: &Array2<f64>,
+) -> Result<Clustering, ClusterError> {
+    let chosen = chosen.to_vec();
+    let ks: Vec<usize> = (1..=k_max).collect();
+    let seed = config.seed;
+    let sse = cluster::elbow(x, &ks, config.init, config.restarts, seed)?;
+    let xs: Vec<f64> = ks.iter().map(|&k| k as f64).collect();
+    let knee = cluster::kneedle(&xs, &sse).map(|i| ks[i]);
+    let k = config.k.or(knee).unwrap_or(2).max(1);
+
+    // Fit, drop outliers, fit again on the inliers.
+    let first = cluster::kmeans(x, k, config.init, config.restarts, seed ^ 0x5eed)?;
+    let outliers = cluster::outliers(x, &first.labels, &first.centroids, config.outlier_std);
+    let inliers: Vec<usize> = (0..x.nrows()).filter(|&i| !outliers[i]).collect();
+    let xi = x.select(ndarray::Axis(0), &inliers);
+    let fit = cluster::kmeans(&xi, k, config.init, config.restarts, seed ^ 0x5eed)?;
+    let nearest = |row: ndarray::ArrayView1<f64>| {
+        (0..k)
+            .min_by(|&a, &b| {
+                let da: f64 = row.iter().zip(fit.centroids.row(a)).map(|(p, q)| (p - q) * (p - q)).sum();
+                let db: f64 = row.iter().zip(fit.centroids.row(b)).map(|(p, q)| (p - q) * (p - q)).sum();
+                da.total_cmp(&db)
+            })
+            .expect("k >= 1")
+    };
+    let labels_all: Vec<usize> = x.outer_iter().map(nearest).collect();
+    let other_init = if config.init == Init::Random { Init::KmeansPlusPlus } else { Init::Random };
+    let (gmm_labels, other) = rayon::join(
+        || cluster::pca(&xi, config.pca_dims).and_then(|r| cluster::gmm(&r, k, config.gmm_restarts, seed)),
+        || cluster::kmeans(&xi, k, other_init, config.restarts, seed ^ 0xa11),
+    );
+    let (gmm_inliers, other) = (gmm_labels?, other?);
+    let mut gmm_all = vec![usize::MAX; x.nrows()];
+    for (j, &i) in inliers.iter().enumerate() {
+        gmm_all[i] = gmm_inliers[j];
+    }
+    let kmeans_scores = cluster::scores(&xi, &fit.labels);
+    let gmm_scores = cluster::scores(&xi, &gmm_inliers);
+    let ari_kmeans_gmm = cluster::adjusted_rand(&fit.labels, &gmm_inliers);
+    let ari_inits = cluster::adjusted_rand(&fit.labels, &other.labels);
+
+    // Strategies from the traits of each cluster's inliers.
+    let facts: Vec<GameFacts> = recs
+        .iter()
+        .zip(labs)
+        .zip(chosen.iter().map(|&g| &spans[g]))
+        .map(|((r, l), s)| {
+            let heading = evader_headings(r, game.evader()).first().copied().unwrap_or((0, 1));
+            let shows = Behaviour::ALL.iter().map(|b| s.iter().any(|x| x.behaviour == *b)).collect();
+            GameFacts::of(game, r, heading, l.lazy.iter().any(|&z| z), shows)
+        })
+        .collect();
+    let traits = (0..k)
+        .map(|c| {
+            let members: Vec<&GameFacts> =
+                inliers.iter().filter(|&&i| labels_all[i] == c).map(|&i| &facts[i]).collect();
+            strategies::traits(&members)
+        })
+        .collect();
+    let strategies = strategies::name_clusters(traits, config.min_strategy_score);
+    let mut panels = Vec::with_capacity(k);
+    let mut representatives = Vec::with_capacity(k);
+    for c in 0..k {
+        let mut members: Vec<(f64, usize)> = inliers
+            .iter()
+            .filter(|&&i| labels_all[i] == c)
+            .map(|&i| {
+                let d: f64 = x.row(i).iter().zip(fit.centroids.row(c)).map(|(p, q)| (p - q) * (p - q)).sum();
+                (d, i)
+            })
+            .collect();
+        members.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        representatives.push(members.first().map_or(usize::MAX, |m| chosen[m.1]));
+        panels.push(members.iter().take(config.panels_per_cluster).map(|m| chosen[m.1]).collect());
+    }
+    Ok(Clustering {
+        games: chosen,
+        features: Array2::zeros((0, 0)),
+        varying_columns: 0,
+        ks,
+        sse,
+        sse_other_init: other.sse,
+        knee,
+        k,
+        labels: labels_all,
+        outliers,
+        tsne: Array2::zeros((0, 2)),
+        gmm_labels: gmm_all,
+        kmeans_scores,
+        gmm_scores,
+        ari_kmeans_gmm,
+        ari_inits,
+        strategies,
+        representatives,
+        panels,
+    })
+}
+
+/// The cooperative action name of table cell `(i, j)`.
+pub fn coop_cell(i: usize, j: usize) -> &'static str {
+    COOP[i][j]
+}

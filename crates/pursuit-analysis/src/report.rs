@@ -1,0 +1,542 @@
+//! Writing an [`Analysis`] as tables (CSV, Markdown), figures (PNG and SVG) and
+//! `analysis.md`, into a folder (the caller makes it atomic).
+//!
+//! | file | content |
+//! |---|---|
+//! | `labels.csv` | `game,step,agent,action`: one row per pursuer and step before the last |
+//! | `coop.csv` | `game,step,coop`: the cooperative action, empty when there is none |
+//! | `lazy.csv` | `game,agent,slack_steps,lazy` |
+//! | `actions.csv` | each single action's count and share |
+//! | `coop_table.csv` | the 6 x 6 symmetric counts over captured games (Fig. 6) |
+//! | `coop_pairs.csv` | the 21 cooperative actions' counts and shares |
+//! | `behaviours.csv` | Table 3: each behaviour, its occurrences, games, action composition |
+//! | `spans.csv` | `game,agent,behaviour,start,end`: every occurrence |
+//! | `features.csv` | the clustered games' feature matrix (for outside tools) |
+//! | `elbow.csv` | `k,sse` with the configured initialisation (Fig. 7) |
+//! | `clusters.csv` | `game,cluster,outlier,tsne_x,tsne_y,gmm` (Fig. 8) |
+//! | `strategies.csv` | Table 4: per strategy its games, success, capture shares, lazy rate, same-side share, behaviours, start layout |
+//! | `analysis.json` | the headline numbers |
+//! | `figures/` | `coop_heatmap`, `elbow`, `tsne`, `panels`, `strategy-N` (PNG and SVG) |
+//! | `analysis.md` | everything above tied together |
+
+use crate::analysis::{Analysis, AnalysisConfig};
+use crate::behaviours::Behaviour;
+use crate::figure::{RenderError, save};
+use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
+use crate::taxonomy::{Action, COOP, coop_names};
+use pursuit_env::{Game, GameRecord};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::fs;
+use std::io;
+use std::path::Path;
+
+/// A report that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Figure(#[from] RenderError),
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), ReportError> {
+    let path = dir.join(name);
+    fs::write(&path, text).map_err(|source| ReportError::Io { path: path.display().to_string(), source })
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1}%", 100.0 * x)
+}
+
+/// The headline numbers (`analysis.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Headline {
+    /// Games analysed.
+    pub games: usize,
+    /// Captured games.
+    pub captured: usize,
+    /// Captures in corners, at boundaries, in the interior.
+    pub corner: usize,
+    /// See `corner`.
+    pub boundary: usize,
+    /// See `corner`.
+    pub interior: usize,
+    /// Games with a lazy pursuer.
+    pub lazy_games: usize,
+    /// Single action shares, by name.
+    pub action_shares: Vec<(String, f64)>,
+    /// The most frequent cooperative actions, by name.
+    pub top_coop: Vec<(String, u64)>,
+    /// The knee of the elbow curve.
+    pub knee: Option<usize>,
+    /// The K used.
+    pub k: Option<usize>,
+    /// Outliers removed before the final fit.
+    pub outliers: Option<usize>,
+    /// Strategy names, in cluster order.
+    pub strategies: Vec<String>,
+    /// K-means silhouette, Davies-Bouldin, Calinski-Harabasz.
+    pub kmeans_scores: Option<crate::cluster::Scores>,
+    /// Mixture silhouette, Davies-Bouldin, Calinski-Harabasz.
+    pub gmm_scores: Option<crate::cluster::Scores>,
+    /// Adjusted Rand index of K-means against the mixture.
+    pub ari_kmeans_gmm: Option<f64>,
+    /// Why there is no clustering, if there is none.
+    pub clustering_skipped: Option<String>,
+}
+
+/// The coop pair counts: name, count (each unordered pair once).
+fn coop_pairs(a: &Analysis) -> Vec<(String, u64)> {
+    (0..6).flat_map(|i| (i..6).map(move |j| (COOP[i][j].to_owned(), a.coop_table[i][j]))).collect()
+}
+
+/// The headline numbers of an analysis.
+pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
+    use pursuit_env::CaptureLocation::*;
+    let count = |l| records.iter().filter(|r| r.outcome.capture_location == Some(l)).count();
+    let total: u64 = a.action_counts.iter().sum::<u64>().max(1);
+    let mut top = coop_pairs(a);
+    top.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+    top.truncate(5);
+    let c = a.clustering.as_ref();
+    Headline {
+        games: records.len(),
+        captured: records.iter().filter(|r| r.outcome.captured).count(),
+        corner: count(Corner),
+        boundary: count(Boundary),
+        interior: count(Interior),
+        lazy_games: a.lazy_games,
+        action_shares: Action::ALL
+            .iter()
+            .map(|x| (x.name().to_owned(), a.action_counts[x.index()] as f64 / total as f64))
+            .collect(),
+        top_coop: top,
+        knee: c.and_then(|c| c.knee),
+        k: c.map(|c| c.k),
+        outliers: c.map(|c| c.outliers.iter().filter(|&&o| o).count()),
+        strategies: c.map(|c| c.strategies.iter().map(|s| s.name.clone()).collect()).unwrap_or_default(),
+        kmeans_scores: c.map(|c| c.kmeans_scores.clone()),
+        gmm_scores: c.map(|c| c.gmm_scores.clone()),
+        ari_kmeans_gmm: c.map(|c| c.ari_kmeans_gmm),
+        clustering_skipped: a.clustering_skipped.clone(),
+    }
+}
+
+/// Writes every table, figure and `analysis.md` of `a` into `dir` (which must exist).
+pub fn write_report(
+    dir: &Path,
+    game: &Game,
+    records: &[GameRecord],
+    a: &Analysis,
+    config: &AnalysisConfig,
+    source: &str,
+) -> Result<Headline, ReportError> {
+    let figs = dir.join("figures");
+    fs::create_dir_all(&figs)
+        .map_err(|source| ReportError::Io { path: figs.display().to_string(), source })?;
+    let n = game.n_pursuers();
+
+    // Labels, cooperative actions, lazy flags.
+    let mut labels = String::from("game,step,agent,action\n");
+    let mut coop = String::from("game,step,coop\n");
+    let mut lazy = String::from("game,agent,slack_steps,lazy\n");
+    for (g, l) in a.labels.iter().enumerate() {
+        for (t, row) in l.actions.iter().enumerate() {
+            for (k, act) in row.iter().enumerate() {
+                let _ = writeln!(labels, "{g},{t},{},{act}", game.agent_id(k));
+            }
+            let _ = writeln!(coop, "{g},{t},{}", l.coop[t].unwrap_or(""));
+        }
+        for k in 0..n {
+            let _ = writeln!(lazy, "{g},{},{},{}", game.agent_id(k), l.slack_steps[k], l.lazy[k]);
+        }
+    }
+    write(dir, "labels.csv", &labels)?;
+    write(dir, "coop.csv", &coop)?;
+    write(dir, "lazy.csv", &lazy)?;
+
+    // Action statistics.
+    let total: u64 = a.action_counts.iter().sum::<u64>().max(1);
+    let mut actions = String::from("action,count,share\n");
+    for x in Action::ALL {
+        let c = a.action_counts[x.index()];
+        let _ = writeln!(actions, "{x},{c},{:.6}", c as f64 / total as f64);
+    }
+    write(dir, "actions.csv", &actions)?;
+    let mut table = String::from("action");
+    for x in Action::PURSUIT {
+        let _ = write!(table, ",{x}");
+    }
+    table.push('\n');
+    for (i, x) in Action::PURSUIT.iter().enumerate() {
+        let _ = write!(table, "{x}");
+        for j in 0..6 {
+            let _ = write!(table, ",{}", a.coop_table[i][j]);
+        }
+        table.push('\n');
+    }
+    write(dir, "coop_table.csv", &table)?;
+    let pairs = coop_pairs(a);
+    let pair_total: u64 = pairs.iter().map(|p| p.1).sum::<u64>().max(1);
+    let mut pairs_csv = String::from("coop,count,share\n");
+    for (name, c) in &pairs {
+        let _ = writeln!(pairs_csv, "{name},{c},{:.6}", *c as f64 / pair_total as f64);
+    }
+    let _ = writeln!(pairs_csv, "none,{},", a.no_coop_steps);
+    write(dir, "coop_pairs.csv", &pairs_csv)?;
+    save(
+        &CoopHeatmap { table: &a.coop_table, title: "cooperative actions over captured games" },
+        &figs.join("coop_heatmap.png"),
+        &figs.join("coop_heatmap.svg"),
+    )?;
+
+    // Behaviours (Table 3) and their occurrences.
+    let mut beh = String::from("behaviour,instances,games,share_of_games");
+    for x in Action::ALL {
+        let _ = write!(beh, ",{x}");
+    }
+    beh.push_str(",top_coop\n");
+    for row in &a.behaviours {
+        let _ = write!(
+            beh,
+            "{},{},{},{:.6}",
+            row.behaviour,
+            row.instances,
+            row.games,
+            row.games as f64 / records.len().max(1) as f64
+        );
+        for c in &row.actions {
+            let _ = write!(beh, ",{c}");
+        }
+        let top: Vec<String> = row.top_coop.iter().map(|(n, c)| format!("{n} {c}")).collect();
+        let _ = writeln!(beh, ",{}", top.join("; "));
+    }
+    write(dir, "behaviours.csv", &beh)?;
+    let mut spans = String::from("game,agent,behaviour,start,end\n");
+    for (g, s) in a.spans.iter().enumerate() {
+        for x in s {
+            let _ = writeln!(spans, "{g},{},{},{},{}", game.agent_id(x.agent), x.behaviour, x.start, x.end);
+        }
+    }
+    write(dir, "spans.csv", &spans)?;
+
+    // Clustering.
+    if let Some(c) = &a.clustering {
+        let mut feats = String::from("game");
+        for d in 0..c.features.ncols() {
+            let _ = write!(feats, ",f{d}");
+        }
+        feats.push('\n');
+        for (row, &g) in c.features.outer_iter().zip(&c.games) {
+            let _ = write!(feats, "{g}");
+            for v in row {
+                let _ = write!(feats, ",{v}");
+            }
+            feats.push('\n');
+        }
+        write(dir, "features.csv", &feats)?;
+        let mut elbow = String::from("k,sse\n");
+        for (k, v) in c.ks.iter().zip(&c.sse) {
+            let _ = writeln!(elbow, "{k},{v:.6}");
+        }
+        write(dir, "elbow.csv", &elbow)?;
+        let mut clusters = String::from("game,cluster,outlier,tsne_x,tsne_y,gmm\n");
+        for (i, &g) in c.games.iter().enumerate() {
+            let gmm = if c.gmm_labels[i] == usize::MAX { String::new() } else { c.gmm_labels[i].to_string() };
+            let coord = |v: f64| if v.is_finite() { format!("{v:.6}") } else { String::new() };
+            let _ = writeln!(
+                clusters,
+                "{g},{},{},{},{},{gmm}",
+                c.labels[i],
+                c.outliers[i],
+                coord(c.tsne[[i, 0]]),
+                coord(c.tsne[[i, 1]])
+            );
+        }
+        write(dir, "clusters.csv", &clusters)?;
+        let mut strat = String::from(
+            "cluster,strategy,paper_name,games,success,corner,boundary,interior,lazy,same_side,mean_steps,typical_start",
+        );
+        for b in Behaviour::ALL {
+            let _ = write!(strat, ",{}", b.name().replace(' ', "_"));
+        }
+        strat.push('\n');
+        for s in &c.strategies {
+            let t = &s.traits;
+            let _ = write!(
+                strat,
+                "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{}",
+                s.cluster + 1,
+                s.name,
+                s.paper_name,
+                t.games,
+                t.success,
+                t.corner,
+                t.boundary,
+                t.interior,
+                t.lazy,
+                t.same_side,
+                t.mean_steps,
+                t.typical_start
+            );
+            for b in &t.behaviours {
+                let _ = write!(strat, ",{b:.4}");
+            }
+            strat.push('\n');
+        }
+        write(dir, "strategies.csv", &strat)?;
+
+        save(
+            &Elbow {
+                ks: &c.ks,
+                sse: &c.sse,
+                label: init_name(config.init),
+                knee: c.knee,
+                title: &format!("elbow curve ({} features)", config.features.name()),
+            },
+            &figs.join("elbow.png"),
+            &figs.join("elbow.svg"),
+        )?;
+        let points: Vec<(f64, f64)> = c.tsne.outer_iter().map(|r| (r[0], r[1])).collect();
+        let names: Vec<String> = c.strategies.iter().map(|s| s.name.clone()).collect();
+        save(
+            &TsneScatter {
+                points: &points,
+                labels: &c.labels,
+                outliers: &c.outliers,
+                names: &names,
+                title: "games in t-SNE, coloured by K-means cluster",
+            },
+            &figs.join("tsne.png"),
+            &figs.join("tsne.svg"),
+        )?;
+        let rows = c
+            .panels
+            .iter()
+            .enumerate()
+            .map(|(k, games)| {
+                let cells = games
+                    .iter()
+                    .map(|&g| (&records[g], format!("game {g}, {} steps", records[g].steps())))
+                    .collect();
+                (format!("strategy {}: {}", k + 1, c.strategies[k].name), cells)
+            })
+            .collect();
+        save(&ClusterPanels { game, rows }, &figs.join("panels.png"), &figs.join("panels.svg"))?;
+        for (k, &g) in c.representatives.iter().enumerate() {
+            if g == usize::MAX {
+                continue;
+            }
+            let title = format!("strategy {}: {} (game {g})", k + 1, c.strategies[k].name);
+            save(
+                &AnnotatedGame { game, record: &records[g], labels: &a.labels[g], title: &title },
+                &figs.join(format!("strategy-{}.png", k + 1)),
+                &figs.join(format!("strategy-{}.svg", k + 1)),
+            )?;
+        }
+    }
+
+    let head = headline(records, a);
+    let mut json = serde_json::to_string_pretty(&head).expect("serialisable");
+    json.push('\n');
+    write(dir, "analysis.json", &json)?;
+    write(dir, "analysis.md", &markdown(game, records, a, config, source, &head))?;
+    Ok(head)
+}
+
+fn markdown(
+    game: &Game,
+    records: &[GameRecord],
+    a: &Analysis,
+    config: &AnalysisConfig,
+    source: &str,
+    h: &Headline,
+) -> String {
+    let mut m = String::new();
+    let _ = writeln!(m, "# Analysis of {source}\n");
+    let _ = writeln!(
+        m,
+        "{} games on a {} x {} grid ({} pursuers, {} boundary, {} obstacles): {} captured ({}), {} in corners, {} at boundaries, {} in the interior. Games with a lazy pursuer: {} ({}).\n",
+        h.games,
+        game.width(),
+        game.height(),
+        game.n_pursuers(),
+        game.config().boundary,
+        game.config().obstacles.len(),
+        h.captured,
+        pct(h.captured as f64 / h.games.max(1) as f64),
+        h.corner,
+        h.boundary,
+        h.interior,
+        h.lazy_games,
+        pct(h.lazy_games as f64 / h.games.max(1) as f64)
+    );
+    let _ = writeln!(m, "## Single actions\n\n| action | share |\n|---|---|");
+    for (name, share) in &h.action_shares {
+        let _ = writeln!(m, "| {name} | {} |", pct(*share));
+    }
+    let _ = writeln!(m, "\nTables: [actions.csv](actions.csv), per step [labels.csv](labels.csv).\n");
+    let _ =
+        writeln!(m, "## Cooperative actions (Fig. 6)\n\n![cooperative actions](figures/coop_heatmap.png)\n");
+    let _ = writeln!(m, "| cooperative action | steps |\n|---|---|");
+    for (name, c) in &h.top_coop {
+        let _ = writeln!(m, "| {name} | {c} |");
+    }
+    let _ = writeln!(
+        m,
+        "\nSteps of captured games with no cooperative action (a pursuer idle or invalid): {}. All 21: [coop_pairs.csv](coop_pairs.csv); per step [coop.csv](coop.csv); figure [PNG](figures/coop_heatmap.png), [SVG](figures/coop_heatmap.svg).\n",
+        a.no_coop_steps
+    );
+    let _ = writeln!(
+        m,
+        "## Behaviours (Table 3)\n\n| behaviour | occurrences | games | main actions | main cooperative actions |\n|---|---|---|---|---|"
+    );
+    for row in &a.behaviours {
+        let mut acts: Vec<(u64, &str)> =
+            Action::ALL.iter().map(|x| (row.actions[x.index()], x.name())).filter(|p| p.0 > 0).collect();
+        acts.sort_by(|x, y| y.0.cmp(&x.0));
+        let acts: Vec<String> = acts.iter().take(3).map(|(c, n)| format!("{n} {c}")).collect();
+        let coop: Vec<String> = row.top_coop.iter().map(|(n, c)| format!("{n} {c}")).collect();
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} |",
+            row.behaviour,
+            row.instances,
+            row.games,
+            acts.join(", "),
+            coop.join(", ")
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nEvery occurrence: [spans.csv](spans.csv); thresholds in the configuration (`analysis.behaviours`).\n"
+    );
+    match &a.clustering {
+        None => {
+            let _ =
+                writeln!(m, "## Clustering\n\nSkipped: {}.", a.clustering_skipped.as_deref().unwrap_or("-"));
+        }
+        Some(c) => {
+            let outliers = c.outliers.iter().filter(|&&o| o).count();
+            let _ = writeln!(
+                m,
+                "## Clustering (Figs. 7-8)\n\n{} {} games, `{}` features ({} dimensions, {} of them varying), K-means with {}, {} restarts. Elbow knee (Kneedle): {}; K used: {}. Outliers removed before the final fit: {} (farther than mean + {} std from their centroid).\n",
+                c.games.len(),
+                if config.captured_only { "captured" } else { "" },
+                config.features.name(),
+                c.features.ncols(),
+                c.varying_columns,
+                init_name(config.init),
+                config.restarts,
+                c.knee.map_or("none".into(), |k| k.to_string()),
+                c.k,
+                outliers,
+                config.outlier_std
+            );
+            let _ = writeln!(m, "![elbow](figures/elbow.png)\n\n![t-SNE](figures/tsne.png)\n");
+            let _ = writeln!(
+                m,
+                "| method | silhouette | Davies-Bouldin | Calinski-Harabasz |\n|---|---|---|---|"
+            );
+            for (name, s) in [
+                ("K-means", &c.kmeans_scores),
+                (&*format!("Gaussian mixture (PCA {})", config.pca_dims), &c.gmm_scores),
+            ] {
+                let _ = writeln!(
+                    m,
+                    "| {name} | {:.3} | {:.3} | {:.1} |",
+                    s.silhouette, s.davies_bouldin, s.calinski_harabasz
+                );
+            }
+            let _ = writeln!(
+                m,
+                "\nAdjusted Rand index, K-means against the mixture: {:.3}. With the other initialisation ({}) at K = {}: SSE {:.1} against {:.1}, adjusted Rand index {:.3}. Tables: [elbow.csv](elbow.csv), [clusters.csv](clusters.csv), [features.csv](features.csv).\n",
+                c.ari_kmeans_gmm,
+                init_name(match config.init {
+                    crate::cluster::Init::Random => crate::cluster::Init::KmeansPlusPlus,
+                    crate::cluster::Init::KmeansPlusPlus => crate::cluster::Init::Random,
+                }),
+                c.k,
+                c.sse_other_init,
+                c.sse.get(c.k - 1).copied().unwrap_or(f64::NAN),
+                c.ari_inits
+            );
+            let _ = writeln!(
+                m,
+                "## Strategies (Table 4, Figs. 9-13)\n\n| # | strategy | games | success | corner | boundary | interior | lazy | same side | mean steps | typical start |\n|---|---|---|---|---|---|---|---|---|---|---|"
+            );
+            for s in &c.strategies {
+                let t = &s.traits;
+                let _ = writeln!(
+                    m,
+                    "| {} | {}{} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} |",
+                    s.cluster + 1,
+                    s.name,
+                    if s.paper_name { "" } else { " (ours)" },
+                    t.games,
+                    pct(t.success),
+                    pct(t.corner),
+                    pct(t.boundary),
+                    pct(t.interior),
+                    pct(t.lazy),
+                    pct(t.same_side),
+                    t.mean_steps,
+                    t.typical_start
+                );
+            }
+            let _ = writeln!(
+                m,
+                "\nNames come from the clusters' measured traits (see `pursuit_analysis::strategies`); \"(ours)\" marks a cluster that fits none of the paper's four. Table: [strategies.csv](strategies.csv).\n\n![panels](figures/panels.png)\n"
+            );
+            for (k, &g) in c.representatives.iter().enumerate() {
+                if g != usize::MAX {
+                    let _ = writeln!(m, "![strategy {}](figures/strategy-{}.png)\n", k + 1, k + 1);
+                }
+            }
+        }
+    }
+    let _ = writeln!(m, "## Figures\n");
+    let mut names = vec!["coop_heatmap"];
+    if let Some(c) = &a.clustering {
+        names.extend(["elbow", "tsne", "panels"]);
+        let _ = c;
+    }
+    for n in names {
+        let _ = writeln!(m, "- {n}: [PNG](figures/{n}.png), [SVG](figures/{n}.svg)");
+    }
+    if let Some(c) = &a.clustering {
+        for (k, &g) in c.representatives.iter().enumerate() {
+            if g != usize::MAX {
+                let _ = writeln!(
+                    m,
+                    "- strategy {0}: [PNG](figures/strategy-{0}.png), [SVG](figures/strategy-{0}.svg)",
+                    k + 1
+                );
+            }
+        }
+    }
+    let _ =
+        writeln!(m, "\nConfiguration (the `[analysis]` table, as JSON):\n\n```json\n{}```", json_of(config));
+    let _ = records;
+    let _ = coop_names();
+    m
+}
+
+fn init_name(init: crate::cluster::Init) -> &'static str {
+    match init {
+        crate::cluster::Init::Random => "random initial centroids",
+        crate::cluster::Init::KmeansPlusPlus => "k-means++",
+    }
+}
+
+fn json_of(config: &AnalysisConfig) -> String {
+    serde_json::to_string_pretty(config).map(|v| v + "\n").unwrap_or_default()
+}

@@ -1,0 +1,286 @@
+//! Naming clusters as strategies from measured traits, and the Table 4 equivalent.
+//!
+//! Each cluster's traits are measured over its games: capture location shares, the share of
+//! games in which the pursuers started on the same side of the evader's heading, the share of
+//! games showing each behaviour, the lazy rate. The paper's four strategies are matched where
+//! the traits fit, each by a score in `[0, 1]`:
+//!
+//! | strategy (paper) | score |
+//! |---|---|
+//! | serpentine corner encirclement | corner share x mean(serpentine share, lazy rate) |
+//! | stepwise corner approach | corner share x ladder-like share |
+//! | same-side edge confinement | same-side share x (boundary + corner share) x (1 - lazy rate) |
+//! | pincer flank attack | opposite-side share x boundary share x (1 - corner share) |
+//!
+//! Names are given greedily, best score first, one cluster per name, when the score is at least
+//! `min_score`; other clusters get a descriptive name from their dominant traits, e.g.
+//! "boundary capture, opposite-side start, parallel approach".
+
+use crate::behaviours::Behaviour;
+use pursuit_env::{CaptureLocation, Game, GameRecord, Pos};
+use serde::Serialize;
+
+/// Measured traits of one cluster (the Table 4 row).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Traits {
+    /// Games in the cluster.
+    pub games: usize,
+    /// Share captured.
+    pub success: f64,
+    /// Share of captures in a corner.
+    pub corner: f64,
+    /// Share of captures at a boundary.
+    pub boundary: f64,
+    /// Share of captures in the interior.
+    pub interior: f64,
+    /// Share of games with a lazy pursuer.
+    pub lazy: f64,
+    /// Share of games whose pursuers started on the same side of the evader's heading.
+    pub same_side: f64,
+    /// Share of games showing each behaviour, in [`Behaviour::ALL`] order.
+    pub behaviours: Vec<f64>,
+    /// Mean rounds to capture over captured games.
+    pub mean_steps: f64,
+    /// The most common start layout of the pursuers relative to the evader.
+    pub typical_start: String,
+}
+
+/// A named strategy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Strategy {
+    /// Cluster index.
+    pub cluster: usize,
+    /// Name.
+    pub name: String,
+    /// Whether the name is one of the paper's four.
+    pub paper_name: bool,
+    /// The traits behind it.
+    pub traits: Traits,
+}
+
+/// The paper's four strategy names.
+pub const PAPER_STRATEGIES: [&str; 4] = [
+    "serpentine corner encirclement",
+    "stepwise corner approach",
+    "same-side edge confinement",
+    "pincer flank attack",
+];
+
+/// Which side of the evader's heading `p` lies on: +1 left, -1 right, 0 on the line.
+fn side(p: Pos, e: Pos, heading: (i32, i32)) -> i32 {
+    (heading.0 * (p.y - e.y) - heading.1 * (p.x - e.x)).signum()
+}
+
+/// The quadrant relation of two pursuers relative to the evader at the start: `same quadrant`,
+/// `adjacent quadrants` or `opposite quadrants`.
+fn layout(p: Pos, q: Pos, e: Pos) -> &'static str {
+    let quad = |a: Pos| ((a.x >= e.x) as i32, (a.y >= e.y) as i32);
+    let (a, b) = (quad(p), quad(q));
+    match (a.0 != b.0) as i32 + (a.1 != b.1) as i32 {
+        0 => "same quadrant",
+        1 => "adjacent quadrants",
+        _ => "opposite quadrants",
+    }
+}
+
+/// Per-game facts the traits are computed from.
+#[derive(Clone, Debug)]
+pub struct GameFacts {
+    /// Capture location, if captured.
+    pub location: Option<CaptureLocation>,
+    /// Rounds played.
+    pub steps: usize,
+    /// Some pursuer was lazy.
+    pub lazy: bool,
+    /// The first two pursuers started on the same side of the evader's first heading.
+    pub same_side: bool,
+    /// Start layout.
+    pub layout: &'static str,
+    /// Which behaviours the game shows.
+    pub behaviours: Vec<bool>,
+}
+
+impl GameFacts {
+    /// The facts of one game.
+    pub fn of(
+        game: &Game,
+        record: &GameRecord,
+        heading: (i32, i32),
+        lazy: bool,
+        behaviours: Vec<bool>,
+    ) -> Self {
+        let start = record.positions_at(0);
+        let e = start[game.evader()];
+        let (same_side, layout) = if game.n_pursuers() >= 2 {
+            let (a, b) = (side(start[0], e, heading), side(start[1], e, heading));
+            (a == b || a == 0 || b == 0, layout(start[0], start[1], e))
+        } else {
+            (true, "single pursuer")
+        };
+        Self {
+            location: record.outcome.capture_location,
+            steps: record.steps(),
+            lazy,
+            same_side,
+            layout,
+            behaviours,
+        }
+    }
+}
+
+/// The traits of a set of games.
+pub fn traits(facts: &[&GameFacts]) -> Traits {
+    let n = facts.len().max(1) as f64;
+    let caught: Vec<&&GameFacts> = facts.iter().filter(|f| f.location.is_some()).collect();
+    let c = caught.len().max(1) as f64;
+    let share = |loc: CaptureLocation| caught.iter().filter(|f| f.location == Some(loc)).count() as f64 / c;
+    let mut layouts: Vec<(&str, usize)> = Vec::new();
+    for f in facts {
+        match layouts.iter_mut().find(|(l, _)| *l == f.layout) {
+            Some((_, k)) => *k += 1,
+            None => layouts.push((f.layout, 1)),
+        }
+    }
+    layouts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    Traits {
+        games: facts.len(),
+        success: caught.len() as f64 / n,
+        corner: share(CaptureLocation::Corner),
+        boundary: share(CaptureLocation::Boundary),
+        interior: share(CaptureLocation::Interior),
+        lazy: facts.iter().filter(|f| f.lazy).count() as f64 / n,
+        same_side: facts.iter().filter(|f| f.same_side).count() as f64 / n,
+        behaviours: (0..Behaviour::ALL.len())
+            .map(|b| facts.iter().filter(|f| f.behaviours[b]).count() as f64 / n)
+            .collect(),
+        mean_steps: caught.iter().map(|f| f.steps as f64).sum::<f64>() / c,
+        typical_start: layouts.first().map_or("-".to_owned(), |l| l.0.to_owned()),
+    }
+}
+
+fn behaviour_share(t: &Traits, b: Behaviour) -> f64 {
+    t.behaviours[Behaviour::ALL.iter().position(|&x| x == b).expect("listed")]
+}
+
+/// The scores of the paper's four strategies for a cluster with traits `t`.
+pub fn paper_scores(t: &Traits) -> [f64; 4] {
+    [
+        t.corner * (behaviour_share(t, Behaviour::Serpentine) + t.lazy) / 2.0,
+        t.corner * behaviour_share(t, Behaviour::LadderLike),
+        t.same_side * (t.boundary + t.corner) * (1.0 - t.lazy),
+        (1.0 - t.same_side) * t.boundary * (1.0 - t.corner),
+    ]
+}
+
+fn descriptive(t: &Traits) -> String {
+    let loc = [(t.corner, "corner"), (t.boundary, "boundary"), (t.interior, "interior")]
+        .into_iter()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or("no", |x| x.1);
+    let sides = if t.same_side >= 0.5 { "same-side" } else { "opposite-side" };
+    // The most common pursuit behaviour (the first on ties), if any game shows one.
+    let mut best: Option<(f64, Behaviour)> = None;
+    for b in [
+        Behaviour::Serpentine,
+        Behaviour::ParallelApproach,
+        Behaviour::VerticalApproach,
+        Behaviour::LadderLike,
+    ] {
+        let share = behaviour_share(t, b);
+        if share > 0.0 && best.is_none_or(|(s, _)| share > s) {
+            best = Some((share, b));
+        }
+    }
+    match best {
+        Some((_, b)) => format!("{loc} capture, {sides} start, {}", b.name()),
+        None => format!("{loc} capture, {sides} start"),
+    }
+}
+
+/// Names every cluster (`traits[c]` for cluster `c`).
+pub fn name_clusters(traits: Vec<Traits>, min_score: f64) -> Vec<Strategy> {
+    let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
+    for (c, t) in traits.iter().enumerate() {
+        for (s, score) in paper_scores(t).into_iter().enumerate() {
+            candidates.push((score, c, s));
+        }
+    }
+    candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut names: Vec<Option<usize>> = vec![None; traits.len()];
+    let mut taken = [false; 4];
+    for (score, c, s) in candidates {
+        if score >= min_score && names[c].is_none() && !taken[s] {
+            names[c] = Some(s);
+            taken[s] = true;
+        }
+    }
+    traits
+        .into_iter()
+        .enumerate()
+        .map(|(cluster, t)| match names[cluster] {
+            Some(s) => {
+                Strategy { cluster, name: PAPER_STRATEGIES[s].to_owned(), paper_name: true, traits: t }
+            }
+            None => Strategy { cluster, name: descriptive(&t), paper_name: false, traits: t },
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(corner: f64, boundary: f64, same_side: f64, lazy: f64, serp: f64, ladder: f64) -> Traits {
+        let mut behaviours = vec![0.0; Behaviour::ALL.len()];
+        behaviours[0] = serp;
+        behaviours[3] = ladder;
+        Traits {
+            games: 10,
+            success: 1.0,
+            corner,
+            boundary,
+            interior: 1.0 - corner - boundary,
+            lazy,
+            same_side,
+            behaviours,
+            mean_steps: 10.0,
+            typical_start: "adjacent quadrants".into(),
+        }
+    }
+
+    #[test]
+    fn clusters_with_the_papers_traits_get_the_papers_names() {
+        let named = name_clusters(
+            vec![
+                t(0.8, 0.2, 0.5, 0.6, 0.7, 0.1), // corners, serpentine, lazy
+                t(0.7, 0.3, 0.5, 0.1, 0.1, 0.8), // corners, ladders
+                t(0.3, 0.7, 0.9, 0.0, 0.1, 0.1), // same side, edges
+                t(0.0, 1.0, 0.1, 0.1, 0.1, 0.1), // opposite sides, boundary only
+            ],
+            0.1,
+        );
+        let names: Vec<&str> = named.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, PAPER_STRATEGIES.to_vec());
+        assert!(named.iter().all(|s| s.paper_name));
+    }
+
+    #[test]
+    fn a_cluster_that_fits_none_gets_a_descriptive_name() {
+        let named =
+            name_clusters(vec![t(0.0, 0.0, 0.9, 0.9, 0.0, 0.0), t(0.0, 0.1, 0.2, 0.0, 0.05, 0.0)], 0.1);
+        assert!(!named[0].paper_name);
+        assert_eq!(named[0].name, "interior capture, same-side start");
+        assert_eq!(named[1].name, "interior capture, opposite-side start, serpentine movement");
+    }
+
+    #[test]
+    fn layouts_and_sides() {
+        let e = Pos::new(5, 5);
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(2, 2), e), "same quadrant");
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 2), e), "adjacent quadrants");
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 8), e), "opposite quadrants");
+        // Heading +y: x < e.x is the left side.
+        assert_eq!(side(Pos::new(2, 5), e, (0, 1)), 1);
+        assert_eq!(side(Pos::new(8, 5), e, (0, 1)), -1);
+    }
+}

@@ -1,0 +1,226 @@
+//! The labelling and the whole analysis on fixture games and on simulated sets.
+
+use pursuit_analysis::analysis::{AnalysisConfig, analyze};
+use pursuit_analysis::behaviours::Behaviour;
+use pursuit_analysis::labels::{LabelConfig, label_game};
+use pursuit_analysis::report::write_report;
+use pursuit_analysis::taxonomy::Action::{self, *};
+use pursuit_env::players::{GreedyEvader, GreedyPursuers};
+use pursuit_env::{Game, GameConfig, GameRecord, Move, Outcome, Pos, simulate};
+
+/// A record from explicit paths (pursuers, then the evader), all of the same length; moves are
+/// read off the displacements. The outcome is whatever the rules say of the last positions.
+fn record(game: &Game, paths: &[&[(i32, i32)]]) -> GameRecord {
+    let steps = paths[0].len() - 1;
+    let n = paths.len();
+    let mut positions = Vec::new();
+    let mut moves = Vec::new();
+    for t in 0..=steps {
+        for p in paths {
+            positions.push(Pos::new(p[t].0, p[t].1));
+        }
+        if t < steps {
+            for p in paths {
+                let d = ((p[t + 1].0 - p[t].0).signum(), (p[t + 1].1 - p[t].1).signum());
+                moves.push(Move::ALL.into_iter().find(|m| m.delta() == d).unwrap_or(Move::Stay));
+            }
+        }
+    }
+    let mut r = GameRecord {
+        seed: 0,
+        n_agents: n,
+        positions,
+        moves,
+        outcome: Outcome { steps: steps as u32, captured: false, capturer: None, capture_location: None },
+    };
+    let last = r.state_at(game, steps);
+    r.outcome = Outcome::of(game, &last);
+    r
+}
+
+fn game() -> Game {
+    GameConfig::default().validate().unwrap()
+}
+
+fn actions(game: &Game, r: &GameRecord, k: usize) -> Vec<Action> {
+    label_game(game, r, &LabelConfig::default()).actions.iter().map(|row| row[k]).collect()
+}
+
+#[test]
+fn a_serpentine_pursuer_is_labelled_drive_intercept_alternating() {
+    let g = game();
+    // Evader climbs x = 5; pursuer_0 behind-left goes right, up, right, up; pursuer_1 waits.
+    let p0: &[(i32, i32)] = &[(1, 0), (2, 0), (2, 1), (3, 1), (3, 2)];
+    let p1: &[(i32, i32)] = &[(9, 0); 5];
+    let e: &[(i32, i32)] = &[(5, 3), (5, 4), (5, 5), (5, 6), (5, 7)];
+    let r = record(&g, &[p0, p1, e]);
+    assert_eq!(actions(&g, &r, 0), vec![Drive, Intercept, Drive, Intercept]);
+    assert_eq!(actions(&g, &r, 1), vec![Idle; 4]);
+    let a = analyze(&g, std::slice::from_ref(&r), &AnalysisConfig::default());
+    assert!(
+        a.spans[0]
+            .iter()
+            .any(|s| s.behaviour == Behaviour::Serpentine && s.agent == 0 && (s.start, s.end) == (0, 4))
+    );
+}
+
+#[test]
+fn a_pursuer_pushing_into_a_wall_is_idle() {
+    let g = game();
+    // pursuer_0 on the left wall keeps trying to go left: it does not move, so idle.
+    let p0: &[(i32, i32)] = &[(0, 5), (0, 5), (0, 5)];
+    let p1: &[(i32, i32)] = &[(9, 0), (9, 1), (9, 2)];
+    let e: &[(i32, i32)] = &[(5, 5), (5, 6), (5, 7)];
+    let mut r = record(&g, &[p0, p1, e]);
+    r.moves[0] = Move::Left;
+    r.moves[3] = Move::Left;
+    assert_eq!(actions(&g, &r, 0), vec![Idle, Idle]);
+}
+
+#[test]
+fn a_standing_evader_keeps_its_last_heading_and_first_uses_its_first_move() {
+    let g = game();
+    // The evader stands still at t = 0 and 1, moves right at t = 2, stands at t = 3.
+    // pursuer_0 is at the evader's left moving right towards it:
+    //   with heading +x (its first future move) the pursuer is behind: chase at t = 0, 1;
+    //   at t = 3 the heading is still +x (its last move): chase again.
+    let p0: &[(i32, i32)] = &[(0, 5), (1, 5), (2, 5), (3, 5), (4, 5)];
+    let p1: &[(i32, i32)] = &[(9, 0); 5];
+    let e: &[(i32, i32)] = &[(6, 5), (6, 5), (6, 5), (7, 5), (7, 5)];
+    let r = record(&g, &[p0, p1, e]);
+    assert_eq!(actions(&g, &r, 0), vec![Chase, Chase, Chase, Chase]);
+    // With the default heading (+y) the same pursuer would be level, moving towards it: also
+    // chase; so check a case that differs: pursuer above the evader moving down.
+    let p0: &[(i32, i32)] = &[(6, 9), (6, 8), (6, 7)];
+    let e_still: &[(i32, i32)] = &[(6, 4), (6, 4), (6, 4)];
+    let p1: &[(i32, i32)] = &[(0, 0); 3];
+    let r = record(&g, &[p0, p1, e_still]);
+    // Never moves: heading +y, the pursuer is ahead coming straight at it: engage.
+    assert_eq!(actions(&g, &r, 0), vec![Engage, Engage]);
+    let e_left: &[(i32, i32)] = &[(6, 4), (6, 4), (5, 4)];
+    let r = record(&g, &[p0, p1, e_left]);
+    // Heading -x from its first move: the pursuer is to its right side, moving down
+    // (perpendicular to the line of sight in that frame).
+    let want = pursuit_analysis::taxonomy::classify(Pos::new(6, 9), (0, -1), Pos::new(6, 4), (-1, 0));
+    assert_eq!(actions(&g, &r, 0)[0], want);
+    assert_ne!(want, Engage);
+}
+
+#[test]
+fn speed_two_moves_are_labelled() {
+    let g = GameConfig { pursuer_speed: 2, ..GameConfig::default() }.validate().unwrap();
+    let p0: &[(i32, i32)] = &[(5, 0), (5, 2)];
+    let p1: &[(i32, i32)] = &[(0, 9), (0, 9)];
+    let e: &[(i32, i32)] = &[(5, 6), (5, 7)];
+    let r = record(&g, &[p0, p1, e]);
+    assert_eq!(actions(&g, &r, 0), vec![Chase]);
+}
+
+#[test]
+fn swapping_the_pursuers_changes_no_cooperative_action() {
+    let g = game();
+    let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 30, 4, &|| {});
+    for r in &set {
+        let mut swapped = r.clone();
+        for t in 0..=r.steps() {
+            swapped.positions.swap(t * 3, t * 3 + 1);
+        }
+        let (a, b) =
+            (label_game(&g, r, &LabelConfig::default()), label_game(&g, &swapped, &LabelConfig::default()));
+        assert_eq!(a.coop, b.coop);
+        for (x, y) in a.actions.iter().zip(&b.actions) {
+            assert_eq!((x[0], x[1]), (y[1], y[0]));
+        }
+    }
+}
+
+#[test]
+fn lazy_means_more_than_five_slack_steps() {
+    let g = game();
+    let stay = |n: usize| -> Vec<(i32, i32)> { vec![(0, 0); n] };
+    let climb = |n: usize| -> Vec<(i32, i32)> { (0..n as i32).map(|i| (9, i)).collect() };
+    let e = |n: usize| -> Vec<(i32, i32)> { vec![(5, 9); n] };
+    for (steps, lazy) in [(5, false), (6, true)] {
+        let r = record(&g, &[&stay(steps + 1), &climb(steps + 1), &e(steps + 1)]);
+        let l = label_game(&g, &r, &LabelConfig::default());
+        assert_eq!(l.slack_steps[0], steps);
+        assert_eq!(l.lazy, vec![lazy, false], "{steps} steps");
+    }
+}
+
+#[test]
+fn the_whole_analysis_is_consistent_and_deterministic() {
+    let g =
+        GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
+    let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
+    let config = AnalysisConfig { restarts: 3, ..AnalysisConfig::default() };
+    let a = analyze(&g, &set, &config);
+    // The coop table is symmetric, and its upper triangle plus the steps without a pair is every
+    // step of every captured game.
+    for i in 0..6 {
+        for j in 0..6 {
+            assert_eq!(a.coop_table[i][j], a.coop_table[j][i]);
+        }
+    }
+    let upper: u64 = (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| a.coop_table[i][j]).sum();
+    let steps: u64 = set.iter().filter(|r| r.outcome.captured).map(|r| r.steps() as u64).sum();
+    assert_eq!(upper + a.no_coop_steps, steps);
+    let c = a.clustering.as_ref().expect("enough games to cluster");
+    assert!(c.k >= 1 && c.k <= 10);
+    assert_eq!(c.strategies.len(), c.k);
+    assert_eq!(c.labels.len(), c.games.len());
+    // Same seed, same everything, down to the bytes of every file written.
+    let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
+    let mut outputs = Vec::new();
+    for dir in &dirs {
+        let a = analyze(&g, &set, &config);
+        write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();
+        let mut files = Vec::new();
+        for sub in ["", "figures"] {
+            let mut names: Vec<_> = std::fs::read_dir(dir.path().join(sub))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.is_file())
+                .collect();
+            names.sort();
+            for p in names {
+                files.push((p.file_name().unwrap().to_owned(), std::fs::read(&p).unwrap()));
+            }
+        }
+        outputs.push(files);
+    }
+    assert_eq!(outputs[0].len(), outputs[1].len());
+    for (x, y) in outputs[0].iter().zip(&outputs[1]) {
+        assert!(x == y, "{:?} differs between two runs with the same seed", x.0);
+    }
+    // analysis.md links every figure, and every linked figure exists.
+    let md = std::fs::read_to_string(dirs[0].path().join("analysis.md")).unwrap();
+    for (name, _) in outputs[0].iter().filter(|(n, _)| n.to_string_lossy().ends_with(".png")) {
+        let link = format!("figures/{}", name.to_string_lossy());
+        assert!(md.contains(&link), "analysis.md does not link {link}");
+    }
+    for fig in ["coop_heatmap", "elbow", "tsne", "panels", "strategy-1"] {
+        assert!(dirs[0].path().join(format!("figures/{fig}.png")).is_file());
+        assert!(dirs[0].path().join(format!("figures/{fig}.svg")).is_file());
+    }
+}
+
+#[test]
+fn too_few_games_skip_the_clustering_with_a_reason() {
+    let g = game();
+    let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 5, 1, &|| {});
+    let a = analyze(&g, &set, &AnalysisConfig::default());
+    assert!(a.clustering.is_none());
+    assert!(a.clustering_skipped.unwrap().contains("at least"));
+}
+
+/// Regression: bhtsne's Barnes-Hut t-SNE recursed without end (a stack overflow, aborting the
+/// process) on the features of these 150 games; the exact t-SNE embeds them.
+#[test]
+fn tsne_of_150_greedy_games_does_not_overflow_the_stack() {
+    let g = game();
+    let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
+    let a = analyze(&g, &set, &AnalysisConfig { restarts: 2, ..AnalysisConfig::default() });
+    let c = a.clustering.expect("clustered");
+    assert!(c.tsne.iter().all(|v| v.is_finite()));
+}

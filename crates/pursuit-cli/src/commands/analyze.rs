@@ -1,0 +1,64 @@
+//! `pursuit analyze`: label, describe and cluster a folder of games.
+
+use crate::scenario::Scenario;
+use anyhow::Context;
+use pursuit_analysis::analysis::analyze;
+use pursuit_analysis::report::write_report;
+use pursuit_env::atomic;
+use pursuit_env::records::read_folder;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `pursuit analyze`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A folder of games (from `simulate`, `eval` or `exploit`).
+    dir: PathBuf,
+    /// Scenario file whose `[analysis]` table sets the analysis (default: the defaults).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Override a setting, e.g. `--set analysis.k=4` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+    /// Output folder (default: DIR/analysis, replaced if it exists).
+    #[arg(long, value_name = "OUT")]
+    out: Option<PathBuf>,
+}
+
+/// Runs `pursuit analyze`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let scenario: Scenario = match &args.config {
+        Some(path) => pursuit_env::load::load(path, &args.set)?,
+        None => pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &args.set)?,
+    };
+    let t0 = Instant::now();
+    let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
+    let game = set.game.clone().validate()?;
+    let t_read = t0.elapsed().as_secs_f64();
+    let analysis = analyze(&game, &set.games, &scenario.analysis);
+    let t_analyze = t0.elapsed().as_secs_f64() - t_read;
+    let out = args.out.unwrap_or_else(|| args.dir.join("analysis"));
+    let source = format!("{} ({} vs {})", args.dir.display(), set.run.pursuers, set.run.evader);
+    let head = atomic::write_dir(&out, |tmp| -> anyhow::Result<_> {
+        Ok(write_report(tmp, &game, &set.games, &analysis, &scenario.analysis, &source)?)
+    })
+    .with_context(|| format!("writing {}", out.display()))?;
+    let t_total = t0.elapsed().as_secs_f64();
+    let clusters = match (head.k, &head.clustering_skipped) {
+        (Some(k), _) => format!(
+            "K = {k} (knee {}): {}",
+            head.knee.map_or("-".into(), |k| k.to_string()),
+            head.strategies.join("; ")
+        ),
+        (None, Some(why)) => format!("no clustering ({why})"),
+        _ => String::new(),
+    };
+    println!(
+        "{} games, {} captured, {} with a lazy pursuer; {clusters}\nread {t_read:.2} s, analysed {t_analyze:.2} s, total {t_total:.2} s -> {}",
+        head.games,
+        head.captured,
+        head.lazy_games,
+        out.join("analysis.md").display()
+    );
+    Ok(())
+}
