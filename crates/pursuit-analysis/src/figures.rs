@@ -100,21 +100,6 @@ fn draw_capture<DB: DrawingBackend>(
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn draws_both_files_with_counts_in_the_legend() {
-        let dir = tempfile::tempdir().unwrap();
-        let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
-        capture_vs_optimum(&[(3, Some(4)), (5, None), (2, Some(2))], 50, "t", &png, &svg).unwrap();
-        assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
-        let text = std::fs::read_to_string(&svg).unwrap();
-        assert!(text.contains("captured (2)") && text.contains("escaped (1)"), "{text}");
-    }
-}
-
 /// A colour for cluster `c` (tab10).
 pub fn cluster_colour(c: usize) -> RGBColor {
     const TAB10: [RGBColor; 10] = [
@@ -250,8 +235,9 @@ impl Figure for Elbow<'_> {
             .y_desc("SSE (sum of squared distances)")
             .draw()
             .map_err(e)?;
-        for (sse, colour, label) in [(self.sse, cluster_colour(0), self.label)] {
-            let pts: Vec<(f64, f64)> = self.ks.iter().zip(sse).map(|(&k, &s)| (k as f64, s)).collect();
+        {
+            let (colour, label) = (cluster_colour(0), self.label);
+            let pts: Vec<(f64, f64)> = self.ks.iter().zip(self.sse).map(|(&k, &s)| (k as f64, s)).collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
                 .map_err(e)?
@@ -439,5 +425,20 @@ impl AnnotatedGame<'_> {
             out.extend(wrap("cooperative:".to_owned(), coop));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_both_files_with_counts_in_the_legend() {
+        let dir = tempfile::tempdir().unwrap();
+        let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
+        capture_vs_optimum(&[(3, Some(4)), (5, None), (2, Some(2))], 50, "t", &png, &svg).unwrap();
+        assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("captured (2)") && text.contains("escaped (1)"), "{text}");
     }
 }

@@ -402,7 +402,7 @@ fn markdown(
     for row in &a.behaviours {
         let mut acts: Vec<(u64, &str)> =
             Action::ALL.iter().map(|x| (row.actions[x.index()], x.name())).filter(|p| p.0 > 0).collect();
-        acts.sort_by(|x, y| y.0.cmp(&x.0));
+        acts.sort_by_key(|x| std::cmp::Reverse(x.0));
         let acts: Vec<String> = acts.iter().take(3).map(|(c, n)| format!("{n} {c}")).collect();
         let coop: Vec<String> = row.top_coop.iter().map(|(n, c)| format!("{n} {c}")).collect();
         let _ = writeln!(

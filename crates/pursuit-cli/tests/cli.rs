@@ -284,3 +284,65 @@ fn bench_env_reports_a_rate() {
     let text = String::from_utf8_lossy(&run.stdout);
     assert!(text.contains("M agent-steps/s"), "{text}");
 }
+
+#[test]
+fn analyze_writes_the_report_with_every_section_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let run = pursuit(&[
+        "simulate",
+        "--config",
+        &config("e1-default.toml"),
+        "--pursuers",
+        "greedy",
+        "--evader",
+        "greedy",
+        "--games",
+        "120",
+        "--out",
+        path(&out),
+    ]);
+    assert!(run.status.success());
+    let run = pursuit(&["analyze", path(&out), "--set", "analysis.restarts=3", "--set", "analysis.k=3"]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(text.contains("K = 3"), "{text}");
+    let a = out.join("analysis");
+    let md = fs::read_to_string(a.join("analysis.md")).unwrap();
+    for section in [
+        "## Single actions",
+        "## Cooperative actions",
+        "## Behaviours (Table 3)",
+        "## Clustering",
+        "## Strategies (Table 4",
+    ] {
+        assert!(md.contains(section), "analysis.md lacks {section}");
+    }
+    for f in [
+        "labels.csv",
+        "coop.csv",
+        "coop_table.csv",
+        "behaviours.csv",
+        "strategies.csv",
+        "elbow.csv",
+        "clusters.csv",
+        "features.csv",
+        "analysis.json",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    for fig in ["coop_heatmap", "elbow", "tsne", "panels", "strategy-1", "strategy-2", "strategy-3"] {
+        for ext in ["png", "svg"] {
+            assert!(a.join(format!("figures/{fig}.{ext}")).is_file(), "{fig}.{ext} missing");
+        }
+    }
+    // labels.csv: one row per pursuer and step before the last.
+    let games = pursuit_env::records::read_folder(&out).unwrap();
+    let steps: usize = games.games.iter().map(|g| g.steps()).sum();
+    let rows = fs::read_to_string(a.join("labels.csv")).unwrap().lines().count() - 1;
+    assert_eq!(rows, 2 * steps);
+    // A bad analysis key is refused.
+    let run = pursuit(&["analyze", path(&out), "--set", "analysis.kk=3"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("analysis.kk"));
+}

@@ -30,6 +30,22 @@ pub enum What {
         #[arg(long, default_value_t = 5)]
         repeats: usize,
     },
+    /// The whole behaviour analysis of greedy-vs-greedy games (labels, elbow K = 1..10, t-SNE,
+    /// mixture, report): seconds.
+    Analyze {
+        /// Scenario file (default: the paper's game).
+        #[arg(long, value_name = "FILE")]
+        config: Option<std::path::PathBuf>,
+        /// Override a setting (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Games to analyse.
+        #[arg(long, default_value_t = 1000)]
+        games: usize,
+        /// Keep the report here (default: a temporary folder, removed).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+    },
     /// The exact solver (V+ and V- of every state), on all cores: seconds.
     Solve {
         /// Scenario file (default: the paper's game).
@@ -42,6 +58,12 @@ pub enum What {
         #[arg(long, default_value_t = 5)]
         repeats: usize,
     },
+}
+
+/// A fresh folder under the system's temporary directory.
+fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("pursuit-bench-{}", std::process::id()));
+    Ok(dir)
 }
 
 /// The game of an optional scenario file with overrides (default: the paper's game).
@@ -58,6 +80,42 @@ fn game_of(config: Option<std::path::PathBuf>, set: Vec<String>) -> anyhow::Resu
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.what {
+        What::Analyze { config, set, games, out } => {
+            let scenario: Scenario = match &config {
+                Some(path) => pursuit_env::load::load(path, &set)?,
+                None => pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &set)?,
+            };
+            let game = scenario.game.clone().validate()?;
+            let records = pursuit_env::simulate(
+                &game,
+                &pursuit_env::players::GreedyPursuers,
+                &pursuit_env::players::GreedyEvader,
+                games,
+                scenario.seed,
+                &|| {},
+            );
+            let t0 = Instant::now();
+            let analysis = pursuit_analysis::analysis::analyze(&game, &records, &scenario.analysis);
+            let t_analysis = t0.elapsed().as_secs_f64();
+            let tmp = tempfile_dir()?;
+            let dir = out.unwrap_or_else(|| tmp.clone());
+            std::fs::create_dir_all(&dir)?;
+            pursuit_analysis::report::write_report(
+                &dir,
+                &game,
+                &records,
+                &analysis,
+                &scenario.analysis,
+                "bench",
+            )?;
+            let total = t0.elapsed().as_secs_f64();
+            let _ = std::fs::remove_dir_all(&tmp);
+            println!(
+                "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s",
+                rayon::current_num_threads()
+            );
+            Ok(())
+        }
         What::Solve { config, set, repeats } => {
             let game = game_of(config, set)?;
             let mut times = Vec::new();
