@@ -224,3 +224,54 @@ fn tsne_of_150_greedy_games_does_not_overflow_the_stack() {
     let c = a.clustering.expect("clustered");
     assert!(c.tsne.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn each_single_action_in_a_one_step_game() {
+    let g = game();
+    // The evader steps up from (5, 5); pursuer_0 starts at `from` and steps by `v`.
+    let cases: [((i32, i32), (i32, i32), Action); 8] = [
+        ((5, 2), (0, 1), Chase),
+        ((3, 3), (1, 0), Drive),
+        ((3, 3), (0, 1), Intercept),
+        ((5, 8), (0, -1), Engage),
+        ((3, 7), (0, -1), Flank),
+        ((3, 7), (1, 0), Ambush),
+        ((2, 5), (-1, 0), Invalid),
+        ((2, 5), (0, 0), Idle),
+    ];
+    for (from, v, want) in cases {
+        let p0: &[(i32, i32)] = &[from, (from.0 + v.0, from.1 + v.1)];
+        let p1: &[(i32, i32)] = &[(9, 0), (9, 0)];
+        let e: &[(i32, i32)] = &[(5, 5), (5, 6)];
+        let r = record(&g, &[p0, p1, e]);
+        assert_eq!(actions(&g, &r, 0), vec![want], "from {from:?} by {v:?}");
+    }
+}
+
+#[test]
+fn the_evader_shuttling_along_a_wall_and_wandering_in_a_corner() {
+    let g = game();
+    // Along the bottom wall: right, right, left, left, right: three reversals? two.
+    let e: &[(i32, i32)] = &[(4, 0), (5, 0), (6, 0), (5, 0), (4, 0), (5, 0)];
+    let far: &[(i32, i32)] = &[(0, 9); 6];
+    let far2: &[(i32, i32)] = &[(9, 9); 6];
+    let r = record(&g, &[far, far2, e]);
+    let spans = pursuit_analysis::behaviours::evader_behaviours(&g, &r, &Default::default());
+    assert!(spans.iter().any(|s| s.behaviour == Behaviour::BoundaryShuttling && s.agent == 2), "{spans:?}");
+    // Into the corner (0, 0), then moving among three cells for five steps.
+    let e: &[(i32, i32)] = &[(1, 1), (0, 1), (0, 0), (1, 0), (0, 0), (0, 1), (0, 0), (1, 0)];
+    let far: &[(i32, i32)] = &[(9, 9); 8];
+    let far2: &[(i32, i32)] = &[(9, 5); 8];
+    let r = record(&g, &[far, far2, e]);
+    let spans = pursuit_analysis::behaviours::evader_behaviours(&g, &r, &Default::default());
+    assert!(
+        spans.iter().any(|s| s.behaviour == Behaviour::ConfinedWandering && (s.start, s.end) == (2, 7)),
+        "{spans:?}"
+    );
+    // An evader crossing the open grid shows neither.
+    let e: &[(i32, i32)] = &[(2, 2), (3, 2), (4, 2), (5, 2), (6, 2)];
+    let far: &[(i32, i32)] = &[(9, 9); 5];
+    let far2: &[(i32, i32)] = &[(0, 9); 5];
+    let r = record(&g, &[far, far2, e]);
+    assert!(pursuit_analysis::behaviours::evader_behaviours(&g, &r, &Default::default()).is_empty());
+}
