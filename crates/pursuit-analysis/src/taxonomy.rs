@@ -148,6 +148,19 @@ fn cmp_scaled_roots(a: i64, p: i64, b: i64, q: i64) -> Ordering {
     if sa >= 0 { aa.cmp(&bb) } else { bb.cmp(&aa) }
 }
 
+/// The action of the ahead (`0 < phi < pi`) or behind branch, from how `sin(theta)` compares
+/// with `sin(phi + pi)`.
+fn branch(ahead: bool, order: Ordering) -> Action {
+    match (ahead, order) {
+        (true, Ordering::Less) => Action::Flank,
+        (true, Ordering::Equal) => Action::Engage,
+        (true, Ordering::Greater) => Action::Ambush,
+        (false, Ordering::Less) => Action::Drive,
+        (false, Ordering::Equal) => Action::Chase,
+        (false, Ordering::Greater) => Action::Intercept,
+    }
+}
+
 /// The single action of a pursuer at `pursuer` moving by `velocity`, with the evader at
 /// `evader` heading along `heading` (non-zero, axis-aligned), exactly in integers.
 pub fn classify(pursuer: Pos, velocity: (i32, i32), evader: Pos, heading: (i32, i32)) -> Action {
@@ -166,14 +179,7 @@ pub fn classify(pursuer: Pos, velocity: (i32, i32), evader: Pos, heading: (i32, 
     let ahead = dy > 0;
     // sin(theta) = vy / |v|, sin(phi + pi) = -dy / |d|: compare vy |d| with -dy |v|.
     let order = cmp_scaled_roots(vy, dx * dx + dy * dy, -dy, vx * vx + vy * vy);
-    match (ahead, order) {
-        (true, Ordering::Less) => Action::Flank,
-        (true, Ordering::Equal) => Action::Engage,
-        (true, Ordering::Greater) => Action::Ambush,
-        (false, Ordering::Less) => Action::Drive,
-        (false, Ordering::Equal) => Action::Chase,
-        (false, Ordering::Greater) => Action::Intercept,
-    }
+    branch(ahead, order)
 }
 
 /// [`classify`] in floating point, from the angles as the paper writes them, with `tolerance`
@@ -206,14 +212,7 @@ pub fn classify_float(
     let (s, t) = (theta.sin(), (phi + PI).sin());
     let ahead = phi > 1e-12 && phi < PI - 1e-12;
     let order = if (s - t).abs() <= tolerance { Ordering::Equal } else { s.partial_cmp(&t).expect("finite") };
-    match (ahead, order) {
-        (true, Ordering::Less) => Action::Flank,
-        (true, Ordering::Equal) => Action::Engage,
-        (true, Ordering::Greater) => Action::Ambush,
-        (false, Ordering::Less) => Action::Drive,
-        (false, Ordering::Equal) => Action::Chase,
-        (false, Ordering::Greater) => Action::Intercept,
-    }
+    branch(ahead, order)
 }
 
 #[cfg(test)]

@@ -229,7 +229,8 @@ fn tsne_of_150_greedy_games_does_not_overflow_the_stack() {
 fn each_single_action_in_a_one_step_game() {
     let g = game();
     // The evader steps up from (5, 5); pursuer_0 starts at `from` and steps by `v`.
-    let cases: [((i32, i32), (i32, i32), Action); 8] = [
+    type Case = ((i32, i32), (i32, i32), Action);
+    let cases: [Case; 8] = [
         ((5, 2), (0, 1), Chase),
         ((3, 3), (1, 0), Drive),
         ((3, 3), (0, 1), Intercept),
