@@ -105,7 +105,9 @@ pub struct Clustering {
     pub varying_columns: usize,
     /// SSE per K with the configured initialisation.
     pub sse: Vec<f64>,
-    /// SSE at the chosen K with the other initialisation, for comparison.
+    /// SSE of the final fit (inliers, configured initialisation).
+    pub sse_inliers: f64,
+    /// SSE on the same inliers at the same K with the other initialisation, for comparison.
     pub sse_other_init: f64,
     /// The knee of the elbow curve.
     pub knee: Option<usize>,
@@ -405,6 +407,7 @@ fn fit_clusters(
         varying_columns: 0,
         ks,
         sse,
+        sse_inliers: fit.sse,
         sse_other_init: other.sse,
         knee,
         k,

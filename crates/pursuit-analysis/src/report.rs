@@ -458,16 +458,16 @@ fn markdown(
             }
             let _ = writeln!(
                 m,
-                "\nAdjusted Rand index, K-means against the mixture: {:.3}. With the other initialisation ({}) at K = {}: SSE {:.1} against {:.1}, adjusted Rand index {:.3}. Tables: [elbow.csv](elbow.csv), [clusters.csv](clusters.csv), [features.csv](features.csv).\n",
-                c.ari_kmeans_gmm,
-                init_name(match config.init {
+                "\nAdjusted Rand index, K-means against the mixture: {ari:.3}. On the inliers at K = {k}, the other initialisation ({other}) gives SSE {sse_other:.1} against {sse:.1}, adjusted Rand index {ari_inits:.3}. Tables: [elbow.csv](elbow.csv), [clusters.csv](clusters.csv), [features.csv](features.csv).\n",
+                ari = c.ari_kmeans_gmm,
+                other = init_name(match config.init {
                     crate::cluster::Init::Random => crate::cluster::Init::KmeansPlusPlus,
                     crate::cluster::Init::KmeansPlusPlus => crate::cluster::Init::Random,
                 }),
-                c.k,
-                c.sse_other_init,
-                c.sse.get(c.k - 1).copied().unwrap_or(f64::NAN),
-                c.ari_inits
+                k = c.k,
+                sse_other = c.sse_other_init,
+                sse = c.sse_inliers,
+                ari_inits = c.ari_inits
             );
             let _ = writeln!(
                 m,
