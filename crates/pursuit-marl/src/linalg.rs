@@ -1,0 +1,134 @@
+//! The one matrix product everything is built on: a bounds-checked, safe wrapper over the
+//! `gemm` crate.
+
+/// A matrix view into a flat slice: element `(r, c)` is `data[r * row_stride + c * col_stride]`.
+#[derive(Clone, Copy, Debug)]
+pub struct View<'a> {
+    /// The elements.
+    pub data: &'a [f32],
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    /// Distance between rows.
+    pub row_stride: usize,
+    /// Distance between columns.
+    pub col_stride: usize,
+}
+
+impl<'a> View<'a> {
+    /// A row-major `[rows, cols]` matrix.
+    pub fn rows(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Self { data, rows, cols, row_stride: cols, col_stride: 1 }
+    }
+
+    /// The transpose of a row-major `[cols, rows]` matrix, without copying.
+    pub fn transposed(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Self { data, rows, cols, row_stride: 1, col_stride: rows }
+    }
+
+    fn fits(&self) -> bool {
+        self.rows == 0
+            || self.cols == 0
+            || (self.rows - 1) * self.row_stride + (self.cols - 1) * self.col_stride < self.data.len()
+    }
+
+    fn at(&self, r: usize, c: usize) -> f32 {
+        self.data[r * self.row_stride + c * self.col_stride]
+    }
+}
+
+/// `out[m, n] = (accumulate ? out : 0) + a[m, k] * b[k, n]`, `out` row-major.
+///
+/// # Panics
+/// If the shapes disagree or a view reaches past its slice.
+pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
+    let (m, k, n) = (a.rows, a.cols, b.cols);
+    assert_eq!(b.rows, k, "inner dimensions differ");
+    assert!(out.len() >= m * n, "output too small");
+    assert!(a.fits() && b.fits(), "a view reaches past its slice");
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            out[..m * n].fill(0.0);
+        }
+        return;
+    }
+    // SAFETY: every element `gemm` reads or writes lies inside its slice: the output is
+    // `m x n` row-major within `out.len() >= m * n`; `a` and `b` reach at most
+    // `(rows - 1) * row_stride + (cols - 1) * col_stride < len`, checked by `fits` above. The
+    // slices do not overlap (`out` is borrowed mutably). Strides fit `isize` because they index
+    // allocated slices.
+    #[allow(unsafe_code)]
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            out.as_mut_ptr(),
+            1,
+            n as isize,
+            accumulate,
+            a.data.as_ptr(),
+            a.col_stride as isize,
+            a.row_stride as isize,
+            b.data.as_ptr(),
+            b.col_stride as isize,
+            b.row_stride as isize,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
+/// The naive triple loop, for tests.
+pub fn matmul_naive(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
+    for i in 0..a.rows {
+        for j in 0..b.cols {
+            let mut s = if accumulate { out[i * b.cols + j] } else { 0.0 };
+            for t in 0..a.cols {
+                s += a.at(i, t) * b.at(t, j);
+            }
+            out[i * b.cols + j] = s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn matches_the_naive_product(m in 1usize..20, k in 1usize..20, n in 1usize..20, ta: bool, tb: bool, acc: bool, seed in 0u64..1000) {
+            let fill = |len: usize, s: u64| -> Vec<f32> { (0..len).map(|i| (((i as u64 * 2654435761 + s * 97) % 1000) as f32 / 500.0) - 1.0).collect() };
+            let a_data = fill(m * k, seed);
+            let b_data = fill(k * n, seed + 1);
+            let a = if ta { View::transposed(&a_data, m, k) } else { View::rows(&a_data, m, k) };
+            let b = if tb { View::transposed(&b_data, k, n) } else { View::rows(&b_data, k, n) };
+            let mut x = fill(m * n, seed + 2);
+            let mut y = x.clone();
+            matmul(&mut x, a, b, acc);
+            matmul_naive(&mut y, a, b, acc);
+            for (p, q) in x.iter().zip(&y) {
+                prop_assert!((p - q).abs() <= 1e-4 * (1.0 + q.abs()), "{p} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "reaches past")]
+    fn a_view_past_its_slice_is_refused() {
+        let a = [0.0f32; 5];
+        let b = [0.0f32; 6];
+        let mut out = [0.0f32; 6];
+        matmul(&mut out, View::rows(&a, 2, 3), View::rows(&b, 3, 2), false);
+    }
+}
