@@ -12,5 +12,11 @@
 //! once and reused (the allocator effect above), and [`adam`] for the optimiser.
 
 pub mod adam;
+pub mod agent;
+pub mod config;
+pub mod gumbel;
 pub mod linalg;
 pub mod mlp;
+pub mod player;
+pub mod replay;
+pub mod trainer;

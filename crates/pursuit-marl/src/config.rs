@@ -1,0 +1,124 @@
+//! [`TrainConfig`]: every hyperparameter of MADDPG training (the `[train]` table).
+//!
+//! The paper's Table 2 is not available; the defaults are the original MADDPG code's, as SPEC
+//! section 3 suggests, and are to be tuned on measured learning curves.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Training hyperparameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Episodes to train. Default 100,000 (the paper's scale).
+    pub episodes: u64,
+    /// Games stepped together (batched actor inference). Default 16.
+    pub n_envs: usize,
+    /// Hidden layer width of actors and critics. Default 128 (the paper's).
+    pub hidden: usize,
+    /// Actor learning rate (Adam). Default 1e-2.
+    pub lr_actor: f32,
+    /// Critic learning rate (Adam). Default 1e-2.
+    pub lr_critic: f32,
+    /// Discount `gamma` of Eq. 17. Default 0.95.
+    pub gamma: f32,
+    /// Soft-update coefficient `tau` of Eq. 19. Default 0.01.
+    pub tau: f32,
+    /// Minibatch size. Default 1024.
+    pub batch: usize,
+    /// Replay capacity in transitions. Default 1,000,000.
+    pub buffer: usize,
+    /// One update of every agent per this many environment steps (summed over the games).
+    /// Default 100.
+    pub update_every: usize,
+    /// Updates start once the buffer holds this many transitions. Default 1024 x 25.
+    pub warmup: usize,
+    /// Gradient-norm clip. Default 0.5.
+    pub grad_clip: f32,
+    /// Gumbel-softmax temperature. Default 1.
+    pub gumbel_tau: f32,
+    /// Weight of the squared-logit regulariser of the actor loss. Default 1e-3.
+    pub logit_reg: f32,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 100_000,
+            n_envs: 16,
+            hidden: 128,
+            lr_actor: 1e-2,
+            lr_critic: 1e-2,
+            gamma: 0.95,
+            tau: 0.01,
+            batch: 1024,
+            buffer: 1_000_000,
+            update_every: 100,
+            warmup: 1024 * 25,
+            grad_clip: 0.5,
+            gumbel_tau: 1.0,
+            logit_reg: 1e-3,
+        }
+    }
+}
+
+/// A hyperparameter that breaks its rule.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum TrainConfigError {
+    /// A count that must be positive is 0.
+    #[error("train.{0} must be at least 1")]
+    Zero(&'static str),
+    /// A rate outside its range.
+    #[error("train.{field} must be in {range} (got {value})")]
+    OutOfRange {
+        /// The field.
+        field: &'static str,
+        /// The allowed range.
+        range: &'static str,
+        /// The value given.
+        value: f32,
+    },
+    /// The buffer cannot hold a batch.
+    #[error("train.buffer ({buffer}) must hold at least one batch ({batch})")]
+    BufferTooSmall {
+        /// Buffer size.
+        buffer: usize,
+        /// Batch size.
+        batch: usize,
+    },
+}
+
+impl TrainConfig {
+    /// Checks every rule.
+    pub fn check(&self) -> Result<(), TrainConfigError> {
+        for (name, v) in [
+            ("episodes", self.episodes as usize),
+            ("n_envs", self.n_envs),
+            ("hidden", self.hidden),
+            ("batch", self.batch),
+            ("buffer", self.buffer),
+            ("update_every", self.update_every),
+        ] {
+            if v == 0 {
+                return Err(TrainConfigError::Zero(name));
+            }
+        }
+        for (field, value, range, ok) in [
+            ("lr_actor", self.lr_actor, "(0, 1]", self.lr_actor > 0.0 && self.lr_actor <= 1.0),
+            ("lr_critic", self.lr_critic, "(0, 1]", self.lr_critic > 0.0 && self.lr_critic <= 1.0),
+            ("gamma", self.gamma, "[0, 1]", (0.0..=1.0).contains(&self.gamma)),
+            ("tau", self.tau, "(0, 1]", self.tau > 0.0 && self.tau <= 1.0),
+            ("grad_clip", self.grad_clip, "(0, inf)", self.grad_clip > 0.0 && self.grad_clip.is_finite()),
+            ("gumbel_tau", self.gumbel_tau, "(0, inf)", self.gumbel_tau > 0.0 && self.gumbel_tau.is_finite()),
+            ("logit_reg", self.logit_reg, "[0, inf)", self.logit_reg >= 0.0 && self.logit_reg.is_finite()),
+        ] {
+            if !ok {
+                return Err(TrainConfigError::OutOfRange { field, range, value });
+            }
+        }
+        if self.buffer < self.batch {
+            return Err(TrainConfigError::BufferTooSmall { buffer: self.buffer, batch: self.batch });
+        }
+        Ok(())
+    }
+}

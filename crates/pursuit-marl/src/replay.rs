@@ -1,0 +1,85 @@
+//! The replay buffer of Algorithm 1, in flat arrays: no allocation per transition.
+
+use rand::Rng;
+
+/// A ring buffer of joint transitions `(s, a, r, s', done)`.
+#[derive(Clone, Debug)]
+pub struct Replay {
+    capacity: usize,
+    state_dim: usize,
+    n_agents: usize,
+    len: usize,
+    cursor: usize,
+    /// `[capacity, state_dim]`: every agent's observation, concatenated.
+    pub states: Vec<f32>,
+    /// `[capacity, n_agents]`: action indices.
+    pub actions: Vec<u8>,
+    /// `[capacity, n_agents]`.
+    pub rewards: Vec<f32>,
+    /// `[capacity, state_dim]`.
+    pub next_states: Vec<f32>,
+    /// `[capacity]`: 1 when the transition ended the game.
+    pub done: Vec<f32>,
+}
+
+impl Replay {
+    /// An empty buffer for `capacity` transitions.
+    pub fn new(capacity: usize, state_dim: usize, n_agents: usize) -> Self {
+        Self {
+            capacity,
+            state_dim,
+            n_agents,
+            len: 0,
+            cursor: 0,
+            states: vec![0.0; capacity * state_dim],
+            actions: vec![0; capacity * n_agents],
+            rewards: vec![0.0; capacity * n_agents],
+            next_states: vec![0.0; capacity * state_dim],
+            done: vec![0.0; capacity],
+        }
+    }
+
+    /// Transitions stored.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Stores one transition, overwriting the oldest when full.
+    pub fn push(&mut self, state: &[f32], actions: &[u8], rewards: &[f32], next: &[f32], done: bool) {
+        let (i, d, n) = (self.cursor, self.state_dim, self.n_agents);
+        self.states[i * d..(i + 1) * d].copy_from_slice(state);
+        self.next_states[i * d..(i + 1) * d].copy_from_slice(next);
+        self.actions[i * n..(i + 1) * n].copy_from_slice(actions);
+        self.rewards[i * n..(i + 1) * n].copy_from_slice(rewards);
+        self.done[i] = f32::from(u8::from(done));
+        self.cursor = (self.cursor + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// `batch` indices drawn uniformly with replacement.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R, batch: usize, out: &mut Vec<usize>) {
+        out.clear();
+        out.extend((0..batch).map(|_| rng.random_range(0..self.len)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ring_overwrites_the_oldest() {
+        let mut r = Replay::new(2, 1, 1);
+        for k in 0..3 {
+            r.push(&[k as f32], &[k as u8], &[0.0], &[0.0], false);
+        }
+        assert_eq!(r.len(), 2);
+        assert_eq!(r.states, vec![2.0, 1.0]);
+        assert_eq!(r.actions, vec![2, 1]);
+    }
+}

@@ -1,0 +1,229 @@
+//! The MADDPG trainer (Algorithm 1): many games stepped together with batched actor inference,
+//! transitions into the replay buffer, and every `update_every` environment steps one update
+//! of every agent, the agents spread over the cores. Every random stream derives from one
+//! seed, and each agent's update depends only on the shared batch and its own stream, so the
+//! result does not depend on the thread count.
+
+use crate::agent::{Agent, Batch, UpdateStats};
+use crate::config::{TrainConfig, TrainConfigError};
+use crate::gumbel;
+use crate::replay::Replay;
+use pursuit_env::seed::{GameRng, splitmix64};
+use pursuit_env::{Game, Move, State};
+use rand::SeedableRng;
+use rayon::prelude::*;
+
+/// How one training game went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Episode {
+    /// Rounds played.
+    pub steps: u32,
+    /// Whether the evader was captured.
+    pub captured: bool,
+    /// Undiscounted return of each agent.
+    pub returns: Vec<f32>,
+}
+
+/// A named random stream of a training run.
+fn stream(seed: u64, id: u64) -> GameRng {
+    let mut rng = GameRng::seed_from_u64(seed);
+    rng.set_stream(id);
+    rng
+}
+
+/// The whole training state.
+pub struct Trainer {
+    /// The game.
+    pub game: Game,
+    /// Hyperparameters.
+    pub config: TrainConfig,
+    /// One agent per player: pursuers, then the evader.
+    pub agents: Vec<Agent>,
+    replay: Replay,
+    envs: Vec<State>,
+    returns: Vec<Vec<f32>>,
+    env_rng: GameRng,
+    sample_rng: GameRng,
+    since_update: usize,
+    /// Environment steps taken (summed over the games).
+    pub env_steps: u64,
+    /// Updates made.
+    pub updates: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    idx: Vec<usize>,
+    batch: Batch,
+    obs: Vec<f32>,
+    states: Vec<f32>,
+    next: Vec<f32>,
+    noise: Vec<f32>,
+}
+
+impl Trainer {
+    /// A trainer with fresh agents, every stream from `seed`.
+    pub fn new(game: Game, config: TrainConfig, seed: u64) -> Result<Self, TrainConfigError> {
+        config.check()?;
+        let n = game.n_agents();
+        let (od, sd) = (game.obs_dim(), game.state_dim());
+        let mut init = stream(seed, 1);
+        let agents = (0..n)
+            .map(|i| Agent::new(od, sd + 5 * n, &config, &mut init, stream(seed, 100 + i as u64)))
+            .collect();
+        let mut env_rng = stream(seed, 2);
+        let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
+        Ok(Self {
+            replay: Replay::new(config.buffer, sd, n),
+            returns: vec![vec![0.0; n]; config.n_envs],
+            envs,
+            env_rng,
+            sample_rng: stream(seed, 3),
+            since_update: 0,
+            env_steps: 0,
+            updates: 0,
+            episodes: 0,
+            idx: Vec::new(),
+            batch: Batch {
+                size: 0,
+                states: Vec::new(),
+                actions: Vec::new(),
+                rewards: Vec::new(),
+                next_states: Vec::new(),
+                next_actions: Vec::new(),
+                done: Vec::new(),
+            },
+            obs: Vec::new(),
+            states: vec![0.0; config.n_envs * sd],
+            next: vec![0.0; sd],
+            noise: vec![0.0; 5],
+            agents,
+            config,
+            game,
+        })
+    }
+
+    /// Plays one round of every game (exploring with a Gumbel-max sample of each actor's
+    /// logits), stores the transitions, updates when due; returns the games that ended and the
+    /// update's losses, if one ran.
+    pub fn step(&mut self) -> (Vec<Episode>, Option<Vec<UpdateStats>>) {
+        let (g, n, od, sd) =
+            (self.envs.len(), self.game.n_agents(), self.game.obs_dim(), self.game.state_dim());
+        for (e, state) in self.envs.iter().enumerate() {
+            self.game.observe_all(&state.positions, &mut self.states[e * sd..(e + 1) * sd]);
+        }
+        // Batched inference: each actor on its observation from every game, [g, od] -> [g, 5].
+        let mut moves = vec![0u8; g * n];
+        for (i, agent) in self.agents.iter_mut().enumerate() {
+            self.obs.clear();
+            for e in 0..g {
+                self.obs.extend_from_slice(&self.states[e * sd + i * od..e * sd + (i + 1) * od]);
+            }
+            let logits = agent.actor.forward(&self.obs, g, &mut agent.ws_rollout);
+            for e in 0..g {
+                gumbel::gumbel_noise(&mut self.env_rng, &mut self.noise);
+                let row = &logits[e * 5..(e + 1) * 5];
+                let best = (0..5)
+                    .fold(0, |b, k| if row[k] + self.noise[k] > row[b] + self.noise[b] { k } else { b });
+                moves[e * n + i] = best as u8;
+            }
+        }
+        let mut finished = Vec::new();
+        let mut joint = vec![Move::Stay; n];
+        let mut rewards = vec![0.0f32; n];
+        for e in 0..g {
+            for (m, &a) in joint.iter_mut().zip(&moves[e * n..(e + 1) * n]) {
+                *m = Move::from_index(usize::from(a)).expect("an action index below 5");
+            }
+            let status = self.game.step(&mut self.envs[e], &joint);
+            self.game.rewards_into(&self.envs[e], &mut rewards);
+            self.game.observe_all(&self.envs[e].positions, &mut self.next);
+            self.replay.push(
+                &self.states[e * sd..(e + 1) * sd],
+                &moves[e * n..(e + 1) * n],
+                &rewards,
+                &self.next,
+                status.is_done(),
+            );
+            for (r, &x) in self.returns[e].iter_mut().zip(&rewards) {
+                *r += x;
+            }
+            self.env_steps += 1;
+            self.since_update += 1;
+            if status.is_done() {
+                finished.push(Episode {
+                    steps: self.envs[e].t,
+                    captured: matches!(status, pursuit_env::Status::Captured { .. }),
+                    returns: std::mem::replace(&mut self.returns[e], vec![0.0; n]),
+                });
+                self.episodes += 1;
+                self.game.reset_into(&mut self.env_rng, &mut self.envs[e]);
+            }
+        }
+        let stats = if self.since_update >= self.config.update_every
+            && self.replay.len() >= self.config.warmup.max(self.config.batch)
+        {
+            self.since_update = 0;
+            Some(self.update())
+        } else {
+            None
+        };
+        (finished, stats)
+    }
+
+    /// One update of every agent on one sampled batch.
+    pub fn update(&mut self) -> Vec<UpdateStats> {
+        let (n, od, sd, b) =
+            (self.game.n_agents(), self.game.obs_dim(), self.game.state_dim(), self.config.batch);
+        self.replay.sample(&mut self.sample_rng, b, &mut self.idx);
+        let bt = &mut self.batch;
+        bt.size = b;
+        bt.states.clear();
+        bt.next_states.clear();
+        bt.rewards.clear();
+        bt.done.clear();
+        bt.actions.clear();
+        bt.actions.resize(b * n * 5, 0.0);
+        for (r, &k) in self.idx.iter().enumerate() {
+            bt.states.extend_from_slice(&self.replay.states[k * sd..(k + 1) * sd]);
+            bt.next_states.extend_from_slice(&self.replay.next_states[k * sd..(k + 1) * sd]);
+            bt.rewards.extend_from_slice(&self.replay.rewards[k * n..(k + 1) * n]);
+            bt.done.push(self.replay.done[k]);
+            for j in 0..n {
+                bt.actions[r * n * 5 + j * 5 + usize::from(self.replay.actions[k * n + j])] = 1.0;
+            }
+        }
+        // The target actors' actions at s' (shared by every agent's target, Eq. 17).
+        bt.next_actions.clear();
+        bt.next_actions.resize(b * n * 5, 0.0);
+        let (mut soft, mut hard) = ([0.0f32; 5], [0.0f32; 5]);
+        for (j, agent) in self.agents.iter_mut().enumerate() {
+            self.obs.clear();
+            for r in 0..b {
+                self.obs.extend_from_slice(&bt.next_states[r * sd + j * od..r * sd + (j + 1) * od]);
+            }
+            let logits = agent.target_actor.forward(&self.obs, b, &mut agent.ws_rollout);
+            for r in 0..b {
+                gumbel::gumbel_noise(&mut self.sample_rng, &mut self.noise);
+                gumbel::forward(
+                    &logits[r * 5..(r + 1) * 5],
+                    &self.noise,
+                    self.config.gumbel_tau,
+                    &mut soft,
+                    &mut hard,
+                );
+                bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5].copy_from_slice(&hard);
+            }
+        }
+        let batch = &self.batch;
+        let config = &self.config;
+        let stats =
+            self.agents.par_iter_mut().enumerate().map(|(i, a)| a.update(i, batch, od, config)).collect();
+        self.updates += 1;
+        stats
+    }
+}
+
+/// A seed for a run derived from a master seed and a label (documented for callers that need
+/// several independent runs from one seed).
+pub fn run_seed(master: u64, label: u64) -> u64 {
+    splitmix64(master ^ splitmix64(label))
+}
