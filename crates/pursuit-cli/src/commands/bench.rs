@@ -46,6 +46,16 @@ pub enum What {
         #[arg(long, value_name = "DIR")]
         out: Option<std::path::PathBuf>,
     },
+    /// One MADDPG update of every agent (batch from `train.batch`) and training throughput,
+    /// on the paper's game: milliseconds per update, episodes per second.
+    Update {
+        /// Updates to time; the median is reported.
+        #[arg(long, default_value_t = 30)]
+        repeats: usize,
+        /// Training episodes for the throughput figure (0 to skip).
+        #[arg(long, default_value_t = 2000)]
+        episodes: u64,
+    },
     /// The exact solver (V+ and V- of every state), on all cores: seconds.
     Solve {
         /// Scenario file (default: the paper's game).
@@ -114,6 +124,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s",
                 rayon::current_num_threads()
             );
+            Ok(())
+        }
+        What::Update { repeats, episodes } => {
+            let game = pursuit_env::GameConfig::default().validate()?;
+            let config = pursuit_marl::config::TrainConfig { warmup: 1024, ..Default::default() };
+            let mut trainer = pursuit_marl::trainer::Trainer::new(game, config, 1)?;
+            while trainer.updates == 0 {
+                trainer.step();
+            }
+            let mut times = Vec::new();
+            for _ in 0..repeats.max(1) {
+                let t0 = Instant::now();
+                std::hint::black_box(trainer.update());
+                times.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+            times.sort_by(f64::total_cmp);
+            println!(
+                "MADDPG update, 3 agents, batch {} ({} threads): {:.2} ms (median of {})",
+                trainer.config.batch,
+                rayon::current_num_threads(),
+                times[times.len() / 2],
+                times.len()
+            );
+            if episodes > 0 {
+                let start = trainer.episodes;
+                let t0 = Instant::now();
+                while trainer.episodes < start + episodes {
+                    trainer.step();
+                }
+                let secs = t0.elapsed().as_secs_f64();
+                println!(
+                    "training throughput: {:.0} episodes/s ({} episodes in {secs:.1} s; 100,000 episodes would take {:.1} min)",
+                    episodes as f64 / secs,
+                    episodes,
+                    100_000.0 / (episodes as f64 / secs) / 60.0
+                );
+            }
             Ok(())
         }
         What::Solve { config, set, repeats } => {
