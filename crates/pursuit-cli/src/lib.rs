@@ -22,6 +22,10 @@ pub struct Cli {
 pub enum Command {
     /// Play a set of games between two players and write them as a folder of game records.
     Simulate(commands::simulate::Args),
+    /// Train pursuers and evader together by MADDPG self-play.
+    Train(commands::train::Args),
+    /// Play test games with a training run's learned players.
+    Eval(commands::eval::Args),
     /// Draw one game of a folder as PNG and SVG, or as ASCII frames in the terminal.
     Render(commands::render::Args),
     /// Label, describe and cluster a folder of games: the paper's behaviour analysis.
@@ -39,6 +43,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Render(args) => commands::render::run(args),
+        Command::Train(args) => commands::train::run(args),
+        Command::Eval(args) => commands::eval::run(args),
         Command::Analyze(args) => commands::analyze::run(args),
         Command::Solve(args) => commands::solve::run(args),
         Command::Exploit(args) => commands::exploit::run(args),

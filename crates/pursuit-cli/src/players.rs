@@ -2,6 +2,7 @@
 
 use anyhow::{Context, bail};
 use pursuit_env::{Game, PlayerSpec, Policy, Side};
+use pursuit_marl::player::LearnedPlayer;
 use pursuit_solver::players::{BestResponse, OptimalEvader, OptimalPursuers};
 use std::sync::{Arc, OnceLock};
 
@@ -26,7 +27,13 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
         let s = Arc::new(pursuit_solver::solve(game).context("the optimal player needs the exact solution")?);
         Ok(Arc::clone(solution.get_or_init(|| s)))
     };
+    let learned = |dir: &std::path::Path, side: Side| -> anyhow::Result<Box<dyn Policy>> {
+        let actors = pursuit_marl::run::load_actors(dir, game)
+            .with_context(|| format!("loading the learned players of {}", dir.display()))?;
+        Ok(Box::new(LearnedPlayer::new(format!("learned:{}", dir.display()), side, Arc::new(actors))))
+    };
     let pursuers: Box<dyn Policy> = match p_spec {
+        PlayerSpec::Learned(dir) => learned(&dir, Side::Pursuers).context("--pursuers")?,
         PlayerSpec::Optimal => Box::new(OptimalPursuers::new(solved().context("--pursuers optimal")?)),
         PlayerSpec::BestResponse => {
             bail!("--pursuers best-response: the best response plays the evader only")
@@ -34,6 +41,7 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
         spec => spec.build_scripted(Side::Pursuers).expect("scripted"),
     };
     let evader: Box<dyn Policy> = match e_spec {
+        PlayerSpec::Learned(dir) => learned(&dir, Side::Evader).context("--evader")?,
         PlayerSpec::Optimal => Box::new(OptimalEvader::new(solved().context("--evader optimal")?)),
         PlayerSpec::BestResponse => Box::new(
             BestResponse::new(game, pursuers.as_ref())

@@ -8,11 +8,12 @@
 //! ```
 //!
 //! `[analysis]` holds the settings of `pursuit analyze` (`pursuit_analysis::analysis::AnalysisConfig`);
-//! later sections (training) join this struct as their crates arrive.
+//! `[train]` those of `pursuit train` (`pursuit_marl::config::TrainConfig`).
 
 use anyhow::Context;
 use pursuit_analysis::analysis::AnalysisConfig;
 use pursuit_env::{Game, GameConfig};
+use pursuit_marl::config::TrainConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -28,6 +29,8 @@ pub struct Scenario {
     pub game: GameConfig,
     /// The behaviour analysis (`pursuit analyze`).
     pub analysis: AnalysisConfig,
+    /// MADDPG training (`pursuit train`).
+    pub train: TrainConfig,
 }
 
 impl Scenario {

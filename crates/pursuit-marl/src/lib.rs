@@ -13,10 +13,12 @@
 
 pub mod adam;
 pub mod agent;
+pub mod checkpoint;
 pub mod config;
 pub mod gumbel;
 pub mod linalg;
 pub mod mlp;
 pub mod player;
 pub mod replay;
+pub mod run;
 pub mod trainer;

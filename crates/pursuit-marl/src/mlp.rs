@@ -39,6 +39,13 @@ impl Mlp {
         Self { sizes: sizes.to_vec(), params }
     }
 
+    /// A network from its layer sizes and flat parameters, if their number fits the sizes.
+    pub fn from_params(sizes: &[usize], params: Vec<f32>) -> Option<Self> {
+        let expected: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+        (sizes.len() >= 2 && sizes.iter().all(|&s| s > 0) && params.len() == expected)
+            .then(|| Self { sizes: sizes.to_vec(), params })
+    }
+
     /// Layer sizes, input first.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes

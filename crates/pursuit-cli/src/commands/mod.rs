@@ -2,10 +2,12 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod eval;
 pub mod exploit;
 pub mod render;
 pub mod simulate;
 pub mod solve;
+pub mod train;
 
 use clap::Args as ClapArgs;
 use std::path::PathBuf;

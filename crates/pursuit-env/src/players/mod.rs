@@ -84,10 +84,12 @@ pub enum PlayerSpec {
     /// `best-response`: the evader's exact best response to the pursuers it meets (which must
     /// be deterministic); built by `pursuit-solver`.
     BestResponse,
+    /// `learned:RUN_DIR`: the actors of a training run (argmax); built by `pursuit-marl`.
+    Learned(std::path::PathBuf),
 }
 
 /// The player kinds [`PlayerSpec`] accepts, for error messages.
-pub const PLAYER_KINDS: &str = "random, greedy, optimal, best-response";
+pub const PLAYER_KINDS: &str = "random, greedy, optimal, best-response, learned:RUN_DIR";
 
 /// A player name that [`PlayerSpec`] does not accept.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
@@ -95,6 +97,14 @@ pub enum PlayerSpecError {
     /// Not a known kind.
     #[error("unknown player '{0}' (known players: {PLAYER_KINDS})")]
     Unknown(String),
+    /// A kind that needs an argument was given none.
+    #[error("player '{kind}' needs an argument: {kind}:{what}")]
+    MissingArgument {
+        /// The kind.
+        kind: String,
+        /// What the argument is.
+        what: &'static str,
+    },
     /// A kind that takes no argument was given one.
     #[error("player '{kind}' takes no argument (got '{arg}')")]
     UnexpectedArgument {
@@ -113,6 +123,12 @@ impl FromStr for PlayerSpec {
             Some((k, a)) => (k, Some(a)),
             None => (s, None),
         };
+        if kind == "learned" {
+            return match arg {
+                Some(dir) if !dir.is_empty() => Ok(PlayerSpec::Learned(dir.into())),
+                _ => Err(PlayerSpecError::MissingArgument { kind: kind.to_owned(), what: "RUN_DIR" }),
+            };
+        }
         let spec = match kind {
             "random" => PlayerSpec::Random,
             "greedy" => PlayerSpec::Greedy,
@@ -129,12 +145,13 @@ impl FromStr for PlayerSpec {
 
 impl fmt::Display for PlayerSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            PlayerSpec::Random => "random",
-            PlayerSpec::Greedy => "greedy",
-            PlayerSpec::Optimal => "optimal",
-            PlayerSpec::BestResponse => "best-response",
-        })
+        match self {
+            PlayerSpec::Random => f.write_str("random"),
+            PlayerSpec::Greedy => f.write_str("greedy"),
+            PlayerSpec::Optimal => f.write_str("optimal"),
+            PlayerSpec::BestResponse => f.write_str("best-response"),
+            PlayerSpec::Learned(dir) => write!(f, "learned:{}", dir.display()),
+        }
     }
 }
 
@@ -146,7 +163,7 @@ impl PlayerSpec {
             (PlayerSpec::Random, side) => Some(Box::new(RandomPlayer::new(side))),
             (PlayerSpec::Greedy, Side::Pursuers) => Some(Box::new(GreedyPursuers)),
             (PlayerSpec::Greedy, Side::Evader) => Some(Box::new(GreedyEvader)),
-            (PlayerSpec::Optimal | PlayerSpec::BestResponse, _) => None,
+            (PlayerSpec::Optimal | PlayerSpec::BestResponse | PlayerSpec::Learned(_), _) => None,
         }
     }
 }
@@ -157,12 +174,12 @@ mod tests {
 
     #[test]
     fn player_names_parse_and_print() {
-        for name in ["random", "greedy", "optimal", "best-response"] {
+        for name in ["random", "greedy", "optimal", "best-response", "learned:runs/e1"] {
             assert_eq!(name.parse::<PlayerSpec>().unwrap().to_string(), name);
         }
         let err = "smart".parse::<PlayerSpec>().unwrap_err();
         assert!(err.to_string().contains("unknown player 'smart'"), "{err}");
-        assert!(err.to_string().contains("random, greedy, optimal, best-response"), "{err}");
+        assert!(err.to_string().contains("random, greedy, optimal, best-response, learned:RUN_DIR"), "{err}");
         assert!(matches!("greedy:x".parse::<PlayerSpec>(), Err(PlayerSpecError::UnexpectedArgument { .. })));
     }
 }

@@ -1,0 +1,76 @@
+//! `pursuit eval`: test games of a training run's learned players (argmax), as a folder of
+//! game records.
+
+use crate::players::{self, Players};
+use crate::progress;
+use crate::scenario::Scenario;
+use anyhow::{Context, bail};
+use pursuit_env::records::{WriteOptions, write_folder};
+use pursuit_env::{RecordSet, RunInfo, simulate};
+use std::path::PathBuf;
+
+/// Arguments of `pursuit eval`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The run folder written by `pursuit train`.
+    #[arg(long, value_name = "DIR")]
+    run: PathBuf,
+    /// Number of test games.
+    #[arg(long, default_value_t = 1000)]
+    games: usize,
+    /// Master seed of the test games (default: the run's seed + 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// The pursuers (default: the run's learned pursuers).
+    #[arg(long)]
+    pursuers: Option<String>,
+    /// The evader (default: the run's learned evader); e.g. `greedy`, `best-response`.
+    #[arg(long)]
+    evader: Option<String>,
+    /// Output folder of game records.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Replace an existing output folder.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// Runs `pursuit eval`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let config_path = args.run.join("config.json");
+    let text = std::fs::read_to_string(&config_path).with_context(|| {
+        format!("reading {} (is --run a folder written by pursuit train?)", config_path.display())
+    })?;
+    let scenario: Scenario = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a valid run configuration", config_path.display()))?;
+    let game = scenario.game.clone().validate()?;
+    if args.out.exists() && !args.overwrite {
+        bail!("--out {} already exists (choose another folder or pass --overwrite)", args.out.display());
+    }
+    let learned = format!("learned:{}", args.run.display());
+    let p = args.pursuers.unwrap_or_else(|| learned.clone());
+    let e = args.evader.unwrap_or(learned);
+    let Players { pursuers, evader } = players::build(&game, &p, &e)?;
+    let seed = args.seed.unwrap_or(scenario.seed.wrapping_add(1));
+    let bar = progress::bar(args.games as u64, "eval", "games");
+    let games = simulate(&game, pursuers.as_ref(), evader.as_ref(), args.games, seed, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let set = RecordSet {
+        run: RunInfo { pursuers: pursuers.name(), evader: evader.name(), seed, games: args.games },
+        game: scenario.game,
+        games,
+    };
+    let s = write_folder(&args.out, &set, WriteOptions { overwrite: args.overwrite, parquet: true })?;
+    let loc = s.capture_locations;
+    println!(
+        "{} test games: success {:.1}%, mean capture {} steps (corner {}, boundary {}, interior {}) -> {}",
+        s.games,
+        100.0 * s.success_rate,
+        s.mean_capture_steps.map_or("-".into(), |m| format!("{m:.2}")),
+        loc.corner,
+        loc.boundary,
+        loc.interior,
+        args.out.display()
+    );
+    Ok(())
+}

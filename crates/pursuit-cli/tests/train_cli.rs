@@ -1,0 +1,141 @@
+//! `pursuit train`, `pursuit eval` and learned players on the command line.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn ok(out: &Output) -> String {
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// A short run of the tiny game with small networks.
+fn train(dir: &Path) -> PathBuf {
+    let run = dir.join("run");
+    ok(&pursuit(&[
+        "train",
+        "--config",
+        "configs/tiny.toml",
+        "--episodes",
+        "300",
+        "--out",
+        p(&run),
+        "--set",
+        "train.hidden=32",
+        "--set",
+        "train.batch=128",
+        "--set",
+        "train.warmup=512",
+        "--set",
+        "train.buffer=20000",
+    ]));
+    run
+}
+
+#[test]
+fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = train(dir.path());
+    for f in ["weights.safetensors", "config.json", "metrics.csv", "losses.csv", "summary.json"] {
+        assert!(run.join(f).is_file(), "{f} missing");
+    }
+    let metrics = fs::read_to_string(run.join("metrics.csv")).unwrap();
+    assert_eq!(metrics.lines().count(), 301, "one row per episode");
+    assert!(metrics.starts_with("episode,steps,captured,return_pursuer_0,return_pursuer_1,return_evader"));
+    // eval: learned against learned, and against a scripted evader.
+    let ev = dir.path().join("eval");
+    let text = ok(&pursuit(&["eval", "--run", p(&run), "--games", "50", "--out", p(&ev)]));
+    assert!(text.contains("50 test games"), "{text}");
+    let set = pursuit_env::records::read_folder(&ev).unwrap();
+    assert!(set.run.pursuers.starts_with("learned:") && set.run.evader.starts_with("learned:"));
+    let ev2 = dir.path().join("eval2");
+    ok(&pursuit(&["eval", "--run", p(&run), "--games", "20", "--evader", "greedy", "--out", p(&ev2)]));
+    // Learned players in simulate and exploit (deterministic, so the best response applies).
+    let learned = format!("learned:{}", run.display());
+    let sim = dir.path().join("sim");
+    ok(&pursuit(&[
+        "simulate",
+        "--config",
+        "configs/tiny.toml",
+        "--pursuers",
+        &learned,
+        "--evader",
+        "best-response",
+        "--games",
+        "10",
+        "--out",
+        p(&sim),
+    ]));
+    let ex = dir.path().join("ex");
+    ok(&pursuit(&["exploit", "--pursuers", &learned, "--starts", p(&ev), "--out", p(&ex)]));
+}
+
+#[test]
+fn the_same_seed_trains_the_same_weights() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (ra, rb) = (train(a.path()), train(b.path()));
+    for f in ["weights.safetensors", "metrics.csv", "losses.csv"] {
+        assert!(
+            fs::read(ra.join(f)).unwrap() == fs::read(rb.join(f)).unwrap(),
+            "{f} differs between two runs of one seed"
+        );
+    }
+}
+
+#[test]
+fn a_corrupted_or_mismatched_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = train(dir.path());
+    // Another game: the tiny run's actors do not fit three pursuers.
+    let out = pursuit(&[
+        "simulate",
+        "--config",
+        "configs/tiny.toml",
+        "--set",
+        "game.n_pursuers=3",
+        "--pursuers",
+        &format!("learned:{}", run.display()),
+        "--out",
+        p(&dir.path().join("x")),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("needs 8 to 5"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A truncated weights file.
+    let w = run.join("weights.safetensors");
+    let bytes = fs::read(&w).unwrap();
+    fs::write(&w, &bytes[..bytes.len() / 2]).unwrap();
+    let out = pursuit(&["eval", "--run", p(&run), "--games", "5", "--out", p(&dir.path().join("y"))]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("not a valid weights file") && err.trim_end().lines().count() == 1, "{err}");
+    assert!(!dir.path().join("y").exists());
+    // A bad hyperparameter.
+    let out = pursuit(&[
+        "train",
+        "--config",
+        "configs/tiny.toml",
+        "--set",
+        "train.gamma=2",
+        "--out",
+        p(&dir.path().join("z")),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("train.gamma"));
+    assert!(!dir.path().join("z").exists());
+}
