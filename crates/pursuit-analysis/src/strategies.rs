@@ -214,7 +214,7 @@ pub fn name_clusters(traits: Vec<Traits>, min_score: f64) -> Vec<Strategy> {
             taken[s] = true;
         }
     }
-    traits
+    let mut out: Vec<Strategy> = traits
         .into_iter()
         .enumerate()
         .map(|(cluster, t)| match names[cluster] {
@@ -223,7 +223,17 @@ pub fn name_clusters(traits: Vec<Traits>, min_score: f64) -> Vec<Strategy> {
             }
             None => Strategy { cluster, name: descriptive(&t), paper_name: false, traits: t },
         })
-        .collect()
+        .collect();
+    // Two clusters can share a descriptive name: number the repeats so each name is unique.
+    for i in 1..out.len() {
+        let base = out[i].name.clone();
+        let repeats =
+            out[..i].iter().filter(|s| s.name == base || s.name.starts_with(&format!("{base} ("))).count();
+        if repeats > 0 {
+            out[i].name = format!("{base} ({})", repeats + 1);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -271,6 +281,10 @@ mod tests {
         assert!(!named[0].paper_name);
         assert_eq!(named[0].name, "interior capture, same-side start");
         assert_eq!(named[1].name, "interior capture, opposite-side start, serpentine movement");
+        let twins =
+            name_clusters(vec![t(0.0, 0.0, 0.9, 0.9, 0.0, 0.0), t(0.0, 0.0, 0.9, 0.9, 0.0, 0.0)], 0.1);
+        assert_eq!(twins[0].name, "interior capture, same-side start");
+        assert_eq!(twins[1].name, "interior capture, same-side start (2)");
     }
 
     #[test]

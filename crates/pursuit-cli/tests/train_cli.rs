@@ -53,6 +53,9 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
     }
     let metrics = fs::read_to_string(run.join("metrics.csv")).unwrap();
     assert_eq!(metrics.lines().count(), 301, "one row per episode");
+    let numbers: Vec<u64> =
+        metrics.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    assert_eq!(numbers, (1..=300).collect::<Vec<u64>>(), "episodes numbered 1..=300");
     assert!(metrics.starts_with("episode,steps,captured,return_pursuer_0,return_pursuer_1,return_evader"));
     // eval: learned against learned, and against a scripted evader.
     let ev = dir.path().join("eval");

@@ -140,11 +140,10 @@ impl Agent {
         let q = self.critic.forward(&self.critic_in, b, &mut self.ws_critic); // [b, 1]
         self.dq.clear();
         let mut critic_loss = 0.0f32;
-        for (r, (&qv, &yv)) in q.iter().zip(&self.y).enumerate() {
+        for (&qv, &yv) in q.iter().zip(&self.y) {
             let e = qv - yv;
             critic_loss += e * e / bf;
             self.dq.push(2.0 * e / bf);
-            let _ = r;
         }
         self.g_critic.fill(0.0);
         self.critic.backward(&self.dq, b, &mut self.ws_critic, &mut self.g_critic, None);

@@ -52,13 +52,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let bar = progress::bar(episodes, "train", "episodes");
     let mut recent: VecDeque<(bool, u32)> = VecDeque::with_capacity(1000);
     let t0 = Instant::now();
+    let mut written = 0u64;
     while trainer.episodes < episodes {
         let (done, stats) = trainer.step();
         for ep in done {
-            if trainer.episodes > episodes {
+            // Several games can end in one round; the ones past the budget are not recorded.
+            if written == episodes {
                 break;
             }
-            let n = trainer.episodes.min(episodes);
+            written += 1;
+            let n = written;
             let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
             let _ = writeln!(metrics, "{n},{},{},{}", ep.steps, ep.captured, returns.join(","));
             if recent.len() == 1000 {
