@@ -1,8 +1,9 @@
-//! Analysis and figures of pursuit-evasion games.
+//! The paper's behaviour analysis of pursuit-evasion games, and its figures.
 //!
-//! Now: [`render`], one game drawn in the paper's style as PNG and SVG, and [`figures`] of
-//! measured results. The action taxonomy,
-//! behaviours, clustering and strategies of the paper come in this crate too.
+//! [`taxonomy`] labels single and cooperative pursuit actions (Eqs. 26-30), [`labels`] applies
+//! it to games, [`behaviours`] finds organised action sequences, [`features`] and [`cluster`]
+//! group games into clusters that [`strategies`] names, [`analysis`] runs it all and
+//! [`report`] writes it out; [`figure`], [`figures`] and [`render`] draw PNG and SVG.
 
 pub mod analysis;
 pub mod behaviours;
