@@ -4,7 +4,9 @@
 use crate::taxonomy::{Action, classify, coop_name};
 use pursuit_env::{CaptureLocation, Game, GameRecord, Pos};
 
-/// Labelling settings.
+/// Labelling settings. The single actions are computed exactly in integers
+/// ([`crate::taxonomy::classify`]), so SPEC's equality tolerance is not needed here; the float
+/// form with a tolerance, [`crate::taxonomy::classify_float`], is kept and tested against it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LabelConfig {

@@ -158,14 +158,17 @@ impl Trainer {
                 self.game.reset_into(&mut self.env_rng, &mut self.envs[e]);
             }
         }
-        let stats = if self.since_update >= self.config.update_every
-            && self.replay.len() >= self.config.warmup.max(self.config.batch)
-        {
-            self.since_update = 0;
-            Some(self.update())
+        // One update per `update_every` environment steps, exactly: a round adds `n_envs` steps,
+        // so the remainder carries over. Before the warm-up ends no backlog builds up.
+        let mut stats = None;
+        if self.replay.len() < self.config.warmup.max(self.config.batch) {
+            self.since_update = self.since_update.min(self.config.update_every);
         } else {
-            None
-        };
+            while self.since_update >= self.config.update_every {
+                self.since_update -= self.config.update_every;
+                stats = Some(self.update());
+            }
+        }
         (finished, stats)
     }
 

@@ -61,6 +61,10 @@ impl Space {
         if placements > MAX_PLACEMENTS {
             return Err(SolveError::TooLarge { placements, limit: MAX_PLACEMENTS });
         }
+        if f >= usize::from(u16::MAX) {
+            // Cells are indexed by u16, with u16::MAX marking blocked cells.
+            return Err(SolveError::TooLarge { placements: f as u64, limit: u64::from(u16::MAX) - 1 });
+        }
         let placements = placements as usize;
         let width = game.width();
         let mut cell_of = vec![u16::MAX; (game.width() * game.height()) as usize];
