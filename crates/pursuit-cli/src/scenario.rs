@@ -34,6 +34,15 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// Reads `path` (or, without one, starts from the defaults) and applies the `--set`
+    /// overrides, without validating the game.
+    pub fn read(path: Option<&Path>, overrides: &[String]) -> anyhow::Result<Scenario> {
+        Ok(match path {
+            Some(path) => pursuit_env::load::load(path, overrides)?,
+            None => pursuit_env::load::parse("", Path::new("<defaults>"), overrides)?,
+        })
+    }
+
     /// Reads `path`, applies the `--set` overrides, and validates the game.
     pub fn load(path: &Path, overrides: &[String]) -> anyhow::Result<(Scenario, Game)> {
         let scenario: Scenario = pursuit_env::load::load(path, overrides)?;

@@ -27,10 +27,7 @@ pub struct Args {
 
 /// Runs `pursuit analyze`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario: Scenario = match &args.config {
-        Some(path) => pursuit_env::load::load(path, &args.set)?,
-        None => pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &args.set)?,
-    };
+    let scenario = Scenario::read(args.config.as_deref(), &args.set)?;
     let t0 = Instant::now();
     let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
     let game = set.game.clone().validate()?;

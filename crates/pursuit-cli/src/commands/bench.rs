@@ -78,23 +78,14 @@ fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
 
 /// The game of an optional scenario file with overrides (default: the paper's game).
 fn game_of(config: Option<std::path::PathBuf>, set: Vec<String>) -> anyhow::Result<pursuit_env::Game> {
-    Ok(match config {
-        Some(path) => Scenario::load(&path, &set)?.1,
-        None => {
-            let scenario: Scenario = pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &set)?;
-            scenario.game.validate()?
-        }
-    })
+    Ok(Scenario::read(config.as_deref(), &set)?.game.validate()?)
 }
 
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.what {
         What::Analyze { config, set, games, out } => {
-            let scenario: Scenario = match &config {
-                Some(path) => pursuit_env::load::load(path, &set)?,
-                None => pursuit_env::load::parse("", std::path::Path::new("<defaults>"), &set)?,
-            };
+            let scenario = Scenario::read(config.as_deref(), &set)?;
             let game = scenario.game.clone().validate()?;
             let records = pursuit_env::simulate(
                 &game,
