@@ -428,6 +428,129 @@ impl AnnotatedGame<'_> {
     }
 }
 
+/// Learning curves of a training run: rolling success rate, episode length, each agent's
+/// return, and each agent's critic loss, one panel each.
+pub struct LearningCurves<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// Agent ids, for the legends.
+    pub agents: &'a [String],
+    /// Per episode: captured, steps, returns per agent.
+    pub episodes: &'a [(bool, u32, Vec<f32>)],
+    /// Per logged update: update index and each agent's critic loss.
+    pub losses: &'a [(u64, Vec<f32>)],
+    /// Rolling window in episodes.
+    pub window: usize,
+}
+
+fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
+    let w = window.max(1);
+    let mut out = Vec::with_capacity(values.len());
+    let mut sum = 0.0;
+    for (i, &v) in values.iter().enumerate() {
+        sum += v;
+        if i >= w {
+            sum -= values[i - w];
+        }
+        if i + 1 >= w.min(values.len()) {
+            out.push(((i + 1) as f64, sum / (i + 1).min(w) as f64));
+        }
+    }
+    // Thin to at most 2000 points per curve.
+    let step = out.len().div_ceil(2000).max(1);
+    out.into_iter().step_by(step).collect()
+}
+
+impl Figure for LearningCurves<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1100, 800)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+        let e = draw_err::<DB::ErrorType>;
+        root.fill(&WHITE).map_err(e)?;
+        let (head, body) = root.split_vertically(36);
+        head.draw(&Text::new(self.title.to_owned(), (16, 8), ("sans-serif", 20).into_font())).map_err(e)?;
+        let panels = body.split_evenly((2, 2));
+        let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.0))).collect();
+        let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.1)).collect();
+        let returns: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
+            .map(|a| {
+                rolling(&self.episodes.iter().map(|e| f64::from(e.2[a])).collect::<Vec<_>>(), self.window)
+            })
+            .collect();
+        let losses: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
+            .map(|a| {
+                self.losses
+                    .iter()
+                    .map(|(u, l)| (*u as f64, f64::from(l[a])))
+                    .filter(|p| p.1.is_finite())
+                    .collect()
+            })
+            .collect();
+        /// A panel: name, x axis, one line per series, whether the lines are per agent.
+        type Panel<'n> = (&'n str, &'n str, Vec<Vec<(f64, f64)>>, bool);
+        let series: [Panel<'_>; 4] = [
+            ("success rate", "episode", vec![rolling(&success, self.window)], false),
+            ("episode length (steps)", "episode", vec![rolling(&steps, self.window)], false),
+            ("return", "episode", returns, true),
+            ("critic loss", "update", losses, true),
+        ];
+        for ((name, x_desc, lines, per_agent), area) in series.iter().zip(panels.iter()) {
+            let pts = lines.iter().flatten();
+            let (mut x1, mut y0, mut y1) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
+            for &(x, y) in pts {
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+            if !y0.is_finite() {
+                (y0, y1) = (0.0, 1.0);
+            }
+            let pad = ((y1 - y0) * 0.05).max(1e-6);
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .caption(
+                    if *x_desc == "update" {
+                        format!("{name} (every 10th update)")
+                    } else {
+                        format!("{name} (rolling mean of {} episodes)", self.window)
+                    },
+                    ("sans-serif", 16),
+                )
+                .x_label_area_size(30)
+                .y_label_area_size(50)
+                .build_cartesian_2d(0.0..x1, y0 - pad..y1 + pad)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc(*x_desc)
+                .x_label_formatter(&|v| format!("{v:.0}"))
+                .draw()
+                .map_err(e)?;
+            for (a, line) in lines.iter().enumerate() {
+                let colour = cluster_colour(a);
+                let s =
+                    chart.draw_series(LineSeries::new(line.clone(), colour.stroke_width(2))).map_err(e)?;
+                if *per_agent {
+                    s.label(self.agents[a].clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                }
+            }
+            if *per_agent {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.9))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(e)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

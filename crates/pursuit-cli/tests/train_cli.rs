@@ -48,7 +48,15 @@ fn train(dir: &Path) -> PathBuf {
 fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
     let dir = tempfile::tempdir().unwrap();
     let run = train(dir.path());
-    for f in ["weights.safetensors", "config.json", "metrics.csv", "losses.csv", "summary.json"] {
+    for f in [
+        "weights.safetensors",
+        "config.json",
+        "metrics.csv",
+        "losses.csv",
+        "summary.json",
+        "curves.png",
+        "curves.svg",
+    ] {
         assert!(run.join(f).is_file(), "{f} missing");
     }
     let metrics = fs::read_to_string(run.join("metrics.csv")).unwrap();
@@ -57,6 +65,10 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
         metrics.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
     assert_eq!(numbers, (1..=300).collect::<Vec<u64>>(), "episodes numbered 1..=300");
     assert!(metrics.starts_with("episode,steps,captured,return_pursuer_0,return_pursuer_1,return_evader"));
+    let svg = fs::read_to_string(run.join("curves.svg")).unwrap();
+    for panel in ["success rate", "episode length", "return", "critic loss", "pursuer_0", "evader"] {
+        assert!(svg.contains(panel), "curves.svg lacks {panel}");
+    }
     // eval: learned against learned, and against a scripted evader.
     let ev = dir.path().join("eval");
     let text = ok(&pursuit(&["eval", "--run", p(&run), "--games", "50", "--out", p(&ev)]));

@@ -7,6 +7,7 @@
 //! | `metrics.csv` | one row per episode: `episode,steps,captured,return_<agent>...` |
 //! | `losses.csv` | `update,agent,critic_loss,actor_loss` |
 //! | `summary.json` | episodes, updates, time, the success rate of the last 1000 episodes |
+//! | `curves.png`, `curves.svg` | learning curves: success, episode length, returns, critic losses |
 
 use crate::checkpoint::{self, CheckpointError};
 use crate::mlp::Mlp;

@@ -4,6 +4,8 @@ use super::ConfigArgs;
 use crate::progress;
 use crate::scenario::Scenario;
 use anyhow::{Context, bail};
+use pursuit_analysis::figure::save;
+use pursuit_analysis::figures::LearningCurves;
 use pursuit_env::atomic;
 use pursuit_marl::trainer::Trainer;
 use std::collections::VecDeque;
@@ -16,7 +18,8 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     config: ConfigArgs,
-    /// Run folder: weights.safetensors, config.json, metrics.csv, losses.csv, summary.json.
+    /// Run folder: weights.safetensors, config.json, metrics.csv, losses.csv, summary.json,
+    /// curves.png and curves.svg.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Episodes (default: `train.episodes`).
@@ -51,6 +54,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut losses = String::from("update,agent,critic_loss,actor_loss\n");
     let bar = progress::bar(episodes, "train", "episodes");
     let mut recent: VecDeque<(bool, u32)> = VecDeque::with_capacity(1000);
+    let mut history: Vec<(bool, u32, Vec<f32>)> = Vec::with_capacity(episodes.min(1 << 20) as usize);
+    let mut loss_history: Vec<(u64, Vec<f32>)> = Vec::new();
     let t0 = Instant::now();
     let mut written = 0u64;
     while trainer.episodes < episodes {
@@ -68,6 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 recent.pop_front();
             }
             recent.push_back((ep.captured, ep.steps));
+            history.push((ep.captured, ep.steps, ep.returns.clone()));
             bar.set_position(n);
         }
         if let Some(stats) = stats {
@@ -86,6 +92,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     let _ =
                         writeln!(losses, "{},{},{},{}", trainer.updates, ids[i], s.critic_loss, s.actor_loss);
                 }
+            }
+            if trainer.updates % 10 == 0 {
+                loss_history.push((trainer.updates, stats.iter().map(|s| s.critic_loss).collect()));
             }
             let caught = recent.iter().filter(|r| r.0).count();
             let mean =
@@ -112,6 +121,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::fs::write(tmp.join("metrics.csv"), &metrics)?;
         std::fs::write(tmp.join("losses.csv"), &losses)?;
         std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+        let window = (episodes as usize / 100).clamp(1, 1000);
+        let title = format!("{}: MADDPG learning curves, {episodes} episodes, seed {seed}", scenario.name);
+        let curves =
+            LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &loss_history, window };
+        save(&curves, &tmp.join("curves.png"), &tmp.join("curves.svg"))?;
         Ok(())
     })
     .with_context(|| format!("writing {}", args.out.display()))?;
