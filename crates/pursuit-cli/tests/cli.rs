@@ -1,16 +1,11 @@
 //! The `pursuit` command line, run as a user runs it.
 
 use std::fs;
+mod common;
+
+use common::{pursuit, root};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit")).args(args).current_dir(root()).output().unwrap()
-}
+use std::process::Output;
 
 fn config(name: &str) -> String {
     root().join("configs").join(name).display().to_string()
