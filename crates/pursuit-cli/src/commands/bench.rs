@@ -138,6 +138,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 times[times.len() / 2],
                 times.len()
             );
+            // Batch-1 inference of the three actors for one game step (the test-time path).
+            {
+                use pursuit_env::{Policy, Side};
+                let actors =
+                    std::sync::Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
+                let mut p = pursuit_marl::player::LearnedPlayer::new(
+                    "learned".into(),
+                    Side::Pursuers,
+                    actors.clone(),
+                );
+                let mut e = pursuit_marl::player::LearnedPlayer::new("learned".into(), Side::Evader, actors);
+                let game = &trainer.game;
+                let state =
+                    game.reset(&mut pursuit_env::seed::stream_rng(1, pursuit_env::seed::Stream::Start));
+                let mut rng = pursuit_env::seed::stream_rng(1, pursuit_env::seed::Stream::Pursuers);
+                let mut moves = vec![pursuit_env::Move::Stay; game.n_agents()];
+                let np = game.n_pursuers();
+                let calls = 100_000;
+                let t0 = Instant::now();
+                for _ in 0..calls {
+                    p.act(game, &state, &mut rng, &mut moves[..np]);
+                    e.act(game, &state, &mut rng, &mut moves[np..]);
+                }
+                std::hint::black_box(&moves);
+                println!(
+                    "three-actor inference, batch 1, one thread: {:.2} us per game step",
+                    t0.elapsed().as_secs_f64() / f64::from(calls) * 1e6
+                );
+            }
             if episodes > 0 {
                 let start = trainer.episodes;
                 let t0 = Instant::now();
