@@ -143,5 +143,8 @@ fn a_corrupted_or_mismatched_run_is_refused() {
 #[test]
 fn bench_update_reports_the_update_time_and_inference() {
     let text = ok(&pursuit(&["bench", "update", "--repeats", "1", "--episodes", "0"]));
-    assert!(text.contains("MADDPG update, 3 agents, batch 1024") && text.contains("us per game step"), "{text}");
+    assert!(
+        text.contains("MADDPG update, 3 agents, batch 1024") && text.contains("us per game step"),
+        "{text}"
+    );
 }
