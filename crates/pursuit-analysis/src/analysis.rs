@@ -6,7 +6,7 @@ use crate::cluster::{self, ClusterError, Init, Scores};
 use crate::features::{FeatureSet, features};
 use crate::labels::{GameLabels, LabelConfig, evader_headings, label_game};
 use crate::strategies::{self, GameFacts, Strategy};
-use crate::taxonomy::{Action, COOP};
+use crate::taxonomy::Action;
 use ndarray::Array2;
 use pursuit_env::{Game, GameRecord};
 use rayon::prelude::*;
@@ -423,9 +423,4 @@ fn fit_clusters(
         representatives,
         panels,
     })
-}
-
-/// The cooperative action name of table cell `(i, j)`.
-pub fn coop_cell(i: usize, j: usize) -> &'static str {
-    COOP[i][j]
 }

@@ -394,13 +394,12 @@ mod tests {
 
     #[test]
     fn an_outlier_far_from_its_cluster_is_flagged() {
-        let (mut x, truth) = blobs();
+        let (mut x, _) = blobs();
         x[[0, 0]] = 6.0; // far from blob 0's centre yet nearest to it
         let fit = kmeans(&x, 3, Init::KmeansPlusPlus, 5, 1).unwrap();
         let out = outliers(&x, &fit.labels, &fit.centroids, 2.0);
         assert!(out[0]);
         assert!(out.iter().filter(|&&o| o).count() < 12);
-        let _ = truth;
     }
 
     #[test]

@@ -10,9 +10,9 @@
 //! is order-free and much smaller, so it clusters games by their mix of actions.
 
 use crate::labels::GameLabels;
-use crate::taxonomy::{Action, coop_names};
+use crate::taxonomy::coop_names;
 use ndarray::Array2;
-use pursuit_env::{CaptureLocation, Game, GameRecord, Move};
+use pursuit_env::{CaptureLocation, Game, GameRecord};
 use serde::{Deserialize, Serialize};
 
 /// A named feature set.
@@ -91,7 +91,5 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
             }
         }
     }
-    let _ = Move::ALL; // the evader's moves are indexed by `Move::index`
-    let _ = Action::ALL;
     x
 }

@@ -23,7 +23,7 @@ use crate::analysis::{Analysis, AnalysisConfig};
 use crate::behaviours::Behaviour;
 use crate::figure::{RenderError, save};
 use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
-use crate::taxonomy::{Action, COOP, coop_names};
+use crate::taxonomy::{Action, COOP};
 use pursuit_env::{Game, GameRecord};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -348,18 +348,11 @@ pub fn write_report(
     let mut json = serde_json::to_string_pretty(&head).expect("serialisable");
     json.push('\n');
     write(dir, "analysis.json", &json)?;
-    write(dir, "analysis.md", &markdown(game, records, a, config, source, &head))?;
+    write(dir, "analysis.md", &markdown(game, a, config, source, &head))?;
     Ok(head)
 }
 
-fn markdown(
-    game: &Game,
-    records: &[GameRecord],
-    a: &Analysis,
-    config: &AnalysisConfig,
-    source: &str,
-    h: &Headline,
-) -> String {
+fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h: &Headline) -> String {
     let mut m = String::new();
     let _ = writeln!(m, "# Analysis of {source}\n");
     let _ = writeln!(
@@ -505,9 +498,8 @@ fn markdown(
     }
     let _ = writeln!(m, "## Figures\n");
     let mut names = vec!["coop_heatmap"];
-    if let Some(c) = &a.clustering {
+    if a.clustering.is_some() {
         names.extend(["elbow", "tsne", "panels"]);
-        let _ = c;
     }
     for n in names {
         let _ = writeln!(m, "- {n}: [PNG](figures/{n}.png), [SVG](figures/{n}.svg)");
@@ -525,8 +517,6 @@ fn markdown(
     }
     let _ =
         writeln!(m, "\nConfiguration (the `[analysis]` table, as JSON):\n\n```json\n{}```", json_of(config));
-    let _ = records;
-    let _ = coop_names();
     m
 }
 

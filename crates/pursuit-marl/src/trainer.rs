@@ -8,7 +8,7 @@ use crate::agent::{Agent, Batch, UpdateStats};
 use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
 use crate::replay::Replay;
-use pursuit_env::seed::{GameRng, splitmix64};
+use pursuit_env::seed::GameRng;
 use pursuit_env::{Game, Move, State};
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -223,10 +223,4 @@ impl Trainer {
         self.updates += 1;
         stats
     }
-}
-
-/// A seed for a run derived from a master seed and a label (documented for callers that need
-/// several independent runs from one seed).
-pub fn run_seed(master: u64, label: u64) -> u64 {
-    splitmix64(master ^ splitmix64(label))
 }
