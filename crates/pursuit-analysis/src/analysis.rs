@@ -345,9 +345,8 @@ fn fit_clusters(
     let nearest = |row: ndarray::ArrayView1<f64>| {
         (0..k)
             .min_by(|&a, &b| {
-                let da: f64 = row.iter().zip(fit.centroids.row(a)).map(|(p, q)| (p - q) * (p - q)).sum();
-                let db: f64 = row.iter().zip(fit.centroids.row(b)).map(|(p, q)| (p - q) * (p - q)).sum();
-                da.total_cmp(&db)
+                cluster::dist2(row, fit.centroids.row(a))
+                    .total_cmp(&cluster::dist2(row, fit.centroids.row(b)))
             })
             .expect("k >= 1")
     };
@@ -392,10 +391,7 @@ fn fit_clusters(
         let mut members: Vec<(f64, usize)> = inliers
             .iter()
             .filter(|&&i| labels_all[i] == c)
-            .map(|&i| {
-                let d: f64 = x.row(i).iter().zip(fit.centroids.row(c)).map(|(p, q)| (p - q) * (p - q)).sum();
-                (d, i)
-            })
+            .map(|&i| (cluster::dist2(x.row(i), fit.centroids.row(c)), i))
             .collect();
         members.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         representatives.push(members.first().map_or(usize::MAX, |m| chosen[m.1]));

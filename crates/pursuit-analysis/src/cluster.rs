@@ -94,7 +94,8 @@ pub fn kmeans(
     Ok(KMeansFit { labels: labels.to_vec(), centroids, sse })
 }
 
-fn dist2(a: ArrayView1<f64>, b: ArrayView1<f64>) -> f64 {
+/// Squared Euclidean distance.
+pub(crate) fn dist2(a: ArrayView1<f64>, b: ArrayView1<f64>) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 

@@ -39,8 +39,14 @@ pub enum Stream {
 
 /// The generator of stream `stream` of a game with seed `seed`.
 pub fn stream_rng(seed: u64, stream: Stream) -> GameRng {
+    stream_rng_id(seed, stream as u64)
+}
+
+/// The ChaCha8 generator of seed `seed` on stream `id`: every named random stream of the
+/// project (a game's, a training run's) is one of these.
+pub fn stream_rng_id(seed: u64, id: u64) -> GameRng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(stream as u64);
+    rng.set_stream(id);
     rng
 }
 

@@ -4,6 +4,11 @@
 
 use rand::Rng;
 
+/// The index of the largest value (the first on ties).
+pub fn argmax(xs: &[f32]) -> usize {
+    (0..xs.len()).fold(0, |b, k| if xs[k] > xs[b] { k } else { b })
+}
+
 /// Draws `g = -ln(-ln(u))` for each entry of `out`.
 pub fn gumbel_noise<R: Rng + ?Sized>(rng: &mut R, out: &mut [f32]) {
     for g in out {
@@ -28,7 +33,7 @@ pub fn forward(logits: &[f32], noise: &[f32], tau: f32, soft: &mut [f32], hard: 
     for s in soft.iter_mut() {
         *s /= sum;
     }
-    let best = (0..soft.len()).fold(0, |b, k| if soft[k] > soft[b] { k } else { b });
+    let best = argmax(soft);
     hard.fill(0.0);
     hard[best] = 1.0;
     best

@@ -38,7 +38,7 @@ impl Policy for LearnedPlayer {
         for (slot, agent) in self.side.agents(game).enumerate() {
             game.observe(&state.positions, agent, &mut self.obs);
             let logits = self.actors[agent].forward(&self.obs, 1, &mut self.ws);
-            let best = (0..logits.len()).fold(0, |b, k| if logits[k] > logits[b] { k } else { b });
+            let best = crate::gumbel::argmax(logits);
             moves[slot] = Move::from_index(best).expect("five logits");
         }
     }

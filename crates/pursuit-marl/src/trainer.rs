@@ -8,9 +8,8 @@ use crate::agent::{Agent, Batch, UpdateStats};
 use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
 use crate::replay::Replay;
-use pursuit_env::seed::GameRng;
+use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, State};
-use rand::SeedableRng;
 use rayon::prelude::*;
 
 /// How one training game went.
@@ -22,13 +21,6 @@ pub struct Episode {
     pub captured: bool,
     /// Undiscounted return of each agent.
     pub returns: Vec<f32>,
-}
-
-/// A named random stream of a training run.
-fn stream(seed: u64, id: u64) -> GameRng {
-    let mut rng = GameRng::seed_from_u64(seed);
-    rng.set_stream(id);
-    rng
 }
 
 /// The whole training state.
@@ -65,18 +57,18 @@ impl Trainer {
         config.check()?;
         let n = game.n_agents();
         let (od, sd) = (game.obs_dim(), game.state_dim());
-        let mut init = stream(seed, 1);
+        let mut init = stream_rng_id(seed, 1);
         let agents = (0..n)
-            .map(|i| Agent::new(od, sd + 5 * n, &config, &mut init, stream(seed, 100 + i as u64)))
+            .map(|i| Agent::new(od, sd + 5 * n, &config, &mut init, stream_rng_id(seed, 100 + i as u64)))
             .collect();
-        let mut env_rng = stream(seed, 2);
+        let mut env_rng = stream_rng_id(seed, 2);
         let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
         Ok(Self {
             replay: Replay::new(config.buffer, sd, n),
             returns: vec![vec![0.0; n]; config.n_envs],
             envs,
             env_rng,
-            sample_rng: stream(seed, 3),
+            sample_rng: stream_rng_id(seed, 3),
             since_update: 0,
             env_steps: 0,
             updates: 0,
@@ -119,11 +111,12 @@ impl Trainer {
             }
             let logits = agent.actor.forward(&self.obs, g, &mut agent.ws_rollout);
             for e in 0..g {
+                // Gumbel-max: the argmax of logits plus Gumbel noise samples softmax(logits).
                 gumbel::gumbel_noise(&mut self.env_rng, &mut self.noise);
-                let row = &logits[e * 5..(e + 1) * 5];
-                let best = (0..5)
-                    .fold(0, |b, k| if row[k] + self.noise[k] > row[b] + self.noise[b] { k } else { b });
-                moves[e * n + i] = best as u8;
+                for (g, &l) in self.noise.iter_mut().zip(&logits[e * 5..(e + 1) * 5]) {
+                    *g += l;
+                }
+                moves[e * n + i] = gumbel::argmax(&self.noise) as u8;
             }
         }
         let mut finished = Vec::new();
