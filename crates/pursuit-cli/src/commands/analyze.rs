@@ -1,6 +1,5 @@
 //! `pursuit analyze`: label, describe and cluster a folder of games.
 
-use crate::scenario::Scenario;
 use anyhow::Context;
 use pursuit_analysis::analysis::analyze;
 use pursuit_analysis::report::write_report;
@@ -14,12 +13,9 @@ use std::time::Instant;
 pub struct Args {
     /// A folder of games (from `simulate`, `eval` or `exploit`).
     dir: PathBuf,
-    /// Scenario file whose `[analysis]` table sets the analysis (default: the defaults).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
-    /// Override a setting, e.g. `--set analysis.k=4` (repeatable).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    set: Vec<String>,
+    /// The scenario file whose `[analysis]` table sets the analysis.
+    #[command(flatten)]
+    config: super::OptionalConfigArgs,
     /// Output folder (default: DIR/analysis, replaced if it exists).
     #[arg(long, value_name = "OUT")]
     out: Option<PathBuf>,
@@ -27,7 +23,7 @@ pub struct Args {
 
 /// Runs `pursuit analyze`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = Scenario::read(args.config.as_deref(), &args.set)?;
+    let scenario = args.config.read()?;
     let t0 = Instant::now();
     let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
     let game = set.game.clone().validate()?;

@@ -1,6 +1,6 @@
 //! `pursuit bench`: measure a hot path and print its rate.
 
-use crate::scenario::Scenario;
+use super::OptionalConfigArgs;
 use pursuit_env::bench::EnvBench;
 use std::time::Instant;
 
@@ -17,12 +17,9 @@ pub struct Args {
 pub enum What {
     /// Environment step with rewards and every agent's observation, one thread: agent-steps/s.
     Env {
-        /// Scenario file (default: the paper's game).
-        #[arg(long, value_name = "FILE")]
-        config: Option<std::path::PathBuf>,
-        /// Override a setting (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        set: Vec<String>,
+        /// The scenario (default: the paper's game).
+        #[command(flatten)]
+        config: OptionalConfigArgs,
         /// Rounds per measurement.
         #[arg(long, default_value_t = 20_000_000)]
         rounds: usize,
@@ -33,12 +30,9 @@ pub enum What {
     /// The whole behaviour analysis of greedy-vs-greedy games (labels, elbow K = 1..10, t-SNE,
     /// mixture, report): seconds.
     Analyze {
-        /// Scenario file (default: the paper's game).
-        #[arg(long, value_name = "FILE")]
-        config: Option<std::path::PathBuf>,
-        /// Override a setting (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        set: Vec<String>,
+        /// The scenario (default: the paper's game).
+        #[command(flatten)]
+        config: OptionalConfigArgs,
         /// Games to analyse.
         #[arg(long, default_value_t = 1000)]
         games: usize,
@@ -58,12 +52,9 @@ pub enum What {
     },
     /// The exact solver (V+ and V- of every state), on all cores: seconds.
     Solve {
-        /// Scenario file (default: the paper's game).
-        #[arg(long, value_name = "FILE")]
-        config: Option<std::path::PathBuf>,
-        /// Override a setting (repeatable), e.g. `--set game.width=7 --set game.height=7`.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        set: Vec<String>,
+        /// The scenario (default: the paper's game).
+        #[command(flatten)]
+        config: OptionalConfigArgs,
         /// Measurements; the median is reported.
         #[arg(long, default_value_t = 5)]
         repeats: usize,
@@ -76,16 +67,11 @@ fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
     Ok(dir)
 }
 
-/// The game of an optional scenario file with overrides (default: the paper's game).
-fn game_of(config: Option<std::path::PathBuf>, set: Vec<String>) -> anyhow::Result<pursuit_env::Game> {
-    Ok(Scenario::read(config.as_deref(), &set)?.game.validate()?)
-}
-
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.what {
-        What::Analyze { config, set, games, out } => {
-            let scenario = Scenario::read(config.as_deref(), &set)?;
+        What::Analyze { config, games, out } => {
+            let scenario = config.read()?;
             let game = scenario.game.clone().validate()?;
             let records = pursuit_env::simulate(
                 &game,
@@ -183,8 +169,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        What::Solve { config, set, repeats } => {
-            let game = game_of(config, set)?;
+        What::Solve { config, repeats } => {
+            let game = config.read()?.game.validate()?;
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..repeats.max(1) {
@@ -209,8 +195,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        What::Env { config, set, rounds, repeats } => {
-            let game = game_of(config, set)?;
+        What::Env { config, rounds, repeats } => {
+            let game = config.read()?.game.validate()?;
             let mut bench = EnvBench::new(game, 1);
             let agents = bench.n_agents();
             bench.run(rounds / 10); // warm up

@@ -4,7 +4,7 @@
 use crate::players::{self, Players};
 use crate::progress;
 use crate::scenario::Scenario;
-use anyhow::{Context, bail};
+use anyhow::Context;
 use pursuit_env::records::{WriteOptions, write_folder};
 use pursuit_env::{RecordSet, RunInfo, simulate};
 use std::path::PathBuf;
@@ -44,9 +44,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario: Scenario = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a valid run configuration", config_path.display()))?;
     let game = scenario.game.clone().validate()?;
-    if args.out.exists() && !args.overwrite {
-        bail!("--out {} already exists (choose another folder or pass --overwrite)", args.out.display());
-    }
+    super::check_out(&args.out, args.overwrite)?;
     let learned = format!("learned:{}", args.run.display());
     let p = args.pursuers.unwrap_or_else(|| learned.clone());
     let e = args.evader.unwrap_or(learned);

@@ -42,12 +42,7 @@ pub struct Args {
 /// Runs `pursuit simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (scenario, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    if args.out.exists() && !args.overwrite {
-        anyhow::bail!(
-            "--out {} already exists (choose another folder or pass --overwrite)",
-            args.out.display()
-        );
-    }
+    super::check_out(&args.out, args.overwrite)?;
     let seed = args.seed.unwrap_or(scenario.seed);
     let Players { pursuers: p, evader: e } = players::build(&game, &args.pursuers, &args.evader)?;
     let bar = progress::bar(args.games as u64, "simulate", "games");

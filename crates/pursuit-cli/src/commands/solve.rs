@@ -23,12 +23,7 @@ pub struct Args {
 /// Runs `pursuit solve`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (_, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    if args.out.exists() && !args.overwrite {
-        anyhow::bail!(
-            "--out {} already exists (choose another folder or pass --overwrite)",
-            args.out.display()
-        );
-    }
+    super::check_out(&args.out, args.overwrite)?;
     let solution = pursuit_solver::solve(&game)?;
     let summary: SolveSummary = output::summarize(&game, &solution);
     atomic::write_dir(&args.out, |tmp| -> anyhow::Result<()> {

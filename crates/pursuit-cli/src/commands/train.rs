@@ -41,9 +41,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let seed = args.seed.unwrap_or(scenario.seed);
     scenario.seed = seed;
-    if args.out.exists() && !args.overwrite {
-        bail!("--out {} already exists (choose another folder or pass --overwrite)", args.out.display());
-    }
+    super::check_out(&args.out, args.overwrite)?;
     let episodes = scenario.train.episodes;
     let mut trainer = Trainer::new(game.clone(), scenario.train.clone(), seed)?;
     let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
