@@ -54,9 +54,24 @@ pub fn save(figure: &impl Figure, png: &Path, svg: &Path) -> Result<(), RenderEr
         let path = path.display().to_string();
         move |message: String| RenderError::Draw { path: path.clone(), message }
     };
-    let root = BitMapBackend::new(png, figure.size()).into_drawing_area();
+    // Each file is drawn under a temporary name with the same extension (the backends pick
+    // the format from it), then renamed: a killed run never leaves half a figure.
+    let (png_tmp, svg_tmp) = (temporary(png), temporary(svg));
+    let root = BitMapBackend::new(&png_tmp, figure.size()).into_drawing_area();
     figure.draw(&root).and_then(|()| root.present().map_err(draw_err)).map_err(err(png))?;
-    let root = SVGBackend::new(svg, figure.size()).into_drawing_area();
+    drop(root);
+    let root = SVGBackend::new(&svg_tmp, figure.size()).into_drawing_area();
     figure.draw(&root).and_then(|()| root.present().map_err(draw_err)).map_err(err(svg))?;
+    drop(root);
+    for (tmp, path) in [(&png_tmp, png), (&svg_tmp, svg)] {
+        std::fs::rename(tmp, path).map_err(|e| err(path)(e.to_string()))?;
+    }
     Ok(())
+}
+
+/// `dir/.name.tmp-PID.ext` for `dir/name.ext`.
+fn temporary(path: &Path) -> std::path::PathBuf {
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}.{ext}", std::process::id()))
 }

@@ -8,15 +8,18 @@ use std::path::{Path, PathBuf};
 
 /// A short run of the tiny game with small networks.
 fn train(dir: &Path) -> PathBuf {
-    let run = dir.join("run");
+    train_to(&dir.join("run"), 300)
+}
+
+fn train_to(run: &Path, episodes: u64) -> PathBuf {
     ok(&pursuit(&[
         "train",
         "--config",
         "configs/tiny.toml",
         "--episodes",
-        "300",
+        &episodes.to_string(),
         "--out",
-        p(&run),
+        p(run),
         "--set",
         "train.hidden=32",
         "--set",
@@ -25,8 +28,10 @@ fn train(dir: &Path) -> PathBuf {
         "train.warmup=512",
         "--set",
         "train.buffer=20000",
+        "--set",
+        "train.checkpoint_every=100",
     ]));
-    run
+    run.to_owned()
 }
 
 #[test]
@@ -35,6 +40,7 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
     let run = train(dir.path());
     for f in [
         "weights.safetensors",
+        "checkpoint.safetensors",
         "config.json",
         "metrics.csv",
         "losses.csv",
@@ -45,10 +51,13 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
         assert!(run.join(f).is_file(), "{f} missing");
     }
     let metrics = fs::read_to_string(run.join("metrics.csv")).unwrap();
-    assert_eq!(metrics.lines().count(), 301, "one row per episode");
+    // One row per finished episode: at least the 300 asked for, plus any other game that ended
+    // in the last round (the games are stepped together).
+    let rows = metrics.lines().count() as u64 - 1;
+    assert!((300..316).contains(&rows), "{rows} rows");
     let numbers: Vec<u64> =
         metrics.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
-    assert_eq!(numbers, (1..=300).collect::<Vec<u64>>(), "episodes numbered 1..=300");
+    assert_eq!(numbers, (1..=rows).collect::<Vec<u64>>(), "episodes numbered from 1");
     assert!(metrics.starts_with("episode,steps,captured,return_pursuer_0,return_pursuer_1,return_evader"));
     let svg = fs::read_to_string(run.join("curves.svg")).unwrap();
     for panel in ["success rate", "episode length", "return", "critic loss", "pursuer_0", "evader"] {
@@ -92,6 +101,29 @@ fn the_same_seed_trains_the_same_weights() {
             "{f} differs between two runs of one seed"
         );
     }
+}
+
+#[test]
+fn half_a_run_resumed_gives_the_weights_of_the_whole_run() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let whole = train(a.path());
+    let half = train_to(&b.path().join("run"), 150);
+    // The run's own configuration is read back; a different one is refused.
+    let out = pursuit(&["train", "--resume", "--out", p(&half), "--set", "train.tau=0.5"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume continues the run as configured"));
+    let text = ok(&pursuit(&["train", "--resume", "--out", p(&half), "--episodes", "300"]));
+    assert!(text.contains("this time"), "{text}");
+    for f in ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv"] {
+        assert!(fs::read(whole.join(f)).unwrap() == fs::read(half.join(f)).unwrap(), "{f} differs");
+    }
+    let config: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(half.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["train"]["episodes"], 300);
+    // Nothing to resume from.
+    let out = pursuit(&["train", "--resume", "--out", p(&b.path().join("none"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not a run folder"));
 }
 
 #[test]

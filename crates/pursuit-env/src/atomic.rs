@@ -37,6 +37,15 @@ pub fn commit(tmp: &Path, dir: &Path) -> io::Result<()> {
     }
 }
 
+/// Writes `bytes` to `path` through a temporary sibling file and a rename, so `path` holds
+/// either its old content or the new, never a part.
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> io::Result<()> {
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    fs::write(&tmp, bytes)?;
+    fs::rename(&tmp, path)
+}
+
 /// Removes an abandoned temporary folder, ignoring errors (used on the failure path).
 pub fn abandon(tmp: &Path) {
     let _ = fs::remove_dir_all(tmp);

@@ -109,6 +109,14 @@ impl Agent {
         }
     }
 
+    /// Whether every weight and optimiser moment is finite.
+    pub fn is_finite(&self) -> bool {
+        [&self.actor.params, &self.critic.params, &self.target_actor.params, &self.target_critic.params]
+            .into_iter()
+            .chain([&self.actor_opt.m, &self.actor_opt.v, &self.critic_opt.m, &self.critic_opt.v])
+            .all(|p| p.iter().all(|v| v.is_finite()))
+    }
+
     /// Writes `[states | actions]` rows into `self.critic_in`, `[size, state_dim + n * 5]`.
     fn critic_input(out: &mut Vec<f32>, states: &[f32], actions: &[f32], size: usize) {
         let (sd, ad) = (states.len() / size, actions.len() / size);

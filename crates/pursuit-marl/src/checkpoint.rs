@@ -1,21 +1,25 @@
-//! Network weights as safetensors: one flat `f32` tensor per network (`actor.{i}`,
-//! `critic.{i}`), and one metadata entry `pursuit` holding JSON with the format tag and every
-//! network's layer sizes (`{"format": "pursuit-weights-1", "sizes": {"actor.0": [6, 128, 128,
-//! 5], ...}}`). One entry, with sorted keys, because safetensors writes its metadata map in hash
-//! order: several entries would make the same weights give different bytes. Written to a temporary file and renamed, so a killed run never leaves a torn
-//! file; read back with every check, and a corrupted or mismatched file is refused with the
-//! reason.
+//! Files of tensors as safetensors: network weights, and the complete trainer state that
+//! `--resume` continues from ([`crate::state`]).
+//!
+//! Each network is one flat `f32` tensor (`actor.{i}`, `critic.{i}`, ...); other arrays are
+//! tensors of their own dtype. One metadata entry, `pursuit`, holds JSON with the format tag,
+//! every network's layer sizes and whatever the writer adds (`{"format": "pursuit-weights-1",
+//! "sizes": {"actor.0": [6, 128, 128, 5], ...}, ...}`). One entry, with sorted keys, because
+//! safetensors writes its metadata map in hash order: several entries would make the same
+//! weights give different bytes. Files are written to a temporary file and renamed, so a
+//! killed run never leaves a torn file; they are read back with every check, and a corrupted
+//! or mismatched file is refused with the reason.
 
 use crate::mlp::Mlp;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
-use std::collections::HashMap;
-use std::path::Path;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// The format tag written into every file.
 pub const FORMAT: &str = "pursuit-weights-1";
 
-/// Why weights could not be saved or loaded.
+/// Why a file could not be saved or loaded.
 #[derive(Debug, Error)]
 pub enum CheckpointError {
     /// The file could not be read or written.
@@ -44,53 +48,170 @@ pub enum CheckpointError {
     },
 }
 
-fn bytes(params: &[f32]) -> Vec<u8> {
-    params.iter().flat_map(|v| v.to_le_bytes()).collect()
+/// Collects tensors, then writes them as one file.
+#[derive(Default)]
+pub struct Writer {
+    tensors: Vec<(String, Dtype, usize, Vec<u8>)>,
+    sizes: BTreeMap<String, Vec<usize>>,
+}
+
+impl Writer {
+    /// Adds a network under `name`.
+    pub fn network(&mut self, name: &str, net: &Mlp) {
+        self.sizes.insert(name.to_owned(), net.sizes().to_vec());
+        self.f32s(name, &net.params);
+    }
+
+    /// Adds a flat `f32` array.
+    pub fn f32s(&mut self, name: &str, values: &[f32]) {
+        let bytes = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.tensors.push((name.to_owned(), Dtype::F32, values.len(), bytes));
+    }
+
+    /// Adds a flat `i32` array.
+    pub fn i32s(&mut self, name: &str, values: &[i32]) {
+        let bytes = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.tensors.push((name.to_owned(), Dtype::I32, values.len(), bytes));
+    }
+
+    /// Adds a flat `u8` array.
+    pub fn u8s(&mut self, name: &str, values: &[u8]) {
+        self.tensors.push((name.to_owned(), Dtype::U8, values.len(), values.to_vec()));
+    }
+
+    /// Writes the file atomically, with `extra`'s fields (a JSON object) added to the header.
+    pub fn save(self, path: &Path, extra: serde_json::Value) -> Result<(), CheckpointError> {
+        let io = |source| CheckpointError::Io { path: path.display().to_string(), source };
+        let views: Vec<(String, TensorView<'_>)> = self
+            .tensors
+            .iter()
+            .map(|(n, d, len, b)| (n.clone(), TensorView::new(*d, vec![*len], b).expect("length matches")))
+            .collect();
+        let mut header = serde_json::json!({ "format": FORMAT, "sizes": self.sizes });
+        if let serde_json::Value::Object(fields) = extra {
+            header.as_object_mut().expect("an object").extend(fields);
+        }
+        let info: HashMap<String, String> = HashMap::from([("pursuit".to_owned(), header.to_string())]);
+        let buf = safetensors::tensor::serialize(views, Some(info)).map_err(|e| {
+            CheckpointError::Corrupt { path: path.display().to_string(), reason: e.to_string() }
+        })?;
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
+        std::fs::write(&tmp, buf).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+}
+
+/// A file read back and checked: the tensors are validated when taken out.
+pub struct Reader {
+    path: PathBuf,
+    buf: Vec<u8>,
+    header: serde_json::Value,
+}
+
+impl Reader {
+    /// Reads `path` and checks that it is safetensors with our format tag.
+    pub fn open(path: &Path) -> Result<Self, CheckpointError> {
+        let buf = std::fs::read(path)
+            .map_err(|source| CheckpointError::Io { path: path.display().to_string(), source })?;
+        let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
+        let (_, metadata) = SafeTensors::read_metadata(&buf).map_err(|e| corrupt(e.to_string()))?;
+        SafeTensors::deserialize(&buf).map_err(|e| corrupt(e.to_string()))?;
+        let meta = metadata.metadata().clone().unwrap_or_default();
+        let header: serde_json::Value =
+            meta.get("pursuit").and_then(|h| serde_json::from_str(h).ok()).unwrap_or(serde_json::Value::Null);
+        if header.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
+            return Err(corrupt(format!("no '{FORMAT}' format tag")));
+        }
+        Ok(Self { path: path.to_owned(), buf, header })
+    }
+
+    /// The header's JSON (format, sizes and the writer's fields).
+    pub fn header(&self) -> &serde_json::Value {
+        &self.header
+    }
+
+    /// A "file is corrupt" error for this file.
+    pub fn corrupt(&self, reason: String) -> CheckpointError {
+        CheckpointError::Corrupt { path: self.path.display().to_string(), reason }
+    }
+
+    /// A "file does not fit" error for this file.
+    pub fn mismatch(&self, reason: String) -> CheckpointError {
+        CheckpointError::Mismatch { path: self.path.display().to_string(), reason }
+    }
+
+    fn raw(&self, name: &str, dtype: Dtype, len: Option<usize>) -> Result<Vec<u8>, CheckpointError> {
+        let st = SafeTensors::deserialize(&self.buf).map_err(|e| self.corrupt(e.to_string()))?;
+        let view = st.tensor(name).map_err(|_| self.corrupt(format!("no tensor '{name}'")))?;
+        if view.dtype() != dtype {
+            return Err(self.corrupt(format!("tensor '{name}' is {:?}, not {dtype:?}", view.dtype())));
+        }
+        let count = view.shape().iter().product::<usize>();
+        if let Some(len) = len.filter(|&l| l != count) {
+            return Err(self.mismatch(format!("tensor '{name}' holds {count} values, expected {len}")));
+        }
+        Ok(view.data().to_vec())
+    }
+
+    /// The `f32` array `name`, which must hold `len` values (any length if `None`) and be
+    /// finite.
+    pub fn f32s(&self, name: &str, len: Option<usize>) -> Result<Vec<f32>, CheckpointError> {
+        let values: Vec<f32> = self
+            .raw(name, Dtype::F32, len)?
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(self.corrupt(format!("tensor '{name}' holds NaN or infinite values")));
+        }
+        Ok(values)
+    }
+
+    /// The `i32` array `name` of `len` values.
+    pub fn i32s(&self, name: &str, len: usize) -> Result<Vec<i32>, CheckpointError> {
+        Ok(self
+            .raw(name, Dtype::I32, Some(len))?
+            .chunks_exact(4)
+            .map(|c| i32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect())
+    }
+
+    /// The `u8` array `name` of `len` values.
+    pub fn u8s(&self, name: &str, len: usize) -> Result<Vec<u8>, CheckpointError> {
+        self.raw(name, Dtype::U8, Some(len))
+    }
+
+    /// The network `name`, which must map `inputs` to `outputs`.
+    pub fn network(&self, name: &str, inputs: usize, outputs: usize) -> Result<Mlp, CheckpointError> {
+        let sizes: Vec<usize> = self
+            .header
+            .get("sizes")
+            .and_then(|s| s.get(name))
+            .and_then(|v| serde_json::from_value(v.clone()).ok())
+            .ok_or_else(|| self.corrupt(format!("no layer sizes for '{name}'")))?;
+        let params = self.f32s(name, None)?;
+        let net = Mlp::from_params(&sizes, params)
+            .ok_or_else(|| self.corrupt(format!("tensor '{name}' does not fit its layer sizes")))?;
+        if net.inputs() != inputs || net.outputs() != outputs {
+            return Err(self.mismatch(format!(
+                "{name} maps {} inputs to {} outputs, but this game needs {inputs} to {outputs} (a run of another game?)",
+                net.inputs(),
+                net.outputs()
+            )));
+        }
+        Ok(net)
+    }
 }
 
 /// Saves named networks to `path` atomically.
 pub fn save(path: &Path, nets: &[(String, &Mlp)]) -> Result<(), CheckpointError> {
-    let io = |source| CheckpointError::Io { path: path.display().to_string(), source };
-    let data: Vec<(String, Vec<u8>, usize)> =
-        nets.iter().map(|(n, m)| (n.clone(), bytes(&m.params), m.n_params())).collect();
-    let views: Vec<(String, TensorView<'_>)> = data
-        .iter()
-        .map(|(n, b, len)| (n.clone(), TensorView::new(Dtype::F32, vec![*len], b).expect("length matches")))
-        .collect();
-    let sizes: std::collections::BTreeMap<&str, &[usize]> =
-        nets.iter().map(|(n, m)| (n.as_str(), m.sizes())).collect();
-    let header = serde_json::json!({ "format": FORMAT, "sizes": sizes });
-    let info: HashMap<String, String> = HashMap::from([("pursuit".to_owned(), header.to_string())]);
-    let buf = safetensors::tensor::serialize(views, Some(info))
-        .map_err(|e| CheckpointError::Corrupt { path: path.display().to_string(), reason: e.to_string() })?;
-    let tmp = path.with_extension("safetensors.tmp");
-    std::fs::write(&tmp, buf).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
-}
-
-/// Loads the network `name` from the bytes of a weights file.
-fn network(
-    st: &SafeTensors<'_>,
-    sizes: &serde_json::Value,
-    name: &str,
-    path: &Path,
-) -> Result<Mlp, CheckpointError> {
-    let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
-    let view = st.tensor(name).map_err(|_| corrupt(format!("no tensor '{name}'")))?;
-    if view.dtype() != Dtype::F32 {
-        return Err(corrupt(format!("tensor '{name}' is {:?}, not F32", view.dtype())));
+    let mut w = Writer::default();
+    for (name, net) in nets {
+        w.network(name, net);
     }
-    let sizes: Vec<usize> = sizes
-        .get(name)
-        .and_then(|v| serde_json::from_value(v.clone()).ok())
-        .ok_or_else(|| corrupt(format!("no layer sizes for '{name}'")))?;
-    let params: Vec<f32> =
-        view.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
-    if params.iter().any(|v| !v.is_finite()) {
-        return Err(corrupt(format!("tensor '{name}' holds NaN or infinite weights")));
-    }
-    Mlp::from_params(&sizes, params)
-        .ok_or_else(|| corrupt(format!("tensor '{name}' does not fit its layer sizes")))
+    w.save(path, serde_json::json!({}))
 }
 
 /// Loads `count` networks `prefix.0`, `prefix.1`, ... from `path`, checking that each takes
@@ -102,34 +223,8 @@ pub fn load(
     inputs: usize,
     outputs: usize,
 ) -> Result<Vec<Mlp>, CheckpointError> {
-    let io = |source| CheckpointError::Io { path: path.display().to_string(), source };
-    let buf = std::fs::read(path).map_err(io)?;
-    let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
-    let (_, metadata) = SafeTensors::read_metadata(&buf).map_err(|e| corrupt(e.to_string()))?;
-    let st = SafeTensors::deserialize(&buf).map_err(|e| corrupt(e.to_string()))?;
-    let meta = metadata.metadata().clone().unwrap_or_default();
-    let header: serde_json::Value =
-        meta.get("pursuit").and_then(|h| serde_json::from_str(h).ok()).unwrap_or(serde_json::Value::Null);
-    if header.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
-        return Err(corrupt(format!("no '{FORMAT}' format tag")));
-    }
-    let sizes = header.get("sizes").cloned().unwrap_or(serde_json::Value::Null);
-    let mut nets = Vec::with_capacity(count);
-    for i in 0..count {
-        let net = network(&st, &sizes, &format!("{prefix}.{i}"), path)?;
-        if net.inputs() != inputs || net.outputs() != outputs {
-            return Err(CheckpointError::Mismatch {
-                path: path.display().to_string(),
-                reason: format!(
-                    "{prefix}.{i} maps {} inputs to {} outputs, but this game needs {inputs} to {outputs} (a run of another game?)",
-                    net.inputs(),
-                    net.outputs()
-                ),
-            });
-        }
-        nets.push(net);
-    }
-    Ok(nets)
+    let r = Reader::open(path)?;
+    (0..count).map(|i| r.network(&format!("{prefix}.{i}"), inputs, outputs)).collect()
 }
 
 #[cfg(test)]
@@ -160,6 +255,26 @@ mod tests {
         // Garbage.
         std::fs::write(&path, b"hello").unwrap();
         assert!(load(&path, "actor", 2, 6, 5).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn arrays_round_trip_with_their_dtype_and_length_checked() {
+        let dir = std::env::temp_dir().join(format!("pursuit-ckpt-arrays-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.safetensors");
+        let mut w = Writer::default();
+        w.f32s("x", &[1.5, -2.0]);
+        w.i32s("p", &[-3, 7, 9]);
+        w.u8s("a", &[4, 0]);
+        w.save(&path, serde_json::json!({ "step": 12 })).unwrap();
+        let r = Reader::open(&path).unwrap();
+        assert_eq!(r.header()["step"], 12);
+        assert_eq!(r.f32s("x", Some(2)).unwrap(), vec![1.5, -2.0]);
+        assert_eq!(r.i32s("p", 3).unwrap(), vec![-3, 7, 9]);
+        assert_eq!(r.u8s("a", 2).unwrap(), vec![4, 0]);
+        assert!(r.f32s("x", Some(3)).unwrap_err().to_string().contains("holds 2 values, expected 3"));
+        assert!(r.u8s("x", 2).unwrap_err().to_string().contains("not U8"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

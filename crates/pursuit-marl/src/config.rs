@@ -12,6 +12,9 @@ use thiserror::Error;
 pub struct TrainConfig {
     /// Episodes to train. Default 100,000 (the paper's scale).
     pub episodes: u64,
+    /// A checkpoint of the whole trainer state every this many episodes (and at the end), for
+    /// `--resume`. Default 10,000.
+    pub checkpoint_every: u64,
     /// Games stepped together (batched actor inference). Default 16.
     pub n_envs: usize,
     /// Hidden layer width of actors and critics. Default 128 (the paper's).
@@ -45,6 +48,7 @@ impl Default for TrainConfig {
     fn default() -> Self {
         Self {
             episodes: 100_000,
+            checkpoint_every: 10_000,
             n_envs: 16,
             hidden: 128,
             lr_actor: 1e-2,
@@ -93,6 +97,7 @@ impl TrainConfig {
     pub fn check(&self) -> Result<(), TrainConfigError> {
         for (name, v) in [
             ("episodes", self.episodes as usize),
+            ("checkpoint_every", self.checkpoint_every as usize),
             ("n_envs", self.n_envs),
             ("hidden", self.hidden),
             ("batch", self.batch),

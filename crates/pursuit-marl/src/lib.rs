@@ -21,4 +21,5 @@ pub mod mlp;
 pub mod player;
 pub mod replay;
 pub mod run;
+pub mod state;
 pub mod trainer;

@@ -39,6 +39,26 @@ impl Replay {
         }
     }
 
+    /// Capacity in transitions.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// The next row to be written.
+    pub fn cursor(&self) -> usize {
+        self.cursor
+    }
+
+    /// Sets how many rows are filled and where the next one goes (restoring a saved buffer);
+    /// `None` if they do not fit the capacity.
+    pub fn set_fill(&mut self, len: usize, cursor: usize) -> Option<()> {
+        let ok = len <= self.capacity && cursor < self.capacity && (len == self.capacity || cursor == len);
+        ok.then(|| {
+            self.len = len;
+            self.cursor = cursor;
+        })
+    }
+
     /// Transitions stored.
     pub fn len(&self) -> usize {
         self.len

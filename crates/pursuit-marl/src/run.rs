@@ -1,23 +1,39 @@
-//! A training run's folder: what `pursuit train` writes and learned players read.
+//! A training run's folder and the loop that fills it: what `pursuit train` writes, `--resume`
+//! continues and learned players read.
 //!
 //! | file | content |
 //! |---|---|
-//! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]) |
-//! | `config.json` | the resolved scenario (game and training settings) |
-//! | `metrics.csv` | one row per episode: `episode,steps,captured,return_<agent>...` |
-//! | `losses.csv` | `update,agent,critic_loss,actor_loss` |
-//! | `summary.json` | episodes, updates, time, the success rate of the last 1000 episodes |
-//! | `curves.png`, `curves.svg` | learning curves: success, episode length, returns, critic losses |
+//! | `checkpoint.safetensors` | the complete trainer state ([`crate::state`]), rewritten every `train.checkpoint_every` episodes and at the end |
+//! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end |
+//! | `metrics.csv` | one row per finished episode: `episode,steps,captured,return_<agent>...` |
+//! | `losses.csv` | every 10th update: `update,agent,critic_loss,actor_loss` |
+//!
+//! (`pursuit train` adds `config.json`, `summary.json` and the learning curves.) The two CSVs
+//! are appended as training goes; each checkpoint records their lengths, and a resumed run cuts
+//! them back to those lengths, so a run killed at any point continues from its last checkpoint
+//! and ends with the same bytes as one never interrupted.
 
+use crate::agent::UpdateStats;
 use crate::checkpoint::{self, CheckpointError};
+use crate::config::TrainConfig;
 use crate::mlp::Mlp;
-use crate::trainer::Trainer;
+use crate::trainer::{Episode, Trainer};
 use pursuit_env::Game;
-use std::path::Path;
+use serde_json::{Value, json};
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
 
 /// The weights file of a run folder.
-pub fn weights_path(dir: &Path) -> std::path::PathBuf {
+pub fn weights_path(dir: &Path) -> PathBuf {
     dir.join("weights.safetensors")
+}
+
+/// The checkpoint file of a run folder.
+pub fn checkpoint_path(dir: &Path) -> PathBuf {
+    dir.join("checkpoint.safetensors")
 }
 
 /// Saves every agent's actor and critic into `dir/weights.safetensors`.
@@ -33,4 +49,184 @@ pub fn save_weights(dir: &Path, trainer: &Trainer) -> Result<(), CheckpointError
 /// The actors of the run in `dir`, checked against `game` (one per agent, `obs_dim -> 5`).
 pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError> {
     checkpoint::load(&weights_path(dir), "actor", game.n_agents(), game.obs_dim(), 5)
+}
+
+/// Why a run stopped with an error.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// A file of the run could not be written or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A loss or a weight became NaN or infinite.
+    #[error(
+        "training diverged at update {update}: {agent} has a non-finite loss or weight (critic loss {critic_loss}, actor loss {actor_loss}); {kept}"
+    )]
+    Diverged {
+        /// The update that diverged.
+        update: u64,
+        /// The agent, e.g. `pursuer_0`.
+        agent: String,
+        /// Its critic loss.
+        critic_loss: f32,
+        /// Its actor loss.
+        actor_loss: f32,
+        /// What was kept.
+        kept: String,
+    },
+}
+
+/// How [`train`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ended {
+    /// The episode budget was reached; the final checkpoint and the weights are written.
+    Done,
+    /// The observer asked to stop: nothing more was written, as if the process had been
+    /// killed.
+    Stopped,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io { path: path.display().to_string(), source }
+}
+
+/// Starts the CSVs of a fresh run in `dir` (which must exist).
+pub fn start(dir: &Path, trainer: &Trainer) -> Result<(), RunError> {
+    let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
+    let header = format!(
+        "episode,steps,captured,{}\n",
+        ids.iter().map(|i| format!("return_{i}")).collect::<Vec<_>>().join(",")
+    );
+    for (name, text) in
+        [("metrics.csv", header.as_str()), ("losses.csv", "update,agent,critic_loss,actor_loss\n")]
+    {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(io(&path))?;
+    }
+    Ok(())
+}
+
+/// Loads the newest checkpoint of the run in `dir` for `game` and `config`, and cuts its CSVs
+/// back to the lengths they had then; returns the trainer and the caller's JSON saved with it.
+pub fn resume(dir: &Path, game: Game, config: TrainConfig) -> Result<(Trainer, Value), RunError> {
+    let path = checkpoint_path(dir);
+    let (trainer, run) = Trainer::load_state(&path, game, config)?;
+    for (name, key) in [("metrics.csv", "metrics_bytes"), ("losses.csv", "losses_bytes")] {
+        let file = dir.join(name);
+        let len = run.get(key).and_then(Value::as_u64).ok_or_else(|| CheckpointError::Corrupt {
+            path: path.display().to_string(),
+            reason: format!("no '{key}' length"),
+        })?;
+        let f = OpenOptions::new().write(true).open(&file).map_err(io(&file))?;
+        let have = f.metadata().map_err(io(&file))?.len();
+        if have < len {
+            return Err(RunError::Io {
+                path: file.display().to_string(),
+                source: std::io::Error::other(format!(
+                    "holds {have} bytes but the checkpoint was taken at {len}: the file was cut or replaced"
+                )),
+            });
+        }
+        f.set_len(len).map_err(io(&file))?;
+    }
+    let user = run.get("user").cloned().unwrap_or(Value::Null);
+    Ok((trainer, user))
+}
+
+/// Trains until `trainer.episodes` reaches `episodes`, appending to the CSVs of `dir` (made by
+/// [`start`] or [`resume`]) and checkpointing every `checkpoint_every` episodes and at the end,
+/// each checkpoint carrying `user` (the caller's settings). After every round `observe` sees the
+/// trainer, the games that ended and the update's losses; it may stop the run.
+///
+/// A non-finite loss or weight stops the run with [`RunError::Diverged`]; the last checkpoint
+/// (all finite) stays as it was.
+pub fn train(
+    dir: &Path,
+    trainer: &mut Trainer,
+    episodes: u64,
+    checkpoint_every: u64,
+    user: &Value,
+    mut observe: impl FnMut(&mut Trainer, &[Episode], Option<&[UpdateStats]>) -> ControlFlow<()>,
+) -> Result<Ended, RunError> {
+    let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
+    let open = |name: &str| -> Result<BufWriter<File>, RunError> {
+        let path = dir.join(name);
+        Ok(BufWriter::new(OpenOptions::new().append(true).open(&path).map_err(io(&path))?))
+    };
+    let (mut metrics, mut losses) = (open("metrics.csv")?, open("losses.csv")?);
+    let mut last_checkpoint = (trainer.episodes > 0).then_some(trainer.episodes);
+    let mut next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
+    let checkpoint = |trainer: &Trainer, metrics: &mut BufWriter<File>, losses: &mut BufWriter<File>| {
+        let m = dir.join("metrics.csv");
+        let l = dir.join("losses.csv");
+        metrics.flush().map_err(io(&m))?;
+        losses.flush().map_err(io(&l))?;
+        let meta = json!({
+            "metrics_bytes": std::fs::metadata(&m).map_err(io(&m))?.len(),
+            "losses_bytes": std::fs::metadata(&l).map_err(io(&l))?.len(),
+            "user": user,
+        });
+        if !trainer.is_finite() {
+            return Err(RunError::Diverged {
+                update: trainer.updates,
+                agent: "an agent".into(),
+                critic_loss: f32::NAN,
+                actor_loss: f32::NAN,
+                kept: "the last good checkpoint is kept".into(),
+            });
+        }
+        trainer.save_state(&checkpoint_path(dir), meta)?;
+        Ok::<(), RunError>(())
+    };
+    while trainer.episodes < episodes {
+        let first = trainer.episodes;
+        let (done, stats) = trainer.step();
+        for (k, ep) in done.iter().enumerate() {
+            let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
+            let row = format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
+            writeln!(metrics, "{row}").map_err(io(&dir.join("metrics.csv")))?;
+        }
+        if let Some(stats) = &stats {
+            for (i, s) in stats.iter().enumerate() {
+                if !s.critic_loss.is_finite() || !s.actor_loss.is_finite() || !trainer.agents[i].is_finite() {
+                    let kept = match last_checkpoint {
+                        Some(e) => format!(
+                            "the last good checkpoint (episode {e}) is kept in {}",
+                            checkpoint_path(dir).display()
+                        ),
+                        None => "no checkpoint had been written yet".to_owned(),
+                    };
+                    return Err(RunError::Diverged {
+                        update: trainer.updates,
+                        agent: ids[i].clone(),
+                        critic_loss: s.critic_loss,
+                        actor_loss: s.actor_loss,
+                        kept,
+                    });
+                }
+                if trainer.updates % 10 == 0 {
+                    writeln!(losses, "{},{},{},{}", trainer.updates, ids[i], s.critic_loss, s.actor_loss)
+                        .map_err(io(&dir.join("losses.csv")))?;
+                }
+            }
+        }
+        if observe(trainer, &done, stats.as_deref()).is_break() {
+            return Ok(Ended::Stopped);
+        }
+        if trainer.episodes >= next_checkpoint && trainer.episodes < episodes {
+            checkpoint(trainer, &mut metrics, &mut losses)?;
+            last_checkpoint = Some(trainer.episodes);
+            next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
+        }
+    }
+    checkpoint(trainer, &mut metrics, &mut losses)?;
+    save_weights(dir, trainer)?;
+    Ok(Ended::Done)
 }

@@ -31,12 +31,12 @@ pub struct Trainer {
     pub config: TrainConfig,
     /// One agent per player: pursuers, then the evader.
     pub agents: Vec<Agent>,
-    replay: Replay,
-    envs: Vec<State>,
-    returns: Vec<Vec<f32>>,
-    env_rng: GameRng,
-    sample_rng: GameRng,
-    since_update: usize,
+    pub(crate) replay: Replay,
+    pub(crate) envs: Vec<State>,
+    pub(crate) returns: Vec<Vec<f32>>,
+    pub(crate) env_rng: GameRng,
+    pub(crate) sample_rng: GameRng,
+    pub(crate) since_update: usize,
     /// Environment steps taken (summed over the games).
     pub env_steps: u64,
     /// Updates made.

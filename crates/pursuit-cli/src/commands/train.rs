@@ -1,139 +1,219 @@
-//! `pursuit train`: MADDPG self-play of pursuers and evader (Algorithm 1).
+//! `pursuit train`: MADDPG self-play of pursuers and evader (Algorithm 1), checkpointed and
+//! resumable (`pursuit_marl::run`).
 
-use super::ConfigArgs;
 use crate::progress;
 use crate::scenario::Scenario;
 use anyhow::{Context, bail};
 use pursuit_analysis::figure::save;
 use pursuit_analysis::figures::LearningCurves;
-use pursuit_env::atomic;
+use pursuit_env::atomic::write_file;
+use pursuit_marl::run::{self, Ended};
 use pursuit_marl::trainer::Trainer;
 use std::collections::VecDeque;
-use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `pursuit train`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    #[command(flatten)]
-    config: ConfigArgs,
-    /// Run folder: weights.safetensors, config.json, metrics.csv, losses.csv, summary.json,
-    /// curves.png and curves.svg.
+    /// Scenario file (TOML), e.g. `configs/e1-default.toml` (with `--resume`: optional, and
+    /// if given it must be the run's own).
+    #[arg(long, value_name = "FILE", required_unless_present = "resume")]
+    config: Option<PathBuf>,
+    /// Override a setting: `--set train.lr_actor=0.005` (repeatable; validated like the file).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+    /// Run folder: checkpoint.safetensors, weights.safetensors, config.json, metrics.csv,
+    /// losses.csv, summary.json, curves.png and curves.svg.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Episodes (default: `train.episodes`).
+    /// Episodes in all (default: `train.episodes`); with `--resume`, a new total to train to.
     #[arg(long)]
     episodes: Option<u64>,
     /// Master seed (default: the scenario's `seed`).
     #[arg(long)]
     seed: Option<u64>,
+    /// Continue the run in `--out` from its newest checkpoint.
+    #[arg(long, conflicts_with = "overwrite")]
+    resume: bool,
     /// Replace an existing run folder.
     #[arg(long)]
     overwrite: bool,
 }
 
+/// The run's scenario: from the file, or with `--resume` from the run folder (checked against
+/// the file if one is given too).
+fn scenario(args: &Args) -> anyhow::Result<Scenario> {
+    let from_file = |path: &Path| -> anyhow::Result<Scenario> {
+        let (mut s, _) = Scenario::load(path, &args.set)?;
+        s.seed = args.seed.unwrap_or(s.seed);
+        Ok(s)
+    };
+    if !args.resume {
+        let mut s = from_file(args.config.as_deref().expect("clap requires --config"))?;
+        if let Some(e) = args.episodes {
+            s.train.episodes = e;
+        }
+        return Ok(s);
+    }
+    let path = args.out.join("config.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("--resume: {} is not a run folder", args.out.display()))?;
+    let mut saved: Scenario =
+        serde_json::from_str(&text).with_context(|| format!("--resume: {} is malformed", path.display()))?;
+    if let Some(file) = &args.config {
+        let mut given = from_file(file)?;
+        given.train.episodes = saved.train.episodes;
+        if given != saved {
+            bail!(
+                "--resume: {} (with --set and --seed) differs from the configuration of the run in {}; resume without --config or train into a new folder",
+                file.display(),
+                args.out.display()
+            );
+        }
+    } else if !args.set.is_empty() || args.seed.is_some_and(|s| s != saved.seed) {
+        bail!("--resume continues the run as configured: --set and --seed cannot change it");
+    }
+    if let Some(e) = args.episodes {
+        saved.train.episodes = e;
+    }
+    Ok(saved)
+}
+
 /// Runs `pursuit train`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (mut scenario, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    if let Some(e) = args.episodes {
-        scenario.train.episodes = e;
-    }
-    let seed = args.seed.unwrap_or(scenario.seed);
-    scenario.seed = seed;
-    super::check_out(&args.out, args.overwrite)?;
+    let scenario = scenario(&args)?;
+    let game = scenario.game.clone().validate().context("invalid game in the run's configuration")?;
+    let out = &args.out;
+    let mut trainer = if args.resume {
+        if !run::checkpoint_path(out).exists() {
+            bail!("--resume: {} holds no checkpoint.safetensors to continue from", out.display());
+        }
+        let (trainer, _) = run::resume(out, game.clone(), scenario.train.clone())?;
+        trainer
+    } else {
+        super::check_out(out, args.overwrite)?;
+        let trainer = Trainer::new(game.clone(), scenario.train.clone(), scenario.seed)?;
+        if out.exists() {
+            std::fs::remove_dir_all(out).with_context(|| format!("removing {}", out.display()))?;
+        }
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        run::start(out, &trainer)?;
+        trainer
+    };
+    write_file(&out.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
     let episodes = scenario.train.episodes;
-    let mut trainer = Trainer::new(game.clone(), scenario.train.clone(), seed)?;
-    let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
-    let mut metrics = format!(
-        "episode,steps,captured,{}\n",
-        ids.iter().map(|i| format!("return_{i}")).collect::<Vec<_>>().join(",")
-    );
-    let mut losses = String::from("update,agent,critic_loss,actor_loss\n");
+    let started = trainer.episodes;
     let bar = progress::bar(episodes, "train", "episodes");
+    bar.set_position(started.min(episodes));
+    bar.reset_eta();
     let mut recent: VecDeque<(bool, u32)> = VecDeque::with_capacity(1000);
-    let mut history: Vec<(bool, u32, Vec<f32>)> = Vec::with_capacity(episodes.min(1 << 20) as usize);
-    let mut loss_history: Vec<(u64, Vec<f32>)> = Vec::new();
     let t0 = Instant::now();
-    let mut written = 0u64;
-    while trainer.episodes < episodes {
-        let (done, stats) = trainer.step();
-        for ep in done {
-            // Several games can end in one round; the ones past the budget are not recorded.
-            if written == episodes {
-                break;
-            }
-            written += 1;
-            let n = written;
-            let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
-            let _ = writeln!(metrics, "{n},{},{},{}", ep.steps, ep.captured, returns.join(","));
-            if recent.len() == 1000 {
-                recent.pop_front();
-            }
-            recent.push_back((ep.captured, ep.steps));
-            history.push((ep.captured, ep.steps, ep.returns.clone()));
-            bar.set_position(n);
-        }
-        if let Some(stats) = stats {
-            for (i, s) in stats.iter().enumerate() {
-                if !s.critic_loss.is_finite() || !s.actor_loss.is_finite() {
-                    bar.abandon();
-                    bail!(
-                        "training diverged at update {}: {} has a non-finite loss (critic {}, actor {}); nothing was written",
-                        trainer.updates,
-                        ids[i],
-                        s.critic_loss,
-                        s.actor_loss
-                    );
+    let ended = run::train(
+        out,
+        &mut trainer,
+        episodes,
+        scenario.train.checkpoint_every,
+        &serde_json::to_value(&scenario)?,
+        |trainer, done, stats| {
+            for ep in done {
+                if recent.len() == 1000 {
+                    recent.pop_front();
                 }
-                if trainer.updates % 10 == 0 {
-                    let _ =
-                        writeln!(losses, "{},{},{},{}", trainer.updates, ids[i], s.critic_loss, s.actor_loss);
-                }
+                recent.push_back((ep.captured, ep.steps));
             }
-            if trainer.updates % 10 == 0 {
-                loss_history.push((trainer.updates, stats.iter().map(|s| s.critic_loss).collect()));
+            bar.set_position(trainer.episodes.min(episodes));
+            if stats.is_some() && trainer.updates % 10 == 0 {
+                let caught = recent.iter().filter(|r| r.0).count();
+                let mean =
+                    recent.iter().filter(|r| r.0).map(|r| f64::from(r.1)).sum::<f64>() / caught.max(1) as f64;
+                bar.set_message(format!(
+                    "success {:.1}%, capture {mean:.1} steps",
+                    100.0 * caught as f64 / recent.len().max(1) as f64
+                ));
             }
-            let caught = recent.iter().filter(|r| r.0).count();
-            let mean =
-                recent.iter().filter(|r| r.0).map(|r| f64::from(r.1)).sum::<f64>() / caught.max(1) as f64;
-            bar.set_message(format!(
-                "success {:.1}%, capture {mean:.1} steps",
-                100.0 * caught as f64 / recent.len().max(1) as f64
-            ));
-        }
-    }
+            ControlFlow::Continue(())
+        },
+    );
     bar.finish_and_clear();
+    match ended {
+        Ok(Ended::Done) => {}
+        Ok(Ended::Stopped) => unreachable!("the observer never stops"),
+        Err(e) => return Err(e.into()),
+    }
     let seconds = t0.elapsed().as_secs_f64();
-    let caught = recent.iter().filter(|r| r.0).count();
-    let summary = serde_json::json!({
-        "episodes": episodes,
-        "updates": trainer.updates,
-        "env_steps": trainer.env_steps,
-        "seconds": seconds,
-        "success_last_1000": caught as f64 / recent.len().max(1) as f64,
-    });
-    atomic::write_dir(&args.out, |tmp| -> anyhow::Result<()> {
-        pursuit_marl::run::save_weights(tmp, &trainer)?;
-        std::fs::write(tmp.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
-        std::fs::write(tmp.join("metrics.csv"), &metrics)?;
-        std::fs::write(tmp.join("losses.csv"), &losses)?;
-        std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
-        let window = (episodes as usize / 100).clamp(1, 1000);
-        let title = format!("{}: MADDPG learning curves, {episodes} episodes, seed {seed}", scenario.name);
-        let curves =
-            LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &loss_history, window };
-        save(&curves, &tmp.join("curves.png"), &tmp.join("curves.svg"))?;
-        Ok(())
-    })
-    .with_context(|| format!("writing {}", args.out.display()))?;
+    let (success, capture) = finish(out, &scenario, &trainer, started, seconds)?;
     println!(
-        "trained {episodes} episodes in {seconds:.1} s ({:.0} episodes/s, {} updates): success over the last {} episodes {:.1}% -> {}",
-        episodes as f64 / seconds,
+        "trained {} episodes ({} this time) in {seconds:.1} s ({:.0} episodes/s, {} updates): success over the last 1000 episodes {:.1}%, capture {capture:.1} steps -> {}",
+        trainer.episodes,
+        trainer.episodes - started,
+        (trainer.episodes - started) as f64 / seconds.max(1e-9),
         trainer.updates,
-        recent.len(),
-        100.0 * caught as f64 / recent.len().max(1) as f64,
-        args.out.display()
+        100.0 * success,
+        out.display()
     );
     Ok(())
+}
+
+/// Writes `summary.json` and the learning curves from the run's CSVs; returns the success rate
+/// and mean capture time over the last 1000 episodes.
+fn finish(
+    out: &Path,
+    scenario: &Scenario,
+    trainer: &Trainer,
+    started: u64,
+    seconds: f64,
+) -> anyhow::Result<(f64, f64)> {
+    let game = &trainer.game;
+    let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
+    let mut history: Vec<(bool, u32, Vec<f32>)> = Vec::new();
+    let metrics = out.join("metrics.csv");
+    let text = std::fs::read_to_string(&metrics).with_context(|| format!("reading {}", metrics.display()))?;
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let parsed = (|| -> Option<(bool, u32, Vec<f32>)> {
+            let returns = f.get(3..)?.iter().map(|r| r.parse().ok()).collect::<Option<Vec<f32>>>()?;
+            Some((f.get(2)?.parse().ok()?, f.get(1)?.parse().ok()?, returns))
+        })();
+        history.push(parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?);
+    }
+    let mut losses: Vec<(u64, Vec<f32>)> = Vec::new();
+    let path = out.join("losses.csv");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (update, loss) = f
+            .first()
+            .and_then(|u| u.parse::<u64>().ok())
+            .zip(f.get(2).and_then(|l| l.parse::<f32>().ok()))
+            .with_context(|| format!("{} line {}: malformed row", path.display(), k + 1))?;
+        match losses.last_mut() {
+            Some((u, v)) if *u == update => v.push(loss),
+            _ => losses.push((update, vec![loss])),
+        }
+    }
+    let last = &history[history.len().saturating_sub(1000)..];
+    let caught: Vec<f64> = last.iter().filter(|e| e.0).map(|e| f64::from(e.1)).collect();
+    let success = caught.len() as f64 / last.len().max(1) as f64;
+    let capture = caught.iter().sum::<f64>() / caught.len().max(1) as f64;
+    let summary = serde_json::json!({
+        "episodes": trainer.episodes,
+        "updates": trainer.updates,
+        "env_steps": trainer.env_steps,
+        "resumed_at": started,
+        "seconds": seconds,
+        "success_last_1000": success,
+        "capture_steps_last_1000": capture,
+    });
+    let window = (history.len() / 100).clamp(1, 1000);
+    let title = format!(
+        "{}: MADDPG learning curves, {} episodes, seed {}",
+        scenario.name, trainer.episodes, scenario.seed
+    );
+    let curves = LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window };
+    save(&curves, &out.join("curves.png"), &out.join("curves.svg"))?;
+    // summary.json last: its presence marks a finished run.
+    write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    Ok((success, capture))
 }

@@ -1,0 +1,202 @@
+//! The complete trainer state as one checkpoint file, so that a run continues exactly where it
+//! stopped: training N episodes straight, or N/2, a save, a load and N/2 more, gives the same
+//! bytes.
+//!
+//! What is saved, by tensor name (`{i}` is the agent):
+//!
+//! | tensors | content |
+//! |---|---|
+//! | `actor.{i}`, `critic.{i}`, `target_actor.{i}`, `target_critic.{i}` | the networks |
+//! | `adam.actor.{i}.m`, `.v`; `adam.critic.{i}.m`, `.v` | Adam's moments |
+//! | `replay.states`, `replay.next_states`, `replay.rewards`, `replay.done` (f32), `replay.actions` (u8) | the filled rows of the buffer |
+//! | `envs.positions` (i32, `[n_envs, n_agents, 2]`), `envs.t` (i32), `envs.returns` (f32) | the games in progress |
+//!
+//! and in the header, under `trainer`: the counters, Adam's step counts, the buffer's fill and
+//! cursor, and every random stream as its ChaCha8 seed, stream id and word position. The
+//! networks use the same names as a weights file, so a checkpoint can also be played.
+
+use crate::checkpoint::{CheckpointError, Reader, Writer};
+use crate::config::TrainConfig;
+use crate::trainer::Trainer;
+use pursuit_env::seed::GameRng;
+use pursuit_env::{Game, Pos, State, Status};
+use rand::SeedableRng;
+use serde_json::{Value, json};
+use std::path::Path;
+
+fn rng_json(rng: &GameRng) -> Value {
+    let seed: String = rng.get_seed().iter().map(|b| format!("{b:02x}")).collect();
+    json!({ "seed": seed, "stream": rng.get_stream(), "word_pos": rng.get_word_pos().to_string() })
+}
+
+fn rng_from(r: &Reader, v: &Value, name: &str) -> Result<GameRng, CheckpointError> {
+    let bad = || r.corrupt(format!("random stream '{name}' is missing or malformed"));
+    let hex = v.get("seed").and_then(Value::as_str).filter(|h| h.len() == 64).ok_or_else(bad)?;
+    let mut seed = [0u8; 32];
+    for (k, b) in seed.iter_mut().enumerate() {
+        *b = u8::from_str_radix(&hex[2 * k..2 * k + 2], 16).map_err(|_| bad())?;
+    }
+    let stream = v.get("stream").and_then(Value::as_u64).ok_or_else(bad)?;
+    let pos: u128 = v.get("word_pos").and_then(Value::as_str).and_then(|p| p.parse().ok()).ok_or_else(bad)?;
+    let mut rng = GameRng::from_seed(seed);
+    rng.set_stream(stream);
+    rng.set_word_pos(pos);
+    Ok(rng)
+}
+
+fn count(r: &Reader, v: &Value, key: &str) -> Result<u64, CheckpointError> {
+    v.get(key).and_then(Value::as_u64).ok_or_else(|| r.corrupt(format!("no counter '{key}'")))
+}
+
+impl Trainer {
+    /// Whether every weight and optimiser moment of every agent is finite (a checkpoint is
+    /// only ever written from such a state).
+    pub fn is_finite(&self) -> bool {
+        self.agents.iter().all(crate::agent::Agent::is_finite)
+    }
+
+    /// Saves the whole state to `path` atomically, with `run` (the caller's JSON: settings,
+    /// bookkeeping) stored in the header beside it.
+    pub fn save_state(&self, path: &Path, run: Value) -> Result<(), CheckpointError> {
+        let mut w = Writer::default();
+        let mut adam_t = Vec::new();
+        let mut rngs = serde_json::Map::new();
+        for (i, a) in self.agents.iter().enumerate() {
+            w.network(&format!("actor.{i}"), &a.actor);
+            w.network(&format!("critic.{i}"), &a.critic);
+            w.network(&format!("target_actor.{i}"), &a.target_actor);
+            w.network(&format!("target_critic.{i}"), &a.target_critic);
+            w.f32s(&format!("adam.actor.{i}.m"), &a.actor_opt.m);
+            w.f32s(&format!("adam.actor.{i}.v"), &a.actor_opt.v);
+            w.f32s(&format!("adam.critic.{i}.m"), &a.critic_opt.m);
+            w.f32s(&format!("adam.critic.{i}.v"), &a.critic_opt.v);
+            adam_t.push([a.actor_opt.t, a.critic_opt.t]);
+            rngs.insert(format!("agent.{i}"), rng_json(&a.rng));
+        }
+        rngs.insert("env".into(), rng_json(&self.env_rng));
+        rngs.insert("sample".into(), rng_json(&self.sample_rng));
+        let (len, sd, n) = (self.replay.len(), self.game.state_dim(), self.game.n_agents());
+        w.f32s("replay.states", &self.replay.states[..len * sd]);
+        w.f32s("replay.next_states", &self.replay.next_states[..len * sd]);
+        w.f32s("replay.rewards", &self.replay.rewards[..len * n]);
+        w.f32s("replay.done", &self.replay.done[..len]);
+        w.u8s("replay.actions", &self.replay.actions[..len * n]);
+        let positions: Vec<i32> =
+            self.envs.iter().flat_map(|s| s.positions.iter().flat_map(|p| [p.x, p.y])).collect();
+        w.i32s("envs.positions", &positions);
+        w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
+        w.f32s("envs.returns", &self.returns.concat());
+        let trainer = json!({
+            "env_steps": self.env_steps,
+            "updates": self.updates,
+            "episodes": self.episodes,
+            "since_update": self.since_update,
+            "replay_len": len,
+            "replay_cursor": self.replay.cursor(),
+            "adam_t": adam_t,
+            "rngs": rngs,
+        });
+        w.save(path, json!({ "trainer": trainer, "run": run }))
+    }
+
+    /// Loads a state saved by [`Trainer::save_state`] for `game` and `config` (which must be
+    /// the run's own: the networks, the buffer and the number of games must fit); returns it
+    /// with the caller's `run` JSON.
+    pub fn load_state(
+        path: &Path,
+        game: Game,
+        config: TrainConfig,
+    ) -> Result<(Self, Value), CheckpointError> {
+        let r = Reader::open(path)?;
+        let h = r.header().get("trainer").cloned().ok_or_else(|| r.corrupt("no trainer state".into()))?;
+        // A trainer of the right shapes, whose every field is then overwritten.
+        let mut t = Trainer::new(game, config, 0).map_err(|e| r.mismatch(e.to_string()))?;
+        let (n, sd) = (t.game.n_agents(), t.game.state_dim());
+        let adam_t: Vec<[u64; 2]> = h
+            .get("adam_t")
+            .and_then(|v| serde_json::from_value(v.clone()).ok())
+            .ok_or_else(|| r.corrupt("no Adam step counts".into()))?;
+        if adam_t.len() != n {
+            return Err(r.mismatch(format!(
+                "the checkpoint holds {} agents but this game has {n} agents (a run of another game?)",
+                adam_t.len()
+            )));
+        }
+        let rngs = h.get("rngs").cloned().unwrap_or(Value::Null);
+        for (i, a) in t.agents.iter_mut().enumerate() {
+            // Each network must have the layers this configuration builds (train.hidden).
+            let fit = |name: String, want: &[usize]| -> Result<crate::mlp::Mlp, CheckpointError> {
+                let net = r.network(&name, want[0], want[want.len() - 1])?;
+                if net.sizes() != want {
+                    return Err(r.mismatch(format!(
+                        "{name} has layers {:?}, but this configuration (train.hidden) builds {want:?}",
+                        net.sizes()
+                    )));
+                }
+                Ok(net)
+            };
+            let (sa, sc) = (a.actor.sizes().to_vec(), a.critic.sizes().to_vec());
+            let actor = fit(format!("actor.{i}"), &sa)?;
+            let critic = fit(format!("critic.{i}"), &sc)?;
+            a.target_actor = fit(format!("target_actor.{i}"), &sa)?;
+            a.target_critic = fit(format!("target_critic.{i}"), &sc)?;
+            let (pa, pc) = (actor.n_params(), critic.n_params());
+            (a.actor, a.critic) = (actor, critic);
+            a.actor_opt.m = r.f32s(&format!("adam.actor.{i}.m"), Some(pa))?;
+            a.actor_opt.v = r.f32s(&format!("adam.actor.{i}.v"), Some(pa))?;
+            a.critic_opt.m = r.f32s(&format!("adam.critic.{i}.m"), Some(pc))?;
+            a.critic_opt.v = r.f32s(&format!("adam.critic.{i}.v"), Some(pc))?;
+            [a.actor_opt.t, a.critic_opt.t] = adam_t[i];
+            a.rng = rng_from(&r, &rngs[format!("agent.{i}")], &format!("agent.{i}"))?;
+        }
+        t.env_rng = rng_from(&r, &rngs["env"], "env")?;
+        t.sample_rng = rng_from(&r, &rngs["sample"], "sample")?;
+        let len = count(&r, &h, "replay_len")? as usize;
+        let cursor = count(&r, &h, "replay_cursor")? as usize;
+        if len > t.replay.capacity() {
+            return Err(r.mismatch(format!(
+                "the replay holds {len} transitions but train.buffer is {}",
+                t.replay.capacity()
+            )));
+        }
+        t.replay
+            .set_fill(len, cursor)
+            .ok_or_else(|| r.corrupt(format!("replay cursor {cursor} with {len} rows")))?;
+        t.replay.states[..len * sd].copy_from_slice(&r.f32s("replay.states", Some(len * sd))?);
+        t.replay.next_states[..len * sd].copy_from_slice(&r.f32s("replay.next_states", Some(len * sd))?);
+        t.replay.rewards[..len * n].copy_from_slice(&r.f32s("replay.rewards", Some(len * n))?);
+        t.replay.done[..len].copy_from_slice(&r.f32s("replay.done", Some(len))?);
+        t.replay.actions[..len * n].copy_from_slice(&r.u8s("replay.actions", len * n)?);
+        if t.replay.actions[..len * n].iter().any(|&a| a >= 5) {
+            return Err(r.corrupt("replay.actions holds an action index of 5 or more".into()));
+        }
+        let g = t.envs.len();
+        let positions = r.i32s("envs.positions", g * n * 2).map_err(|e| match e {
+            CheckpointError::Mismatch { .. } => {
+                r.mismatch(format!("the games in progress do not fit train.n_envs = {g} with {n} agents"))
+            }
+            e => e,
+        })?;
+        let rounds = r.i32s("envs.t", g)?;
+        let returns = r.f32s("envs.returns", Some(g * n))?;
+        for e in 0..g {
+            let p = &positions[e * n * 2..(e + 1) * n * 2];
+            let t_e = u32::try_from(rounds[e])
+                .ok()
+                .filter(|&x| x < t.game.config().max_steps)
+                .ok_or_else(|| r.corrupt(format!("game {e} in progress is at round {}", rounds[e])))?;
+            t.envs[e] = State {
+                positions: p.chunks_exact(2).map(|c| Pos { x: c[0], y: c[1] }).collect(),
+                t: t_e,
+                status: Status::Running,
+            };
+            t.returns[e].copy_from_slice(&returns[e * n..(e + 1) * n]);
+        }
+        t.env_steps = count(&r, &h, "env_steps")?;
+        t.updates = count(&r, &h, "updates")?;
+        t.episodes = count(&r, &h, "episodes")?;
+        t.since_update = count(&r, &h, "since_update")? as usize;
+        let run = r.header().get("run").cloned().unwrap_or(Value::Null);
+        Ok((t, run))
+    }
+}

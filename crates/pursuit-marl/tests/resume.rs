@@ -1,0 +1,143 @@
+//! Checkpoints: a run continued from a checkpoint (after a clean stop, a kill, or a split
+//! budget) ends with the same bytes as one never interrupted; divergence keeps the last good
+//! checkpoint; a damaged or mismatched checkpoint is refused with the reason.
+
+use pursuit_env::GameConfig;
+use pursuit_marl::config::TrainConfig;
+use pursuit_marl::run::{self, Ended, RunError};
+use pursuit_marl::trainer::Trainer;
+use serde_json::json;
+use std::ops::ControlFlow;
+use std::path::Path;
+
+fn setup() -> (pursuit_env::Game, TrainConfig) {
+    let game = GameConfig { width: 5, height: 4, max_steps: 15, ..GameConfig::default() }.validate().unwrap();
+    let config = TrainConfig {
+        n_envs: 4,
+        hidden: 16,
+        batch: 64,
+        buffer: 3_000,
+        warmup: 256,
+        update_every: 16,
+        checkpoint_every: 50,
+        ..TrainConfig::default()
+    };
+    (game, config)
+}
+
+const FILES: [&str; 4] = ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv"];
+
+fn fresh(dir: &Path) -> Trainer {
+    let (game, config) = setup();
+    std::fs::create_dir_all(dir).unwrap();
+    let trainer = Trainer::new(game, config, 11).unwrap();
+    run::start(dir, &trainer).unwrap();
+    trainer
+}
+
+fn train_to(dir: &Path, trainer: &mut Trainer, episodes: u64) -> Ended {
+    run::train(dir, trainer, episodes, 50, &json!({ "name": "test" }), |_, _, _| ControlFlow::Continue(()))
+        .unwrap()
+}
+
+fn resumed(dir: &Path) -> Trainer {
+    let (game, config) = setup();
+    let (trainer, user) = run::resume(dir, game, config).unwrap();
+    assert_eq!(user, json!({ "name": "test" }));
+    trainer
+}
+
+fn same_files(a: &Path, b: &Path) {
+    for f in FILES {
+        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        assert!(x == y, "{f} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn split_and_killed_runs_end_with_the_bytes_of_a_straight_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (straight, split, killed) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("c"));
+    let mut t = fresh(&straight);
+    assert_eq!(train_to(&straight, &mut t, 300), Ended::Done);
+    assert!(t.updates > 50, "the run must update ({} updates)", t.updates);
+
+    // N/2, then resume to N.
+    let mut t = fresh(&split);
+    train_to(&split, &mut t, 150);
+    drop(t);
+    let mut t = resumed(&split);
+    assert!(t.episodes >= 150);
+    train_to(&split, &mut t, 300);
+    same_files(&straight, &split);
+
+    // Killed between checkpoints (rows already appended past the last one), then resumed.
+    let mut t = fresh(&killed);
+    let stopped = run::train(&killed, &mut t, 300, 50, &json!({ "name": "test" }), |t, _, _| {
+        if t.episodes >= 230 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    })
+    .unwrap();
+    assert_eq!(stopped, Ended::Stopped);
+    let rows = std::fs::read_to_string(killed.join("metrics.csv")).unwrap().lines().count();
+    assert!(rows > 201, "rows past the checkpoint were written ({rows})");
+    let mut t = resumed(&killed);
+    assert!((200..230).contains(&t.episodes), "resumed from the checkpoint at 200, got {}", t.episodes);
+    train_to(&killed, &mut t, 300);
+    same_files(&straight, &killed);
+}
+
+#[test]
+fn a_nan_stops_the_run_and_keeps_the_last_good_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut t = fresh(&dir);
+    let err = run::train(&dir, &mut t, 300, 50, &json!({}), |t, _, _| {
+        if t.episodes >= 120 {
+            t.agents[1].critic.params[7] = f32::NAN; // a poisoned weight makes the next loss NaN
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, RunError::Diverged { .. }), "{text}");
+    assert!(text.contains("pursuer_1") && text.contains("last good checkpoint (episode 1"), "{text}");
+    let (game, config) = setup();
+    let (kept, _) = run::resume(&dir, game, config).unwrap();
+    assert!(kept.is_finite());
+    assert!((100..120).contains(&kept.episodes), "checkpoint at {}", kept.episodes);
+}
+
+#[test]
+fn a_damaged_or_mismatched_checkpoint_is_refused_with_the_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut t = fresh(&dir);
+    train_to(&dir, &mut t, 60);
+    let (game, config) = setup();
+    let err = |config: TrainConfig| run::resume(&dir, game.clone(), config).err().unwrap().to_string();
+    assert!(err(TrainConfig { hidden: 8, ..config.clone() }).contains("train.hidden"));
+    assert!(err(TrainConfig { n_envs: 3, ..config.clone() }).contains("train.n_envs = 3"));
+    assert!(err(TrainConfig { buffer: 100, ..config.clone() }).contains("train.buffer is 100"));
+    let other = GameConfig { n_pursuers: 3, ..game.config().clone() }.validate().unwrap();
+    let text = run::resume(&dir, other, config.clone()).err().unwrap().to_string();
+    assert!(text.contains("4 agents") && text.contains("holds 3"), "{text}");
+    // A truncated file.
+    let path = run::checkpoint_path(&dir);
+    let good = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &good[..good.len() / 2]).unwrap();
+    assert!(err(config.clone()).contains("not a valid weights file"));
+    // A NaN written over the first weight of critic.0 (found through the safetensors header:
+    // an 8-byte length, then JSON with each tensor's data offsets).
+    let mut bad = good.clone();
+    let len = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&good[8..8 + len]).unwrap();
+    let at = 8 + len + header["critic.0"]["data_offsets"][0].as_u64().unwrap() as usize;
+    bad[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    std::fs::write(&path, &bad).unwrap();
+    let text = err(config.clone());
+    assert!(text.contains("'critic.0' holds NaN"), "{text}");
+    // A metrics file cut below the checkpoint's length.
+    std::fs::write(&path, &good).unwrap();
+    std::fs::write(dir.join("metrics.csv"), "episode\n").unwrap();
+    assert!(err(config).contains("was cut or replaced"));
+}
