@@ -127,9 +127,29 @@ impl Agent {
         }
     }
 
-    /// The MADDPG update of agent `i` (Algorithm 1, inner loop), in the paper's order.
+    /// The MADDPG update of agent `i` (Algorithm 1, inner loop), with the Gumbel noise of its
+    /// actor's action drawn from the agent's own stream.
     pub fn update(&mut self, i: usize, batch: &Batch, obs_dim: usize, config: &TrainConfig) -> UpdateStats {
+        let mut noise = std::mem::take(&mut self.noise);
+        noise.resize(batch.size * 5, 0.0);
+        gumbel::gumbel_noise(&mut self.rng, &mut noise);
+        let stats = self.update_with_noise(i, batch, obs_dim, config, &noise);
+        self.noise = noise;
+        stats
+    }
+
+    /// The update of [`Agent::update`] with the Gumbel noise given (`[size, 5]`), in the
+    /// paper's order.
+    pub fn update_with_noise(
+        &mut self,
+        i: usize,
+        batch: &Batch,
+        obs_dim: usize,
+        config: &TrainConfig,
+        noise: &[f32],
+    ) -> UpdateStats {
         let b = batch.size;
+        assert_eq!(noise.len(), b * 5, "noise is [size, 5]");
         let n = batch.rewards.len() / b;
         let sd = batch.states.len() / b;
         let ci = self.critic.inputs(); // state_dim + 5 n
@@ -168,13 +188,11 @@ impl Agent {
         let logits = self.actor.forward(&self.obs, b, &mut self.ws_actor).to_vec(); // [b, 5]
         self.soft.resize(b * 5, 0.0);
         self.hard.resize(b * 5, 0.0);
-        self.noise.resize(b * 5, 0.0);
-        gumbel::gumbel_noise(&mut self.rng, &mut self.noise);
         for r in 0..b {
             let s = r * 5..(r + 1) * 5;
             gumbel::forward(
                 &logits[s.clone()],
-                &self.noise[s.clone()],
+                &noise[s.clone()],
                 config.gumbel_tau,
                 &mut self.soft[s.clone()],
                 &mut self.hard[s],
