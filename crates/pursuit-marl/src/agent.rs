@@ -1,11 +1,22 @@
 //! One MADDPG agent: its actor and centralised critic, their target copies and optimisers, and
 //! the update of Eqs. 16-19 for a sampled batch.
+//!
+//! The batch is cut into [`CHUNKS`] blocks of rows, each worked by its own task with its own
+//! scratch; the blocks' gradients are summed in block order before each optimiser step. The
+//! count is fixed rather than the number of threads, so the result is the same on any number
+//! of cores. Splitting whole agents over the cores instead leaves one of 2 cores idle for a
+//! third of the time with 3 agents (measured on the 3-agent update at batch 1024: 14.6 ms by
+//! agents, against the figure in the closing note of issue 3 by blocks).
 
 use crate::adam::{Adam, clip_grad_norm, soft_update};
 use crate::config::TrainConfig;
 use crate::gumbel;
 use crate::mlp::{Mlp, Workspace};
 use pursuit_env::seed::GameRng;
+use rayon::prelude::*;
+
+/// Row blocks of a batch worked in parallel within one agent's update.
+pub const CHUNKS: usize = 2;
 
 /// The sampled batch every agent learns from, with the target actions already chosen.
 pub struct Batch {
@@ -34,6 +45,26 @@ pub struct UpdateStats {
     pub actor_loss: f32,
 }
 
+/// The scratch of one block of rows: activations, gradients and this block's share of a loss.
+#[derive(Default)]
+struct Block {
+    ws_actor: Workspace,
+    ws_critic: Workspace,
+    ws_target: Workspace,
+    g_actor: Vec<f32>,
+    g_critic: Vec<f32>,
+    target_in: Vec<f32>,
+    critic_in: Vec<f32>,
+    d_critic_in: Vec<f32>,
+    obs: Vec<f32>,
+    logits: Vec<f32>,
+    soft: Vec<f32>,
+    hard: Vec<f32>,
+    d_logits: Vec<f32>,
+    dq: Vec<f32>,
+    loss: f32,
+}
+
 /// One agent's networks, optimisers and scratch buffers.
 pub struct Agent {
     /// `pi_i`: observation `[6]` -> action logits `[5]`.
@@ -50,23 +81,40 @@ pub struct Agent {
     pub critic_opt: Adam,
     /// This agent's random stream (Gumbel noise of its actor update).
     pub rng: GameRng,
-    ws_actor: Workspace,
-    ws_critic: Workspace,
-    ws_target: Workspace,
-    /// Inference workspace for rollouts.
+    /// Inference workspace for rollouts and target actions.
     pub ws_rollout: Workspace,
+    blocks: Vec<Block>,
     g_actor: Vec<f32>,
     g_critic: Vec<f32>,
-    g_discard: Vec<f32>,
-    critic_in: Vec<f32>,
-    d_critic_in: Vec<f32>,
-    obs: Vec<f32>,
-    soft: Vec<f32>,
-    hard: Vec<f32>,
     noise: Vec<f32>,
-    d_logits: Vec<f32>,
-    y: Vec<f32>,
-    dq: Vec<f32>,
+    target_obs: Vec<f32>,
+    target_action: Vec<f32>,
+}
+
+/// `[states | actions]` rows `rows` of the batch into `out`, `[rows.len(), state_dim + n * 5]`.
+fn critic_input(
+    out: &mut Vec<f32>,
+    states: &[f32],
+    actions: &[f32],
+    size: usize,
+    rows: std::ops::Range<usize>,
+) {
+    let (sd, ad) = (states.len() / size, actions.len() / size);
+    out.clear();
+    for r in rows {
+        out.extend_from_slice(&states[r * sd..(r + 1) * sd]);
+        out.extend_from_slice(&actions[r * ad..(r + 1) * ad]);
+    }
+}
+
+/// Sums the blocks' gradients (in block order) into `total`.
+fn sum_into(total: &mut [f32], parts: impl Iterator<Item = impl AsRef<[f32]>>) {
+    total.fill(0.0);
+    for part in parts {
+        for (t, &g) in total.iter_mut().zip(part.as_ref()) {
+            *t += g;
+        }
+    }
 }
 
 impl Agent {
@@ -82,6 +130,13 @@ impl Agent {
         let h = config.hidden;
         let actor = Mlp::new(&[obs_dim, h, h, 5], init);
         let critic = Mlp::new(&[critic_in, h, h, 1], init);
+        let blocks = (0..CHUNKS)
+            .map(|_| Block {
+                g_actor: vec![0.0; actor.n_params()],
+                g_critic: vec![0.0; critic.n_params()],
+                ..Block::default()
+            })
+            .collect();
         Self {
             target_actor: actor.clone(),
             target_critic: critic.clone(),
@@ -89,24 +144,47 @@ impl Agent {
             critic_opt: Adam::new(critic.n_params(), config.lr_critic),
             g_actor: vec![0.0; actor.n_params()],
             g_critic: vec![0.0; critic.n_params()],
-            g_discard: vec![0.0; critic.n_params()],
             actor,
             critic,
             rng,
-            ws_actor: Workspace::default(),
-            ws_critic: Workspace::default(),
-            ws_target: Workspace::default(),
             ws_rollout: Workspace::default(),
-            critic_in: Vec::new(),
-            d_critic_in: Vec::new(),
-            obs: Vec::new(),
-            soft: Vec::new(),
-            hard: Vec::new(),
+            blocks,
             noise: Vec::new(),
-            d_logits: Vec::new(),
-            y: Vec::new(),
-            dq: Vec::new(),
+            target_obs: Vec::new(),
+            target_action: Vec::new(),
         }
+    }
+
+    /// The target actor's one-hot actions `a'_i` (`[size, 5]`) at the next states of agent `i`
+    /// (`next_states` is `[size, state_dim]`), with the Gumbel noise given (`[size, 5]`).
+    pub fn target_actions(
+        &mut self,
+        i: usize,
+        next_states: &[f32],
+        size: usize,
+        obs_dim: usize,
+        noise: &[f32],
+        tau: f32,
+    ) -> &[f32] {
+        let sd = next_states.len() / size;
+        self.target_obs.clear();
+        for r in 0..size {
+            self.target_obs.extend_from_slice(&next_states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [size, obs_dim]
+        }
+        let logits = self.target_actor.forward(&self.target_obs, size, &mut self.ws_rollout); // [size, 5]
+        self.target_action.resize(size * 5, 0.0);
+        let mut soft = [0.0f32; 5];
+        for r in 0..size {
+            let s = r * 5..(r + 1) * 5;
+            gumbel::forward(
+                &logits[s.clone()],
+                &noise[s.clone()],
+                tau,
+                &mut soft,
+                &mut self.target_action[s],
+            );
+        }
+        &self.target_action
     }
 
     /// Whether every weight and optimiser moment is finite.
@@ -115,16 +193,6 @@ impl Agent {
             .into_iter()
             .chain([&self.actor_opt.m, &self.actor_opt.v, &self.critic_opt.m, &self.critic_opt.v])
             .all(|p| p.iter().all(|v| v.is_finite()))
-    }
-
-    /// Writes `[states | actions]` rows into `self.critic_in`, `[size, state_dim + n * 5]`.
-    fn critic_input(out: &mut Vec<f32>, states: &[f32], actions: &[f32], size: usize) {
-        let (sd, ad) = (states.len() / size, actions.len() / size);
-        out.clear();
-        for b in 0..size {
-            out.extend_from_slice(&states[b * sd..(b + 1) * sd]);
-            out.extend_from_slice(&actions[b * ad..(b + 1) * ad]);
-        }
     }
 
     /// The MADDPG update of agent `i` (Algorithm 1, inner loop), with the Gumbel noise of its
@@ -154,85 +222,87 @@ impl Agent {
         let sd = batch.states.len() / b;
         let ci = self.critic.inputs(); // state_dim + 5 n
         let bf = b as f32;
+        let rows = |k: usize| k * b / CHUNKS..(k + 1) * b / CHUNKS;
 
-        // 1. Target (Eq. 17): y = r_i + gamma (1 - done) Q'_i(s', a'_1, ..., a'_n).
-        Self::critic_input(&mut self.critic_in, &batch.next_states, &batch.next_actions, b); // [b, ci]
-        let q_next = self.target_critic.forward(&self.critic_in, b, &mut self.ws_target); // [b, 1]
-        self.y.clear();
-        self.y.extend(
-            (0..b).map(|r| batch.rewards[r * n + i] + config.gamma * (1.0 - batch.done[r]) * q_next[r]),
-        );
-
-        // 2. Critic (Eq. 18): minimise mean (Q_i(s, a) - y)^2.
-        Self::critic_input(&mut self.critic_in, &batch.states, &batch.actions, b);
-        let q = self.critic.forward(&self.critic_in, b, &mut self.ws_critic); // [b, 1]
-        self.dq.clear();
-        let mut critic_loss = 0.0f32;
-        for (&qv, &yv) in q.iter().zip(&self.y) {
-            let e = qv - yv;
-            critic_loss += e * e / bf;
-            self.dq.push(2.0 * e / bf);
-        }
-        self.g_critic.fill(0.0);
-        self.critic.backward(&self.dq, b, &mut self.ws_critic, &mut self.g_critic, None);
+        // 1-2. Target (Eq. 17) and critic (Eq. 18), per block of rows c:
+        //      y = r_i + gamma (1 - done) Q'_i(s', a'_1, ..., a'_n), minimise mean (Q_i(s, a) - y)^2.
+        let Agent { critic, target_critic, blocks, .. } = self;
+        blocks.par_iter_mut().enumerate().for_each(|(k, blk)| {
+            let rows = rows(k);
+            let c = rows.len();
+            critic_input(&mut blk.target_in, &batch.next_states, &batch.next_actions, b, rows.clone()); // [c, ci]
+            let q_next = target_critic.forward(&blk.target_in, c, &mut blk.ws_target); // [c, 1]
+            critic_input(&mut blk.critic_in, &batch.states, &batch.actions, b, rows.clone()); // [c, ci]
+            let q = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
+            blk.dq.clear();
+            blk.loss = 0.0;
+            for (r, (&qv, &qn)) in rows.zip(q.iter().zip(q_next)) {
+                let y = batch.rewards[r * n + i] + config.gamma * (1.0 - batch.done[r]) * qn;
+                let e = qv - y;
+                blk.loss += e * e / bf;
+                blk.dq.push(2.0 * e / bf);
+            }
+            blk.g_critic.fill(0.0);
+            critic.backward(&blk.dq, c, &mut blk.ws_critic, Some(&mut blk.g_critic), None);
+        });
+        let critic_loss = self.blocks.iter().map(|blk| blk.loss).sum();
+        sum_into(&mut self.g_critic, self.blocks.iter().map(|blk| &blk.g_critic));
         clip_grad_norm(&mut self.g_critic, config.grad_clip);
         self.critic_opt.step(&mut self.critic.params, &self.g_critic);
 
-        // 3. Actor (Eq. 16): ascend Q_i(s, a_1, ..., pi_i(o_i), ..., a_n) through a
-        //    straight-through Gumbel-softmax action, with a small penalty on the logits.
-        self.obs.clear();
-        for r in 0..b {
-            let row = &batch.states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim];
-            self.obs.extend_from_slice(row); // [b, obs_dim]
-        }
-        let logits = self.actor.forward(&self.obs, b, &mut self.ws_actor).to_vec(); // [b, 5]
-        self.soft.resize(b * 5, 0.0);
-        self.hard.resize(b * 5, 0.0);
-        for r in 0..b {
-            let s = r * 5..(r + 1) * 5;
-            gumbel::forward(
-                &logits[s.clone()],
-                &noise[s.clone()],
-                config.gumbel_tau,
-                &mut self.soft[s.clone()],
-                &mut self.hard[s],
-            );
-        }
-        Self::critic_input(&mut self.critic_in, &batch.states, &batch.actions, b);
-        for r in 0..b {
-            let at = r * ci + sd + i * 5;
-            self.critic_in[at..at + 5].copy_from_slice(&self.hard[r * 5..(r + 1) * 5]);
-        }
-        let qa = self.critic.forward(&self.critic_in, b, &mut self.ws_critic); // [b, 1]
-        let reg: f32 = logits.iter().map(|l| l * l).sum::<f32>() / (b * 5) as f32;
-        let actor_loss = -qa.iter().sum::<f32>() / bf + config.logit_reg * reg;
-        self.dq.clear();
-        self.dq.resize(b, -1.0 / bf);
-        self.d_critic_in.resize(b * ci, 0.0);
-        self.g_discard.fill(0.0);
-        self.critic.backward(
-            &self.dq,
-            b,
-            &mut self.ws_critic,
-            &mut self.g_discard,
-            Some(&mut self.d_critic_in),
-        );
-        self.d_logits.resize(b * 5, 0.0);
-        for r in 0..b {
-            let at = r * ci + sd + i * 5;
-            let s = r * 5..(r + 1) * 5;
-            gumbel::backward(
-                &self.soft[s.clone()],
-                &self.d_critic_in[at..at + 5],
-                config.gumbel_tau,
-                &mut self.d_logits[s.clone()],
-            );
-            for (d, &l) in self.d_logits[s.clone()].iter_mut().zip(&logits[s]) {
-                *d += config.logit_reg * 2.0 * l / (b * 5) as f32;
+        // 3. Actor (Eq. 16): ascend Q_i(s, a_1, ..., pi_i(o_i), ..., a_n), through the critic
+        //    just updated and a straight-through Gumbel-softmax action, with a small penalty on
+        //    the logits.
+        let Agent { actor, critic, blocks, .. } = self;
+        let (tau, reg) = (config.gumbel_tau, config.logit_reg);
+        blocks.par_iter_mut().enumerate().for_each(|(k, blk)| {
+            let rows = rows(k);
+            let c = rows.len();
+            blk.obs.clear();
+            for r in rows.clone() {
+                blk.obs.extend_from_slice(&batch.states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [c, obs_dim]
             }
-        }
-        self.g_actor.fill(0.0);
-        self.actor.backward(&self.d_logits, b, &mut self.ws_actor, &mut self.g_actor, None);
+            let logits = actor.forward(&blk.obs, c, &mut blk.ws_actor); // [c, 5]
+            blk.logits.clear();
+            blk.logits.extend_from_slice(logits);
+            blk.soft.resize(c * 5, 0.0);
+            blk.hard.resize(c * 5, 0.0);
+            for (j, r) in rows.clone().enumerate() {
+                let s = j * 5..(j + 1) * 5;
+                let (soft, hard) = (&mut blk.soft[s.clone()], &mut blk.hard[s.clone()]);
+                gumbel::forward(&blk.logits[s], &noise[r * 5..(r + 1) * 5], tau, soft, hard);
+            }
+            // blk.critic_in still holds [s | a] for these rows: put the actor's action in.
+            for j in 0..c {
+                let at = j * ci + sd + i * 5;
+                blk.critic_in[at..at + 5].copy_from_slice(&blk.hard[j * 5..(j + 1) * 5]);
+            }
+            let qa = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
+            let l2: f32 = blk.logits.iter().map(|l| l * l).sum();
+            blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * 5) as f32;
+            blk.dq.clear();
+            blk.dq.resize(c, -1.0 / bf);
+            blk.d_critic_in.resize(c * ci, 0.0);
+            critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some(&mut blk.d_critic_in));
+            blk.d_logits.resize(c * 5, 0.0);
+            for j in 0..c {
+                let at = j * ci + sd + i * 5;
+                let s = j * 5..(j + 1) * 5;
+                gumbel::backward(
+                    &blk.soft[s.clone()],
+                    &blk.d_critic_in[at..at + 5],
+                    tau,
+                    &mut blk.d_logits[s.clone()],
+                );
+                for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s]) {
+                    *d += reg * 2.0 * l / (b * 5) as f32;
+                }
+            }
+            blk.g_actor.fill(0.0);
+            actor.backward(&blk.d_logits, c, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
+        });
+        let actor_loss = self.blocks.iter().map(|blk| blk.loss).sum();
+        sum_into(&mut self.g_actor, self.blocks.iter().map(|blk| &blk.g_actor));
         clip_grad_norm(&mut self.g_actor, config.grad_clip);
         self.actor_opt.step(&mut self.actor.params, &self.g_actor);
 

@@ -185,13 +185,13 @@ impl Reader {
 
     /// The network `name`, which must map `inputs` to `outputs`.
     pub fn network(&self, name: &str, inputs: usize, outputs: usize) -> Result<Mlp, CheckpointError> {
+        let params = self.f32s(name, None)?;
         let sizes: Vec<usize> = self
             .header
             .get("sizes")
             .and_then(|s| s.get(name))
             .and_then(|v| serde_json::from_value(v.clone()).ok())
             .ok_or_else(|| self.corrupt(format!("no layer sizes for '{name}'")))?;
-        let params = self.f32s(name, None)?;
         let net = Mlp::from_params(&sizes, params)
             .ok_or_else(|| self.corrupt(format!("tensor '{name}' does not fit its layer sizes")))?;
         if net.inputs() != inputs || net.outputs() != outputs {

@@ -56,6 +56,44 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
         }
         return;
     }
+    // Thin shapes by hand: `gemm` spends most of its time packing for a matrix-vector product
+    // (the critic's 128 -> 1 output layer and its gradients), where a plain
+    // loop runs at memory speed. Measured on the 3-agent update, these paths and two loops of
+    // `mlp.rs` made to vectorise took it from 25 to 21 ms on one thread.
+    if n == 1 && a.col_stride == 1 && b.row_stride == 1 {
+        // out[r] = a[r, :] . b[:, 0]
+        let col = &b.data[..k];
+        for r in 0..m {
+            let d = dot(&a.data[r * a.row_stride..r * a.row_stride + k], col);
+            out[r] = if accumulate { out[r] + d } else { d };
+        }
+        return;
+    }
+    if k == 1 && b.col_stride == 1 {
+        // out[r, :] = a[r, 0] b[0, :]
+        let row = &b.data[..n];
+        for (r, o) in out[..m * n].chunks_exact_mut(n).enumerate() {
+            let x = a.data[r * a.row_stride];
+            for (o, &y) in o.iter_mut().zip(row) {
+                *o = if accumulate { *o + x * y } else { x * y };
+            }
+        }
+        return;
+    }
+    if m == 1 && b.col_stride == 1 {
+        // out[0, :] = sum_t a[0, t] b[t, :]
+        let o = &mut out[..n];
+        if !accumulate {
+            o.fill(0.0);
+        }
+        for t in 0..k {
+            let x = a.data[t * a.col_stride];
+            for (o, &y) in o.iter_mut().zip(&b.data[t * b.row_stride..t * b.row_stride + n]) {
+                *o += x * y;
+            }
+        }
+        return;
+    }
     // SAFETY: every element `gemm` reads or writes lies inside its slice: the output is
     // `m x n` row-major within `out.len() >= m * n`; `a` and `b` reach at most
     // `(rows - 1) * row_stride + (cols - 1) * col_stride < len`, checked by `fits` above. The
@@ -85,6 +123,19 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
             gemm::Parallelism::None,
         );
     }
+}
+
+/// A dot product with eight running sums, so it vectorises.
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for j in 0..8 {
+            acc[j] += x[j] * y[j];
+        }
+    }
+    acc.iter().sum::<f32>() + tail
 }
 
 /// The naive triple loop, for tests.
@@ -119,6 +170,30 @@ mod tests {
             matmul_naive(&mut y, a, b, acc);
             for (p, q) in x.iter().zip(&y) {
                 prop_assert!((p - q).abs() <= 1e-4 * (1.0 + q.abs()), "{p} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn thin_shapes_match_the_naive_product() {
+        // The hand-written paths: n = 1, k = 1 and m = 1 (both layouts), with and without
+        // accumulation.
+        for (m, k, n) in [(37, 129, 1), (37, 1, 130), (1, 70, 33), (1, 1, 1), (5, 17, 1), (1, 128, 5)] {
+            let a_data: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+            let b_data: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.11).cos()).collect();
+            for (a, b) in [
+                (View::rows(&a_data, m, k), View::transposed(&b_data, k, n)),
+                (View::transposed(&a_data, m, k), View::rows(&b_data, k, n)),
+            ] {
+                for acc in [false, true] {
+                    let mut x: Vec<f32> = (0..m * n).map(|i| i as f32 * 0.01).collect();
+                    let mut y = x.clone();
+                    matmul(&mut x, a, b, acc);
+                    matmul_naive(&mut y, a, b, acc);
+                    for (p, q) in x.iter().zip(&y) {
+                        assert!((p - q).abs() <= 1e-4 * (1.0 + q.abs()), "{m}x{k}x{n}: {p} vs {q}");
+                    }
+                }
             }
         }
     }

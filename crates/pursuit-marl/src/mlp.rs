@@ -113,18 +113,21 @@ impl Mlp {
 
     /// Backward pass for the batch last given to [`Mlp::forward`] with `ws`: `dy` is the
     /// gradient of the loss with respect to the output (`[batch, outputs]`). Adds the parameter
-    /// gradients into `grads` (`[n_params]`) and, if asked, writes the input gradient into `dx`
-    /// (`[batch, inputs]`).
+    /// gradients into `grads` (`[n_params]`) if given, and writes the input gradient into `dx`
+    /// (`[batch, inputs]`) if asked (the actor's update needs only the critic's `dx`, so it
+    /// skips the critic's weight gradients).
     pub fn backward(
         &self,
         dy: &[f32],
         batch: usize,
         ws: &mut Workspace,
-        grads: &mut [f32],
+        mut grads: Option<&mut [f32]>,
         dx: Option<&mut [f32]>,
     ) {
         assert_eq!(dy.len(), batch * self.outputs(), "dy is [batch, outputs]");
-        assert_eq!(grads.len(), self.n_params(), "one gradient per parameter");
+        if let Some(g) = &grads {
+            assert_eq!(g.len(), self.n_params(), "one gradient per parameter");
+        }
         let layers = self.sizes.len() - 1;
         ws.deltas[layers][..dy.len()].copy_from_slice(dy);
         let want_dx = dx.is_some();
@@ -134,17 +137,20 @@ impl Mlp {
             let (lower, upper) = ws.deltas.split_at_mut(l + 1);
             let delta = &upper[0][..batch * o]; // [batch, out]
             let input = &ws.acts[l][..batch * i]; // [batch, in]
-            // dW [out, in] += delta^T [out, batch] * input [batch, in]
-            matmul(
-                &mut grads[wr.clone()],
-                View::transposed(delta, o, batch),
-                View::rows(input, batch, i),
-                true,
-            );
-            // db [out] += column sums of delta
-            for row in delta.chunks_exact(o) {
-                for (g, &d) in grads[br.clone()].iter_mut().zip(row) {
-                    *g += d;
+            if let Some(grads) = grads.as_deref_mut() {
+                // dW [out, in] += delta^T [out, batch] * input [batch, in]
+                matmul(
+                    &mut grads[wr.clone()],
+                    View::transposed(delta, o, batch),
+                    View::rows(input, batch, i),
+                    true,
+                );
+                // db [out] += column sums of delta
+                let db = &mut grads[br];
+                for row in delta.chunks_exact(o) {
+                    for (g, &d) in db.iter_mut().zip(row) {
+                        *g += d;
+                    }
                 }
             }
             if l > 0 || want_dx {
@@ -153,9 +159,7 @@ impl Mlp {
                 matmul(prev, View::rows(delta, batch, o), View::rows(&self.params[wr], o, i), false);
                 if l > 0 {
                     for (d, &a) in prev.iter_mut().zip(input) {
-                        if a <= 0.0 {
-                            *d = 0.0;
-                        }
+                        *d = if a > 0.0 { *d } else { 0.0 };
                     }
                 }
             }
@@ -189,7 +193,11 @@ mod tests {
         net.forward(&x, batch, &mut ws);
         let mut grads = vec![0.0; net.n_params()];
         let mut dx = vec![0.0; x.len()];
-        net.backward(&r, batch, &mut ws, &mut grads, Some(&mut dx));
+        net.backward(&r, batch, &mut ws, Some(&mut grads), Some(&mut dx));
+        // Without parameter gradients, the same input gradient.
+        let mut dx_only = vec![0.0; x.len()];
+        net.backward(&r, batch, &mut ws, None, Some(&mut dx_only));
+        assert_eq!(dx, dx_only);
         let h = 1e-2f32;
         let mut worst = 0.0f64;
         for p in 0..net.n_params() {

@@ -49,6 +49,7 @@ pub struct Trainer {
     states: Vec<f32>,
     next: Vec<f32>,
     noise: Vec<f32>,
+    target_noise: Vec<f32>,
 }
 
 impl Trainer {
@@ -87,6 +88,7 @@ impl Trainer {
             states: vec![0.0; config.n_envs * sd],
             next: vec![0.0; sd],
             noise: vec![0.0; 5],
+            target_noise: Vec::new(),
             agents,
             config,
             game,
@@ -187,26 +189,25 @@ impl Trainer {
                 bt.actions[r * n * 5 + j * 5 + usize::from(self.replay.actions[k * n + j])] = 1.0;
             }
         }
-        // The target actors' actions at s' (shared by every agent's target, Eq. 17).
-        bt.next_actions.clear();
+        // The target actors' actions at s' (shared by every agent's target, Eq. 17): the noise
+        // drawn in agent order from the sampling stream, the actors run in parallel.
+        self.target_noise.resize(n * b * 5, 0.0);
+        gumbel::gumbel_noise(&mut self.sample_rng, &mut self.target_noise);
+        let (tau, noise) = (self.config.gumbel_tau, &self.target_noise);
+        let next_states = &bt.next_states;
+        let chosen: Vec<&[f32]> = self
+            .agents
+            .par_iter_mut()
+            .enumerate()
+            .map(|(j, agent)| {
+                agent.target_actions(j, next_states, b, od, &noise[j * b * 5..(j + 1) * b * 5], tau) // [b, 5]
+            })
+            .collect();
         bt.next_actions.resize(b * n * 5, 0.0);
-        let (mut soft, mut hard) = ([0.0f32; 5], [0.0f32; 5]);
-        for (j, agent) in self.agents.iter_mut().enumerate() {
-            self.obs.clear();
+        for (j, a) in chosen.iter().enumerate() {
             for r in 0..b {
-                self.obs.extend_from_slice(&bt.next_states[r * sd + j * od..r * sd + (j + 1) * od]);
-            }
-            let logits = agent.target_actor.forward(&self.obs, b, &mut agent.ws_rollout);
-            for r in 0..b {
-                gumbel::gumbel_noise(&mut self.sample_rng, &mut self.noise);
-                gumbel::forward(
-                    &logits[r * 5..(r + 1) * 5],
-                    &self.noise,
-                    self.config.gumbel_tau,
-                    &mut soft,
-                    &mut hard,
-                );
-                bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5].copy_from_slice(&hard);
+                bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5]
+                    .copy_from_slice(&a[r * 5..(r + 1) * 5]);
             }
         }
         let batch = &self.batch;
