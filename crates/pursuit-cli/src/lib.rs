@@ -4,6 +4,7 @@
 pub mod commands;
 pub mod players;
 pub mod progress;
+pub mod report;
 pub mod scenario;
 
 use clap::{Parser, Subcommand};
@@ -34,6 +35,9 @@ pub enum Command {
     Solve(commands::solve::Args),
     /// Measure a pursuer team against its best-response evader and the exact optimum.
     Exploit(commands::exploit::Args),
+    /// Reproduce the paper: every experiment of configs/ trained, tested, analysed and solved,
+    /// then report.html and report.md.
+    Reproduce(commands::reproduce::Args),
     /// Measure a hot path.
     Bench(commands::bench::Args),
 }
@@ -48,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(args) => commands::analyze::run(args),
         Command::Solve(args) => commands::solve::run(args),
         Command::Exploit(args) => commands::exploit::run(args),
+        Command::Reproduce(args) => commands::reproduce::run(args),
         Command::Bench(args) => commands::bench::run(args),
     }
 }

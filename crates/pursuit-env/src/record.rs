@@ -30,6 +30,16 @@ impl Outcome {
             capture_location: capturer.map(|_| game.capture_location(state.evader())),
         }
     }
+
+    /// In words: `captured by pursuer_1 at step 9 (corner)` or `escaped after 50 steps`.
+    pub fn describe(&self, game: &Game) -> String {
+        match (self.capturer, self.capture_location) {
+            (Some(c), Some(l)) => {
+                format!("captured by {} at step {} ({})", game.agent_id(c), self.steps, l.name())
+            }
+            _ => format!("escaped after {} steps", self.steps),
+        }
+    }
 }
 
 /// One game: every agent's position at every step, the moves chosen, the outcome and the seed.

@@ -179,6 +179,24 @@ pub struct BestResponseTable {
 pub const MAX_BEST_RESPONSE_TABLE: usize = 1 << 31;
 
 impl BestResponse {
+    /// Whether the best response of `game` can be tabulated (a bounded game, `max_steps`
+    /// below 255 and at most [`MAX_BEST_RESPONSE_TABLE`] ordered states x rounds); returns its
+    /// state space.
+    pub fn check_size(game: &Game) -> Result<Space, SolveError> {
+        let space = Space::new(game)?;
+        let f = space.n_cells();
+        let max_steps = game.config().max_steps as usize;
+        let states = f.checked_pow(game.n_pursuers() as u32 + 1).unwrap_or(usize::MAX);
+        if max_steps >= usize::from(ESCAPES) || states.saturating_mul(max_steps + 1) > MAX_BEST_RESPONSE_TABLE
+        {
+            return Err(SolveError::TooLarge {
+                placements: states as u64 * (max_steps as u64 + 1),
+                limit: MAX_BEST_RESPONSE_TABLE as u64,
+            });
+        }
+        Ok(space)
+    }
+
     /// The best response of the evader of `game` to `pursuers`.
     pub fn new(game: &Game, pursuers: &dyn Policy) -> Result<Self, SolveError> {
         if pursuers.side() != Side::Pursuers {
@@ -187,18 +205,11 @@ impl BestResponse {
         if !pursuers.is_deterministic() {
             return Err(SolveError::NotDeterministic(pursuers.name()));
         }
-        let space = Space::new(game)?;
+        let space = Self::check_size(game)?;
         let n = game.n_pursuers();
         let f = space.n_cells();
         let max_steps = game.config().max_steps as usize;
         let states = f.checked_pow(n as u32 + 1).unwrap_or(usize::MAX);
-        if max_steps >= usize::from(ESCAPES) || states.saturating_mul(max_steps + 1) > MAX_BEST_RESPONSE_TABLE
-        {
-            return Err(SolveError::TooLarge {
-                placements: states as u64 * (max_steps as u64 + 1),
-                limit: MAX_BEST_RESPONSE_TABLE as u64,
-            });
-        }
         let decode = |mut s: usize, out: &mut Vec<Pos>| {
             out.clear();
             let e = s % f;

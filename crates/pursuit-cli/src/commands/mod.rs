@@ -5,6 +5,7 @@ pub mod bench;
 pub mod eval;
 pub mod exploit;
 pub mod render;
+pub mod reproduce;
 pub mod simulate;
 pub mod solve;
 pub mod train;

@@ -32,11 +32,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         format!("--game {}: the folder has {} games (0..{})", args.game, set.games.len(), set.games.len())
     })?;
     let game = set.game.clone().validate()?;
-    let o = &record.outcome;
-    let outcome = match (o.capturer, o.capture_location) {
-        (Some(c), Some(l)) => format!("captured by {} at step {} ({})", game.agent_id(c), o.steps, l.name()),
-        _ => format!("escaped after {} steps", o.steps),
-    };
+    let outcome = record.outcome.describe(&game);
     let title = format!("game {}: {} vs {}, {outcome}", args.game, set.run.pursuers, set.run.evader);
     if args.ascii {
         for t in 0..=record.steps() {

@@ -15,6 +15,9 @@ pub struct Args {
     /// Output folder: values.csv (grids up to 8 x 8), values.bin, summary.json.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write only summary.json (the value tables of a 20 x 20 game take 128 MB).
+    #[arg(long)]
+    summary_only: bool,
     /// Replace an existing output folder.
     #[arg(long)]
     overwrite: bool,
@@ -27,10 +30,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let solution = pursuit_solver::solve(&game)?;
     let summary: SolveSummary = output::summarize(&game, &solution);
     atomic::write_dir(&args.out, |tmp| -> anyhow::Result<()> {
-        if output::writes_csv(&game) {
-            output::write_values_csv(&tmp.join("values.csv"), &solution).context("writing values.csv")?;
+        if !args.summary_only {
+            if output::writes_csv(&game) {
+                output::write_values_csv(&tmp.join("values.csv"), &solution).context("writing values.csv")?;
+            }
+            output::write_values_bin(&tmp.join("values.bin"), &game, &solution)
+                .context("writing values.bin")?;
         }
-        output::write_values_bin(&tmp.join("values.bin"), &game, &solution).context("writing values.bin")?;
         let mut text = serde_json::to_string_pretty(&summary)?;
         text.push('\n');
         std::fs::write(tmp.join("summary.json"), text).context("writing summary.json")?;

@@ -1,0 +1,869 @@
+//! `pursuit reproduce`: every experiment of the paper (SPEC section 8) from the files in
+//! `configs/`, then one report.
+//!
+//! Each experiment `NAME` gets `OUT/NAME/` with the folders of the commands it runs, each step
+//! being exactly a `pursuit` command line (the report lists them):
+//!
+//! | step | command | output |
+//! |---|---|---|
+//! | train | `pursuit train --config F --out OUT/NAME/run` | the run (checkpointed; resumed with `--resume`) |
+//! | test | `pursuit eval --run .../run --games G --seed S` | `test/`: learned pursuers vs learned evader |
+//! | greedy | `pursuit eval ... --evader greedy` | `test-greedy/` |
+//! | analyze | `pursuit analyze .../test` | `test/analysis/` |
+//! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
+//! | exploit | `pursuit exploit --pursuers learned:.../run --starts .../test` | `exploit/` (where the best response fits) |
+//!
+//! A step is done when its output exists (every command writes atomically, and a training run
+//! is done when its `summary.json` is written), so a second start skips the finished steps and
+//! resumes a killed training from its last checkpoint. The test games of every experiment use
+//! the same seed, so experiments on the same grid start from identical positions (Fig. 14
+//! compares E1 and E2 game by game). At the end `OUT/report.md` and `OUT/report.html` are
+//! written from the folders.
+
+use crate::progress;
+use crate::report::{Block, Doc};
+use crate::scenario::Scenario;
+use anyhow::{Context, bail};
+use pursuit_env::atomic::write_file;
+use pursuit_env::{Boundary, Game};
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `pursuit reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output folder: one subfolder per experiment, report.html, report.md.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Small budgets (the README's main command): 5,000 training episodes and 500 test games
+    /// per experiment, minutes on 2 cores. Without it: the paper's scale (each file's
+    /// `train.episodes`, 100,000 by default, and 1000 test games).
+    #[arg(long)]
+    quick: bool,
+    /// The folder of experiment files: every `e*.toml` in it is one experiment.
+    #[arg(long, value_name = "DIR", default_value = "configs")]
+    configs: PathBuf,
+    /// Only these experiments (names, comma-separated), e.g. `e1-default,e2-individual-reward`.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    only: Vec<String>,
+    /// Training episodes per experiment (replaces the preset's).
+    #[arg(long)]
+    episodes: Option<u64>,
+    /// Test games per experiment (replaces the preset's).
+    #[arg(long)]
+    games: Option<usize>,
+    /// A setting for every experiment, e.g. `--set train.hidden=64` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+/// The seed of every experiment's test games (identical starts across experiments of a grid).
+const TEST_SEED: u64 = 20_250_101;
+
+/// The paper's results, quoted for the headline table (SPEC section 8 and the paper).
+const PAPER_STRATEGIES: &str = "serpentine corner encirclement; stepwise corner approach; same-side edge confinement; pincer flank attack";
+
+/// One experiment of the suite.
+struct Experiment {
+    name: String,
+    file: PathBuf,
+    scenario: Scenario,
+    game: Game,
+    dir: PathBuf,
+}
+
+/// One step: a `pursuit` command line, the output that marks it done, and a guess of its cost
+/// in seconds (for the ETA).
+struct Step {
+    experiment: String,
+    name: &'static str,
+    args: Vec<String>,
+    done: PathBuf,
+    cost: f64,
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+impl Experiment {
+    fn run(&self) -> PathBuf {
+        self.dir.join("run")
+    }
+    fn test(&self) -> PathBuf {
+        self.dir.join("test")
+    }
+    fn bounded(&self) -> bool {
+        self.game.config().boundary == Boundary::Bounded
+    }
+    /// Why the best response cannot be tabulated here, if it cannot.
+    fn exploit_blocked(&self) -> Option<String> {
+        if !self.bounded() {
+            return Some("the exact solver needs a bounded grid".into());
+        }
+        pursuit_solver::players::BestResponse::check_size(&self.game).err().map(|e| e.to_string())
+    }
+}
+
+/// The settings a suite folder was started with: a second start must use the same.
+fn suite_settings(args: &Args, episodes: Option<u64>, games: usize, names: &[String]) -> Value {
+    json!({
+        "preset": if args.quick { "quick" } else { "paper" },
+        "episodes": episodes,
+        "games": games,
+        "set": args.set,
+        "experiments": names,
+        "test_seed": TEST_SEED,
+    })
+}
+
+fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.configs)
+        .with_context(|| format!("--configs {}: cannot list the folder", args.configs.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            name.starts_with('e') && name.ends_with(".toml")
+        })
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let (scenario, game) = Scenario::load(&file, &args.set)?;
+        let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if !args.only.is_empty() && !args.only.contains(&name) {
+            continue;
+        }
+        out.push(Experiment { dir: args.out.join(&name), name, file, scenario, game });
+    }
+    for want in &args.only {
+        if !out.iter().any(|e| &e.name == want) {
+            bail!("--only {want}: no configs file {want}.toml in {}", args.configs.display());
+        }
+    }
+    if out.is_empty() {
+        bail!("--configs {}: no experiment files (e*.toml)", args.configs.display());
+    }
+    Ok(out)
+}
+
+fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -> Vec<Step> {
+    let mut steps = Vec::new();
+    for e in exps {
+        let run = e.run();
+        let mut train = vec!["train".to_owned(), "--config".into(), s(&e.file), "--out".into(), s(&run)];
+        if let Some(n) = episodes {
+            train.extend(["--episodes".into(), n.to_string()]);
+        }
+        for set in &args.set {
+            train.extend(["--set".into(), set.clone()]);
+        }
+        let n = episodes.unwrap_or(e.scenario.train.episodes) as f64;
+        let length = f64::from(e.game.config().max_steps) / 50.0;
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "train",
+            args: train,
+            done: run.join("summary.json"),
+            cost: n / 700.0 * length,
+        });
+        let eval = |out: &Path, evader: Option<&str>| {
+            let mut a = vec!["eval".to_owned(), "--run".into(), s(&run), "--games".into(), games.to_string()];
+            a.extend(["--seed".into(), TEST_SEED.to_string(), "--out".into(), s(out)]);
+            if let Some(ev) = evader {
+                a.extend(["--evader".into(), ev.into()]);
+            }
+            a
+        };
+        let g = games as f64;
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "test games",
+            args: eval(&e.test(), None),
+            done: e.test(),
+            cost: g / 500.0,
+        });
+        let greedy = e.dir.join("test-greedy");
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "vs greedy evader",
+            args: eval(&greedy, Some("greedy")),
+            done: greedy,
+            cost: g / 500.0,
+        });
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "analysis",
+            args: vec!["analyze".into(), s(&e.test())],
+            done: e.test().join("analysis"),
+            cost: g / 150.0,
+        });
+        if e.bounded() {
+            let mut solve = vec!["solve".to_owned(), "--config".into(), s(&e.file), "--summary-only".into()];
+            for set in &args.set {
+                solve.extend(["--set".into(), set.clone()]);
+            }
+            solve.extend(["--out".into(), s(&e.dir.join("solve"))]);
+            let cells = f64::from(e.game.config().width * e.game.config().height);
+            steps.push(Step {
+                experiment: e.name.clone(),
+                name: "exact solver",
+                args: solve,
+                done: e.dir.join("solve"),
+                cost: (cells / 100.0).powi(3) * 0.1,
+            });
+        }
+        if e.exploit_blocked().is_none() {
+            let exploit = vec![
+                "exploit".to_owned(),
+                "--pursuers".into(),
+                format!("learned:{}", s(&run)),
+                "--starts".into(),
+                s(&e.test()),
+                "--out".into(),
+                s(&e.dir.join("exploit")),
+            ];
+            steps.push(Step {
+                experiment: e.name.clone(),
+                name: "exploitability",
+                args: exploit,
+                done: e.dir.join("exploit"),
+                cost: 4.0,
+            });
+        }
+    }
+    steps
+}
+
+/// Removes what a killed step left behind: hidden temporary siblings (`.name.tag-PID`) in the
+/// experiment folders; a training run without a checkpoint is started again.
+fn clean(dir: &Path) -> anyhow::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') {
+            let path = entry.path();
+            if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) }
+                .with_context(|| format!("removing the leftover {}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `pursuit reproduce`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (episodes, games) = match args.quick {
+        true => (Some(args.episodes.unwrap_or(5_000)), args.games.unwrap_or(500)),
+        false => (args.episodes, args.games.unwrap_or(1000)),
+    };
+    let exps = experiments(&args)?;
+    let names: Vec<String> = exps.iter().map(|e| e.name.clone()).collect();
+    let settings = suite_settings(&args, episodes, games, &names);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let suite = args.out.join("suite.json");
+    if let Ok(text) = std::fs::read_to_string(&suite) {
+        let before: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        if before != settings {
+            bail!(
+                "--out {} was started with other settings ({}); continue it with those, or choose another folder",
+                args.out.display(),
+                text.trim()
+            );
+        }
+    } else {
+        write_file(&suite, serde_json::to_string_pretty(&settings)? + "\n")?;
+    }
+    let timings_path = args.out.join("timings.json");
+    let mut timings: BTreeMap<String, f64> = std::fs::read_to_string(&timings_path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    let steps = plan(&exps, &args, episodes, games);
+    let total: f64 = steps.iter().map(|st| st.cost).sum();
+    let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");
+    let t0 = Instant::now();
+    let mut position = 0.0;
+    for (k, step) in steps.iter().enumerate() {
+        let label = format!("[{}/{}] {}: {}", k + 1, steps.len(), step.experiment, step.name);
+        bar.set_message(label.clone());
+        if step.done.exists() {
+            position += step.cost;
+            bar.set_position((position * 10.0) as u64);
+            bar.reset_eta();
+            continue;
+        }
+        let dir = args.out.join(&step.experiment);
+        clean(&dir)?;
+        let mut line = step.args.clone();
+        if step.name == "train" {
+            let run = dir.join("run");
+            if pursuit_marl::run::checkpoint_path(&run).exists() {
+                line.push("--resume".into());
+            } else if run.exists() {
+                line.push("--overwrite".into()); // killed before its first checkpoint
+            }
+        }
+        bar.println(format!("{label}: pursuit {}", line.join(" ")));
+        let started = Instant::now();
+        let cli =
+            <crate::Cli as clap::Parser>::try_parse_from(std::iter::once("pursuit".to_owned()).chain(line))
+                .with_context(|| format!("{label}: building the command line"))?;
+        crate::run(cli).with_context(|| label.clone())?;
+        timings.insert(format!("{}/{}", step.experiment, step.name), started.elapsed().as_secs_f64());
+        write_file(&timings_path, serde_json::to_string_pretty(&timings)? + "\n")?;
+        position += step.cost;
+        bar.set_position((position * 10.0) as u64);
+    }
+    bar.set_message("report");
+    let report = report(&args, &exps, &steps, &timings, &settings)?;
+    bar.finish_and_clear();
+    println!(
+        "reproduced {} experiments in {:.1} s -> {} and {}",
+        exps.len(),
+        t0.elapsed().as_secs_f64(),
+        report.0.display(),
+        report.1.display()
+    );
+    Ok(())
+}
+
+/// A JSON file of a step's output, or `Null` when it is missing.
+fn json_at(path: &Path) -> Value {
+    std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or(Value::Null)
+}
+
+fn pct(v: &Value) -> String {
+    v.as_f64().map_or("-".into(), |x| format!("{:.1}%", 100.0 * x))
+}
+
+fn num(v: &Value, digits: usize) -> String {
+    v.as_f64().map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+/// Rows of a CSV file as maps from column to value (empty when the file is missing).
+fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let Ok(mut reader) = csv::Reader::from_path(path) else { return Vec::new() };
+    let head: Vec<String> =
+        reader.headers().map(|h| h.iter().map(str::to_owned).collect()).unwrap_or_default();
+    reader
+        .records()
+        .filter_map(Result::ok)
+        .map(|r| head.iter().cloned().zip(r.iter().map(str::to_owned)).collect())
+        .collect()
+}
+
+/// What the report reads of one experiment.
+struct Results {
+    train: Value,
+    test: Value,
+    greedy: Value,
+    analysis: Value,
+    solve: Value,
+    exploit: Value,
+}
+
+impl Results {
+    fn of(e: &Experiment) -> Self {
+        let mut exploit = json_at(&e.dir.join("exploit/exploit.json"));
+        if let Some(o) = exploit.as_object_mut() {
+            o.remove("starts");
+        }
+        Self {
+            train: json_at(&e.run().join("summary.json")),
+            test: json_at(&e.test().join("summary.json")),
+            greedy: json_at(&e.dir.join("test-greedy/summary.json")),
+            analysis: json_at(&e.test().join("analysis/analysis.json")),
+            solve: json_at(&e.dir.join("solve/summary.json")),
+            exploit,
+        }
+    }
+
+    /// `x / y / z` capture locations.
+    fn locations(&self) -> String {
+        let l = &self.test["capture_locations"];
+        format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"])
+    }
+
+    fn lazy_share(&self) -> String {
+        match (self.analysis["lazy_games"].as_f64(), self.analysis["games"].as_f64()) {
+            (Some(l), Some(g)) if g > 0.0 => format!("{:.1}% of games ({l} of {g})", 100.0 * l / g),
+            _ => "-".into(),
+        }
+    }
+
+    fn optimum(&self, e: &Experiment) -> String {
+        if !e.bounded() {
+            return "no solver (unbounded grid)".into();
+        }
+        let mut out = format!(
+            "capture guaranteed from {} of random starts (mean V+ {})",
+            pct(&self.solve["guaranteed_share"]),
+            num(&self.solve["mean_v_upper_random_starts"], 2)
+        );
+        match e.exploit_blocked() {
+            Some(why) => out.push_str(&format!("; best response not tabulated: {why}")),
+            None => {
+                out.push_str(&format!("; vs best-response evader {}", pct(&self.exploit["success_rate"])))
+            }
+        }
+        out
+    }
+}
+
+fn figure(path: PathBuf, caption: &str, blocks: &mut Vec<Block>) {
+    if path.is_file() {
+        blocks.push(Block::Figure(path, caption.to_owned()));
+    }
+}
+
+/// The report: headline table, per-experiment sections, Fig. 14 and the replay.
+fn report(
+    args: &Args,
+    exps: &[Experiment],
+    steps: &[Step],
+    timings: &BTreeMap<String, f64>,
+    settings: &Value,
+) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let results: Vec<Results> = exps.iter().map(Results::of).collect();
+    let find = |name: &str| exps.iter().position(|e| e.name.starts_with(name));
+    let mut b: Vec<Block> = Vec::new();
+    b.push(Block::Para(format!(
+        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings: `{}`.",
+        settings["preset"].as_str().unwrap_or("?"),
+        settings["episodes"].as_u64().map_or("each file's train.episodes".into(), |e| e.to_string()),
+        settings["games"],
+        settings
+    )));
+
+    // Headline table.
+    b.push(Block::Heading(2, "Headline: the paper and ours".into(), "headline".into()));
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    if let Some(i) = find("e1") {
+        let (e, r) = (&exps[i], &results[i]);
+        rows.push(vec![
+            "E1 success vs the co-trained evader".into(),
+            "99.9%".into(),
+            pct(&r.test["success_rate"]),
+            r.optimum(e),
+        ]);
+        rows.push(vec![
+            "E1 captures: boundary / corner / interior".into(),
+            "675 / 100 / (224)".into(),
+            r.locations(),
+            "-".into(),
+        ]);
+        rows.push(vec![
+            "E1 mean capture time (steps)".into(),
+            "-".into(),
+            num(&r.test["mean_capture_steps"], 2),
+            format!(
+                "learned / V+ from the same starts: mean {}, worst {}",
+                num(&r.exploit["ratio_to_v_upper"]["mean"], 2),
+                num(&r.exploit["ratio_to_v_upper"]["worst"], 2)
+            ),
+        ]);
+        rows.push(vec![
+            "E1 success vs the greedy evader".into(),
+            "-".into(),
+            pct(&r.greedy["success_rate"]),
+            "-".into(),
+        ]);
+        rows.push(vec![
+            "E1 number of strategies K".into(),
+            "4".into(),
+            format!("{} (knee {})", r.analysis["k"], r.analysis["knee"]),
+            "-".into(),
+        ]);
+        let names: Vec<String> = r.analysis["strategies"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|s| s.as_str().map(str::to_owned)).collect())
+            .unwrap_or_default();
+        rows.push(vec!["E1 strategies".into(), PAPER_STRATEGIES.into(), names.join("; "), "-".into()]);
+        let strategies = csv_rows(&e.test().join("analysis/strategies.csv"));
+        let laziest = strategies
+            .iter()
+            .max_by(|a, b| {
+                let f = |m: &BTreeMap<String, String>| {
+                    m.get("lazy").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
+                };
+                f(a).total_cmp(&f(b))
+            })
+            .map(|m| {
+                format!(
+                    "; most in strategy {} ({}, lazy rate {})",
+                    m.get("cluster").cloned().unwrap_or_default(),
+                    m.get("strategy").cloned().unwrap_or_default(),
+                    m.get("lazy").cloned().unwrap_or_default()
+                )
+            })
+            .unwrap_or_default();
+        rows.push(vec![
+            "Lazy pursuers, shared reward (E1)".into(),
+            "present, in strategy 1 (Fig. 15a)".into(),
+            format!("{}{laziest}", r.lazy_share()),
+            "-".into(),
+        ]);
+    }
+    if let Some(i) = find("e2") {
+        rows.push(vec![
+            "Lazy pursuers, individual reward (E2)".into(),
+            "disappear (Fig. 14)".into(),
+            results[i].lazy_share(),
+            "-".into(),
+        ]);
+        rows.push(vec![
+            "E2 success vs the co-trained evader".into(),
+            "-".into(),
+            pct(&results[i].test["success_rate"]),
+            results[i].optimum(&exps[i]),
+        ]);
+    }
+    if let Some(i) = find("e3") {
+        rows.push(vec![
+            "E3 success with obstacles".into(),
+            "96.8% (Fig. 17)".into(),
+            pct(&results[i].test["success_rate"]),
+            results[i].optimum(&exps[i]),
+        ]);
+    }
+    for (i, e) in exps.iter().enumerate().filter(|(_, e)| e.name.starts_with("e4")) {
+        let ratio = e.game.config().pursuer_speed as f64 / e.game.config().evader_speed as f64;
+        let paper = if ratio > 1.0 { "capture achieved (Fig. 16)" } else { "capture hard (Fig. 16)" };
+        rows.push(vec![
+            format!("E4 {} boundary, speed ratio {ratio}", e.game.config().boundary),
+            paper.into(),
+            format!(
+                "{} (mean {} steps)",
+                pct(&results[i].test["success_rate"]),
+                num(&results[i].test["mean_capture_steps"], 1)
+            ),
+            results[i].optimum(e),
+        ]);
+    }
+    for (i, e) in exps.iter().enumerate().filter(|(_, e)| e.name.starts_with("e5")) {
+        rows.push(vec![
+            format!("E5 grid {} x {}", e.game.config().width, e.game.config().height),
+            "not reported (our extension)".into(),
+            format!(
+                "{} (mean {} steps)",
+                pct(&results[i].test["success_rate"]),
+                num(&results[i].test["mean_capture_steps"], 1)
+            ),
+            results[i].optimum(e),
+        ]);
+    }
+    b.push(Block::Table(
+        vec![
+            "quantity".into(),
+            "paper".into(),
+            "ours".into(),
+            "exact optimum and exploitability (ours)".into(),
+        ],
+        rows,
+    ));
+    b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper's interior count, in parentheses, is the remainder of its 999 captures.".into()));
+
+    // Fig. 14: shared against individual reward from identical starts.
+    if let (Some(i1), Some(i2)) = (find("e1"), find("e2")) {
+        compare(&exps[i1], &exps[i2], &args.out, &mut b)?;
+    }
+
+    // The replay.
+    b.push(Block::Heading(2, "Replay of representative games".into(), "replay-games".into()));
+    let data = replay_data(exps)?;
+    let data = serde_json::to_string(&data)?.replace("</", "<\\/");
+    b.push(Block::Html(
+        format!(
+            "<div id=\"replay\"><div><canvas width=\"560\" height=\"560\"></canvas></div><div><p><select aria-label=\"game\"></select></p><p class=\"controls\"><button data-do=\"first\" title=\"first step\">\u{23EE}</button> <button data-do=\"back\" title=\"step back (left arrow)\">\u{25C0}</button> <button data-do=\"play\" title=\"play or pause\">\u{25B6}</button> <button data-do=\"forward\" title=\"step forward (right arrow)\">\u{25B6}\u{25B6}</button> <button data-do=\"last\" title=\"last step\">\u{23ED}</button></p><p><input type=\"range\" min=\"0\" max=\"0\" value=\"0\" aria-label=\"step\"></p><div class=\"info\"></div></div></div>\n<script id=\"replay-data\" type=\"application/json\">{data}</script>"
+        ),
+        "The interactive replay of representative games is in report.html.".into(),
+    ));
+    b.push(Block::Para("Representative games of every experiment: for E1 the first game of each strategy, for the others the first captured and the first escaped game. Labels are the single actions of each pursuer and their cooperative action (SPEC section 5).".into()));
+
+    // Per experiment.
+    for (e, r) in exps.iter().zip(&results) {
+        experiment_section(e, r, steps, timings, &mut b);
+    }
+    let doc = Doc { title: "pursuit: reproduction of Xu and Dang (2025)".into(), blocks: b };
+    let (md, html) = (args.out.join("report.md"), args.out.join("report.html"));
+    write_file(&md, doc.markdown(&args.out))?;
+    let page = doc
+        .html(include_str!("../../assets/report.css"), include_str!("../../assets/replay.js"))
+        .context("building report.html")?;
+    write_file(&html, page)?;
+    Ok((md, html))
+}
+
+fn experiment_section(
+    e: &Experiment,
+    r: &Results,
+    steps: &[Step],
+    timings: &BTreeMap<String, f64>,
+    b: &mut Vec<Block>,
+) {
+    b.push(Block::Heading(2, format!("Experiment {}", e.name), e.name.clone()));
+    let c = e.game.config();
+    b.push(Block::Para(format!(
+        "{} x {} grid, {} pursuers, {} boundary, speeds {}/{}, {} obstacles, {} reward, max {} steps. Trained {} episodes ({} updates) in {} s; success over the last 1000 training episodes {}.",
+        c.width,
+        c.height,
+        c.n_pursuers,
+        c.boundary,
+        c.pursuer_speed,
+        c.evader_speed,
+        c.obstacles.len(),
+        format!("{:?}", c.reward_mode).to_lowercase(),
+        c.max_steps,
+        r.train["episodes"],
+        r.train["updates"],
+        num(&r.train["seconds"], 1),
+        pct(&r.train["success_last_1000"]),
+    )));
+    b.push(Block::Table(
+        vec![
+            "test".into(),
+            "success".into(),
+            "mean capture (steps)".into(),
+            "boundary / corner / interior".into(),
+        ],
+        vec![
+            vec![
+                "vs co-trained evader".into(),
+                pct(&r.test["success_rate"]),
+                num(&r.test["mean_capture_steps"], 2),
+                r.locations(),
+            ],
+            vec![
+                "vs greedy evader".into(),
+                pct(&r.greedy["success_rate"]),
+                num(&r.greedy["mean_capture_steps"], 2),
+                {
+                    let l = &r.greedy["capture_locations"];
+                    format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"])
+                },
+            ],
+            vec![
+                "vs best-response evader".into(),
+                pct(&r.exploit["success_rate"]),
+                num(&r.exploit["capture_steps"]["mean"], 2),
+                "-".into(),
+            ],
+        ],
+    ));
+    b.push(Block::Para(format!("Exact optimum: {}.", r.optimum(e))));
+    figure(
+        e.run().join("curves.png"),
+        "Learning curves: success rate, episode length, returns, critic losses",
+        b,
+    );
+    let a = e.test().join("analysis");
+    let figs = a.join("figures");
+    figure(figs.join("coop_heatmap.png"), "Cooperative actions of the two pursuers (Fig. 6)", b);
+    figure(figs.join("elbow.png"), "Elbow curve with the knee (Fig. 7)", b);
+    let pair: Vec<(PathBuf, String)> = [
+        (figs.join("tsne.png"), "t-SNE of the games, coloured by K-means cluster (Fig. 8)"),
+        (figs.join("panels.png"), "The strategies' capture locations and traits (Fig. 9)"),
+    ]
+    .into_iter()
+    .filter(|(p, _)| p.is_file())
+    .map(|(p, c)| (p, c.to_owned()))
+    .collect();
+    if !pair.is_empty() {
+        b.push(Block::Figures(pair));
+    }
+    let strategies = csv_rows(&a.join("strategies.csv"));
+    if !strategies.is_empty() {
+        let cols = [
+            "cluster",
+            "strategy",
+            "games",
+            "success",
+            "corner",
+            "boundary",
+            "lazy",
+            "same_side",
+            "mean_steps",
+            "typical_start",
+        ];
+        let behaviours = [
+            "serpentine_movement",
+            "parallel_approach",
+            "vertical_approach",
+            "ladder-like_motion",
+            "lazy_pursuit",
+        ];
+        let rows4 = strategies
+            .iter()
+            .map(|m| cols.iter().map(|c| m.get(*c).cloned().unwrap_or_default()).collect())
+            .collect();
+        b.push(Block::Para("Table 4: the strategies (K-means clusters of the test games), with capture-location rates, the share of games with a lazy pursuer and of games whose pursuers start on the same side of the evader.".into()));
+        b.push(Block::Table(cols.iter().map(|c| (*c).to_owned()).collect(), rows4));
+        let rows3 = strategies
+            .iter()
+            .map(|m| {
+                std::iter::once(m.get("strategy").cloned().unwrap_or_default())
+                    .chain(behaviours.iter().map(|c| m.get(*c).cloned().unwrap_or_default()))
+                    .collect()
+            })
+            .collect();
+        b.push(Block::Para(
+            "Table 3: the share of games of each strategy in which a pursuer shows each behaviour.".into(),
+        ));
+        b.push(Block::Table(
+            std::iter::once("strategy".to_owned())
+                .chain(behaviours.iter().map(|c| c.replace('_', " ")))
+                .collect(),
+            rows3,
+        ));
+        let mut games = Vec::new();
+        for k in 1..=strategies.len().min(6) {
+            let p = figs.join(format!("strategy-{k}.png"));
+            if p.is_file() {
+                games.push((p, format!("A game of strategy {k} with its action sequence (Figs. 10-13)")));
+            }
+        }
+        for chunk in games.chunks(2) {
+            b.push(Block::Figures(chunk.to_vec()));
+        }
+    }
+    figure(
+        e.dir.join("exploit/exploit.png"),
+        "Capture time against the best-response evader versus V+ from the same starts",
+        b,
+    );
+    b.push(Block::Para(format!(
+        "Details: [analysis]({}/test/analysis/analysis.md), the run's `metrics.csv` and `losses.csv` in {}/run.",
+        e.name, e.name
+    )));
+    let mut rows = Vec::new();
+    for st in steps.iter().filter(|st| st.experiment == e.name) {
+        let t = timings.get(&format!("{}/{}", e.name, st.name)).map_or("-".into(), |t| format!("{t:.1}"));
+        rows.push(vec![st.name.to_owned(), t, format!("`pursuit {}`", st.args.join(" "))]);
+    }
+    b.push(Block::Table(vec!["step".into(), "seconds".into(), "command".into()], rows));
+    let config = std::fs::read_to_string(&e.file).unwrap_or_default();
+    b.push(Block::Code(format!("# {}\n{config}", e.file.display())));
+}
+
+/// Fig. 14: games from identical starts with shared (E1) and individual (E2) reward.
+fn compare(e1: &Experiment, e2: &Experiment, out: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    b.push(Block::Heading(
+        2,
+        "Shared against individual reward from identical starts (Fig. 14)".into(),
+        "fig14".into(),
+    ));
+    let lazy = |e: &Experiment| -> BTreeMap<usize, bool> {
+        let mut by_game = BTreeMap::new();
+        for row in csv_rows(&e.test().join("analysis/lazy.csv")) {
+            let g = row.get("game").and_then(|g| g.parse().ok()).unwrap_or(usize::MAX);
+            let l = row.get("lazy").is_some_and(|l| l == "true");
+            *by_game.entry(g).or_insert(false) |= l;
+        }
+        by_game
+    };
+    let (l1, l2) = (lazy(e1), lazy(e2));
+    let (Ok(s1), Ok(s2)) =
+        (pursuit_env::records::read_folder(&e1.test()), pursuit_env::records::read_folder(&e2.test()))
+    else {
+        b.push(Block::Para("The test games of E1 or E2 are missing.".into()));
+        return Ok(());
+    };
+    let same = s1.games.len() == s2.games.len()
+        && s1.games.iter().zip(&s2.games).all(|(a, b)| a.positions_at(0) == b.positions_at(0));
+    let n = s1.games.len().min(s2.games.len());
+    let count = |f: &dyn Fn(bool, bool) -> bool| {
+        (0..n).filter(|g| f(l1.get(g) == Some(&true), l2.get(g) == Some(&true))).count()
+    };
+    b.push(Block::Para(format!(
+        "The {n} test games of E1 (shared reward, Eq. 14) and E2 (individual reward, Eq. 34) start from {} positions. A lazy pursuer (SPEC section 6) appears in {} E1 games and {} E2 games; in {} starts only under shared reward, in {} only under individual reward.",
+        if same { "identical" } else { "different (the grids differ)" },
+        count(&|a, _| a),
+        count(&|_, b| b),
+        count(&|a, b| a && !b),
+        count(&|a, b| !a && b)
+    )));
+    let chosen: Vec<usize> =
+        (0..n).filter(|g| l1.get(g) == Some(&true) && l2.get(g) != Some(&true)).take(2).collect();
+    let dir = out.join("fig14");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let (g1, g2) = (s1.game.clone().validate()?, s2.game.clone().validate()?);
+    for g in chosen {
+        let mut pair = Vec::new();
+        for (tag, set, game) in [("shared", &s1, &g1), ("individual", &s2, &g2)] {
+            let record = &set.games[g];
+            let title = format!("game {g}, {tag} reward: {}", record.outcome.describe(game));
+            let png = dir.join(format!("game-{g}-{tag}.png"));
+            pursuit_analysis::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
+            pair.push((png, format!("Start {g}, {tag} reward")));
+        }
+        b.push(Block::Figures(pair));
+    }
+    Ok(())
+}
+
+/// Representative games for the replay.
+fn replay_data(exps: &[Experiment]) -> anyhow::Result<Vec<Value>> {
+    let mut out = Vec::new();
+    for (k, e) in exps.iter().enumerate() {
+        let Ok(set) = pursuit_env::records::read_folder(&e.test()) else { continue };
+        let game = set.game.clone().validate()?;
+        let a = e.test().join("analysis");
+        let mut picks: Vec<(usize, String)> = Vec::new();
+        if k == 0 || e.name.starts_with("e1") {
+            let strategies = csv_rows(&a.join("strategies.csv"));
+            let clusters = csv_rows(&a.join("clusters.csv"));
+            for st in &strategies {
+                let c = st.get("cluster").cloned().unwrap_or_default();
+                if let Some(row) = clusters
+                    .iter()
+                    .find(|r| r.get("cluster") == Some(&c) && r.get("outlier").is_some_and(|o| o == "false"))
+                {
+                    if let Some(g) = row.get("game").and_then(|g| g.parse().ok()) {
+                        picks.push((
+                            g,
+                            format!("strategy {c}: {}", st.get("strategy").cloned().unwrap_or_default()),
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(g) = set.games.iter().position(|r| r.outcome.captured) {
+            picks.push((g, "captured".into()));
+        }
+        if let Some(g) = set.games.iter().position(|r| !r.outcome.captured) {
+            picks.push((g, "escaped".into()));
+        }
+        picks.dedup_by_key(|p| p.0);
+        for (g, what) in picks {
+            let record = &set.games[g];
+            let l = pursuit_analysis::labels::label_game(&game, record, &e.scenario.analysis.labels);
+            let game_labels: Vec<Vec<&str>> = (0..record.steps())
+                .map(|t| {
+                    let mut step: Vec<&str> = l.actions[t].iter().map(|a| a.name()).collect();
+                    if game.n_pursuers() == 2 {
+                        step.push(l.coop[t].unwrap_or("-"));
+                    }
+                    step
+                })
+                .collect();
+            let positions: Vec<Vec<[i32; 2]>> = (0..=record.steps())
+                .map(|t| record.positions_at(t).iter().map(|p| [p.x, p.y]).collect())
+                .collect();
+            let obstacles: Vec<[u32; 4]> =
+                game.config().obstacles.iter().map(|o| [o.x as u32, o.y as u32, o.width, o.height]).collect();
+            out.push(json!({
+                "title": format!("{}: game {g} ({what})", e.name),
+                "width": game.config().width,
+                "height": game.config().height,
+                "obstacles": obstacles,
+                "agents": (0..game.n_agents()).map(|a| game.agent_id(a)).collect::<Vec<_>>(),
+                "positions": positions,
+                "labels": game_labels,
+                "outcome": record.outcome.describe(&game),
+            }));
+        }
+    }
+    Ok(out)
+}
