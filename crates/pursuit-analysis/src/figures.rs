@@ -437,8 +437,8 @@ pub struct LearningCurves<'a> {
     pub agents: &'a [String],
     /// Per episode: captured, steps, returns per agent.
     pub episodes: &'a [(bool, u32, Vec<f32>)],
-    /// Per logged update: update index and each agent's critic loss.
-    pub losses: &'a [(u64, Vec<f32>)],
+    /// Per logged update: update index and each agent's critic and actor losses.
+    pub losses: &'a [(u64, Vec<[f32; 2]>)],
     /// Rolling window in episodes.
     pub window: usize,
 }
@@ -463,7 +463,7 @@ fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
 
 impl Figure for LearningCurves<'_> {
     fn size(&self) -> (u32, u32) {
-        (1100, 800)
+        (1300, 820)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
@@ -471,7 +471,9 @@ impl Figure for LearningCurves<'_> {
         root.fill(&WHITE).map_err(e)?;
         let (head, body) = root.split_vertically(36);
         head.draw(&Text::new(self.title.to_owned(), (16, 8), ("sans-serif", 20).into_font())).map_err(e)?;
-        let panels = body.split_evenly((2, 2));
+        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
+        let mut panels = top.split_evenly((1, 3));
+        panels.extend(bottom.split_evenly((1, 2)));
         let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.0))).collect();
         let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.1)).collect();
         let returns: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
@@ -479,22 +481,25 @@ impl Figure for LearningCurves<'_> {
                 rolling(&self.episodes.iter().map(|e| f64::from(e.2[a])).collect::<Vec<_>>(), self.window)
             })
             .collect();
-        let losses: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
-            .map(|a| {
-                self.losses
-                    .iter()
-                    .map(|(u, l)| (*u as f64, f64::from(l[a])))
-                    .filter(|p| p.1.is_finite())
-                    .collect()
-            })
-            .collect();
+        let losses = |k: usize| -> Vec<Vec<(f64, f64)>> {
+            (0..self.agents.len())
+                .map(|a| {
+                    self.losses
+                        .iter()
+                        .filter_map(|(u, l)| l.get(a).map(|l| (*u as f64, f64::from(l[k]))))
+                        .filter(|p| p.1.is_finite())
+                        .collect()
+                })
+                .collect()
+        };
         /// A panel: name, x axis, one line per series, whether the lines are per agent.
         type Panel<'n> = (&'n str, &'n str, Vec<Vec<(f64, f64)>>, bool);
-        let series: [Panel<'_>; 4] = [
+        let series: [Panel<'_>; 5] = [
             ("success rate", "episode", vec![rolling(&success, self.window)], false),
             ("episode length (steps)", "episode", vec![rolling(&steps, self.window)], false),
             ("return", "episode", returns, true),
-            ("critic loss", "update", losses, true),
+            ("critic loss", "update", losses(0), true),
+            ("actor loss", "update", losses(1), true),
         ];
         for ((name, x_desc, lines, per_agent), area) in series.iter().zip(panels.iter()) {
             let pts = lines.iter().flatten();

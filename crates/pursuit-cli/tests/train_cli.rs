@@ -60,7 +60,9 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
     assert_eq!(numbers, (1..=rows).collect::<Vec<u64>>(), "episodes numbered from 1");
     assert!(metrics.starts_with("episode,steps,captured,return_pursuer_0,return_pursuer_1,return_evader"));
     let svg = fs::read_to_string(run.join("curves.svg")).unwrap();
-    for panel in ["success rate", "episode length", "return", "critic loss", "pursuer_0", "evader"] {
+    for panel in
+        ["success rate", "episode length", "return", "critic loss", "actor loss", "pursuer_0", "evader"]
+    {
         assert!(svg.contains(panel), "curves.svg lacks {panel}");
     }
     // eval: learned against learned, and against a scripted evader.

@@ -1,7 +1,21 @@
 //! [`TrainConfig`]: every hyperparameter of MADDPG training (the `[train]` table).
 //!
-//! The paper's Table 2 is not available; the defaults are the original MADDPG code's, as SPEC
-//! section 3 suggests, and are to be tuned on measured learning curves.
+//! The paper's Table 2 is not available. The defaults start from the original MADDPG code's, as
+//! SPEC section 3 suggests (Adam at 1e-2, gamma 0.95, tau 0.01, batch 1024, replay 1e6,
+//! gradient clip 0.5), with one update of every agent per 100 environment steps after a
+//! warm-up of 25 batches, 16 games stepped together and 128-wide hidden layers. Measured on E1
+//! (100,000 episodes, then 1000 test games of `pursuit eval`; one run each, this 2-core
+//! machine):
+//!
+//! | variant | training | success vs co-trained evader | vs greedy evader | boundary / corner / interior |
+//! |---|---|---|---|---|
+//! | the defaults, seed 1 | 124 s | 99.9% | 88.3% | 371 / 52 / 576 |
+//! | the defaults, seed 2 | 138 s | 99.9% | 82.1% | 429 / 110 / 460 |
+//! | `lr_actor = lr_critic = 5e-3` | 105 s | 98.3% | 69.2% | 373 / 5 / 605 |
+//! | `tau = 0.02` | 133 s | 99.7% | 89.3% | 313 / 101 / 583 |
+//!
+//! The defaults reach the paper's 99.9% on both seeds and were kept; halving the learning rates
+//! weakens the pursuers most against the greedy evader.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;

@@ -128,7 +128,26 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
             name.starts_with('e') && name.ends_with(".toml")
         })
         .collect();
-    files.sort();
+    // Natural order: e5-grid-8 before e5-grid-15.
+    let key = |p: &PathBuf| -> Vec<(String, u64)> {
+        let name = p.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let mut parts = Vec::new();
+        let (mut text, mut digits) = (String::new(), String::new());
+        for c in name.chars() {
+            if c.is_ascii_digit() {
+                digits.push(c);
+            } else {
+                if !digits.is_empty() {
+                    parts.push((std::mem::take(&mut text), digits.parse().unwrap_or(u64::MAX)));
+                    digits.clear();
+                }
+                text.push(c);
+            }
+        }
+        parts.push((text, digits.parse().unwrap_or(0)));
+        parts
+    };
+    files.sort_by_key(key);
     let mut out = Vec::new();
     for file in files {
         let (scenario, game) = Scenario::load(&file, &args.set)?;
@@ -395,7 +414,10 @@ impl Results {
 
     fn optimum(&self, e: &Experiment) -> String {
         if !e.bounded() {
-            return "no solver (unbounded grid)".into();
+            return format!(
+                "no exact solver for a {} boundary (bounded grids only)",
+                e.game.config().boundary
+            );
         }
         let mut out = format!(
             "capture guaranteed from {} of random starts (mean V+ {})",
@@ -717,8 +739,11 @@ fn experiment_section(
                 .collect(),
             rows3,
         ));
+        // One annotated game per strategy (Figs. 10-13), for E1 as in the paper; the other
+        // experiments' are in their analysis folders.
         let mut games = Vec::new();
-        for k in 1..=strategies.len().min(6) {
+        let per_strategy = if e.name.starts_with("e1") { strategies.len().min(8) } else { 0 };
+        for k in 1..=per_strategy {
             let p = figs.join(format!("strategy-{k}.png"));
             if p.is_file() {
                 games.push((p, format!("A game of strategy {k} with its action sequence (Figs. 10-13)")));

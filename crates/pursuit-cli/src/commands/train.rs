@@ -178,15 +178,16 @@ fn finish(
         })();
         history.push(parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?);
     }
-    let mut losses: Vec<(u64, Vec<f32>)> = Vec::new();
+    let mut losses: Vec<(u64, Vec<[f32; 2]>)> = Vec::new();
     let path = out.join("losses.csv");
     let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
+        let number = |i: usize| f.get(i).and_then(|l| l.parse::<f32>().ok());
         let (update, loss) = f
             .first()
             .and_then(|u| u.parse::<u64>().ok())
-            .zip(f.get(2).and_then(|l| l.parse::<f32>().ok()))
+            .zip(number(2).zip(number(3)).map(|(c, a)| [c, a]))
             .with_context(|| format!("{} line {}: malformed row", path.display(), k + 1))?;
         match losses.last_mut() {
             Some((u, v)) if *u == update => v.push(loss),
