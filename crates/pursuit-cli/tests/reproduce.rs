@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{ok, p, pursuit, refused, root};
+use common::{SMALL_TRAINING, ok, p, pursuit, refused, root};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -24,27 +24,10 @@ fn suite(dir: &Path) -> PathBuf {
 }
 
 fn args<'a>(configs: &'a Path, out: &'a Path, episodes: &'a str) -> Vec<&'a str> {
-    vec![
-        "reproduce",
-        "--configs",
-        p(configs),
-        "--out",
-        p(out),
-        "--episodes",
-        episodes,
-        "--games",
-        "60",
-        "--set",
-        "train.hidden=32",
-        "--set",
-        "train.batch=128",
-        "--set",
-        "train.warmup=512",
-        "--set",
-        "train.buffer=20000",
-        "--set",
-        "train.checkpoint_every=100",
-    ]
+    let mut args =
+        vec!["reproduce", "--configs", p(configs), "--out", p(out), "--episodes", episodes, "--games", "60"];
+    args.extend(SMALL_TRAINING);
+    args
 }
 
 #[test]

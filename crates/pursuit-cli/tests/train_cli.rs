@@ -3,7 +3,7 @@
 use std::fs;
 mod common;
 
-use common::{ok, p, pursuit};
+use common::{SMALL_TRAINING, ok, p, pursuit};
 use std::path::{Path, PathBuf};
 
 /// A short run of the tiny game with small networks.
@@ -12,25 +12,10 @@ fn train(dir: &Path) -> PathBuf {
 }
 
 fn train_to(run: &Path, episodes: u64) -> PathBuf {
-    ok(&pursuit(&[
-        "train",
-        "--config",
-        "configs/tiny.toml",
-        "--episodes",
-        &episodes.to_string(),
-        "--out",
-        p(run),
-        "--set",
-        "train.hidden=32",
-        "--set",
-        "train.batch=128",
-        "--set",
-        "train.warmup=512",
-        "--set",
-        "train.buffer=20000",
-        "--set",
-        "train.checkpoint_every=100",
-    ]));
+    let episodes = episodes.to_string();
+    let mut args = vec!["train", "--config", "configs/tiny.toml", "--episodes", &episodes, "--out", p(run)];
+    args.extend(SMALL_TRAINING);
+    ok(&pursuit(&args));
     run.to_owned()
 }
 

@@ -35,3 +35,17 @@ pub fn refused(out: &Output, words: &[&str]) {
 pub fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
+
+/// `--set` arguments for a short training of the tiny game with small networks (seconds).
+pub const SMALL_TRAINING: [&str; 10] = [
+    "--set",
+    "train.hidden=32",
+    "--set",
+    "train.batch=128",
+    "--set",
+    "train.warmup=512",
+    "--set",
+    "train.buffer=20000",
+    "--set",
+    "train.checkpoint_every=100",
+];

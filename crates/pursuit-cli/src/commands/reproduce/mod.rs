@@ -1,0 +1,347 @@
+//! `pursuit reproduce`: every experiment of the paper (SPEC section 8) from the files in
+//! `configs/`, then one report.
+//!
+//! Each experiment `NAME` gets `OUT/NAME/` with the folders of the commands it runs, each step
+//! being exactly a `pursuit` command line (the report lists them):
+//!
+//! | step | command | output |
+//! |---|---|---|
+//! | train | `pursuit train --config F --out OUT/NAME/run` | the run (checkpointed; resumed with `--resume`) |
+//! | test | `pursuit eval --run .../run --games G --seed S` | `test/`: learned pursuers vs learned evader |
+//! | greedy | `pursuit eval ... --evader greedy` | `test-greedy/` |
+//! | analyze | `pursuit analyze .../test` | `test/analysis/` |
+//! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
+//! | exploit | `pursuit exploit --pursuers learned:.../run --starts .../test` | `exploit/` (where the best response fits) |
+//!
+//! A step is done when its output exists (every command writes atomically, and a training run
+//! is done when its `summary.json` is written), so a second start skips the finished steps and
+//! resumes a killed training from its last checkpoint. The test games of every experiment use
+//! the same seed, so experiments on the same grid start from identical positions (Fig. 14
+//! compares E1 and E2 game by game). At the end `OUT/report.md` and `OUT/report.html` are
+//! written from the folders ([`report`]).
+
+mod report;
+
+use crate::progress;
+use crate::scenario::Scenario;
+use anyhow::{Context, bail};
+use pursuit_env::atomic::write_file;
+use pursuit_env::{Boundary, Game};
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `pursuit reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output folder: one subfolder per experiment, report.html, report.md.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Small budgets (the README's main command): 5,000 training episodes and 500 test games
+    /// per experiment, minutes on 2 cores. Without it: the paper's scale (each file's
+    /// `train.episodes`, 100,000 by default, and 1000 test games).
+    #[arg(long)]
+    quick: bool,
+    /// The folder of experiment files: every `e*.toml` in it is one experiment.
+    #[arg(long, value_name = "DIR", default_value = "configs")]
+    configs: PathBuf,
+    /// Only these experiments (names, comma-separated), e.g. `e1-default,e2-individual-reward`.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    only: Vec<String>,
+    /// Training episodes per experiment (replaces the preset's).
+    #[arg(long)]
+    episodes: Option<u64>,
+    /// Test games per experiment (replaces the preset's).
+    #[arg(long)]
+    games: Option<usize>,
+    /// A setting for every experiment, e.g. `--set train.hidden=64` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+/// The seed of every experiment's test games (identical starts across experiments of a grid).
+pub(crate) const TEST_SEED: u64 = 20_250_101;
+
+/// One experiment of the suite.
+pub(crate) struct Experiment {
+    pub(crate) name: String,
+    pub(crate) file: PathBuf,
+    pub(crate) scenario: Scenario,
+    pub(crate) game: Game,
+    pub(crate) dir: PathBuf,
+}
+
+/// One step: a `pursuit` command line, the output that marks it done, and a guess of its cost
+/// in seconds (for the ETA).
+pub(crate) struct Step {
+    pub(crate) experiment: String,
+    pub(crate) name: &'static str,
+    pub(crate) args: Vec<String>,
+    pub(crate) done: PathBuf,
+    pub(crate) cost: f64,
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+impl Experiment {
+    pub(crate) fn run(&self) -> PathBuf {
+        self.dir.join("run")
+    }
+    pub(crate) fn test(&self) -> PathBuf {
+        self.dir.join("test")
+    }
+    pub(crate) fn bounded(&self) -> bool {
+        self.game.config().boundary == Boundary::Bounded
+    }
+    /// Why the best response cannot be tabulated here, if it cannot.
+    pub(crate) fn exploit_blocked(&self) -> Option<String> {
+        if !self.bounded() {
+            return Some("the exact solver needs a bounded grid".into());
+        }
+        pursuit_solver::players::BestResponse::check_size(&self.game).err().map(|e| e.to_string())
+    }
+}
+
+/// The settings a suite folder was started with: a second start must use the same.
+fn suite_settings(args: &Args, episodes: Option<u64>, games: usize, names: &[String]) -> Value {
+    json!({
+        "preset": if args.quick { "quick" } else { "paper" },
+        "episodes": episodes,
+        "games": games,
+        "set": args.set,
+        "experiments": names,
+        "test_seed": TEST_SEED,
+    })
+}
+
+fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.configs)
+        .with_context(|| format!("--configs {}: cannot list the folder", args.configs.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            name.starts_with('e') && name.ends_with(".toml")
+        })
+        .collect();
+    // Natural order: e5-grid-8 before e5-grid-15.
+    let key = |p: &PathBuf| -> Vec<(String, u64)> {
+        let name = p.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let mut parts = Vec::new();
+        let (mut text, mut digits) = (String::new(), String::new());
+        for c in name.chars() {
+            if c.is_ascii_digit() {
+                digits.push(c);
+            } else {
+                if !digits.is_empty() {
+                    parts.push((std::mem::take(&mut text), digits.parse().unwrap_or(u64::MAX)));
+                    digits.clear();
+                }
+                text.push(c);
+            }
+        }
+        parts.push((text, digits.parse().unwrap_or(0)));
+        parts
+    };
+    files.sort_by_key(key);
+    let mut out = Vec::new();
+    for file in files {
+        let (scenario, game) = Scenario::load(&file, &args.set)?;
+        let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if !args.only.is_empty() && !args.only.contains(&name) {
+            continue;
+        }
+        out.push(Experiment { dir: args.out.join(&name), name, file, scenario, game });
+    }
+    for want in &args.only {
+        if !out.iter().any(|e| &e.name == want) {
+            bail!("--only {want}: no configs file {want}.toml in {}", args.configs.display());
+        }
+    }
+    if out.is_empty() {
+        bail!("--configs {}: no experiment files (e*.toml)", args.configs.display());
+    }
+    Ok(out)
+}
+
+fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -> Vec<Step> {
+    let mut steps = Vec::new();
+    for e in exps {
+        let run = e.run();
+        let mut train = vec!["train".to_owned(), "--config".into(), s(&e.file), "--out".into(), s(&run)];
+        if let Some(n) = episodes {
+            train.extend(["--episodes".into(), n.to_string()]);
+        }
+        for set in &args.set {
+            train.extend(["--set".into(), set.clone()]);
+        }
+        let n = episodes.unwrap_or(e.scenario.train.episodes) as f64;
+        let length = f64::from(e.game.config().max_steps) / 50.0;
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "train",
+            args: train,
+            done: run.join("summary.json"),
+            cost: n / 700.0 * length,
+        });
+        let eval = |out: &Path, evader: Option<&str>| {
+            let mut a = vec!["eval".to_owned(), "--run".into(), s(&run), "--games".into(), games.to_string()];
+            a.extend(["--seed".into(), TEST_SEED.to_string(), "--out".into(), s(out)]);
+            if let Some(ev) = evader {
+                a.extend(["--evader".into(), ev.into()]);
+            }
+            a
+        };
+        let g = games as f64;
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "test games",
+            args: eval(&e.test(), None),
+            done: e.test(),
+            cost: g / 500.0,
+        });
+        let greedy = e.dir.join("test-greedy");
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "vs greedy evader",
+            args: eval(&greedy, Some("greedy")),
+            done: greedy,
+            cost: g / 500.0,
+        });
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: "analysis",
+            args: vec!["analyze".into(), s(&e.test())],
+            done: e.test().join("analysis"),
+            cost: g / 150.0,
+        });
+        if e.bounded() {
+            let mut solve = vec!["solve".to_owned(), "--config".into(), s(&e.file), "--summary-only".into()];
+            for set in &args.set {
+                solve.extend(["--set".into(), set.clone()]);
+            }
+            solve.extend(["--out".into(), s(&e.dir.join("solve"))]);
+            let cells = f64::from(e.game.config().width * e.game.config().height);
+            steps.push(Step {
+                experiment: e.name.clone(),
+                name: "exact solver",
+                args: solve,
+                done: e.dir.join("solve"),
+                cost: (cells / 100.0).powi(3) * 0.1,
+            });
+        }
+        if e.exploit_blocked().is_none() {
+            let exploit = vec![
+                "exploit".to_owned(),
+                "--pursuers".into(),
+                format!("learned:{}", s(&run)),
+                "--starts".into(),
+                s(&e.test()),
+                "--out".into(),
+                s(&e.dir.join("exploit")),
+            ];
+            steps.push(Step {
+                experiment: e.name.clone(),
+                name: "exploitability",
+                args: exploit,
+                done: e.dir.join("exploit"),
+                cost: 4.0,
+            });
+        }
+    }
+    steps
+}
+
+/// Removes what a killed step left behind: hidden temporary siblings (`.name.tag-PID`) in the
+/// experiment folders; a training run without a checkpoint is started again.
+fn clean(dir: &Path) -> anyhow::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') {
+            let path = entry.path();
+            if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) }
+                .with_context(|| format!("removing the leftover {}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `pursuit reproduce`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (episodes, games) = match args.quick {
+        true => (Some(args.episodes.unwrap_or(5_000)), args.games.unwrap_or(500)),
+        false => (args.episodes, args.games.unwrap_or(1000)),
+    };
+    let exps = experiments(&args)?;
+    let names: Vec<String> = exps.iter().map(|e| e.name.clone()).collect();
+    let settings = suite_settings(&args, episodes, games, &names);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let suite = args.out.join("suite.json");
+    if let Ok(text) = std::fs::read_to_string(&suite) {
+        let before: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        if before != settings {
+            bail!(
+                "--out {} was started with other settings ({}); continue it with those, or choose another folder",
+                args.out.display(),
+                text.trim()
+            );
+        }
+    } else {
+        write_file(&suite, serde_json::to_string_pretty(&settings)? + "\n")?;
+    }
+    let timings_path = args.out.join("timings.json");
+    let mut timings: BTreeMap<String, f64> = std::fs::read_to_string(&timings_path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    let steps = plan(&exps, &args, episodes, games);
+    let total: f64 = steps.iter().map(|st| st.cost).sum();
+    let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");
+    let t0 = Instant::now();
+    let mut position = 0.0;
+    for (k, step) in steps.iter().enumerate() {
+        let label = format!("[{}/{}] {}: {}", k + 1, steps.len(), step.experiment, step.name);
+        bar.set_message(label.clone());
+        if step.done.exists() {
+            position += step.cost;
+            bar.set_position((position * 10.0) as u64);
+            bar.reset_eta();
+            continue;
+        }
+        let dir = args.out.join(&step.experiment);
+        clean(&dir)?;
+        let mut line = step.args.clone();
+        if step.name == "train" {
+            let run = dir.join("run");
+            if pursuit_marl::run::checkpoint_path(&run).exists() {
+                line.push("--resume".into());
+            } else if run.exists() {
+                line.push("--overwrite".into()); // killed before its first checkpoint
+            }
+        }
+        bar.println(format!("{label}: pursuit {}", line.join(" ")));
+        let started = Instant::now();
+        let cli =
+            <crate::Cli as clap::Parser>::try_parse_from(std::iter::once("pursuit".to_owned()).chain(line))
+                .with_context(|| format!("{label}: building the command line"))?;
+        crate::run(cli).with_context(|| label.clone())?;
+        timings.insert(format!("{}/{}", step.experiment, step.name), started.elapsed().as_secs_f64());
+        write_file(&timings_path, serde_json::to_string_pretty(&timings)? + "\n")?;
+        position += step.cost;
+        bar.set_position((position * 10.0) as u64);
+    }
+    bar.set_message("report");
+    let report = report::write(&args.out, &exps, &steps, &timings, &settings)?;
+    bar.finish_and_clear();
+    println!(
+        "reproduced {} experiments in {:.1} s -> {} and {}",
+        exps.len(),
+        t0.elapsed().as_secs_f64(),
+        report.0.display(),
+        report.1.display()
+    );
+    Ok(())
+}
