@@ -55,7 +55,7 @@ struct Block {
     g_critic: Vec<f32>,
     target_in: Vec<f32>,
     critic_in: Vec<f32>,
-    d_critic_in: Vec<f32>,
+    d_action: Vec<f32>,
     obs: Vec<f32>,
     logits: Vec<f32>,
     soft: Vec<f32>,
@@ -79,7 +79,7 @@ pub struct Agent {
     pub actor_opt: Adam,
     /// Adam for the critic.
     pub critic_opt: Adam,
-    /// This agent's random stream (Gumbel noise of its actor update).
+    /// This agent's random stream (Gumbel noise of its target actions and its actor update).
     pub rng: GameRng,
     /// Inference workspace for rollouts and target actions.
     pub ws_rollout: Workspace,
@@ -88,6 +88,7 @@ pub struct Agent {
     g_critic: Vec<f32>,
     noise: Vec<f32>,
     target_obs: Vec<f32>,
+    target_noise: Vec<f32>,
     target_action: Vec<f32>,
 }
 
@@ -151,21 +152,25 @@ impl Agent {
             blocks,
             noise: Vec::new(),
             target_obs: Vec::new(),
+            target_noise: Vec::new(),
             target_action: Vec::new(),
         }
     }
 
     /// The target actor's one-hot actions `a'_i` (`[size, 5]`) at the next states of agent `i`
-    /// (`next_states` is `[size, state_dim]`), with the Gumbel noise given (`[size, 5]`).
+    /// (`next_states` is `[size, state_dim]`), sampled with Gumbel noise from the agent's own
+    /// stream (so the agents can do this in parallel).
     pub fn target_actions(
         &mut self,
         i: usize,
         next_states: &[f32],
         size: usize,
         obs_dim: usize,
-        noise: &[f32],
         tau: f32,
     ) -> &[f32] {
+        self.target_noise.resize(size * 5, 0.0);
+        gumbel::gumbel_noise(&mut self.rng, &mut self.target_noise);
+        let noise = &self.target_noise;
         let sd = next_states.len() / size;
         self.target_obs.clear();
         for r in 0..size {
@@ -282,15 +287,15 @@ impl Agent {
             blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * 5) as f32;
             blk.dq.clear();
             blk.dq.resize(c, -1.0 / bf);
-            blk.d_critic_in.resize(c * ci, 0.0);
-            critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some(&mut blk.d_critic_in));
+            blk.d_action.resize(c * 5, 0.0);
+            let own = sd + i * 5..sd + (i + 1) * 5; // this agent's action columns of the critic input
+            critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some((&mut blk.d_action, own))); // [c, 5]
             blk.d_logits.resize(c * 5, 0.0);
             for j in 0..c {
-                let at = j * ci + sd + i * 5;
                 let s = j * 5..(j + 1) * 5;
                 gumbel::backward(
                     &blk.soft[s.clone()],
-                    &blk.d_critic_in[at..at + 5],
+                    &blk.d_action[s.clone()],
                     tau,
                     &mut blk.d_logits[s.clone()],
                 );

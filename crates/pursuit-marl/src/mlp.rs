@@ -113,24 +113,28 @@ impl Mlp {
 
     /// Backward pass for the batch last given to [`Mlp::forward`] with `ws`: `dy` is the
     /// gradient of the loss with respect to the output (`[batch, outputs]`). Adds the parameter
-    /// gradients into `grads` (`[n_params]`) if given, and writes the input gradient into `dx`
-    /// (`[batch, inputs]`) if asked (the actor's update needs only the critic's `dx`, so it
-    /// skips the critic's weight gradients).
+    /// gradients into `grads` (`[n_params]`) if given, and writes the gradient with respect to
+    /// the input columns `cols` into `dx` (`[batch, cols.len()]`) if asked. The actor's update
+    /// needs only the critic's gradient with respect to its own 5 action columns, so it skips
+    /// the critic's weight gradients and the other 28 input columns.
     pub fn backward(
         &self,
         dy: &[f32],
         batch: usize,
         ws: &mut Workspace,
         mut grads: Option<&mut [f32]>,
-        dx: Option<&mut [f32]>,
+        dx: Option<(&mut [f32], std::ops::Range<usize>)>,
     ) {
         assert_eq!(dy.len(), batch * self.outputs(), "dy is [batch, outputs]");
         if let Some(g) = &grads {
             assert_eq!(g.len(), self.n_params(), "one gradient per parameter");
         }
+        if let Some((_, cols)) = &dx {
+            assert!(cols.start < cols.end && cols.end <= self.inputs(), "dx columns within the inputs");
+        }
         let layers = self.sizes.len() - 1;
         ws.deltas[layers][..dy.len()].copy_from_slice(dy);
-        let want_dx = dx.is_some();
+        let mut dx = dx;
         for l in (0..layers).rev() {
             let (i, o) = (self.sizes[l], self.sizes[l + 1]);
             let (wr, br) = self.layer(l);
@@ -153,19 +157,24 @@ impl Mlp {
                     }
                 }
             }
-            if l > 0 || want_dx {
+            if l > 0 {
                 // d input [batch, in] = delta [batch, out] * W [out, in], then through the ReLU.
                 let prev = &mut lower[l][..batch * i];
                 matmul(prev, View::rows(delta, batch, o), View::rows(&self.params[wr], o, i), false);
-                if l > 0 {
-                    for (d, &a) in prev.iter_mut().zip(input) {
-                        *d = if a > 0.0 { *d } else { 0.0 };
-                    }
+                for (d, &a) in prev.iter_mut().zip(input) {
+                    *d = if a > 0.0 { *d } else { 0.0 };
                 }
+            } else if let Some((dx, cols)) = dx.take() {
+                // dx [batch, cols] = delta [batch, out] * W[:, cols] [out, cols]
+                let w = View {
+                    data: &self.params[wr.start + cols.start..wr.end],
+                    rows: o,
+                    cols: cols.len(),
+                    row_stride: i,
+                    col_stride: 1,
+                };
+                matmul(&mut dx[..batch * cols.len()], View::rows(delta, batch, o), w, false);
             }
-        }
-        if let Some(dx) = dx {
-            dx[..batch * self.inputs()].copy_from_slice(&ws.deltas[0][..batch * self.inputs()]);
         }
     }
 }
@@ -193,11 +202,16 @@ mod tests {
         net.forward(&x, batch, &mut ws);
         let mut grads = vec![0.0; net.n_params()];
         let mut dx = vec![0.0; x.len()];
-        net.backward(&r, batch, &mut ws, Some(&mut grads), Some(&mut dx));
-        // Without parameter gradients, the same input gradient.
+        net.backward(&r, batch, &mut ws, Some(&mut grads), Some((&mut dx, 0..6)));
+        // Without parameter gradients, the same input gradient; for some columns, those columns.
         let mut dx_only = vec![0.0; x.len()];
-        net.backward(&r, batch, &mut ws, None, Some(&mut dx_only));
+        net.backward(&r, batch, &mut ws, None, Some((&mut dx_only, 0..6)));
         assert_eq!(dx, dx_only);
+        let mut dx_cols = vec![0.0; batch * 2];
+        net.backward(&r, batch, &mut ws, None, Some((&mut dx_cols, 3..5)));
+        for b in 0..batch {
+            assert_eq!(dx_cols[b * 2..b * 2 + 2], dx[b * 6 + 3..b * 6 + 5]);
+        }
         let h = 1e-2f32;
         let mut worst = 0.0f64;
         for p in 0..net.n_params() {

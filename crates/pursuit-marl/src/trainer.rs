@@ -49,7 +49,6 @@ pub struct Trainer {
     states: Vec<f32>,
     next: Vec<f32>,
     noise: Vec<f32>,
-    target_noise: Vec<f32>,
 }
 
 impl Trainer {
@@ -88,7 +87,6 @@ impl Trainer {
             states: vec![0.0; config.n_envs * sd],
             next: vec![0.0; sd],
             noise: vec![0.0; 5],
-            target_noise: Vec::new(),
             agents,
             config,
             game,
@@ -189,19 +187,15 @@ impl Trainer {
                 bt.actions[r * n * 5 + j * 5 + usize::from(self.replay.actions[k * n + j])] = 1.0;
             }
         }
-        // The target actors' actions at s' (shared by every agent's target, Eq. 17): the noise
-        // drawn in agent order from the sampling stream, the actors run in parallel.
-        self.target_noise.resize(n * b * 5, 0.0);
-        gumbel::gumbel_noise(&mut self.sample_rng, &mut self.target_noise);
-        let (tau, noise) = (self.config.gumbel_tau, &self.target_noise);
+        // The target actors' actions at s' (shared by every agent's target, Eq. 17), the actors
+        // in parallel.
+        let tau = self.config.gumbel_tau;
         let next_states = &bt.next_states;
         let chosen: Vec<&[f32]> = self
             .agents
             .par_iter_mut()
             .enumerate()
-            .map(|(j, agent)| {
-                agent.target_actions(j, next_states, b, od, &noise[j * b * 5..(j + 1) * b * 5], tau) // [b, 5]
-            })
+            .map(|(j, agent)| agent.target_actions(j, next_states, b, od, tau)) // [b, 5] each
             .collect();
         bt.next_actions.resize(b * n * 5, 0.0);
         for (j, a) in chosen.iter().enumerate() {
