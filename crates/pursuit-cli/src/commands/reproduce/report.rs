@@ -254,7 +254,7 @@ pub(crate) fn write(
 
     // Fig. 14: shared against individual reward from identical starts.
     if let (Some(i1), Some(i2)) = (find("e1"), find("e2")) {
-        compare(&exps[i1], &exps[i2], &out, &mut b)?;
+        compare(&exps[i1], &exps[i2], out, &mut b)?;
     }
 
     // The replay.
@@ -275,7 +275,7 @@ pub(crate) fn write(
     }
     let doc = Doc { title: "pursuit: reproduction of Xu and Dang (2025)".into(), blocks: b };
     let (md, html) = (out.join("report.md"), out.join("report.html"));
-    write_file(&md, doc.markdown(&out))?;
+    write_file(&md, doc.markdown(out))?;
     let page = doc
         .html(include_str!("../../../assets/report.css"), include_str!("../../../assets/replay.js"))
         .context("building report.html")?;
