@@ -275,7 +275,7 @@ pub fn write_report(
                 strat,
                 "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{}",
                 s.cluster + 1,
-                s.name,
+                csv_field(&s.name),
                 s.paper_name,
                 t.games,
                 t.success,
@@ -285,7 +285,7 @@ pub fn write_report(
                 t.lazy,
                 t.same_side,
                 t.mean_steps,
-                t.typical_start
+                csv_field(&t.typical_start)
             );
             for b in &t.behaviours {
                 let _ = write!(strat, ",{b:.4}");
@@ -529,4 +529,14 @@ fn init_name(init: crate::cluster::Init) -> &'static str {
 
 fn json_of(config: &AnalysisConfig) -> String {
     serde_json::to_string_pretty(config).map(|v| v + "\n").unwrap_or_default()
+}
+
+/// A CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a line break
+/// (strategy names such as "interior capture, opposite-side start" do).
+fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
 }

@@ -331,6 +331,15 @@ fn analyze_writes_the_report_with_every_section_and_figure() {
             assert!(a.join(format!("figures/{fig}.{ext}")).is_file(), "{fig}.{ext} missing");
         }
     }
+    // Every CSV is well formed: as many fields in each row as in the header, strategy names
+    // with commas quoted.
+    for f in ["strategies.csv", "behaviours.csv", "clusters.csv", "coop.csv", "elbow.csv"] {
+        let mut reader = csv::Reader::from_path(a.join(f)).unwrap();
+        let width = reader.headers().unwrap().len();
+        for row in reader.records() {
+            assert_eq!(row.unwrap().len(), width, "{f}: a row of another width");
+        }
+    }
     // labels.csv: one row per pursuer and step before the last.
     let games = pursuit_env::records::read_folder(&out).unwrap();
     let steps: usize = games.games.iter().map(|g| g.steps()).sum();

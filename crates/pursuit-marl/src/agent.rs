@@ -5,8 +5,9 @@
 //! scratch; the blocks' gradients are summed in block order before each optimiser step. The
 //! count is fixed rather than the number of threads, so the result is the same on any number
 //! of cores. Splitting whole agents over the cores instead leaves one of 2 cores idle for a
-//! third of the time with 3 agents (measured on the 3-agent update at batch 1024: 14.6 ms by
-//! agents, against the figure in the closing note of issue 3 by blocks).
+//! third of the time with 3 agents (measured on the 3-agent update at batch 1024, 2 threads:
+//! 14.6 ms split by agents, 12.9 ms by blocks; 9.4-9.7 ms once the target actors also ran in
+//! parallel).
 
 use crate::adam::{Adam, clip_grad_norm, soft_update};
 use crate::config::TrainConfig;

@@ -254,17 +254,23 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
     steps
 }
 
-/// Removes what a killed step left behind: hidden temporary siblings (`.name.tag-PID`) in the
-/// experiment folders; a training run without a checkpoint is started again.
+/// Removes what a killed step left behind: the hidden temporary siblings (`.name.tag-PID`) that
+/// atomic writes use, anywhere in an experiment's folder.
 fn clean(dir: &Path) -> anyhow::Result<()> {
     let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
     for entry in entries.flatten() {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if name.starts_with('.') {
-            let path = entry.path();
-            if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) }
-                .with_context(|| format!("removing the leftover {}", path.display()))?;
+        let path = entry.path();
+        let hidden = entry.file_name().to_string_lossy().starts_with('.');
+        match (hidden, path.is_dir()) {
+            (true, true) => std::fs::remove_dir_all(&path),
+            (true, false) => std::fs::remove_file(&path),
+            (false, true) => {
+                clean(&path)?;
+                Ok(())
+            }
+            (false, false) => Ok(()),
         }
+        .with_context(|| format!("removing the leftover {}", path.display()))?;
     }
     Ok(())
 }

@@ -39,6 +39,8 @@ fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
 
 /// What the report reads of one experiment.
 struct Results {
+    /// Over the captured test games: mean V+ of their starts, mean and worst capture time / V+.
+    versus_optimum: Option<(f64, f64, f64)>,
     train: Value,
     test: Value,
     greedy: Value,
@@ -50,10 +52,31 @@ struct Results {
 impl Results {
     fn of(e: &Experiment) -> Self {
         let mut exploit = json_at(&e.dir.join("exploit/exploit.json"));
+        // The test games' capture times against V+ from the same starts (the exploit run
+        // replays the test starts, in order).
+        let v_upper: Vec<Option<f64>> = exploit["starts"]
+            .as_array()
+            .map(|a| a.iter().map(|s| s["v_upper"].as_f64()).collect())
+            .unwrap_or_default();
+        let ratios: Vec<(f64, f64)> = csv_rows(&e.test().join("games.csv"))
+            .iter()
+            .zip(&v_upper)
+            .filter_map(|(g, v)| {
+                let steps: f64 = g.get("steps")?.parse().ok()?;
+                (g.get("captured")? == "true").then_some(())?;
+                v.filter(|&v| v > 0.0).map(|v| (v, steps / v))
+            })
+            .collect();
+        let n = ratios.len().max(1) as f64;
+        let versus_optimum = (!ratios.is_empty()).then(|| {
+            let worst = ratios.iter().map(|r| r.1).fold(0.0, f64::max);
+            (ratios.iter().map(|r| r.0).sum::<f64>() / n, ratios.iter().map(|r| r.1).sum::<f64>() / n, worst)
+        });
         if let Some(o) = exploit.as_object_mut() {
             o.remove("starts");
         }
         Self {
+            versus_optimum,
             train: json_at(&e.run().join("summary.json")),
             test: json_at(&e.test().join("summary.json")),
             greedy: json_at(&e.dir.join("test-greedy/summary.json")),
@@ -145,11 +168,12 @@ pub(crate) fn write(
             "E1 mean capture time (steps)".into(),
             "-".into(),
             num(&r.test["mean_capture_steps"], 2),
-            format!(
-                "learned / V+ from the same starts: mean {}, worst {}",
-                num(&r.exploit["ratio_to_v_upper"]["mean"], 2),
-                num(&r.exploit["ratio_to_v_upper"]["worst"], 2)
-            ),
+            match r.versus_optimum {
+                Some((v, mean, worst)) => format!(
+                    "mean V+ of the same starts {v:.2}; capture time / V+ mean {mean:.2}, worst {worst:.2} (below 1: the co-trained evader is not optimal)"
+                ),
+                None => "-".into(),
+            },
         ]);
         rows.push(vec![
             "E1 success vs the greedy evader".into(),
@@ -177,6 +201,7 @@ pub(crate) fn write(
                 };
                 f(a).total_cmp(&f(b))
             })
+            .filter(|m| m.get("lazy").and_then(|v| v.parse::<f64>().ok()).is_some_and(|l| l > 0.0))
             .map(|m| {
                 format!(
                     "; most in strategy {} ({}, lazy rate {})",
@@ -185,7 +210,7 @@ pub(crate) fn write(
                     m.get("lazy").cloned().unwrap_or_default()
                 )
             })
-            .unwrap_or_default();
+            .unwrap_or_else(|| "; none among the clustered games (outliers are left out)".into());
         rows.push(vec![
             "Lazy pursuers, shared reward (E1)".into(),
             "present, in strategy 1 (Fig. 15a)".into(),
