@@ -37,8 +37,17 @@ fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
         .collect()
 }
 
+/// `boundary / corner / interior` captures of a game folder's `summary.json`.
+fn locations(summary: &Value) -> String {
+    let l = &summary["capture_locations"];
+    format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"])
+}
+
 /// What the report reads of one experiment.
 struct Results {
+    /// The test games with their rules, read (and verified) once for every part of the report
+    /// that draws or replays them; `None` when the folder is missing or unreadable.
+    games: Option<(pursuit_env::RecordSet, pursuit_env::Game)>,
     /// Over the captured test games: mean V+ of their starts, mean and worst capture time / V+.
     versus_optimum: Option<(f64, f64, f64)>,
     train: Value,
@@ -58,14 +67,15 @@ impl Results {
             .as_array()
             .map(|a| a.iter().map(|s| s["v_upper"].as_f64()).collect())
             .unwrap_or_default();
-        let ratios: Vec<(f64, f64)> = csv_rows(&e.test().join("games.csv"))
+        let games = pursuit_env::records::read_folder(&e.test())
+            .ok()
+            .and_then(|set| set.game.clone().validate().ok().map(|game| (set, game)));
+        let ratios: Vec<(f64, f64)> = games
             .iter()
+            .flat_map(|(set, _)| &set.games)
             .zip(&v_upper)
-            .filter_map(|(g, v)| {
-                let steps: f64 = g.get("steps")?.parse().ok()?;
-                (g.get("captured")? == "true").then_some(())?;
-                v.filter(|&v| v > 0.0).map(|v| (v, steps / v))
-            })
+            .filter(|(g, _)| g.outcome.captured)
+            .filter_map(|(g, v)| v.filter(|&v| v > 0.0).map(|v| (v, f64::from(g.outcome.steps) / v)))
             .collect();
         let n = ratios.len().max(1) as f64;
         let versus_optimum = (!ratios.is_empty()).then(|| {
@@ -76,6 +86,7 @@ impl Results {
             o.remove("starts");
         }
         Self {
+            games,
             versus_optimum,
             train: json_at(&e.run().join("summary.json")),
             test: json_at(&e.test().join("summary.json")),
@@ -84,12 +95,6 @@ impl Results {
             solve: json_at(&e.dir.join("solve/summary.json")),
             exploit,
         }
-    }
-
-    /// `x / y / z` capture locations.
-    fn locations(&self) -> String {
-        let l = &self.test["capture_locations"];
-        format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"])
     }
 
     fn lazy_share(&self) -> String {
@@ -161,7 +166,7 @@ pub(crate) fn write(
         rows.push(vec![
             "E1 captures: boundary / corner / interior".into(),
             "675 / 100 / (224)".into(),
-            r.locations(),
+            locations(&r.test),
             "-".into(),
         ]);
         rows.push(vec![
@@ -279,12 +284,12 @@ pub(crate) fn write(
 
     // Fig. 14: shared against individual reward from identical starts.
     if let (Some(i1), Some(i2)) = (find("e1"), find("e2")) {
-        compare(&exps[i1], &exps[i2], out, &mut b)?;
+        compare((&exps[i1], &results[i1]), (&exps[i2], &results[i2]), out, &mut b)?;
     }
 
     // The replay.
     b.push(Block::Heading(2, "Replay of representative games".into(), "replay-games".into()));
-    let data = replay_data(exps)?;
+    let data = replay_data(exps, &results);
     let data = serde_json::to_string(&data)?.replace("</", "<\\/");
     b.push(Block::Html(
         format!(
@@ -345,16 +350,13 @@ fn experiment_section(
                 "vs co-trained evader".into(),
                 pct(&r.test["success_rate"]),
                 num(&r.test["mean_capture_steps"], 2),
-                r.locations(),
+                locations(&r.test),
             ],
             vec![
                 "vs greedy evader".into(),
                 pct(&r.greedy["success_rate"]),
                 num(&r.greedy["mean_capture_steps"], 2),
-                {
-                    let l = &r.greedy["capture_locations"];
-                    format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"])
-                },
+                locations(&r.greedy),
             ],
             vec![
                 "vs best-response evader".into(),
@@ -443,7 +445,7 @@ fn experiment_section(
             b.push(Block::Figures(chunk.to_vec()));
         }
     }
-    if let Err(err) = examples(e, b) {
+    if let Err(err) = examples(e, r, b) {
         b.push(Block::Para(format!("(The example games could not be drawn: {err:#}.)")));
     }
     figure(
@@ -467,19 +469,20 @@ fn experiment_section(
 
 /// Example games of an experiment (the paper's Figs. 16 and 17 for E4 and E3): the first
 /// captured and the first escaped test game, drawn into `NAME/examples/`.
-fn examples(e: &Experiment, b: &mut Vec<Block>) -> anyhow::Result<()> {
-    let set = pursuit_env::records::read_folder(&e.test())?;
-    let game = set.game.clone().validate()?;
+fn examples(e: &Experiment, r: &Results, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    let Some((set, game)) = &r.games else {
+        anyhow::bail!("no readable test games in {}", e.test().display())
+    };
     let dir = e.dir.join("examples");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut figs = Vec::new();
     for captured in [true, false] {
         if let Some(g) = set.games.iter().position(|r| r.outcome.captured == captured) {
             let record = &set.games[g];
-            let title = format!("{}, test game {g}: {}", e.name, record.outcome.describe(&game));
+            let title = format!("{}, test game {g}: {}", e.name, record.outcome.describe(game));
             let png = dir.join(format!("game-{g}.png"));
-            pursuit_analysis::render::render_game(&game, record, &title, &png, &png.with_extension("svg"))?;
-            figs.push((png, format!("Test game {g}: {}", record.outcome.describe(&game))));
+            pursuit_analysis::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
+            figs.push((png, format!("Test game {g}: {}", record.outcome.describe(game))));
         }
     }
     if !figs.is_empty() {
@@ -489,7 +492,12 @@ fn examples(e: &Experiment, b: &mut Vec<Block>) -> anyhow::Result<()> {
 }
 
 /// Fig. 14: games from identical starts with shared (E1) and individual (E2) reward.
-fn compare(e1: &Experiment, e2: &Experiment, out: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
+fn compare(
+    (e1, r1): (&Experiment, &Results),
+    (e2, r2): (&Experiment, &Results),
+    out: &Path,
+    b: &mut Vec<Block>,
+) -> anyhow::Result<()> {
     b.push(Block::Heading(
         2,
         "Shared against individual reward from identical starts (Fig. 14)".into(),
@@ -505,9 +513,7 @@ fn compare(e1: &Experiment, e2: &Experiment, out: &Path, b: &mut Vec<Block>) -> 
         by_game
     };
     let (l1, l2) = (lazy(e1), lazy(e2));
-    let (Ok(s1), Ok(s2)) =
-        (pursuit_env::records::read_folder(&e1.test()), pursuit_env::records::read_folder(&e2.test()))
-    else {
+    let (Some((s1, g1)), Some((s2, g2))) = (&r1.games, &r2.games) else {
         b.push(Block::Para("The test games of E1 or E2 are missing.".into()));
         return Ok(());
     };
@@ -529,10 +535,9 @@ fn compare(e1: &Experiment, e2: &Experiment, out: &Path, b: &mut Vec<Block>) -> 
         (0..n).filter(|g| l1.get(g) == Some(&true) && l2.get(g) != Some(&true)).take(2).collect();
     let dir = out.join("fig14");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let (g1, g2) = (s1.game.clone().validate()?, s2.game.clone().validate()?);
     for g in chosen {
         let mut pair = Vec::new();
-        for (tag, set, game) in [("shared", &s1, &g1), ("individual", &s2, &g2)] {
+        for (tag, set, game) in [("shared", s1, g1), ("individual", s2, g2)] {
             let record = &set.games[g];
             let title = format!("game {g}, {tag} reward: {}", record.outcome.describe(game));
             let png = dir.join(format!("game-{g}-{tag}.png"));
@@ -545,11 +550,10 @@ fn compare(e1: &Experiment, e2: &Experiment, out: &Path, b: &mut Vec<Block>) -> 
 }
 
 /// Representative games for the replay.
-fn replay_data(exps: &[Experiment]) -> anyhow::Result<Vec<Value>> {
+fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
     let mut out = Vec::new();
-    for (k, e) in exps.iter().enumerate() {
-        let Ok(set) = pursuit_env::records::read_folder(&e.test()) else { continue };
-        let game = set.game.clone().validate()?;
+    for (k, (e, r)) in exps.iter().zip(results).enumerate() {
+        let Some((set, game)) = &r.games else { continue };
         let a = e.test().join("analysis");
         let mut picks: Vec<(usize, String)> = Vec::new();
         if k == 0 || e.name.starts_with("e1") {
@@ -579,7 +583,7 @@ fn replay_data(exps: &[Experiment]) -> anyhow::Result<Vec<Value>> {
         picks.dedup_by_key(|p| p.0);
         for (g, what) in picks {
             let record = &set.games[g];
-            let l = pursuit_analysis::labels::label_game(&game, record, &e.scenario.analysis.labels);
+            let l = pursuit_analysis::labels::label_game(game, record, &e.scenario.analysis.labels);
             let game_labels: Vec<Vec<&str>> = (0..record.steps())
                 .map(|t| {
                     let mut step: Vec<&str> = l.actions[t].iter().map(|a| a.name()).collect();
@@ -602,9 +606,9 @@ fn replay_data(exps: &[Experiment]) -> anyhow::Result<Vec<Value>> {
                 "agents": (0..game.n_agents()).map(|a| game.agent_id(a)).collect::<Vec<_>>(),
                 "positions": positions,
                 "labels": game_labels,
-                "outcome": record.outcome.describe(&game),
+                "outcome": record.outcome.describe(game),
             }));
         }
     }
-    Ok(out)
+    out
 }
