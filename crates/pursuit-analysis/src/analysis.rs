@@ -75,6 +75,102 @@ impl Default for AnalysisConfig {
     }
 }
 
+/// A setting of [`AnalysisConfig`] that breaks its rule.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("analysis.{field} must be {rule} (got {value})")]
+pub struct AnalysisConfigError {
+    /// The field, e.g. `k_max`.
+    pub field: &'static str,
+    /// The rule, e.g. `1 to 100`.
+    pub rule: &'static str,
+    /// The value given.
+    pub value: String,
+}
+
+/// The largest accepted `k_max` and `k`.
+pub const MAX_K: usize = 100;
+/// The most games t-SNE embeds (`tsne_max_games`): the exact gradient holds an `n x n` matrix.
+pub const MAX_TSNE_GAMES: usize = 20_000;
+
+impl AnalysisConfig {
+    /// Checks every rule: counts within their ranges, finite thresholds, K at least 1.
+    pub fn check(&self) -> Result<(), AnalysisConfigError> {
+        let count = |field, value: usize, lo: usize, hi: usize, rule| {
+            if value < lo || value > hi {
+                return Err(AnalysisConfigError { field, rule, value: value.to_string() });
+            }
+            Ok(())
+        };
+        count("k_max", self.k_max, 1, MAX_K, "1 to 100")?;
+        if let Some(k) = self.k {
+            count("k", k, 1, MAX_K, "1 to 100 (or left out for the elbow's knee)")?;
+        }
+        count("restarts", self.restarts, 1, 1000, "1 to 1000")?;
+        count("gmm_restarts", self.gmm_restarts, 1, 1000, "1 to 1000")?;
+        count("pca_dims", self.pca_dims, 1, 1000, "1 to 1000")?;
+        count("tsne_max_games", self.tsne_max_games, 5, MAX_TSNE_GAMES, "5 to 20000")?;
+        count("panels_per_cluster", self.panels_per_cluster, 1, 100, "1 to 100")?;
+        let b = &self.behaviours;
+        for (field, value) in [
+            ("behaviours.serpentine_min", b.serpentine_min),
+            ("behaviours.parallel_min", b.parallel_min),
+            ("behaviours.vertical_min", b.vertical_min),
+            ("behaviours.ladder_run", b.ladder_run),
+            ("behaviours.shuttle_reversals", b.shuttle_reversals),
+            ("behaviours.confined_cells", b.confined_cells),
+            ("behaviours.confined_steps", b.confined_steps),
+        ] {
+            count(field, value, 1, usize::MAX, "at least 1")?;
+        }
+        let real = |field, value: f64, ok: bool, rule| {
+            if !ok || !value.is_finite() {
+                return Err(AnalysisConfigError { field, rule, value: value.to_string() });
+            }
+            Ok(())
+        };
+        real(
+            "outlier_std",
+            self.outlier_std,
+            (0.0..=100.0).contains(&self.outlier_std),
+            "a number from 0 to 100",
+        )?;
+        real(
+            "perplexity",
+            self.perplexity,
+            self.perplexity > 0.0 && self.perplexity <= 1000.0,
+            "a number above 0, at most 1000",
+        )?;
+        real(
+            "min_strategy_score",
+            self.min_strategy_score,
+            (0.0..=1.0).contains(&self.min_strategy_score),
+            "a number from 0 to 1",
+        )?;
+        Ok(())
+    }
+}
+
+impl AnalysisConfig {
+    /// An estimate (from above) of the bytes the analysis of `games` games of `game` takes: the
+    /// labels of every step, the feature matrix with its reduced copy, the K-means work and the
+    /// exact t-SNE's `n x n` matrices.
+    pub fn memory_bytes(&self, game: &Game, games: usize) -> u64 {
+        let (n, max) = (game.n_pursuers() as u64, u64::from(game.config().max_steps));
+        let games = games as u64;
+        let per_step = 8 * n + 5;
+        let dims = match self.features {
+            FeatureSet::Sequence => max * per_step,
+            FeatureSet::Histogram => per_step + 64,
+        };
+        let labels = games.saturating_mul(max * (n * 2 + 32));
+        let features = games.saturating_mul(dims).saturating_mul(8 * 3);
+        let kmeans = games.saturating_mul(8 * 16);
+        let t = games.min(self.tsne_max_games as u64);
+        let tsne = t.saturating_mul(t).saturating_mul(8 * 4);
+        labels.saturating_add(features).saturating_add(kmeans).saturating_add(tsne)
+    }
+}
+
 /// One row of the Table 3 equivalent.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BehaviourRow {
@@ -272,10 +368,10 @@ fn cluster_games(
     let chosen: Vec<usize> =
         (0..records.len()).filter(|&g| !config.captured_only || records[g].outcome.captured).collect();
     let k_max = config.k_max.max(1);
-    if chosen.len() < k_max.max(config.k.unwrap_or(1)) + 2 || chosen.len() < 10 {
+    let needed = (k_max.max(config.k.unwrap_or(1)) + 2).max(10);
+    if chosen.len() < needed {
         return Err(ClusterError::TooFew(format!(
-            "clustering needs at least {} games to cluster, got {}",
-            (k_max + 2).max(10),
+            "clustering needs at least {needed} games to cluster, got {}",
             chosen.len()
         )));
     }

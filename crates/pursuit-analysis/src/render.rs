@@ -28,6 +28,10 @@ pub fn agent_colour(game: &Game, agent: usize) -> RGBColor {
 /// Width and height of a rendering in pixels.
 pub const SIZE: (u32, u32) = (900, 720);
 
+/// The most cells drawn one by one; a larger view is drawn as the grid's outline and its
+/// obstacles.
+pub const MAX_CELLS: i64 = 40_000;
+
 /// One game of a set, with its title, as a [`Figure`].
 pub struct GameFigure<'a> {
     /// The rules.
@@ -104,10 +108,25 @@ pub fn draw<DB: DrawingBackend>(
         .draw()
         .map_err(e)?;
 
-    // Cells, obstacles and grid lines.
+    // Cells, obstacles and grid lines. A view of more than MAX_CELLS cells (a large grid, or
+    // agents far out on an open boundary) is drawn without per-cell lines, so the drawing
+    // stays bounded whatever the game.
     let grey = RGBColor(160, 160, 160);
     let line = RGBColor(215, 215, 215);
+    let cells = (i64::from(span) + 1).pow(2);
+    if cells > MAX_CELLS {
+        let grid = [(-0.5, -0.5), (f64::from(game.width()) - 0.5, f64::from(game.height()) - 0.5)];
+        chart.draw_series(std::iter::once(Rectangle::new(grid, ShapeStyle::from(&line)))).map_err(e)?;
+        for r in &game.config().obstacles {
+            let (x, y) = (f64::from(r.x), f64::from(r.y));
+            let rect = [(x - 0.5, y - 0.5), (x + f64::from(r.width) - 0.5, y + f64::from(r.height) - 0.5)];
+            chart.draw_series(std::iter::once(Rectangle::new(rect, grey.filled()))).map_err(e)?;
+        }
+    }
     for y in y0..=y1 {
+        if cells > MAX_CELLS {
+            break;
+        }
         for x in x0..=x1 {
             let p = Pos::new(x, y);
             let cell = [(f64::from(x) - 0.5, f64::from(y) - 0.5), (f64::from(x) + 0.5, f64::from(y) + 0.5)];

@@ -1,5 +1,9 @@
 //! The `pursuit` command line: one module per subcommand, each a thin layer that parses its
 //! arguments, calls the libraries and writes artefacts.
+//!
+//! Standard output is written only through [`say`], so that a closed pipe (`pursuit render G
+//! --ascii | head -1`) ends the command quietly instead of panicking (see `main.rs`).
+#![deny(clippy::print_stdout)]
 
 pub mod commands;
 pub mod players;
@@ -40,6 +44,21 @@ pub enum Command {
     Reproduce(commands::reproduce::Args),
     /// Measure a hot path.
     Bench(commands::bench::Args),
+}
+
+/// Writes `text` and a newline to standard output. A closed pipe gives an error whose root
+/// cause is [`std::io::ErrorKind::BrokenPipe`], on which the binary exits quietly.
+pub fn say(text: impl std::fmt::Display) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{text}").and_then(|()| out.flush()).map_err(anyhow::Error::from)
+}
+
+/// Whether `err` comes from writing to a closed standard output.
+pub fn is_closed_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Runs a parsed command line.

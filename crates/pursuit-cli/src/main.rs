@@ -1,13 +1,26 @@
 //! The `pursuit` binary: parse, run, and on failure print the whole error chain on one line and
-//! exit with status 2.
+//! exit with status 2. A closed standard output (`pursuit simulate ... | head -1`) ends the
+//! command quietly with status 0, as ripgrep does.
 
 use clap::Parser;
 
 fn main() {
     let cli = pursuit_cli::Cli::parse();
     if let Err(err) = pursuit_cli::run(cli) {
-        let chain: Vec<String> = err.chain().map(ToString::to_string).collect();
-        eprintln!("error: {}", chain.join(": ").replace('\n', " "));
+        if pursuit_cli::is_closed_pipe(&err) {
+            std::process::exit(0);
+        }
+        let mut chain: Vec<String> = Vec::new();
+        for cause in err.chain() {
+            let text = cause.to_string().replace('\n', " ");
+            // A context that already says everything its cause says (an OS error quoted in
+            // full by its context) is not repeated.
+            if chain.last().is_some_and(|last: &String| last.ends_with(&text)) {
+                continue;
+            }
+            chain.push(text);
+        }
+        eprintln!("error: {}", chain.join(": "));
         std::process::exit(2);
     }
 }

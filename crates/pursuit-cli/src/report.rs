@@ -40,12 +40,41 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// Inline markup of a text run: HTML-escaped, `**bold**` and `` `code` `` rendered.
+/// A path as the target of a link: relative, `/`-separated, and percent-encoded, so that
+/// spaces and other characters outside a URL's plain set keep the link working.
+pub fn url_path(path: &Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let mut out = String::new();
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            out.push(char::from(b));
+        } else {
+            let _ = write!(out, "%{b:02X}");
+        }
+    }
+    out
+}
+
+/// A Markdown link to `path` (relative to the report) showing `text`.
+pub fn link(text: &str, path: &Path) -> String {
+    format!("[{text}]({})", url_path(path))
+}
+
+/// Inline markup of a text run: HTML-escaped, `**bold**`, `` `code` `` and `[text](url)` links
+/// (as [`link`] writes them: the URL holds no spaces) rendered.
 fn inline(s: &str) -> String {
     let mut out = String::new();
     let (mut bold, mut code) = (false, false);
     let mut rest = escape(s);
     while !rest.is_empty() {
+        if !code
+            && rest.starts_with('[')
+            && let Some((text, url, len)) = parse_link(&rest)
+        {
+            let _ = write!(out, "<a href=\"{url}\">{text}</a>");
+            rest.drain(..len);
+            continue;
+        }
         if !code && rest.starts_with("**") {
             out.push_str(if bold { "</b>" } else { "<b>" });
             bold = !bold;
@@ -68,8 +97,19 @@ fn inline(s: &str) -> String {
     out
 }
 
+/// `[text](url)` at the start of `s` (escaped text): the text, the URL and the length taken.
+fn parse_link(s: &str) -> Option<(&str, &str, usize)> {
+    let close = s.find("](")?;
+    let text = &s[1..close];
+    let rest = &s[close + 2..];
+    let end = rest.find(')')?;
+    let url = &rest[..end];
+    let plain = !text.contains('[') && !url.is_empty() && !url.contains(char::is_whitespace);
+    plain.then_some((text, url, close + 2 + end + 1))
+}
+
 fn relative(path: &Path, base: &Path) -> String {
-    path.strip_prefix(base).unwrap_or(path).display().to_string()
+    url_path(path.strip_prefix(base).unwrap_or(path))
 }
 
 impl Doc {
@@ -202,7 +242,7 @@ mod tests {
             title: "T <1>".into(),
             blocks: vec![
                 Block::Heading(2, "Head".into(), "head".into()),
-                Block::Para("a **b** `c|d`".into()),
+                Block::Para(format!("a **b** `c|d` {}", link("the details", Path::new("my run/a (1).md")))),
                 Block::Table(vec!["x".into(), "y".into()], vec![vec!["1".into(), "a|b".into()]]),
                 Block::Figure(png.clone(), "cap".into()),
                 Block::Html("<div id=\"r\"></div>".into(), "see the HTML".into()),
@@ -211,10 +251,12 @@ mod tests {
         let md = doc.markdown(dir.path());
         assert!(md.contains("## Head") && md.contains("| 1 | a\\|b |") && md.contains("![cap](f.png)"));
         assert!(md.contains("see the HTML") && !md.contains("<div"));
+        assert!(md.contains("[the details](my%20run/a%20%281%29.md)"), "{md}");
         let html = doc.html("body{}", "let x = 1;").unwrap();
         assert!(html.contains("<title>T &lt;1&gt;</title>") && html.contains("<b>b</b> <code>c|d</code>"));
         assert!(html.contains("data:image/png;base64,iVBORw==") && html.contains("<div id=\"r\"></div>"));
         assert!(html.contains("<a href=\"#head\">Head</a>") && html.contains("<script>let x = 1;</script>"));
+        assert!(html.contains("<a href=\"my%20run/a%20%281%29.md\">the details</a>"), "{html}");
         // A missing figure is an error naming the file.
         let bad =
             Doc { title: "t".into(), blocks: vec![Block::Figure(dir.path().join("no.png"), "c".into())] };

@@ -89,7 +89,7 @@ fn simulate_output_does_not_depend_on_the_thread_count() {
         files.sort();
         folders.push(files);
     }
-    assert_eq!(folders[0].len(), 6);
+    assert_eq!(folders[0].len(), 7, "six tables and files, and the marker");
     assert_eq!(folders[0], folders[1]);
 }
 
@@ -195,7 +195,8 @@ fn every_scenario_file_loads() {
     let mut n = 0;
     for entry in fs::read_dir(root().join("configs")).unwrap() {
         let p = entry.unwrap().path();
-        let (scenario, _) = pursuit_cli::scenario::Scenario::load(&p, &[])
+        let uses = pursuit_cli::scenario::Uses { command: "test", game: true, analysis: true, train: true };
+        let (scenario, _) = pursuit_cli::scenario::Scenario::load(&p, &[], uses)
             .unwrap_or_else(|e| panic!("{}: {e:#}", p.display()));
         let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
         assert_eq!(scenario.name, stem, "the name field matches the file name");

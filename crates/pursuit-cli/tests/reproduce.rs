@@ -14,11 +14,15 @@ fn suite(dir: &Path) -> PathBuf {
     let configs = dir.join("configs");
     std::fs::create_dir_all(&configs).unwrap();
     let tiny = std::fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
-    std::fs::write(configs.join("e1-tiny.toml"), tiny.replace("name = \"tiny\"", "name = \"e1-tiny\""))
-        .unwrap();
+    // The [paper] tables name the experiment each file plays (E1, E2): the report takes the
+    // role from there and from the game, never from the file name.
+    let e1 = tiny.replace("name = \"tiny\"", "name = \"e1-tiny\"")
+        + "\n[paper]\nexperiment = \"E1\"\nsuccess = 0.999\nk = 4\nlazy = \"present\"\n";
+    std::fs::write(configs.join("e1-tiny.toml"), e1).unwrap();
     let e2 = tiny
         .replace("name = \"tiny\"", "name = \"e2-tiny\"")
-        .replace("[game]", "[game]\nreward_mode = \"individual\"");
+        .replace("[game]", "[game]\nreward_mode = \"individual\"")
+        + "\n[paper]\nexperiment = \"E2\"\nlazy = \"disappear\"\n";
     std::fs::write(configs.join("e2-tiny.toml"), e2).unwrap();
     configs
 }
@@ -36,7 +40,8 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
     let configs = suite(dir.path());
     let out = dir.path().join("out");
     let run = out.join("e1-tiny/run");
-    // Start, and kill the process once the first training has written a checkpoint.
+    // Start, and kill the process once the first training is past its first periodic
+    // checkpoint (every 100 episodes), so that rows past it must be cut on resuming.
     let mut child = Command::new(env!("CARGO_BIN_EXE_pursuit"))
         .args(args(&configs, &out, "4000"))
         .current_dir(root())
@@ -45,8 +50,9 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while !run.join("checkpoint.safetensors").exists() {
-        assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint after a minute");
+    let rows = || std::fs::read_to_string(run.join("metrics.csv")).map_or(0, |t| t.lines().count());
+    while rows() < 160 {
+        assert!(t0.elapsed() < Duration::from_secs(60), "not 160 episodes after a minute");
         std::thread::sleep(Duration::from_millis(2));
     }
     child.kill().unwrap();
@@ -66,8 +72,10 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
         numbers.len() >= 4000 && numbers.iter().zip(1..).all(|(&n, k)| n == k),
         "episodes 1..N once each"
     );
-    let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
-    assert!(!summary.contains("\"resumed_at\": 0"), "the run was resumed: {summary}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    let resumed = summary["resumed_at"].as_u64().unwrap();
+    assert!(resumed >= 100 && resumed.is_multiple_of(100), "resumed from a periodic checkpoint: {summary}");
 
     // Every step's output and both reports.
     for e in ["e1-tiny", "e2-tiny"] {

@@ -131,7 +131,8 @@ fn a_corrupted_or_mismatched_run_is_refused() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("needs 8 to 5"),
+        String::from_utf8_lossy(&out.stderr)
+            .contains("trained on another game: game.n_pursuers is 2 there and 3 here"),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );

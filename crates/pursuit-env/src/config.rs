@@ -13,6 +13,26 @@ use thiserror::Error;
 /// within memory.
 pub const MAX_SIDE: u32 = 4096;
 
+/// The largest accepted speed (cells per step): a move never needs to cross more than the grid,
+/// and with [`MAX_STEPS`] rounds even an agent on an open boundary stays far inside `i32`
+/// coordinates.
+pub const MAX_SPEED: u32 = MAX_SIDE;
+
+/// The largest accepted `max_steps`: a game record holds every round, so this bounds its size
+/// (and, with [`MAX_SPEED`], how far an agent can travel: under 5 x 10^7 cells).
+pub const MAX_STEPS: u32 = 10_000;
+
+/// The most pursuers accepted: observations and critic inputs grow with the square of the
+/// agent count.
+pub const MAX_PURSUERS: u32 = 64;
+
+/// The most obstacles accepted.
+pub const MAX_OBSTACLES: usize = 1024;
+
+/// The largest magnitude accepted for `rho` and `d_l`: rewards stay far from `f32` overflow
+/// when summed over a game and discounted by the critics.
+pub const MAX_REWARD: f32 = 1e6;
+
 /// How the pursuers' terminal reward is shared (Eq. 14 versus Eq. 34).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -77,26 +97,27 @@ pub struct GameConfig {
     pub width: u32,
     /// Number of rows, `y in 0..height`. Default 10. At least 2.
     pub height: u32,
-    /// Number of pursuers. Default 2 (the paper's case). At least 1.
+    /// Number of pursuers. Default 2 (the paper's case). 1 to 64.
     pub n_pursuers: u32,
-    /// Cells a pursuer moves per step, `u_P^max` of Eq. 2. Default 1. At least 1.
+    /// Cells a pursuer moves per step, `u_P^max` of Eq. 2. Default 1. 1 to 4096.
     pub pursuer_speed: u32,
-    /// Cells the evader moves per step, `u_E^max` of Eq. 3. Default 1. At least 1.
+    /// Cells the evader moves per step, `u_E^max` of Eq. 3. Default 1. 1 to 4096.
     pub evader_speed: u32,
     /// Which sides are walls: `bounded` (default), `semi` (left and bottom) or `free`.
     pub boundary: Boundary,
-    /// Rectangles of blocked cells, inside the grid. Default none.
+    /// Rectangles of blocked cells, inside the grid; at most 1024, covering at most four times
+    /// the grid's cells in all. Default none.
     pub obstacles: Vec<Rect>,
     /// The evader is captured when a pursuer is within this L1 distance (`r_s` of Eq. 4).
     /// Default 1.
     pub capture_radius: u32,
-    /// Maximum number of rounds `N`; a game not captured by then ends. Default 50. At least 1.
+    /// Maximum number of rounds `N`; a game not captured by then ends. Default 50. 1 to 10,000.
     pub max_steps: u32,
     /// `shared` (Eq. 14, default) or `individual` (Eq. 34) terminal reward for the pursuers.
     pub reward_mode: RewardMode,
-    /// Magnitude of the per-step time reward `rho` (Eqs. 12-13). Default 1.
+    /// Magnitude of the per-step time reward `rho` (Eqs. 12-13). Default 1. 0 to 10^6.
     pub rho: f32,
-    /// Magnitude of the terminal reward `D_L` (Eqs. 14-15, 34). Default 100.
+    /// Magnitude of the terminal reward `D_L` (Eqs. 14-15, 34). Default 100. 0 to 10^6.
     pub d_l: f32,
     /// Explicit initial positions; when absent every game draws a random start (SPEC section 1).
     pub start: Option<StartConfig>,
@@ -157,23 +178,40 @@ pub enum ConfigError {
     /// No pursuer.
     #[error("game.n_pursuers must be at least 1 (got 0)")]
     NoPursuers,
+    /// More pursuers than [`MAX_PURSUERS`].
+    #[error("game.n_pursuers must be at most {MAX_PURSUERS} (got {0})")]
+    TooManyPursuers(u32),
     /// A speed of 0.
     #[error("{field} must be at least 1 cell per step (got 0)")]
     ZeroSpeed {
         /// `game.pursuer_speed` or `game.evader_speed`.
         field: &'static str,
     },
+    /// A speed above [`MAX_SPEED`].
+    #[error("{field} must be at most {MAX_SPEED} cells per step (got {value})")]
+    SpeedTooLarge {
+        /// `game.pursuer_speed` or `game.evader_speed`.
+        field: &'static str,
+        /// The value given.
+        value: u32,
+    },
     /// `max_steps` of 0.
     #[error("game.max_steps must be at least 1 (got 0)")]
     ZeroMaxSteps,
-    /// `rho` or `d_l` is NaN or infinite.
-    #[error("{field} must be a finite number (got {value})")]
-    NotFinite {
+    /// `max_steps` above [`MAX_STEPS`].
+    #[error("game.max_steps must be at most {MAX_STEPS} (got {0})")]
+    TooManySteps(u32),
+    /// `rho` or `d_l` is NaN, infinite, negative or above [`MAX_REWARD`].
+    #[error("{field} must be a number from 0 to 1e6 (got {})", reward_text(*value))]
+    BadReward {
         /// `game.rho` or `game.d_l`.
         field: &'static str,
         /// The value given.
         value: f32,
     },
+    /// More obstacles than [`MAX_OBSTACLES`], or obstacles covering far more than the grid.
+    #[error("game.obstacles: {0}")]
+    TooManyObstacles(String),
     /// An obstacle with no cells.
     #[error("game.obstacles[{index}] must have width and height of at least 1 (got {width} x {height})")]
     EmptyObstacle {
@@ -237,6 +275,19 @@ pub enum ConfigError {
     /// `start` is inconsistent with the rest of the configuration.
     #[error("game.start {0}")]
     BadStart(#[from] StartError),
+}
+
+/// A reward value in words: an infinity read from a file came from a number too large for a
+/// 32-bit float.
+fn reward_text(value: f32) -> String {
+    if value.is_infinite() {
+        format!(
+            "{}: beyond the range of a 32-bit float",
+            if value > 0.0 { "a number above 3.4e38" } else { "a number below -3.4e38" }
+        )
+    } else {
+        value.to_string()
+    }
 }
 
 /// Why a set of initial positions is not a valid start.

@@ -3,7 +3,10 @@
 //! The state is a plain value and randomness is an argument: [`Game::reset`] draws a start from
 //! the caller's generator, [`Game::step`] is a pure function of the state and the joint move.
 
-use crate::config::{ConfigError, GameConfig, MAX_SIDE, RewardMode, StartError};
+use crate::config::{
+    ConfigError, GameConfig, MAX_OBSTACLES, MAX_PURSUERS, MAX_REWARD, MAX_SIDE, MAX_SPEED, MAX_STEPS,
+    RewardMode, StartError,
+};
 use crate::geometry::{Boundary, Move, Pos};
 use rand::Rng;
 
@@ -144,22 +147,47 @@ impl Game {
         if config.n_pursuers == 0 {
             return Err(ConfigError::NoPursuers);
         }
+        if config.n_pursuers > MAX_PURSUERS {
+            return Err(ConfigError::TooManyPursuers(config.n_pursuers));
+        }
         for (field, value) in
             [("game.pursuer_speed", config.pursuer_speed), ("game.evader_speed", config.evader_speed)]
         {
             if value == 0 {
                 return Err(ConfigError::ZeroSpeed { field });
             }
+            if value > MAX_SPEED {
+                return Err(ConfigError::SpeedTooLarge { field, value });
+            }
         }
         if config.max_steps == 0 {
             return Err(ConfigError::ZeroMaxSteps);
         }
+        if config.max_steps > MAX_STEPS {
+            return Err(ConfigError::TooManySteps(config.max_steps));
+        }
         for (field, value) in [("game.rho", config.rho), ("game.d_l", config.d_l)] {
-            if !value.is_finite() {
-                return Err(ConfigError::NotFinite { field, value });
+            if !(0.0..=MAX_REWARD).contains(&value) {
+                return Err(ConfigError::BadReward { field, value });
             }
         }
         let (width, height) = (config.width as i32, config.height as i32);
+        let cells = u64::from(config.width) * u64::from(config.height);
+        if config.obstacles.len() > MAX_OBSTACLES {
+            return Err(ConfigError::TooManyObstacles(format!(
+                "at most {MAX_OBSTACLES} rectangles (got {})",
+                config.obstacles.len()
+            )));
+        }
+        let area = config
+            .obstacles
+            .iter()
+            .fold(0u64, |a, r| a.saturating_add(u64::from(r.width) * u64::from(r.height)));
+        if area > 4 * cells {
+            return Err(ConfigError::TooManyObstacles(format!(
+                "the rectangles cover {area} cells in all, more than four times the grid's {cells}"
+            )));
+        }
         let mut blocked = vec![false; (width * height) as usize];
         for (index, r) in config.obstacles.iter().enumerate() {
             if r.width == 0 || r.height == 0 {

@@ -71,14 +71,14 @@
 //! | field | default | rule |
 //! |---|---|---|
 //! | `width`, `height` | 10, 10 | 2 ..= 4096 |
-//! | `n_pursuers` | 2 | at least 1 |
-//! | `pursuer_speed`, `evader_speed` | 1, 1 | at least 1 |
+//! | `n_pursuers` | 2 | 1 ..= 64 |
+//! | `pursuer_speed`, `evader_speed` | 1, 1 | 1 ..= 4096 |
 //! | `boundary` | `bounded` | `bounded`, `semi`, `free` |
-//! | `obstacles` | none | inside the grid, not on the evader's start cells, enough free cells left |
+//! | `obstacles` | none | inside the grid, not on the evader's start cells, enough free cells left; at most 1024, covering at most 4 x the grid's cells in all |
 //! | `capture_radius` | 1 | a valid start must exist from every evader start cell |
-//! | `max_steps` | 50 | at least 1 |
+//! | `max_steps` | 50 | 1 ..= 10,000 |
 //! | `reward_mode` | `shared` | `shared`, `individual` |
-//! | `rho`, `d_l` | 1, 100 | finite |
+//! | `rho`, `d_l` | 1, 100 | 0 ..= 10^6 (magnitudes: the signs come from the table above) |
 //! | `start` | random | valid positions: free cells, distinct, no pursuer within the radius |
 //!
 //! ## Seeds
@@ -107,12 +107,14 @@
 //! # Ok::<(), pursuit_env::ConfigError>(())
 //! ```
 
-pub mod atomic;
 pub mod bench;
 pub mod config;
+pub mod files;
 pub mod game;
 pub mod geometry;
+pub mod limits;
 pub mod load;
+pub mod output;
 pub mod play;
 pub mod players;
 pub mod record;
@@ -122,7 +124,7 @@ pub mod seed;
 pub use config::{ConfigError, GameConfig, Rect, RewardMode, StartConfig, StartError};
 pub use game::{CaptureLocation, Game, Role, State, Status};
 pub use geometry::{Boundary, Move, Pos};
-pub use play::{play, play_from, simulate};
+pub use play::{play, play_from, simulate, simulate_range};
 pub use players::{PlayerSpec, Policy, Side};
 pub use record::{GameRecord, Outcome};
 pub use records::{RecordError, RecordSet, RunInfo, Summary};

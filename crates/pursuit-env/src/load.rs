@@ -50,7 +50,8 @@ pub enum LoadError {
 /// (`12`, `true`, `"semi"`, `[1, 2]`, `{ x = 1 }`), or taken as a bare string if it is not one
 /// (`--set game.boundary=semi`).
 pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), LoadError> {
-    let err = |reason: &str| LoadError::Override { arg: arg.to_owned(), reason: reason.to_owned() };
+    let err =
+        |reason: &str| LoadError::Override { arg: crate::records::short(arg), reason: reason.to_owned() };
     let (path, raw) = arg.split_once('=').ok_or_else(|| err("expected path.to.field=value"))?;
     let path = path.trim();
     if path.is_empty() || path.split('.').any(|k| k.trim().is_empty()) {
@@ -80,7 +81,8 @@ pub fn from_table<T: DeserializeOwned>(table: toml::Table, source: &str) -> Resu
     let value = toml::Value::Table(table);
     serde_path_to_error::deserialize(value).map_err(|e| {
         let field = e.path().to_string();
-        LoadError::Field { origin: source.to_owned(), field, message: e.into_inner().to_string() }
+        let message = crate::records::short(&e.into_inner().to_string());
+        LoadError::Field { origin: source.to_owned(), field, message }
     })
 }
 
@@ -88,7 +90,7 @@ pub fn from_table<T: DeserializeOwned>(table: toml::Table, source: &str) -> Resu
 pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String]) -> Result<T, LoadError> {
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| LoadError::Syntax {
         path: source.to_owned(),
-        message: e.message().to_owned()
+        message: crate::records::short(e.message().trim())
             + &e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default(),
     })?;
     for arg in overrides {
@@ -102,11 +104,65 @@ pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String
     from_table(table, &name)
 }
 
-/// Reads the TOML file `path`, applies `overrides`, and deserialises.
+/// Reads the TOML file `path` (at most [`crate::files::CONFIG_LIMIT`] bytes), applies
+/// `overrides`, and deserialises.
 pub fn load<T: DeserializeOwned>(path: &Path, overrides: &[String]) -> Result<T, LoadError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
+    let text = crate::files::read_text(path, crate::files::CONFIG_LIMIT)
+        .map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
     parse(&text, path, overrides)
+}
+
+/// The first setting in which two configurations differ, as `(path, first value, second
+/// value)`, comparing their serialised forms field by field in order: `game.width`, `6`, `5`.
+/// `None` when they are equal. Values are shown as JSON, shortened.
+pub fn first_difference<T: serde::Serialize>(a: &T, b: &T, prefix: &str) -> Option<(String, String, String)> {
+    let (a, b) = (serde_json::to_value(a).ok()?, serde_json::to_value(b).ok()?);
+    diff_values(&a, &b, prefix)
+}
+
+/// [`first_difference`] on JSON values.
+pub fn diff_values(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+) -> Option<(String, String, String)> {
+    use serde_json::Value;
+    let join = |k: &str| if path.is_empty() { k.to_owned() } else { format!("{path}.{k}") };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, v) in x {
+                match y.get(k) {
+                    Some(w) => {
+                        if let Some(d) = diff_values(v, w, &join(k)) {
+                            return Some(d);
+                        }
+                    }
+                    None => return Some((join(k), show(v), "(absent)".into())),
+                }
+            }
+            y.iter().find(|(k, _)| !x.contains_key(*k)).map(|(k, w)| (join(k), "(absent)".into(), show(w)))
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            x.iter().zip(y).enumerate().find_map(|(i, (v, w))| diff_values(v, w, &format!("{path}[{i}]")))
+        }
+        _ if a == b => None,
+        _ => Some((path.to_owned(), show(a), show(b))),
+    }
+}
+
+fn show(v: &serde_json::Value) -> String {
+    crate::records::short(&v.to_string())
+}
+
+/// A 64-bit FNV-1a hash of `bytes`, as 16 hex digits: a stable fingerprint of a configuration
+/// (its canonical JSON) or of a file's content, for telling whether it changed.
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 #[cfg(test)]
@@ -157,6 +213,22 @@ mod tests {
         }
         let err = parse_with("[game]\nwidth = 8\n", &["game.width.x=1"]).unwrap_err().to_string();
         assert!(err.contains("game.width is not a table"), "{err}");
+    }
+
+    #[test]
+    fn the_first_difference_is_named() {
+        let a = GameConfig::default();
+        let b = GameConfig {
+            height: 6,
+            obstacles: vec![crate::Rect { x: 0, y: 0, width: 1, height: 1 }],
+            ..a.clone()
+        };
+        assert_eq!(first_difference(&a, &a, "game"), None);
+        assert_eq!(first_difference(&a, &b, "game"), Some(("game.height".into(), "10".into(), "6".into())));
+        let c = GameConfig { obstacles: b.obstacles.clone(), ..a.clone() };
+        assert_eq!(first_difference(&a, &c, "game").unwrap().0, "game.obstacles");
+        assert_ne!(fingerprint(b"a"), fingerprint(b"b"));
+        assert_eq!(fingerprint(b""), "cbf29ce484222325");
     }
 
     #[test]

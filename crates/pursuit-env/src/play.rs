@@ -58,7 +58,21 @@ pub fn simulate(
     seed: u64,
     on_game: &(dyn Fn() + Sync),
 ) -> Vec<GameRecord> {
-    (0..games)
+    simulate_range(game, pursuers, evader, 0..games, seed, on_game)
+}
+
+/// Games `range` of the set [`simulate`] plays (game `g` has seed [`game_seed`]`(seed, g)`
+/// whatever the range), so a large set can be played and written in batches with the same
+/// result as in one go.
+pub fn simulate_range(
+    game: &Game,
+    pursuers: &dyn Policy,
+    evader: &dyn Policy,
+    range: std::ops::Range<usize>,
+    seed: u64,
+    on_game: &(dyn Fn() + Sync),
+) -> Vec<GameRecord> {
+    range
         .into_par_iter()
         .map(|g| {
             let record =

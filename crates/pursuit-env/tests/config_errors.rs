@@ -57,9 +57,32 @@ fn max_steps_zero_is_refused() {
 }
 
 #[test]
-fn non_finite_rewards_are_refused() {
-    says(&err(GameConfig { rho: f32::NAN, ..Default::default() }), &["game.rho", "finite"]);
-    says(&err(GameConfig { d_l: f32::INFINITY, ..Default::default() }), &["game.d_l", "finite"]);
+fn rewards_that_are_not_finite_magnitudes_are_refused() {
+    says(&err(GameConfig { rho: f32::NAN, ..Default::default() }), &["game.rho", "from 0 to 1e6", "NaN"]);
+    says(
+        &err(GameConfig { d_l: f32::INFINITY, ..Default::default() }),
+        &["game.d_l", "above 3.4e38", "32-bit float"],
+    );
+    says(&err(GameConfig { rho: -1.0, ..Default::default() }), &["game.rho", "from 0 to 1e6", "-1"]);
+    says(&err(GameConfig { d_l: 2e6, ..Default::default() }), &["game.d_l", "2000000"]);
+    assert!(GameConfig { rho: 0.0, d_l: 1e6, ..Default::default() }.validate().is_ok());
+}
+
+#[test]
+fn sizes_beyond_their_limits_are_refused() {
+    // An evader this fast on a free boundary overflowed i32 positions before.
+    let e = err(GameConfig { evader_speed: 1_500_000_000, boundary: Boundary::Free, ..Default::default() });
+    says(&e, &["game.evader_speed", "at most 4096", "1500000000"]);
+    says(&err(GameConfig { pursuer_speed: u32::MAX, ..Default::default() }), &["game.pursuer_speed", "4096"]);
+    says(&err(GameConfig { max_steps: 10_001, ..Default::default() }), &["game.max_steps", "at most 10000"]);
+    says(&err(GameConfig { n_pursuers: 65, ..Default::default() }), &["game.n_pursuers", "at most 64"]);
+    let many = vec![Rect { x: 0, y: 0, width: 1, height: 1 }; 1025];
+    says(&err(GameConfig { obstacles: many, ..Default::default() }), &["game.obstacles", "at most 1024"]);
+    let big = vec![Rect { x: 0, y: 0, width: 10, height: 4 }; 11];
+    says(&err(GameConfig { obstacles: big, ..Default::default() }), &["game.obstacles", "440 cells", "100"]);
+    let fast =
+        GameConfig { evader_speed: 4096, max_steps: 10_000, boundary: Boundary::Free, ..Default::default() };
+    assert!(fast.validate().is_ok(), "the limits themselves are accepted");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Game records as folders: round trips, Parquet, determinism across thread counts, golden
 //! files, and a reader that refuses truncated or inconsistent folders.
 
+use pursuit_env::output::OutputError;
 use pursuit_env::players::{GreedyPursuers, RandomPlayer};
 use pursuit_env::records::{
     WriteOptions, read_folder, read_games_parquet, read_trajectories_parquet, write_folder,
@@ -39,6 +40,7 @@ fn folder_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| !p.ends_with(pursuit_env::output::MARKER))
         .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), fs::read(&p).unwrap()))
         .collect();
     files.sort();
@@ -111,7 +113,7 @@ fn golden_games_of_the_tiny_game() {
         let set = play_set(&tiny_config(), pursuers, evader, 4, seed);
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("g");
-        write_folder(&out, &set, WriteOptions { overwrite: false, parquet: false }).unwrap();
+        write_folder(&out, &set, WriteOptions { parquet: false, ..WriteOptions::default() }).unwrap();
         let name = format!("tiny-{pursuers}-{evader}-{seed}");
         for file in ["trajectories.csv", "games.csv", "summary.json", "config.toml"] {
             let got = fs::read_to_string(out.join(file)).unwrap();
@@ -134,9 +136,9 @@ fn writing_over_an_existing_folder_needs_overwrite() {
     let out = dir.path().join("g");
     write(&set, &out);
     let again = write_folder(&out, &set, WriteOptions::default());
-    assert!(matches!(again, Err(RecordError::AlreadyExists(_))));
+    assert!(matches!(again, Err(RecordError::Output(OutputError::AlreadyExists(_)))));
     let bigger = play_set(&tiny_config(), "greedy", "random", 7, 1);
-    write_folder(&out, &bigger, WriteOptions { overwrite: true, parquet: true }).unwrap();
+    write_folder(&out, &bigger, WriteOptions { overwrite: true, ..WriteOptions::default() }).unwrap();
     assert_eq!(read_folder(&out).unwrap().games.len(), 7);
     assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary folder left");
 }

@@ -14,10 +14,14 @@ use crate::mlp::Mlp;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+
 use thiserror::Error;
 
 /// The format tag written into every file.
 pub const FORMAT: &str = "pursuit-weights-1";
+
+/// The largest weights or checkpoint file read: 64 GiB (a checkpoint holds the replay buffer).
+const FILE_LIMIT: u64 = 64 << 30;
 
 /// Why a file could not be saved or loaded.
 #[derive(Debug, Error)]
@@ -95,11 +99,8 @@ impl Writer {
         let buf = safetensors::tensor::serialize(views, Some(info)).map_err(|e| {
             CheckpointError::Corrupt { path: path.display().to_string(), reason: e.to_string() }
         })?;
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
-        std::fs::write(&tmp, buf).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        // A temporary name of this process's own (`.NAME.tmp-PID`), renamed into place.
+        pursuit_env::files::write_file(path, buf).map_err(io)
     }
 }
 
@@ -113,7 +114,7 @@ pub struct Reader {
 impl Reader {
     /// Reads `path` and checks that it is safetensors with our format tag.
     pub fn open(path: &Path) -> Result<Self, CheckpointError> {
-        let buf = std::fs::read(path)
+        let buf = pursuit_env::files::read_bytes(path, FILE_LIMIT)
             .map_err(|source| CheckpointError::Io { path: path.display().to_string(), source })?;
         let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
         let (_, metadata) = SafeTensors::read_metadata(&buf).map_err(|e| corrupt(e.to_string()))?;
@@ -205,13 +206,13 @@ impl Reader {
     }
 }
 
-/// Saves named networks to `path` atomically.
-pub fn save(path: &Path, nets: &[(String, &Mlp)]) -> Result<(), CheckpointError> {
+/// Saves named networks to `path` atomically, with `extra`'s fields in the header.
+pub fn save(path: &Path, nets: &[(String, &Mlp)], extra: serde_json::Value) -> Result<(), CheckpointError> {
     let mut w = Writer::default();
     for (name, net) in nets {
         w.network(name, net);
     }
-    w.save(path, serde_json::json!({}))
+    w.save(path, extra)
 }
 
 /// Loads `count` networks `prefix.0`, `prefix.1`, ... from `path`, checking that each takes
@@ -224,6 +225,17 @@ pub fn load(
     outputs: usize,
 ) -> Result<Vec<Mlp>, CheckpointError> {
     let r = Reader::open(path)?;
+    load_from(&r, prefix, count, inputs, outputs)
+}
+
+/// [`load`] from a file already open.
+pub fn load_from(
+    r: &Reader,
+    prefix: &str,
+    count: usize,
+    inputs: usize,
+    outputs: usize,
+) -> Result<Vec<Mlp>, CheckpointError> {
     (0..count).map(|i| r.network(&format!("{prefix}.{i}"), inputs, outputs)).collect()
 }
 
@@ -239,7 +251,8 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pursuit-ckpt-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("w.safetensors");
-        save(&path, &[("actor.0".into(), &nets[0]), ("actor.1".into(), &nets[1])]).unwrap();
+        save(&path, &[("actor.0".into(), &nets[0]), ("actor.1".into(), &nets[1])], serde_json::json!({}))
+            .unwrap();
         assert_eq!(load(&path, "actor", 2, 6, 5).unwrap(), nets.to_vec());
         // Another game's inputs.
         let err = load(&path, "actor", 2, 8, 5).unwrap_err().to_string();

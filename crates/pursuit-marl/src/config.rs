@@ -104,7 +104,35 @@ pub enum TrainConfigError {
         /// Batch size.
         batch: usize,
     },
+    /// The warm-up can never end: the buffer holds fewer transitions.
+    #[error("train.warmup ({warmup}) must not exceed train.buffer ({buffer}): updates would never start")]
+    WarmupBeyondBuffer {
+        /// Warm-up transitions.
+        warmup: usize,
+        /// Buffer size.
+        buffer: usize,
+    },
+    /// A size above its limit.
+    #[error("train.{field} must be at most {limit} (got {value})")]
+    TooLarge {
+        /// The field.
+        field: &'static str,
+        /// The limit.
+        limit: usize,
+        /// The value given.
+        value: usize,
+    },
+    /// The whole training state would not fit in memory.
+    #[error(transparent)]
+    Memory(#[from] pursuit_env::limits::TooLarge),
 }
+
+/// The largest accepted `train.hidden`.
+pub const MAX_HIDDEN: usize = 8192;
+/// The largest accepted `train.batch`.
+pub const MAX_BATCH: usize = 1 << 20;
+/// The largest accepted `train.n_envs`.
+pub const MAX_ENVS: usize = 1 << 16;
 
 impl TrainConfig {
     /// Checks every rule.
@@ -135,9 +163,58 @@ impl TrainConfig {
                 return Err(TrainConfigError::OutOfRange { field, range, value });
             }
         }
+        for (field, limit, value) in [
+            ("hidden", MAX_HIDDEN, self.hidden),
+            ("batch", MAX_BATCH, self.batch),
+            ("n_envs", MAX_ENVS, self.n_envs),
+        ] {
+            if value > limit {
+                return Err(TrainConfigError::TooLarge { field, limit, value });
+            }
+        }
         if self.buffer < self.batch {
             return Err(TrainConfigError::BufferTooSmall { buffer: self.buffer, batch: self.batch });
         }
+        if self.warmup > self.buffer {
+            return Err(TrainConfigError::WarmupBeyondBuffer { warmup: self.warmup, buffer: self.buffer });
+        }
         Ok(())
+    }
+
+    /// Checks every rule, and that the whole training state for `game` fits the machine's
+    /// memory budget ([`pursuit_env::limits`]).
+    pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
+        self.check()?;
+        let needs = self.memory_bytes(game);
+        let what = format!(
+            "training with train.buffer = {}, train.hidden = {}, train.batch = {} on this game",
+            self.buffer, self.hidden, self.batch
+        );
+        pursuit_env::limits::check_memory(what, needs, "lower train.buffer, train.hidden or train.batch")?;
+        Ok(())
+    }
+
+    /// An estimate (from above) of the bytes the training state takes for `game`: the replay
+    /// buffer, every network with its target, Adam moments and gradients, and the update's
+    /// work space.
+    pub fn memory_bytes(&self, game: &pursuit_env::Game) -> u64 {
+        let (n, od, sd) = (game.n_agents() as u64, game.obs_dim() as u64, game.state_dim() as u64);
+        let (h, b, buf) = (self.hidden as u64, self.batch as u64, self.buffer as u64);
+        let actions = crate::ACTIONS as u64;
+        let critic_in = sd + actions * n;
+        // Transition: state and next state (f32), a reward per agent (f32), done (f32), an
+        // action index per agent (u8).
+        let replay = buf.saturating_mul(4 * (2 * sd + n + 1) + n);
+        let actor = od * h + h + h * h + h + h * actions + actions;
+        let critic = critic_in * h + h + h * h + h + h + 1;
+        // Weights, target, two Adam moments, gradients of two row blocks, a spare copy.
+        let params = n.saturating_mul((actor + critic).saturating_mul(7 * 4));
+        // Activations and deltas of every layer for the critic, its target and the actors on
+        // a batch, twice over for the row blocks; and the batch itself.
+        let layers = critic_in + 2 * h + 1 + od + 2 * h + actions;
+        let work = n.saturating_mul(b.saturating_mul(layers * 2 * 4 * 4));
+        let batch = b.saturating_mul(4 * (2 * sd + 2 * actions * n + n + 1));
+        let envs = (self.n_envs as u64).saturating_mul(4 * (sd + 4 * n) + 64);
+        replay.saturating_add(params).saturating_add(work).saturating_add(batch).saturating_add(envs)
     }
 }

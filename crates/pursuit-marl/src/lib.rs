@@ -23,3 +23,7 @@ pub mod replay;
 pub mod run;
 pub mod state;
 pub mod trainer;
+
+/// Actions per agent: the game's moves (`stay`, `up`, `down`, `left`, `right`); every actor has
+/// this many logits and every one-hot action this many columns.
+pub const ACTIONS: usize = pursuit_env::Move::ALL.len();

@@ -13,15 +13,16 @@
 //! them back to those lengths, so a run killed at any point continues from its last checkpoint
 //! and ends with the same bytes as one never interrupted.
 
+use crate::ACTIONS;
 use crate::agent::UpdateStats;
 use crate::checkpoint::{self, CheckpointError};
 use crate::config::TrainConfig;
 use crate::mlp::Mlp;
 use crate::trainer::{Episode, Trainer};
-use pursuit_env::Game;
+use pursuit_env::{Game, GameConfig};
 use serde_json::{Value, json};
 use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Read, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -36,19 +37,46 @@ pub fn checkpoint_path(dir: &Path) -> PathBuf {
     dir.join("checkpoint.safetensors")
 }
 
-/// Saves every agent's actor and critic into `dir/weights.safetensors`.
+/// Saves every agent's actor and critic into `dir/weights.safetensors`, with the game they
+/// were trained on in the header (`game`, the resolved `GameConfig`).
 pub fn save_weights(dir: &Path, trainer: &Trainer) -> Result<(), CheckpointError> {
     let mut nets: Vec<(String, &Mlp)> = Vec::new();
     for (i, a) in trainer.agents.iter().enumerate() {
         nets.push((format!("actor.{i}"), &a.actor));
         nets.push((format!("critic.{i}"), &a.critic));
     }
-    checkpoint::save(&weights_path(dir), &nets)
+    checkpoint::save(&weights_path(dir), &nets, json!({ "game": trainer.game.config() }))
 }
 
-/// The actors of the run in `dir`, checked against `game` (one per agent, `obs_dim -> 5`).
+/// The actors of the run in `dir`, checked against `game`: one per agent, `obs_dim ->
+/// ACTIONS`, and trained on the same game (every rule but the explicit `start`, which only
+/// chooses where games begin). The game is read from the weights' header, or, for weights
+/// written before it was recorded there, from the run's `config.json`.
 pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError> {
-    checkpoint::load(&weights_path(dir), "actor", game.n_agents(), game.obs_dim(), 5)
+    let path = weights_path(dir);
+    let r = checkpoint::Reader::open(&path)?;
+    let trained: Option<GameConfig> = match r.header().get("game") {
+        Some(v) => Some(
+            serde_json::from_value(v.clone())
+                .map_err(|e| r.corrupt(format!("its game is malformed: {e}")))?,
+        ),
+        None => pursuit_env::files::read_text(&dir.join("config.json"), pursuit_env::files::CONFIG_LIMIT)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+            .and_then(|v| serde_json::from_value(v.get("game")?.clone()).ok()),
+    };
+    let Some(mut trained) = trained else {
+        return Err(r.corrupt(
+            "it does not record the game it was trained on (and the run has no config.json)".into(),
+        ));
+    };
+    trained.start.clone_from(&game.config().start);
+    if let Some((field, there, here)) = pursuit_env::load::first_difference(&trained, game.config(), "game") {
+        return Err(r.mismatch(format!(
+            "these actors were trained on another game: {field} is {there} there and {here} here"
+        )));
+    }
+    checkpoint::load_from(&r, "actor", game.n_agents(), game.obs_dim(), ACTIONS)
 }
 
 /// Why a run stopped with an error.
@@ -97,8 +125,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
     move |source| RunError::Io { path: path.display().to_string(), source }
 }
 
-/// Starts the CSVs of a fresh run in `dir` (which must exist).
-pub fn start(dir: &Path, trainer: &Trainer) -> Result<(), RunError> {
+/// Starts a fresh run in `dir` (which must exist): the CSVs with their headers, and a first
+/// checkpoint at episode 0 carrying `user` (the caller's settings), so that a run killed at any
+/// moment after this can be resumed.
+pub fn start(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError> {
     let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
     let header = format!(
         "episode,steps,captured,{}\n",
@@ -110,33 +140,98 @@ pub fn start(dir: &Path, trainer: &Trainer) -> Result<(), RunError> {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(io(&path))?;
     }
+    write_checkpoint(dir, trainer, user)
+}
+
+/// Writes the checkpoint of `trainer` into `dir` with the current lengths and fingerprints of
+/// the CSVs (flushed by the caller) and `user`; refuses a state that is not finite.
+fn write_checkpoint(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError> {
+    let (m, l) = (dir.join("metrics.csv"), dir.join("losses.csv"));
+    let (mb, lb) =
+        (std::fs::metadata(&m).map_err(io(&m))?.len(), std::fs::metadata(&l).map_err(io(&l))?.len());
+    let meta = json!({
+        "metrics_bytes": mb,
+        "metrics_fingerprint": prefix_fingerprint(&m, mb)?,
+        "losses_bytes": lb,
+        "losses_fingerprint": prefix_fingerprint(&l, lb)?,
+        "game": trainer.game.config(),
+        "user": user,
+    });
+    if !trainer.is_finite() {
+        return Err(RunError::Diverged {
+            update: trainer.updates,
+            agent: "an agent".into(),
+            critic_loss: f32::NAN,
+            actor_loss: f32::NAN,
+            kept: "the last good checkpoint is kept".into(),
+        });
+    }
+    trainer.save_state(&checkpoint_path(dir), meta)?;
     Ok(())
+}
+
+/// The fingerprint of the first `len` bytes of `file`, or `None` if it is shorter.
+fn prefix_fingerprint(file: &Path, len: u64) -> Result<Option<String>, RunError> {
+    let mut f = File::open(file).map_err(io(file))?;
+    if f.metadata().map_err(io(file))?.len() < len {
+        return Ok(None);
+    }
+    let mut buf = Vec::with_capacity(len.min(1 << 30) as usize);
+    std::io::Read::take(&mut f, len).read_to_end(&mut buf).map_err(io(file))?;
+    Ok(Some(pursuit_env::load::fingerprint(&buf)))
 }
 
 /// Loads the newest checkpoint of the run in `dir` for `game` and `config`, and cuts its CSVs
 /// back to the lengths they had then; returns the trainer and the caller's JSON saved with it.
-pub fn resume(dir: &Path, game: Game, config: TrainConfig) -> Result<(Trainer, Value), RunError> {
+///
+/// Nothing is changed until the checkpoint is known to be this run's: `accept` must approve
+/// the caller's JSON saved with it (the run's settings), and the CSVs must begin with exactly
+/// the bytes they had when it was taken (their fingerprints are in the checkpoint), so a
+/// checkpoint of another run, or one copied in, is refused with the folder as it was.
+pub fn resume(
+    dir: &Path,
+    game: Game,
+    config: TrainConfig,
+    accept: impl FnOnce(&Value) -> Result<(), String>,
+) -> Result<(Trainer, Value), RunError> {
     let path = checkpoint_path(dir);
-    let (trainer, run) = Trainer::load_state(&path, game, config)?;
-    for (name, key) in [("metrics.csv", "metrics_bytes"), ("losses.csv", "losses_bytes")] {
+    let reader = checkpoint::Reader::open(&path)?;
+    let refuse = |reason: String| CheckpointError::Mismatch { path: path.display().to_string(), reason };
+    let run = reader.header().get("run").cloned().unwrap_or(Value::Null);
+    let user = run.get("user").cloned().unwrap_or(Value::Null);
+    accept(&user).map_err(refuse)?;
+    let mut cuts = Vec::new();
+    for (name, key) in [("metrics.csv", "metrics"), ("losses.csv", "losses")] {
         let file = dir.join(name);
-        let len = run.get(key).and_then(Value::as_u64).ok_or_else(|| CheckpointError::Corrupt {
-            path: path.display().to_string(),
-            reason: format!("no '{key}' length"),
+        let len = run.get(format!("{key}_bytes")).and_then(Value::as_u64).ok_or_else(|| {
+            CheckpointError::Corrupt {
+                path: path.display().to_string(),
+                reason: format!("no '{key}_bytes' length"),
+            }
         })?;
-        let f = OpenOptions::new().write(true).open(&file).map_err(io(&file))?;
-        let have = f.metadata().map_err(io(&file))?.len();
-        if have < len {
-            return Err(RunError::Io {
-                path: file.display().to_string(),
-                source: std::io::Error::other(format!(
-                    "holds {have} bytes but the checkpoint was taken at {len}: the file was cut or replaced"
-                )),
-            });
+        let want = run.get(format!("{key}_fingerprint")).and_then(Value::as_str);
+        match (prefix_fingerprint(&file, len)?, want) {
+            (None, _) => {
+                return Err(refuse(format!(
+                    "it was taken when {name} held {len} bytes, but the file is shorter: it was cut or replaced, or the checkpoint is another run's"
+                ))
+                .into());
+            }
+            (Some(got), Some(want)) if got != want => {
+                return Err(refuse(format!(
+                    "{name} does not begin with the rows it held when the checkpoint was taken: the checkpoint is another run's, or the file was edited"
+                ))
+                .into());
+            }
+            _ => {}
         }
+        cuts.push((file, len));
+    }
+    let (trainer, _) = Trainer::from_checkpoint(&reader, game, config)?;
+    for (file, len) in cuts {
+        let f = OpenOptions::new().write(true).open(&file).map_err(io(&file))?;
         f.set_len(len).map_err(io(&file))?;
     }
-    let user = run.get("user").cloned().unwrap_or(Value::Null);
     Ok((trainer, user))
 }
 
@@ -161,29 +256,12 @@ pub fn train(
         Ok(BufWriter::new(OpenOptions::new().append(true).open(&path).map_err(io(&path))?))
     };
     let (mut metrics, mut losses) = (open("metrics.csv")?, open("losses.csv")?);
-    let mut last_checkpoint = (trainer.episodes > 0).then_some(trainer.episodes);
+    let mut last_checkpoint = Some(trainer.episodes); // `start` checkpoints episode 0
     let mut next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
     let checkpoint = |trainer: &Trainer, metrics: &mut BufWriter<File>, losses: &mut BufWriter<File>| {
-        let m = dir.join("metrics.csv");
-        let l = dir.join("losses.csv");
-        metrics.flush().map_err(io(&m))?;
-        losses.flush().map_err(io(&l))?;
-        let meta = json!({
-            "metrics_bytes": std::fs::metadata(&m).map_err(io(&m))?.len(),
-            "losses_bytes": std::fs::metadata(&l).map_err(io(&l))?.len(),
-            "user": user,
-        });
-        if !trainer.is_finite() {
-            return Err(RunError::Diverged {
-                update: trainer.updates,
-                agent: "an agent".into(),
-                critic_loss: f32::NAN,
-                actor_loss: f32::NAN,
-                kept: "the last good checkpoint is kept".into(),
-            });
-        }
-        trainer.save_state(&checkpoint_path(dir), meta)?;
-        Ok::<(), RunError>(())
+        metrics.flush().map_err(io(&dir.join("metrics.csv")))?;
+        losses.flush().map_err(io(&dir.join("losses.csv")))?;
+        write_checkpoint(dir, trainer, user)
     };
     while trainer.episodes < episodes {
         let first = trainer.episodes;
@@ -211,7 +289,7 @@ pub fn train(
                         kept,
                     });
                 }
-                if trainer.updates % 10 == 0 {
+                if trainer.updates.is_multiple_of(10) {
                     writeln!(losses, "{},{},{},{}", trainer.updates, ids[i], s.critic_loss, s.actor_loss)
                         .map_err(io(&dir.join("losses.csv")))?;
                 }

@@ -107,7 +107,15 @@ impl Trainer {
         game: Game,
         config: TrainConfig,
     ) -> Result<(Self, Value), CheckpointError> {
-        let r = Reader::open(path)?;
+        Self::from_checkpoint(&Reader::open(path)?, game, config)
+    }
+
+    /// [`Trainer::load_state`] from a checkpoint file already open.
+    pub fn from_checkpoint(
+        r: &Reader,
+        game: Game,
+        config: TrainConfig,
+    ) -> Result<(Self, Value), CheckpointError> {
         let h = r.header().get("trainer").cloned().ok_or_else(|| r.corrupt("no trainer state".into()))?;
         // A trainer of the right shapes, whose every field is then overwritten.
         let mut t = Trainer::new(game, config, 0).map_err(|e| r.mismatch(e.to_string()))?;
@@ -147,12 +155,12 @@ impl Trainer {
             a.critic_opt.m = r.f32s(&format!("adam.critic.{i}.m"), Some(pc))?;
             a.critic_opt.v = r.f32s(&format!("adam.critic.{i}.v"), Some(pc))?;
             [a.actor_opt.t, a.critic_opt.t] = adam_t[i];
-            a.rng = rng_from(&r, &rngs[format!("agent.{i}")], &format!("agent.{i}"))?;
+            a.rng = rng_from(r, &rngs[format!("agent.{i}")], &format!("agent.{i}"))?;
         }
-        t.env_rng = rng_from(&r, &rngs["env"], "env")?;
-        t.sample_rng = rng_from(&r, &rngs["sample"], "sample")?;
-        let len = count(&r, &h, "replay_len")? as usize;
-        let cursor = count(&r, &h, "replay_cursor")? as usize;
+        t.env_rng = rng_from(r, &rngs["env"], "env")?;
+        t.sample_rng = rng_from(r, &rngs["sample"], "sample")?;
+        let len = count(r, &h, "replay_len")? as usize;
+        let cursor = count(r, &h, "replay_cursor")? as usize;
         if len > t.replay.capacity() {
             return Err(r.mismatch(format!(
                 "the replay holds {len} transitions but train.buffer is {}",
@@ -192,10 +200,10 @@ impl Trainer {
             };
             t.returns[e].copy_from_slice(&returns[e * n..(e + 1) * n]);
         }
-        t.env_steps = count(&r, &h, "env_steps")?;
-        t.updates = count(&r, &h, "updates")?;
-        t.episodes = count(&r, &h, "episodes")?;
-        t.since_update = count(&r, &h, "since_update")? as usize;
+        t.env_steps = count(r, &h, "env_steps")?;
+        t.updates = count(r, &h, "updates")?;
+        t.episodes = count(r, &h, "episodes")?;
+        t.since_update = count(r, &h, "since_update")? as usize;
         let run = r.header().get("run").cloned().unwrap_or(Value::Null);
         Ok((t, run))
     }

@@ -54,7 +54,7 @@ pub struct Trainer {
 impl Trainer {
     /// A trainer with fresh agents, every stream from `seed`.
     pub fn new(game: Game, config: TrainConfig, seed: u64) -> Result<Self, TrainConfigError> {
-        config.check()?;
+        config.check_for(&game)?;
         let n = game.n_agents();
         let (od, sd) = (game.obs_dim(), game.state_dim());
         let mut init = stream_rng_id(seed, 1);

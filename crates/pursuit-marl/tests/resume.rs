@@ -28,10 +28,14 @@ fn setup() -> (pursuit_env::Game, TrainConfig) {
 const FILES: [&str; 4] = ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv"];
 
 fn fresh(dir: &Path) -> Trainer {
+    fresh_seeded(dir, 11)
+}
+
+fn fresh_seeded(dir: &Path, seed: u64) -> Trainer {
     let (game, config) = setup();
     std::fs::create_dir_all(dir).unwrap();
-    let trainer = Trainer::new(game, config, 11).unwrap();
-    run::start(dir, &trainer).unwrap();
+    let trainer = Trainer::new(game, config, seed).unwrap();
+    run::start(dir, &trainer, &json!({ "name": "test" })).unwrap();
     trainer
 }
 
@@ -42,7 +46,7 @@ fn train_to(dir: &Path, trainer: &mut Trainer, episodes: u64) -> Ended {
 
 fn resumed(dir: &Path) -> Trainer {
     let (game, config) = setup();
-    let (trainer, user) = run::resume(dir, game, config).unwrap();
+    let (trainer, user) = run::resume(dir, game, config, |_| Ok(())).unwrap();
     assert_eq!(user, json!({ "name": "test" }));
     trainer
 }
@@ -102,7 +106,7 @@ fn a_nan_stops_the_run_and_keeps_the_last_good_checkpoint() {
     assert!(matches!(err, RunError::Diverged { .. }), "{text}");
     assert!(text.contains("pursuer_1") && text.contains("last good checkpoint (episode 1"), "{text}");
     let (game, config) = setup();
-    let (kept, _) = run::resume(&dir, game, config).unwrap();
+    let (kept, _) = run::resume(&dir, game, config, |_| Ok(())).unwrap();
     assert!(kept.is_finite());
     assert!((100..120).contains(&kept.episodes), "checkpoint at {}", kept.episodes);
 }
@@ -114,12 +118,13 @@ fn a_damaged_or_mismatched_checkpoint_is_refused_with_the_reason() {
     let mut t = fresh(&dir);
     train_to(&dir, &mut t, 60);
     let (game, config) = setup();
-    let err = |config: TrainConfig| run::resume(&dir, game.clone(), config).err().unwrap().to_string();
+    let err =
+        |config: TrainConfig| run::resume(&dir, game.clone(), config, |_| Ok(())).err().unwrap().to_string();
     assert!(err(TrainConfig { hidden: 8, ..config.clone() }).contains("train.hidden"));
     assert!(err(TrainConfig { n_envs: 3, ..config.clone() }).contains("train.n_envs = 3"));
-    assert!(err(TrainConfig { buffer: 100, ..config.clone() }).contains("train.buffer is 100"));
+    assert!(err(TrainConfig { buffer: 256, ..config.clone() }).contains("train.buffer is 256"));
     let other = GameConfig { n_pursuers: 3, ..game.config().clone() }.validate().unwrap();
-    let text = run::resume(&dir, other, config.clone()).err().unwrap().to_string();
+    let text = run::resume(&dir, other, config.clone(), |_| Ok(())).err().unwrap().to_string();
     assert!(text.contains("4 agents") && text.contains("holds 3"), "{text}");
     // A truncated file.
     let path = run::checkpoint_path(&dir);
@@ -140,4 +145,61 @@ fn a_damaged_or_mismatched_checkpoint_is_refused_with_the_reason() {
     std::fs::write(&path, &good).unwrap();
     std::fs::write(dir.join("metrics.csv"), "episode\n").unwrap();
     assert!(err(config).contains("was cut or replaced"));
+}
+
+fn dir_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_checkpoint_of_another_run_or_other_settings_is_refused_before_anything_changes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let mut t = fresh(&a);
+    train_to(&a, &mut t, 120);
+    let mut t = fresh_seeded(&b, 12);
+    train_to(&b, &mut t, 60);
+    // b's checkpoint copied into a: same game and settings, but not a's rows.
+    std::fs::copy(run::checkpoint_path(&b), run::checkpoint_path(&a)).unwrap();
+    let before = dir_bytes(&a);
+    let (game, config) = setup();
+    let err = run::resume(&a, game.clone(), config.clone(), |_| Ok(())).err().unwrap().to_string();
+    assert!(
+        err.contains("metrics.csv does not begin with the rows") && err.contains("another run's"),
+        "{err}"
+    );
+    assert_eq!(dir_bytes(&a), before, "nothing was cut or written");
+    // The caller refuses the settings saved with the checkpoint.
+    let err = run::resume(&b, game, config, |user| {
+        assert_eq!(user, &json!({ "name": "test" }));
+        Err("the settings differ".into())
+    })
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(err.contains("the settings differ"), "{err}");
+}
+
+#[test]
+fn a_run_killed_before_its_first_periodic_checkpoint_resumes_from_episode_zero() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (straight, killed) = (tmp.path().join("a"), tmp.path().join("b"));
+    let mut t = fresh(&straight);
+    train_to(&straight, &mut t, 120);
+    let mut t = fresh(&killed);
+    let stopped = run::train(&killed, &mut t, 120, 50, &json!({ "name": "test" }), |t, _, _| {
+        if t.episodes >= 30 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    })
+    .unwrap();
+    assert_eq!(stopped, Ended::Stopped);
+    let mut t = resumed(&killed);
+    assert_eq!(t.episodes, 0);
+    train_to(&killed, &mut t, 120);
+    same_files(&straight, &killed);
 }

@@ -39,7 +39,7 @@ pub enum SolveError {
     /// The state space is infinite.
     #[error("the exact solver needs a bounded grid (game.boundary = \"bounded\"), not \"{0}\"")]
     Unbounded(Boundary),
-    /// Too many pursuer placements for memory.
+    /// Too many pursuer placements for the solver's tables.
     #[error("the game has {placements} pursuer placements, more than the solver's limit of {limit}")]
     TooLarge {
         /// Placements of the game.
@@ -47,6 +47,39 @@ pub enum SolveError {
         /// The limit.
         limit: u64,
     },
+    /// Too many free cells for the solver's cell indices.
+    #[error("the game has {cells} free cells, more than the solver's limit of {limit}")]
+    TooManyCells {
+        /// Free cells of the game.
+        cells: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The best response's table would be too large.
+    #[error(
+        "the best response tabulates {states} ordered states x {rounds} rounds, more than its limit of {limit} entries"
+    )]
+    TableTooLarge {
+        /// Ordered states (pursuers in order, and the evader).
+        states: u64,
+        /// Rounds tabulated (`max_steps + 1`).
+        rounds: u64,
+        /// The limit on states x rounds.
+        limit: u64,
+    },
+    /// More rounds than the best response's one-byte capture times hold.
+    #[error(
+        "the best response counts rounds in one byte: game.max_steps must be below {limit} (got {max_steps})"
+    )]
+    TooManyRounds {
+        /// The game's `max_steps`.
+        max_steps: usize,
+        /// The bound.
+        limit: usize,
+    },
+    /// The tables would not fit in memory.
+    #[error(transparent)]
+    Memory(#[from] pursuit_env::limits::TooLarge),
     /// A policy that is not a function of the state was given where one is needed.
     #[error("the best response needs a deterministic pursuer policy; '{0}' is not one")]
     NotDeterministic(String),

@@ -186,14 +186,20 @@ impl BestResponse {
         let space = Space::new(game)?;
         let f = space.n_cells();
         let max_steps = game.config().max_steps as usize;
-        let states = f.checked_pow(game.n_pursuers() as u32 + 1).unwrap_or(usize::MAX);
-        if max_steps >= usize::from(ESCAPES) || states.saturating_mul(max_steps + 1) > MAX_BEST_RESPONSE_TABLE
-        {
-            return Err(SolveError::TooLarge {
-                placements: states as u64 * (max_steps as u64 + 1),
-                limit: MAX_BEST_RESPONSE_TABLE as u64,
-            });
+        if max_steps >= usize::from(ESCAPES) {
+            return Err(SolveError::TooManyRounds { max_steps, limit: usize::from(ESCAPES) });
         }
+        let states = (f as u64).checked_pow(game.n_pursuers() as u32 + 1).unwrap_or(u64::MAX);
+        let rounds = max_steps as u64 + 1;
+        if states.saturating_mul(rounds) > MAX_BEST_RESPONSE_TABLE as u64 {
+            return Err(SolveError::TableTooLarge { states, rounds, limit: MAX_BEST_RESPONSE_TABLE as u64 });
+        }
+        // The table (one byte per state and round), the pursuers' moves (u32) and capture flags.
+        pursuit_env::limits::check_memory(
+            format!("the best response of this game ({states} ordered states x {rounds} rounds)"),
+            states * (rounds + 5),
+            "lower game.max_steps or the grid size",
+        )?;
         Ok(space)
     }
 

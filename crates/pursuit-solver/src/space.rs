@@ -63,8 +63,13 @@ impl Space {
         }
         if f >= usize::from(u16::MAX) {
             // Cells are indexed by u16, with u16::MAX marking blocked cells.
-            return Err(SolveError::TooLarge { placements: f as u64, limit: u64::from(u16::MAX) - 1 });
+            return Err(SolveError::TooManyCells { cells: f, limit: usize::from(u16::MAX) - 1 });
         }
+        pursuit_env::limits::check_memory(
+            format!("solving this game exactly ({n} pursuers on {f} free cells: {placements} placements)"),
+            Self::memory_bytes(placements, f, n),
+            "solve a smaller grid or fewer pursuers",
+        )?;
         let placements = placements as usize;
         let width = game.width();
         let mut cell_of = vec![u16::MAX; (game.width() * game.height()) as usize];
@@ -120,6 +125,18 @@ impl Space {
         }
         space.succ_start.push(space.succ.len() as u32);
         Ok(space)
+    }
+
+    /// An estimate (from above) of the bytes a solve takes: the space (capture sets, successor
+    /// lists), both value tables, and the three bit-set work arrays of a sweep.
+    pub fn memory_bytes(placements: u64, cells: usize, n: usize) -> u64 {
+        let (p, f) = (placements, cells as u64);
+        let words = f.div_ceil(64);
+        let joint = 5u64.saturating_pow(n as u32).min(p);
+        let space = p.saturating_mul(8 * words + 4 * joint + 4);
+        let values = p.saturating_mul(f).saturating_mul(2 * 2);
+        let work = p.saturating_mul(words).saturating_mul(3 * 8);
+        space.saturating_add(values).saturating_add(work)
     }
 
     /// Number of free cells.

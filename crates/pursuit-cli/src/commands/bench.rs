@@ -1,6 +1,7 @@
 //! `pursuit bench`: measure a hot path and print its rate.
 
 use super::OptionalConfigArgs;
+use crate::scenario::Uses;
 use pursuit_env::bench::EnvBench;
 use std::time::Instant;
 
@@ -36,9 +37,13 @@ pub enum What {
         /// Games to analyse.
         #[arg(long, default_value_t = 1000)]
         games: usize,
-        /// Keep the report here (default: a temporary folder, removed).
+        /// Keep the report here (default: a temporary folder, removed); must not exist, unless
+        /// `--overwrite`.
         #[arg(long, value_name = "DIR")]
         out: Option<std::path::PathBuf>,
+        /// Replace an existing `--out` folder (one that pursuit wrote).
+        #[arg(long)]
+        overwrite: bool,
     },
     /// One MADDPG update of every agent (batch from `train.batch`) and training throughput,
     /// on the paper's game: milliseconds per update, episodes per second.
@@ -61,17 +66,43 @@ pub enum What {
     },
 }
 
-/// A fresh folder under the system's temporary directory.
-fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
-    let dir = std::env::temp_dir().join(format!("pursuit-bench-{}", std::process::id()));
-    Ok(dir)
+/// The settings the benchmarks of games use.
+const GAME: Uses = Uses::game("bench");
+
+/// Checks a count of a benchmark: 1 to `limit`.
+fn count(flag: &str, value: u64, limit: u64) -> anyhow::Result<()> {
+    if value == 0 || value > limit {
+        anyhow::bail!("{flag} {value}: give 1 to {limit}");
+    }
+    Ok(())
 }
 
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    match &args.what {
+        What::Env { rounds, repeats, .. } => {
+            count("--rounds", *rounds as u64, 10_000_000_000)?;
+            count("--repeats", *repeats as u64, 1000)?;
+        }
+        What::Update { repeats, episodes } => {
+            count("--repeats", *repeats as u64, 1000)?;
+            if *episodes > 10_000_000 {
+                anyhow::bail!("--episodes {episodes}: give 0 to 10000000");
+            }
+        }
+        What::Solve { repeats, .. } => count("--repeats", *repeats as u64, 1000)?,
+        What::Analyze { .. } => {}
+    }
     match args.what {
-        What::Analyze { config, games, out } => {
-            let scenario = config.read()?;
+        What::Analyze { config, games, out, overwrite } => {
+            let scenario =
+                config.read(Uses { command: "bench analyze", game: true, analysis: true, train: false })?;
+            super::check_games(games)?;
+            // The output is claimed before any work; without --out, a fresh temporary folder.
+            let claim = match &out {
+                Some(dir) => Some(super::claim(dir, "bench", overwrite, &[])?),
+                None => None,
+            };
             let game = scenario.game.clone().validate()?;
             let records = pursuit_env::simulate(
                 &game,
@@ -84,23 +115,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let t0 = Instant::now();
             let analysis = pursuit_analysis::analysis::analyze(&game, &records, &scenario.analysis);
             let t_analysis = t0.elapsed().as_secs_f64();
-            let tmp = tempfile_dir()?;
-            let dir = out.unwrap_or_else(|| tmp.clone());
-            std::fs::create_dir_all(&dir)?;
-            pursuit_analysis::report::write_report(
-                &dir,
-                &game,
-                &records,
-                &analysis,
-                &scenario.analysis,
-                "bench",
-            )?;
+            let write = |dir: &std::path::Path| -> anyhow::Result<()> {
+                pursuit_analysis::report::write_report(
+                    dir,
+                    &game,
+                    &records,
+                    &analysis,
+                    &scenario.analysis,
+                    "bench",
+                )?;
+                Ok(())
+            };
+            match claim {
+                Some(claim) => claim.write(write)?,
+                None => write(tempfile::tempdir()?.path())?,
+            }
             let total = t0.elapsed().as_secs_f64();
-            let _ = std::fs::remove_dir_all(&tmp);
-            println!(
+            crate::say(format!(
                 "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s",
                 rayon::current_num_threads()
-            );
+            ))?;
             Ok(())
         }
         What::Update { repeats, episodes } => {
@@ -117,13 +151,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
             }
             times.sort_by(f64::total_cmp);
-            println!(
+            crate::say(format!(
                 "MADDPG update, 3 agents, batch {} ({} threads): {:.2} ms (median of {})",
                 trainer.config.batch,
                 rayon::current_num_threads(),
                 times[times.len() / 2],
                 times.len()
-            );
+            ))?;
             // Batch-1 inference of the three actors for one game step (the test-time path).
             {
                 use pursuit_env::{Policy, Side};
@@ -148,10 +182,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     e.act(game, &state, &mut rng, &mut moves[np..]);
                 }
                 std::hint::black_box(&moves);
-                println!(
+                crate::say(format!(
                     "three-actor inference, batch 1, one thread: {:.2} us per game step",
                     t0.elapsed().as_secs_f64() / f64::from(calls) * 1e6
-                );
+                ))?;
             }
             if episodes > 0 {
                 let start = trainer.episodes;
@@ -160,17 +194,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     trainer.step();
                 }
                 let secs = t0.elapsed().as_secs_f64();
-                println!(
+                crate::say(format!(
                     "training throughput: {:.0} episodes/s ({} episodes in {secs:.1} s; 100,000 episodes would take {:.1} min)",
                     episodes as f64 / secs,
                     episodes,
                     100_000.0 / (episodes as f64 / secs) / 60.0
-                );
+                ))?;
             }
             Ok(())
         }
         What::Solve { config, repeats } => {
-            let game = config.read()?.game.validate()?;
+            let game = config.read(GAME)?.game.validate()?;
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..repeats.max(1) {
@@ -180,7 +214,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             times.sort_by(f64::total_cmp);
             let s = last.expect("at least one solve");
-            println!(
+            crate::say(format!(
                 "solve {} x {} ({} pursuers, {} placements x {} cells, {} + {} sweeps), {} threads: {:.4} s (median of {})",
                 game.width(),
                 game.height(),
@@ -192,11 +226,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 rayon::current_num_threads(),
                 times[times.len() / 2],
                 times.len()
-            );
+            ))?;
             Ok(())
         }
         What::Env { config, rounds, repeats } => {
-            let game = config.read()?.game.validate()?;
+            let game = config.read(GAME)?.game.validate()?;
             let mut bench = EnvBench::new(game, 1);
             let agents = bench.n_agents();
             bench.run(rounds / 10); // warm up
@@ -210,12 +244,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             rates.sort_by(f64::total_cmp);
             let median = rates[rates.len() / 2];
-            println!(
+            crate::say(format!(
                 "env step+rewards+observations, 1 thread: {:.1} M agent-steps/s ({:.1} ns per round of {agents} agents; median of {})",
                 median / 1e6,
                 agents as f64 / median * 1e9,
                 rates.len()
-            );
+            ))?;
             Ok(())
         }
     }

@@ -5,8 +5,8 @@ use crate::players::{self, Players};
 use crate::progress;
 use crate::scenario::Scenario;
 use anyhow::Context;
-use pursuit_env::records::{WriteOptions, write_folder};
-use pursuit_env::{RecordSet, RunInfo, simulate};
+use pursuit_env::records::{FolderWriter, WriteOptions};
+use pursuit_env::{RunInfo, simulate_range};
 use std::path::PathBuf;
 
 /// Arguments of `pursuit eval`.
@@ -38,29 +38,39 @@ pub struct Args {
 /// Runs `pursuit eval`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config_path = args.run.join("config.json");
-    let text = std::fs::read_to_string(&config_path).with_context(|| {
-        format!("reading {} (is --run a folder written by pursuit train?)", config_path.display())
-    })?;
+    let text =
+        pursuit_env::files::read_text(&config_path, pursuit_env::files::CONFIG_LIMIT).with_context(|| {
+            format!("reading {} (is --run a folder written by pursuit train?)", config_path.display())
+        })?;
     let scenario: Scenario = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a valid run configuration", config_path.display()))?;
     let game = scenario.game.clone().validate()?;
-    super::check_out(&args.out, args.overwrite)?;
+    super::check_games(args.games)?;
     let learned = format!("learned:{}", args.run.display());
     let p = args.pursuers.unwrap_or_else(|| learned.clone());
     let e = args.evader.unwrap_or(learned);
-    let Players { pursuers, evader } = players::build(&game, &p, &e)?;
     let seed = args.seed.unwrap_or(scenario.seed.wrapping_add(1));
-    let bar = progress::bar(args.games as u64, "eval", "games");
-    let games = simulate(&game, pursuers.as_ref(), evader.as_ref(), args.games, seed, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let set = RecordSet {
-        run: RunInfo { pursuers: pursuers.name(), evader: evader.name(), seed, games: args.games },
-        game: scenario.game,
-        games,
+    let options = WriteOptions {
+        overwrite: args.overwrite,
+        parquet: true,
+        command: "eval".into(),
+        inputs: vec![args.run.clone()],
     };
-    let s = write_folder(&args.out, &set, WriteOptions { overwrite: args.overwrite, parquet: true })?;
+    let run = RunInfo { pursuers: p.clone(), evader: e.clone(), seed, games: args.games };
+    let mut writer =
+        FolderWriter::create(&args.out, run, scenario.game.clone(), options).map_err(super::records_error)?;
+    let Players { pursuers, evader } = players::build(&game, &p, &e)?;
+    writer.set_players(pursuers.name(), evader.name());
+    let bar = progress::bar(args.games as u64, "eval", "games");
+    for start in (0..args.games).step_by(super::simulate::BATCH) {
+        let range = start..(start + super::simulate::BATCH).min(args.games);
+        writer
+            .push(&simulate_range(&game, pursuers.as_ref(), evader.as_ref(), range, seed, &|| bar.inc(1)))?;
+    }
+    bar.finish_and_clear();
+    let s = writer.finish().map_err(super::records_error)?;
     let loc = s.capture_locations;
-    println!(
+    crate::say(format!(
         "{} test games: success {:.1}%, mean capture {} steps (corner {}, boundary {}, interior {}) -> {}",
         s.games,
         100.0 * s.success_rate,
@@ -69,6 +79,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         loc.boundary,
         loc.interior,
         args.out.display()
-    );
+    ))?;
     Ok(())
 }

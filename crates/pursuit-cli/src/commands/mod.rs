@@ -36,17 +36,65 @@ pub struct OptionalConfigArgs {
 }
 
 impl OptionalConfigArgs {
-    /// The scenario: the file (or the defaults) with the overrides applied.
-    pub fn read(&self) -> anyhow::Result<crate::scenario::Scenario> {
-        crate::scenario::Scenario::read(self.config.as_deref(), &self.set)
+    /// The scenario: the file (or the defaults) with the overrides applied, the tables `uses`
+    /// names checked.
+    pub fn read(&self, uses: crate::scenario::Uses) -> anyhow::Result<crate::scenario::Scenario> {
+        crate::scenario::Scenario::read(self.config.as_deref(), &self.set, uses)
     }
 }
 
-/// Refuses to write into an existing output folder unless `--overwrite` was given; every
-/// command that writes a folder checks this before doing any work.
-pub fn check_out(out: &std::path::Path, overwrite: bool) -> anyhow::Result<()> {
-    if out.exists() && !overwrite {
-        anyhow::bail!("--out {} already exists (choose another folder or pass --overwrite)", out.display());
+/// The most games one command plays into a folder (`--games`). Games are written as they are
+/// played, so memory does not grow with the count; this bounds the time and the disk.
+pub const MAX_GAMES: usize = 1_000_000_000;
+
+/// Checks `--games`: 1 to [`MAX_GAMES`].
+pub fn check_games(games: usize) -> anyhow::Result<()> {
+    if games == 0 || games > MAX_GAMES {
+        anyhow::bail!("--games {games}: give 1 to {MAX_GAMES} games");
     }
     Ok(())
+}
+
+/// Runs `work` on a pool of `threads` worker threads (checked), or on the default pool.
+pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+    match threads {
+        Some(n) => {
+            pursuit_env::limits::check_threads(n).map_err(anyhow::Error::msg)?;
+            Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(work))
+        }
+        None => Ok(work()),
+    }
+}
+
+/// Claims the output folder `out` of `command` (see [`pursuit_env::output`]): it must not exist,
+/// or with `--overwrite` be a folder pursuit wrote that holds none of `inputs`. Every command
+/// that writes a folder claims it before doing any work.
+pub fn claim(
+    out: &std::path::Path,
+    command: &str,
+    overwrite: bool,
+    inputs: &[PathBuf],
+) -> anyhow::Result<pursuit_env::output::OutputDir> {
+    pursuit_env::output::OutputDir::create(out, command, overwrite, inputs).map_err(out_error)
+}
+
+/// An output-folder error in the command line's words.
+pub fn out_error(e: pursuit_env::output::OutputError) -> anyhow::Error {
+    match e {
+        pursuit_env::output::OutputError::AlreadyExists(p) => {
+            anyhow::anyhow!(
+                "--out {} already exists (choose another folder or pass --overwrite)",
+                p.display()
+            )
+        }
+        e => anyhow::Error::new(e).context("--out"),
+    }
+}
+
+/// [`out_error`] for the errors of a folder of games.
+pub fn records_error(e: pursuit_env::RecordError) -> anyhow::Error {
+    match e {
+        pursuit_env::RecordError::Output(e) => out_error(e),
+        e => e.into(),
+    }
 }

@@ -1,7 +1,8 @@
 //! `pursuit render`: one game of a folder as PNG and SVG, or as ASCII frames.
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use pursuit_analysis::render::render_game;
+use pursuit_env::output::Marker;
 use pursuit_env::records::read_folder;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -17,19 +18,32 @@ pub struct Args {
     /// Output path without extension (default: DIR/figures/game-N); writes .png and .svg.
     #[arg(long, value_name = "PREFIX")]
     out: Option<PathBuf>,
+    /// Replace existing files at `--out` (the default DIR/figures/game-N files, which render
+    /// wrote itself, are always replaced).
+    #[arg(long)]
+    overwrite: bool,
     /// Print the game as ASCII frames instead of drawing it.
     #[arg(long)]
     ascii: bool,
-    /// With --ascii: pause between frames, in milliseconds (0 prints all frames at once).
+    /// With --ascii: pause between frames, in milliseconds (0 prints all frames at once; at
+    /// most 10000).
     #[arg(long, default_value_t = 0)]
     delay_ms: u64,
 }
 
 /// Runs `pursuit render`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.delay_ms > 10_000 {
+        bail!("--delay-ms {}: give 0 to 10000 milliseconds between frames", args.delay_ms);
+    }
     let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
     let record = set.games.get(args.game).with_context(|| {
-        format!("--game {}: the folder has {} games (0..{})", args.game, set.games.len(), set.games.len())
+        format!(
+            "--game {}: the folder has {} games (0 to {})",
+            args.game,
+            set.games.len(),
+            set.games.len().saturating_sub(1)
+        )
     })?;
     let game = set.game.clone().validate()?;
     let outcome = record.outcome.describe(&game);
@@ -42,20 +56,76 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             } else {
                 String::new()
             };
-            println!("step {t}/{}{moves}\n{}", record.steps(), record.ascii_frame(&game, t));
+            crate::say(format!("step {t}/{}{moves}\n{}", record.steps(), record.ascii_frame(&game, t)))?;
             if args.delay_ms > 0 {
                 std::thread::sleep(Duration::from_millis(args.delay_ms));
             }
         }
-        println!("{title}");
+        crate::say(&title)?;
         return Ok(());
     }
-    let prefix = args.out.unwrap_or_else(|| args.dir.join("figures").join(format!("game-{}", args.game)));
-    if let Some(parent) = prefix.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-    }
+    let name = format!("game-{}", args.game);
+    let (prefix, figures) = match &args.out {
+        Some(prefix) => (prefix.clone(), None),
+        None => (args.dir.join("figures").join(&name), Some(args.dir.join("figures"))),
+    };
     let (png, svg) = (prefix.with_extension("png"), prefix.with_extension("svg"));
+    match &figures {
+        // DIR/figures is render's own folder: its marker lists what it drew there.
+        Some(dir) => {
+            let marker = Marker::read(dir).or_else(|| legacy_figures(dir));
+            if dir.exists() && marker.as_ref().is_none_or(|m| m.command != "render") {
+                bail!(
+                    "{} exists but pursuit render did not make it; give --out to draw elsewhere",
+                    dir.display()
+                );
+            }
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            let mut files = marker.map(|m| m.files).unwrap_or_default();
+            for f in [format!("{name}.png"), format!("{name}.svg")] {
+                if !files.contains(&f) {
+                    files.push(f);
+                }
+            }
+            files.sort();
+            Marker::new("render", files)
+                .write(dir)
+                .with_context(|| format!("writing into {}", dir.display()))?;
+        }
+        None => {
+            for f in [&png, &svg] {
+                if f.exists() && !args.overwrite {
+                    bail!(
+                        "--out: {} already exists (choose another prefix or pass --overwrite)",
+                        f.display()
+                    );
+                }
+                if f.is_dir() {
+                    bail!("--out: {} is a folder", f.display());
+                }
+            }
+            if let Some(parent) = prefix.parent().filter(|p| !p.as_os_str().is_empty()) {
+                std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+            }
+        }
+    }
     render_game(&game, record, &title, &png, &svg)?;
-    println!("{}\n{}", png.display(), svg.display());
+    crate::say(format!("{}\n{}", png.display(), svg.display()))?;
     Ok(())
+}
+
+/// A `figures/` folder drawn by a version of render that wrote no marker: only `game-N.png`
+/// and `game-N.svg` files in it. Its marker, as if it had one.
+fn legacy_figures(dir: &std::path::Path) -> Option<Marker> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).ok()? {
+        let name = entry.ok()?.file_name().to_string_lossy().into_owned();
+        let stem = name.strip_suffix(".png").or_else(|| name.strip_suffix(".svg"))?;
+        let n = stem.strip_prefix("game-")?;
+        if n.is_empty() || !n.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        files.push(name);
+    }
+    Some(Marker::new("render", files))
 }

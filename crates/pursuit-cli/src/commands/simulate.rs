@@ -3,9 +3,9 @@
 use super::ConfigArgs;
 use crate::players::{self, Players};
 use crate::progress;
-use crate::scenario::Scenario;
-use pursuit_env::records::{self, WriteOptions};
-use pursuit_env::{RecordSet, RunInfo, simulate};
+use crate::scenario::{Scenario, Uses};
+use pursuit_env::records::{FolderWriter, WriteOptions};
+use pursuit_env::{RunInfo, simulate_range};
 use std::path::PathBuf;
 
 /// Arguments of `pursuit simulate`.
@@ -39,29 +39,43 @@ pub struct Args {
     threads: Option<usize>,
 }
 
+/// Games played and written per batch: memory stays bounded however many games are asked for.
+pub(crate) const BATCH: usize = 1 << 16;
+
 /// Runs `pursuit simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (scenario, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    super::check_out(&args.out, args.overwrite)?;
+    let (scenario, game) = Scenario::load(&args.config.config, &args.config.set, Uses::game("simulate"))?;
+    super::check_games(args.games)?;
+    if let Some(n) = args.threads {
+        pursuit_env::limits::check_threads(n).map_err(anyhow::Error::msg)?;
+    }
     let seed = args.seed.unwrap_or(scenario.seed);
+    let options = WriteOptions {
+        overwrite: args.overwrite,
+        parquet: !args.no_parquet,
+        command: "simulate".into(),
+        inputs: vec![args.config.config.clone()],
+    };
+    let run =
+        RunInfo { pursuers: args.pursuers.clone(), evader: args.evader.clone(), seed, games: args.games };
+    // The folder is claimed (checked and locked) before any work, and filled as games are played.
+    let mut writer =
+        FolderWriter::create(&args.out, run, scenario.game.clone(), options).map_err(super::records_error)?;
     let Players { pursuers: p, evader: e } = players::build(&game, &args.pursuers, &args.evader)?;
+    writer.set_players(p.name(), e.name());
     let bar = progress::bar(args.games as u64, "simulate", "games");
-    let play = || simulate(&game, p.as_ref(), e.as_ref(), args.games, seed, &|| bar.inc(1));
-    let games = match args.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(play),
-        None => play(),
-    };
+    for start in (0..args.games).step_by(BATCH) {
+        let range = start..(start + BATCH).min(args.games);
+        let games = super::with_threads(args.threads, || {
+            simulate_range(&game, p.as_ref(), e.as_ref(), range, seed, &|| bar.inc(1))
+        })?;
+        writer.push(&games)?;
+    }
     bar.finish_and_clear();
-    let set = RecordSet {
-        run: RunInfo { pursuers: p.name(), evader: e.name(), seed, games: args.games },
-        game: scenario.game,
-        games,
-    };
-    let options = WriteOptions { overwrite: args.overwrite, parquet: !args.no_parquet };
-    let summary = records::write_folder(&args.out, &set, options)?;
+    let summary = writer.finish().map_err(super::records_error)?;
     let mean = summary.mean_capture_steps.map_or("-".to_owned(), |m| format!("{m:.2}"));
     let loc = summary.capture_locations;
-    println!(
+    crate::say(format!(
         "{} games, {} vs {}: success {:.1}%, mean capture {mean} steps (corner {}, boundary {}, interior {}) -> {}",
         summary.games,
         p.name(),
@@ -71,6 +85,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         loc.boundary,
         loc.interior,
         args.out.display()
-    );
+    ))?;
     Ok(())
 }

@@ -1,9 +1,8 @@
 //! `pursuit solve`: the exact values of every state of a bounded game.
 
 use super::ConfigArgs;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Uses};
 use anyhow::Context;
-use pursuit_env::atomic;
 use pursuit_solver::output::{self, SolveSummary};
 use std::path::PathBuf;
 
@@ -25,25 +24,27 @@ pub struct Args {
 
 /// Runs `pursuit solve`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (_, game) = Scenario::load(&args.config.config, &args.config.set)?;
-    super::check_out(&args.out, args.overwrite)?;
+    let (_, game) = Scenario::load(&args.config.config, &args.config.set, Uses::game("solve"))?;
+    let claim = super::claim(&args.out, "solve", args.overwrite, std::slice::from_ref(&args.config.config))?;
     let solution = pursuit_solver::solve(&game)?;
     let summary: SolveSummary = output::summarize(&game, &solution);
-    atomic::write_dir(&args.out, |tmp| -> anyhow::Result<()> {
-        if !args.summary_only {
-            if output::writes_csv(&game) {
-                output::write_values_csv(&tmp.join("values.csv"), &solution).context("writing values.csv")?;
+    claim
+        .write(|tmp| -> anyhow::Result<()> {
+            if !args.summary_only {
+                if output::writes_csv(&game) {
+                    output::write_values_csv(&tmp.join("values.csv"), &solution)
+                        .context("writing values.csv")?;
+                }
+                output::write_values_bin(&tmp.join("values.bin"), &game, &solution)
+                    .context("writing values.bin")?;
             }
-            output::write_values_bin(&tmp.join("values.bin"), &game, &solution)
-                .context("writing values.bin")?;
-        }
-        let mut text = serde_json::to_string_pretty(&summary)?;
-        text.push('\n');
-        std::fs::write(tmp.join("summary.json"), text).context("writing summary.json")?;
-        Ok(())
-    })
-    .with_context(|| format!("writing {}", args.out.display()))?;
-    println!(
+            let mut text = serde_json::to_string_pretty(&summary)?;
+            text.push('\n');
+            std::fs::write(tmp.join("summary.json"), text).context("writing summary.json")?;
+            Ok(())
+        })
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    crate::say(format!(
         "solved {} states ({} placements) in {:.2} s: max V+ {}, mean V+ {:.2}, capture guaranteed within {} rounds from {:.1}% of random starts -> {}",
         summary.states,
         summary.placements,
@@ -53,6 +54,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         game.config().max_steps,
         100.0 * summary.guaranteed_share,
         args.out.display()
-    );
+    ))?;
     Ok(())
 }

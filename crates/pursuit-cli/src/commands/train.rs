@@ -2,11 +2,13 @@
 //! resumable (`pursuit_marl::run`).
 
 use crate::progress;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Uses};
 use anyhow::{Context, bail};
 use pursuit_analysis::figure::save;
 use pursuit_analysis::figures::LearningCurves;
-use pursuit_env::atomic::write_file;
+use pursuit_env::files::write_file;
+use pursuit_env::load::first_difference;
+use pursuit_env::output::OutputDir;
 use pursuit_marl::run::{self, Ended};
 use pursuit_marl::trainer::Trainer;
 use std::collections::VecDeque;
@@ -42,66 +44,115 @@ pub struct Args {
     overwrite: bool,
 }
 
-/// The run's scenario: from the file, or with `--resume` from the run folder (checked against
-/// the file if one is given too).
-fn scenario(args: &Args) -> anyhow::Result<Scenario> {
-    let from_file = |path: &Path| -> anyhow::Result<Scenario> {
-        let (mut s, _) = Scenario::load(path, &args.set)?;
-        s.seed = args.seed.unwrap_or(s.seed);
-        Ok(s)
-    };
-    if !args.resume {
-        let mut s = from_file(args.config.as_deref().expect("clap requires --config"))?;
-        if let Some(e) = args.episodes {
-            s.train.episodes = e;
-        }
-        return Ok(s);
-    }
-    let path = args.out.join("config.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("--resume: {} is not a run folder", args.out.display()))?;
-    let mut saved: Scenario =
-        serde_json::from_str(&text).with_context(|| format!("--resume: {} is malformed", path.display()))?;
-    if let Some(file) = &args.config {
-        let mut given = from_file(file)?;
-        given.train.episodes = saved.train.episodes;
-        if given != saved {
-            bail!(
-                "--resume: {} (with --set and --seed) differs from the configuration of the run in {}; resume without --config or train into a new folder",
-                file.display(),
-                args.out.display()
-            );
-        }
-    } else if !args.set.is_empty() || args.seed.is_some_and(|s| s != saved.seed) {
-        bail!("--resume continues the run as configured: --set and --seed cannot change it");
-    }
+/// The files of a run folder (its marker lists them).
+pub const RUN_FILES: [&str; 8] = [
+    "config.json",
+    "checkpoint.safetensors",
+    "weights.safetensors",
+    "metrics.csv",
+    "losses.csv",
+    "summary.json",
+    "curves.png",
+    "curves.svg",
+];
+
+/// The settings `pursuit train` uses: the game, the seed and `[train]`.
+pub const USES: Uses = Uses { command: "train", game: true, analysis: false, train: true };
+
+/// The scenario of a new run: the file with `--set`, `--seed` and `--episodes`.
+fn new_scenario(args: &Args, file: &Path) -> anyhow::Result<Scenario> {
+    let (mut s, _) = Scenario::load(file, &args.set, USES)?;
+    s.paper = None; // the paper's values belong to the report, not to the run
+    s.seed = args.seed.unwrap_or(s.seed);
     if let Some(e) = args.episodes {
-        saved.train.episodes = e;
+        s.train.episodes = e;
     }
-    Ok(saved)
+    s.train.check()?;
+    Ok(s)
+}
+
+/// Reads a run's `config.json`.
+fn saved_scenario(out: &Path) -> anyhow::Result<Scenario> {
+    let path = out.join("config.json");
+    let text = pursuit_env::files::read_text(&path, pursuit_env::files::CONFIG_LIMIT)
+        .with_context(|| format!("--resume: {} is not a run folder", out.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("--resume: {} is malformed", path.display()))
 }
 
 /// Runs `pursuit train`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = scenario(&args)?;
-    let game = scenario.game.clone().validate().context("invalid game in the run's configuration")?;
-    let out = &args.out;
-    let mut trainer = if args.resume {
-        if !run::checkpoint_path(out).exists() {
-            bail!("--resume: {} holds no checkpoint.safetensors to continue from", out.display());
+    let out = args.out.clone();
+    let (claim, scenario, mut trainer, dir, replacing) = if args.resume {
+        if !out.is_dir() {
+            bail!("--resume: {} is not a run folder (it does not exist)", out.display());
         }
-        let (trainer, _) = run::resume(out, game.clone(), scenario.train.clone())?;
-        trainer
+        let claim = OutputDir::open(&out, "train", false, &RUN_FILES, |d| {
+            // A run folder written before folders had markers.
+            d.join("config.json").is_file() && run::checkpoint_path(d).is_file()
+        })
+        .map_err(super::out_error)?;
+        let mut saved = saved_scenario(&out)?;
+        if let Some(file) = &args.config {
+            let mut given = new_scenario(&args, file)?;
+            given.train.episodes = saved.train.episodes;
+            if let Some((field, a, b)) = first_difference(&given, &saved, "") {
+                bail!(
+                    "--resume: {} (with --set and --seed) differs from the configuration of the run in {}: {field} is {a} there and {b} in the run; resume without --config or train into a new folder",
+                    file.display(),
+                    out.display()
+                );
+            }
+        } else if !args.set.is_empty() || args.seed.is_some_and(|s| s != saved.seed) {
+            bail!("--resume continues the run as configured: --set and --seed cannot change it");
+        }
+        if let Some(e) = args.episodes {
+            saved.train.episodes = e;
+            saved.train.check()?;
+        }
+        if !run::checkpoint_path(&out).exists() {
+            bail!(
+                "--resume: {} holds no checkpoint.safetensors to continue from (a run of an older version killed before its first checkpoint): start it again with --overwrite",
+                out.display()
+            );
+        }
+        let game = saved.game.clone().validate().context("invalid game in the run's configuration")?;
+        let expected = saved.clone();
+        let (trainer, _) = run::resume(&out, game, saved.train.clone(), |user| {
+            let mut taken: Scenario = serde_json::from_value(user.clone())
+                .map_err(|e| format!("its settings are unreadable ({e})"))?;
+            taken.train.episodes = expected.train.episodes;
+            match first_difference(&taken, &expected, "") {
+                None => Ok(()),
+                Some((field, a, b)) => Err(format!(
+                    "it was taken with other settings than the run's config.json says ({field} is {a} in the checkpoint and {b} in config.json): restore config.json, or train into a new folder"
+                )),
+            }
+        })?;
+        (claim, saved, trainer, out.clone(), false)
     } else {
-        super::check_out(out, args.overwrite)?;
-        let trainer = Trainer::new(game.clone(), scenario.train.clone(), scenario.seed)?;
-        if out.exists() {
-            std::fs::remove_dir_all(out).with_context(|| format!("removing {}", out.display()))?;
-        }
-        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-        run::start(out, &trainer)?;
-        trainer
+        let file = args.config.as_deref().expect("clap requires --config");
+        let scenario = new_scenario(&args, file)?;
+        let game = scenario.game.clone().validate().context("invalid game")?;
+        let claim = super::claim(&out, "train", args.overwrite, &[file.to_owned()])?;
+        // Everything that can fail at the start fails here, before a file is written.
+        let trainer = Trainer::new(game, scenario.train.clone(), scenario.seed)?;
+        // A new folder is trained in place (resumable after a kill); a replacement is trained
+        // beside the old run, which it replaces only when it has finished.
+        let replacing = claim.path().exists();
+        let dir = if replacing {
+            claim.begin().map_err(super::out_error)?
+        } else {
+            std::fs::create_dir(claim.path()).with_context(|| format!("creating {}", out.display()))?;
+            claim.path().to_owned()
+        };
+        pursuit_env::output::Marker::new("train", RUN_FILES.iter().map(|f| (*f).to_owned()).collect())
+            .write(&dir)
+            .with_context(|| format!("writing into {}", dir.display()))?;
+        write_file(&dir.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
+        run::start(&dir, &trainer, &serde_json::to_value(&scenario)?)?;
+        (claim, scenario, trainer, dir, replacing)
     };
+    let out = &dir;
     write_file(&out.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
     let episodes = scenario.train.episodes;
     let started = trainer.episodes;
@@ -144,7 +195,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let seconds = t0.elapsed().as_secs_f64();
     let (success, capture) = finish(out, &scenario, &trainer, started, seconds)?;
-    println!(
+    if replacing {
+        claim.commit(out).map_err(super::out_error)?;
+    }
+    let out = claim.shown();
+    crate::say(format!(
         "trained {} episodes ({} this time) in {seconds:.1} s ({:.0} episodes/s, {} updates): success over the last 1000 episodes {:.1}%, capture {capture:.1} steps -> {}",
         trainer.episodes,
         trainer.episodes - started,
@@ -152,7 +207,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         trainer.updates,
         100.0 * success,
         out.display()
-    );
+    ))?;
     Ok(())
 }
 

@@ -6,81 +6,99 @@ use crate::geometry::{Move, Pos};
 use crate::record::{GameRecord, Outcome};
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub(crate) const GAMES_HEADER: [&str; 6] =
     ["game", "seed", "steps", "captured", "capturer", "capture_location"];
 pub(crate) const TRAJECTORIES_HEADER: [&str; 7] = ["game", "step", "agent", "role", "x", "y", "move"];
 
-fn writer(path: &Path) -> Result<csv::Writer<BufWriter<File>>, RecordError> {
-    let file = File::create(path).map_err(RecordError::io(path))?;
-    Ok(csv::WriterBuilder::new().from_writer(BufWriter::with_capacity(1 << 20, file)))
-}
-
 fn csv_err(path: &Path, e: csv::Error) -> RecordError {
     let line = e.position().map(|p| p.line());
-    match e.into_kind() {
-        csv::ErrorKind::Io(source) => RecordError::Io { path: path.to_owned(), source },
-        kind => RecordError::invalid(path, line, format!("{kind:?}")),
+    let message = match e.into_kind() {
+        csv::ErrorKind::Io(source) => return RecordError::Io { path: path.to_owned(), source },
+        csv::ErrorKind::Utf8 { err, .. } => format!("is not UTF-8 text (field {})", err.field() + 1),
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("has {len} fields where the header has {expected_len}")
+        }
+        kind => format!("is not valid CSV ({})", short(&format!("{kind:?}"))),
+    };
+    RecordError::invalid(path, line, message)
+}
+
+/// `text` cut to at most 60 characters, for messages that quote what a file or an argument
+/// holds (a 50 MB field is not echoed back).
+pub fn short(text: &str) -> String {
+    match text.char_indices().nth(60) {
+        Some((at, _)) => format!("{}...", &text[..at]),
+        None => text.to_owned(),
     }
 }
 
-fn finish(path: &Path, w: csv::Writer<BufWriter<File>>) -> Result<(), RecordError> {
-    let buf = w.into_inner().map_err(|e| RecordError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
-    })?;
-    let file = buf.into_inner().map_err(|e| RecordError::Io {
-        path: path.to_owned(),
-        source: std::io::Error::other(e.to_string()),
-    })?;
-    file.sync_all().map_err(RecordError::io(path))
+/// Streams `games.csv` and `trajectories.csv` as games arrive.
+pub(crate) struct CsvWriter {
+    games_path: PathBuf,
+    traj_path: PathBuf,
+    games: BufWriter<File>,
+    traj: BufWriter<File>,
+    ids: Vec<String>,
 }
 
-/// Writes `games.csv`.
-pub(crate) fn write_games(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
-    let mut w = writer(path)?;
-    w.write_record(GAMES_HEADER).map_err(|e| csv_err(path, e))?;
-    for (i, g) in games.iter().enumerate() {
-        let o = &g.outcome;
-        let capturer = o.capturer.map(|c| game.agent_id(c)).unwrap_or_default();
-        let location = o.capture_location.map(|l| l.name()).unwrap_or_default();
-        w.write_record([
-            i.to_string().as_str(),
-            &g.seed.to_string(),
-            &o.steps.to_string(),
-            if o.captured { "true" } else { "false" },
-            &capturer,
-            location,
-        ])
-        .map_err(|e| csv_err(path, e))?;
+impl CsvWriter {
+    /// Creates both files in `dir` with their headers.
+    pub(crate) fn create(dir: &Path, game: &Game) -> Result<Self, RecordError> {
+        let games_path = dir.join("games.csv");
+        let traj_path = dir.join("trajectories.csv");
+        let open = |p: &Path| -> Result<BufWriter<File>, RecordError> {
+            Ok(BufWriter::with_capacity(1 << 20, File::create(p).map_err(RecordError::io(p))?))
+        };
+        let mut w = Self {
+            games: open(&games_path)?,
+            traj: open(&traj_path)?,
+            ids: (0..game.n_agents()).map(|a| game.agent_id(a)).collect(),
+            games_path,
+            traj_path,
+        };
+        writeln!(w.games, "{}", GAMES_HEADER.join(",")).map_err(RecordError::io(&w.games_path))?;
+        writeln!(w.traj, "{}", TRAJECTORIES_HEADER.join(",")).map_err(RecordError::io(&w.traj_path))?;
+        Ok(w)
     }
-    finish(path, w)
-}
 
-/// Writes `trajectories.csv`.
-pub(crate) fn write_trajectories(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
-    let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
-    let file = File::create(path).map_err(RecordError::io(path))?;
-    let mut out = BufWriter::with_capacity(1 << 20, file);
-    // Every field is a number or a fixed identifier, so no quoting is ever needed: write rows
-    // directly, which is several times faster than going through a generic CSV writer.
-    let io = RecordError::io(path);
-    (|| -> std::io::Result<()> {
-        writeln!(out, "{}", TRAJECTORIES_HEADER.join(","))?;
-        for (i, g) in games.iter().enumerate() {
+    /// Appends `games`, the first of which is game number `first`. Every field is a number or a
+    /// fixed identifier, so no quoting is ever needed: rows are written directly, which is
+    /// several times faster than a generic CSV writer.
+    pub(crate) fn push(
+        &mut self,
+        game: &Game,
+        first: usize,
+        games: &[GameRecord],
+    ) -> Result<(), RecordError> {
+        for (k, g) in games.iter().enumerate() {
+            let i = first + k;
+            let o = &g.outcome;
+            let capturer = o.capturer.map(|c| self.ids[c].as_str()).unwrap_or_default();
+            let location = o.capture_location.map(|l| l.name()).unwrap_or_default();
+            writeln!(self.games, "{i},{},{},{},{capturer},{location}", g.seed, o.steps, o.captured)
+                .map_err(RecordError::io(&self.games_path))?;
             for t in 0..=g.steps() {
                 for (a, p) in g.positions_at(t).iter().enumerate() {
                     let m = if t < g.steps() { g.moves_at(t)[a].name() } else { "" };
                     let role = game.role(a).name();
-                    writeln!(out, "{i},{t},{},{role},{},{},{m}", ids[a], p.x, p.y)?;
+                    writeln!(self.traj, "{i},{t},{},{role},{},{},{m}", self.ids[a], p.x, p.y)
+                        .map_err(RecordError::io(&self.traj_path))?;
                 }
             }
         }
-        out.flush()?;
-        out.get_ref().sync_all()
-    })()
-    .map_err(io)
+        Ok(())
+    }
+
+    /// Flushes both files to disk.
+    pub(crate) fn finish(self) -> Result<(), RecordError> {
+        for (path, mut w) in [(self.games_path, self.games), (self.traj_path, self.traj)] {
+            w.flush().map_err(RecordError::io(&path))?;
+            w.get_ref().sync_all().map_err(RecordError::io(&path))?;
+        }
+        Ok(())
+    }
 }
 
 /// One row of `games.csv`.
@@ -110,7 +128,7 @@ fn check_header(path: &Path, r: &mut csv::Reader<File>, expected: &[&str]) -> Re
             format!(
                 "header must be '{}', found '{}'",
                 expected.join(","),
-                header.iter().collect::<Vec<_>>().join(",")
+                short(&header.iter().collect::<Vec<_>>().join(","))
             ),
         ));
     }
@@ -125,7 +143,8 @@ fn field<T: std::str::FromStr>(
     name: &str,
 ) -> Result<T, RecordError> {
     let s = rec.get(index).unwrap_or("");
-    s.parse().map_err(|_| RecordError::invalid(path, Some(line), format!("{name} '{s}' is not valid")))
+    s.parse()
+        .map_err(|_| RecordError::invalid(path, Some(line), format!("{name} '{}' is not valid", short(s))))
 }
 
 /// Reads `games.csv`.
@@ -146,6 +165,14 @@ pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, Recor
         }
         let seed: u64 = field(path, line, &rec, 1, "seed")?;
         let steps: u32 = field(path, line, &rec, 2, "steps")?;
+        let max_steps = game.config().max_steps;
+        if steps > max_steps {
+            return Err(RecordError::invalid(
+                path,
+                Some(line),
+                format!("steps {steps} is more than the game's max_steps {max_steps}"),
+            ));
+        }
         let captured: bool = field(path, line, &rec, 3, "captured")?;
         let capturer = match &rec[4] {
             "" => None,
@@ -153,7 +180,7 @@ pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, Recor
                 RecordError::invalid(
                     path,
                     Some(line),
-                    format!("capturer '{id}' is not a pursuer of this game"),
+                    format!("capturer '{}' is not a pursuer of this game", short(id)),
                 )
             })?),
         };
@@ -163,7 +190,7 @@ pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, Recor
                 RecordError::invalid(
                     path,
                     Some(line),
-                    format!("capture_location '{s}' is not corner, boundary or interior"),
+                    format!("capture_location '{}' is not corner, boundary or interior", short(s)),
                 )
             })?),
         };
@@ -225,7 +252,9 @@ pub(crate) fn read_trajectories(
                         Some(line),
                         format!(
                             "expected game {g} step {t} agent {id}, found game {} step {} agent {}",
-                            here.0, here.1, here.2
+                            here.0,
+                            here.1,
+                            short(here.2)
                         ),
                     ));
                 }
@@ -234,7 +263,7 @@ pub(crate) fn read_trajectories(
                     return Err(RecordError::invalid(
                         path,
                         Some(line),
-                        format!("role of {id} must be '{role}', found '{}'", &rec[3]),
+                        format!("role of {id} must be '{role}', found '{}'", short(&rec[3])),
                     ));
                 }
                 let x: i32 = field(path, line, &rec, 4, "x")?;
@@ -246,14 +275,14 @@ pub(crate) fn read_trajectories(
                         RecordError::invalid(
                             path,
                             Some(line),
-                            format!("move '{m}' is not one of stay, up, down, left, right"),
+                            format!("move '{}' is not one of stay, up, down, left, right", short(m)),
                         )
                     })?);
                 } else if !m.is_empty() {
                     return Err(RecordError::invalid(
                         path,
                         Some(line),
-                        format!("the last step of game {g} has move '{m}'; it must be empty"),
+                        format!("the last step of game {g} has move '{}'; it must be empty", short(m)),
                     ));
                 }
             }

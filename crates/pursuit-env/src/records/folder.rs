@@ -1,73 +1,159 @@
 //! Writing a folder of games atomically, and reading one back with every check.
 
-use super::csv_tables::{self, GameRow};
-use super::summary::Summary;
-use super::{FolderConfig, RecordError, RecordSet, parquet_tables};
+use super::csv_tables::{self, CsvWriter, GameRow};
+use super::parquet_tables::{self, ParquetWriter};
+use super::summary::{Summary, SummaryBuilder};
+use super::{FolderConfig, RecordError, RecordSet, RunInfo};
+use crate::config::GameConfig;
+use crate::files::{CONFIG_LIMIT, read_text};
 use crate::game::{Game, State, Status};
+use crate::output::OutputDir;
 use crate::record::{GameRecord, Outcome};
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// How [`write_folder`] treats an existing folder, and which files it writes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct WriteOptions {
-    /// Replace an existing folder (the old one is removed only after the new one is in place).
+    /// Replace an existing folder, if it is one pursuit wrote (see [`crate::output`]); the old
+    /// one is removed only after the new one is in place.
     pub overwrite: bool,
     /// Also write the Parquet tables.
     pub parquet: bool,
+    /// The command writing the folder, recorded in its marker (e.g. `simulate`).
+    pub command: String,
+    /// Files the writer reads: a folder holding one of them is never replaced.
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Default for WriteOptions {
     fn default() -> Self {
-        Self { overwrite: false, parquet: true }
+        Self { overwrite: false, parquet: true, command: "records".into(), inputs: Vec::new() }
     }
 }
 
 /// Writes `set` as the folder `dir` and returns its summary. Every file is written into a
 /// temporary sibling folder that is renamed to `dir` only when complete.
 pub fn write_folder(dir: &Path, set: &RecordSet, options: WriteOptions) -> Result<Summary, RecordError> {
-    let game = set
-        .game
-        .clone()
-        .validate()
-        .map_err(|e| RecordError::invalid(&dir.join("config.toml"), None, e.to_string()))?;
-    if dir.exists() && !options.overwrite {
-        return Err(RecordError::AlreadyExists(dir.to_owned()));
-    }
-    let tmp = crate::atomic::begin(dir).map_err(RecordError::io(dir))?;
-    let summary = match write_files(&tmp, &game, set, options) {
-        Ok(s) => s,
-        Err(e) => {
-            crate::atomic::abandon(&tmp);
-            return Err(e);
-        }
-    };
-    crate::atomic::commit(&tmp, dir).map_err(RecordError::io(dir))?;
-    Ok(summary)
+    let mut w = FolderWriter::create(dir, set.run.clone(), set.game.clone(), options)?;
+    w.push(&set.games)?;
+    w.finish()
 }
 
-fn write_files(
-    dir: &Path,
-    game: &Game,
-    set: &RecordSet,
-    options: WriteOptions,
-) -> Result<Summary, RecordError> {
-    csv_tables::write_trajectories(&dir.join("trajectories.csv"), game, &set.games)?;
-    csv_tables::write_games(&dir.join("games.csv"), game, &set.games)?;
-    if options.parquet {
-        parquet_tables::write_trajectories(&dir.join("trajectories.parquet"), game, &set.games)?;
-        parquet_tables::write_games(&dir.join("games.parquet"), game, &set.games)?;
+/// A folder of games written as the games arrive, so a set of any size is written in bounded
+/// memory: [`FolderWriter::push`] appends games to the tables, [`FolderWriter::finish`] writes
+/// `config.toml` and `summary.json` and renames the folder into place. Dropped unfinished (an
+/// error, a panic), it removes its temporary folder and leaves `dir` as it was.
+pub struct FolderWriter {
+    out: Option<OutputDir>,
+    tmp: PathBuf,
+    game: Game,
+    run: RunInfo,
+    config: GameConfig,
+    csv: Option<CsvWriter>,
+    parquet: Option<ParquetWriter>,
+    summary: SummaryBuilder,
+    written: usize,
+}
+
+impl FolderWriter {
+    /// Claims `dir` (see [`crate::output::OutputDir::create`]) and starts the tables in a
+    /// temporary sibling. `run.games` is set to the number of games pushed when finished.
+    pub fn create(
+        dir: &Path,
+        run: RunInfo,
+        config: GameConfig,
+        options: WriteOptions,
+    ) -> Result<Self, RecordError> {
+        let game = config
+            .clone()
+            .validate()
+            .map_err(|e| RecordError::invalid(&dir.join("config.toml"), None, e.to_string()))?;
+        let out = OutputDir::create(dir, &options.command, options.overwrite, &options.inputs)?;
+        let tmp = out.begin()?;
+        let mut w = Self {
+            out: Some(out),
+            tmp,
+            summary: SummaryBuilder::new(&config),
+            game,
+            run,
+            config,
+            csv: None,
+            parquet: None,
+            written: 0,
+        };
+        w.csv = Some(CsvWriter::create(&w.tmp, &w.game)?);
+        if options.parquet {
+            w.parquet = Some(ParquetWriter::create(&w.tmp, &w.game)?);
+        }
+        Ok(w)
     }
-    let config = FolderConfig { run: set.run.clone(), game: set.game.clone() };
-    let path = dir.join("config.toml");
-    let text = toml::to_string(&config).map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
-    fs::write(&path, text).map_err(RecordError::io(&path))?;
-    let summary = Summary::of(&set.game, &set.games);
-    let path = dir.join("summary.json");
-    let mut text = serde_json::to_string_pretty(&summary).expect("a summary always serialises");
-    text.push('\n');
-    fs::write(&path, text).map_err(RecordError::io(&path))?;
-    Ok(summary)
+
+    /// Appends `games` (numbered on from the games pushed before).
+    pub fn push(&mut self, games: &[GameRecord]) -> Result<(), RecordError> {
+        if let Some(g) = games.iter().find(|g| g.n_agents != self.game.n_agents()) {
+            return Err(RecordError::invalid(
+                &self.tmp,
+                None,
+                format!("a game of {} agents does not fit this game of {}", g.n_agents, self.game.n_agents()),
+            ));
+        }
+        if let Some(csv) = &mut self.csv {
+            csv.push(&self.game, self.written, games)?;
+        }
+        if let Some(pq) = &mut self.parquet {
+            pq.push(&self.game, self.written, games)?;
+        }
+        for g in games {
+            self.summary.add(g);
+        }
+        self.written += games.len();
+        Ok(())
+    }
+
+    /// Names the players in `config.toml` (as the players call themselves once built).
+    pub fn set_players(&mut self, pursuers: String, evader: String) {
+        self.run.pursuers = pursuers;
+        self.run.evader = evader;
+    }
+
+    /// Games pushed so far.
+    pub fn written(&self) -> usize {
+        self.written
+    }
+
+    /// Completes the folder and renames it into place; returns its summary.
+    pub fn finish(mut self) -> Result<Summary, RecordError> {
+        if let Some(csv) = self.csv.take() {
+            csv.finish()?;
+        }
+        if let Some(pq) = self.parquet.take() {
+            pq.finish(&self.game)?;
+        }
+        self.run.games = self.written;
+        let config = FolderConfig { run: self.run.clone(), game: self.config.clone() };
+        let path = self.tmp.join("config.toml");
+        let text = toml::to_string(&config).map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
+        fs::write(&path, text).map_err(RecordError::io(&path))?;
+        let summary = std::mem::replace(&mut self.summary, SummaryBuilder::new(&self.config)).finish();
+        let path = self.tmp.join("summary.json");
+        let mut text = serde_json::to_string_pretty(&summary).expect("a summary always serialises");
+        text.push('\n');
+        fs::write(&path, text).map_err(RecordError::io(&path))?;
+        let out = self.out.take().expect("finished once");
+        out.commit(&self.tmp)?;
+        Ok(summary)
+    }
+}
+
+impl Drop for FolderWriter {
+    fn drop(&mut self) {
+        if self.out.is_some() {
+            self.csv = None;
+            self.parquet = None;
+            let _ = fs::remove_dir_all(&self.tmp);
+        }
+    }
 }
 
 /// Reads the folder `dir` back and checks it whole (see the [module docs](super)).
@@ -76,7 +162,7 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         return Err(RecordError::Missing(dir.to_owned()));
     }
     let path = dir.join("config.toml");
-    let text = match fs::read_to_string(&path) {
+    let text = match read_text(&path, CONFIG_LIMIT) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
@@ -85,6 +171,17 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
     let game =
         config.game.clone().validate().map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
 
+    // Every row of trajectories.csv (25 bytes of text or more) becomes one position (8 bytes)
+    // and one move: the games take at most half the file's size in memory.
+    let traj_path = dir.join("trajectories.csv");
+    if let Ok(meta) = fs::metadata(&traj_path) {
+        crate::limits::check_memory(
+            format!("reading the games of {}", dir.display()),
+            meta.len() / 2,
+            "read a smaller folder",
+        )
+        .map_err(|e| RecordError::invalid(&traj_path, None, e.to_string()))?;
+    }
     let games_path = dir.join("games.csv");
     let rows = csv_tables::read_games(&games_path, &game)?;
     if rows.len() != config.run.games {
@@ -94,7 +191,6 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
             format!("has {} games, but config.toml says {}", rows.len(), config.run.games),
         ));
     }
-    let traj_path = dir.join("trajectories.csv");
     let tables = csv_tables::read_trajectories(&traj_path, &game, &rows)?;
     let mut games = Vec::with_capacity(rows.len());
     let mut first_line = 2; // header is line 1
@@ -107,12 +203,12 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
     }
 
     let path = dir.join("summary.json");
-    let text = match fs::read_to_string(&path) {
+    let text = match read_text(&path, CONFIG_LIMIT) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
     let stored: Summary = serde_json::from_str(&text)
-        .map_err(|e| RecordError::invalid(&path, Some(e.line() as u64), e.to_string()))?;
+        .map_err(|e| RecordError::invalid(&path, Some(e.line() as u64), csv_tables::short(&e.to_string())))?;
     let actual = Summary::of(&config.game, &games);
     if stored != actual {
         return Err(RecordError::invalid(
@@ -124,7 +220,51 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
             ),
         ));
     }
+    check_parquet(dir, &game, &games)?;
     Ok(RecordSet { run: config.run, game: config.game, games })
+}
+
+/// Checks the Parquet tables, when the folder has them, against the games read from the CSV
+/// tables: both present or both absent, and row for row the same.
+fn check_parquet(dir: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
+    let (g_path, t_path) = (dir.join("games.parquet"), dir.join("trajectories.parquet"));
+    match (g_path.exists(), t_path.exists()) {
+        (false, false) => return Ok(()),
+        (true, false) => return Err(RecordError::Missing(t_path)),
+        (false, true) => return Err(RecordError::Missing(g_path)),
+        (true, true) => {}
+    }
+    let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
+    let game_rows = games.iter().enumerate().map(|(i, g)| {
+        let o = &g.outcome;
+        vec![
+            i.to_string(),
+            g.seed.to_string(),
+            o.steps.to_string(),
+            o.captured.to_string(),
+            o.capturer.map(|c| ids[c].clone()).unwrap_or_default(),
+            o.capture_location.map(|l| l.name().to_owned()).unwrap_or_default(),
+        ]
+    });
+    parquet_tables::check_rows(&g_path, "games.csv", game_rows)?;
+    let traj_rows = games.iter().enumerate().flat_map(|(i, g)| {
+        let ids = &ids;
+        (0..=g.steps()).flat_map(move |t| {
+            (0..g.n_agents).map(move |a| {
+                let p = g.positions_at(t)[a];
+                vec![
+                    i.to_string(),
+                    t.to_string(),
+                    ids[a].clone(),
+                    game.role(a).name().to_owned(),
+                    p.x.to_string(),
+                    p.y.to_string(),
+                    if t < g.steps() { g.moves_at(t)[a].name().to_owned() } else { String::new() },
+                ]
+            })
+        })
+    });
+    parquet_tables::check_rows(&t_path, "trajectories.csv", traj_rows)
 }
 
 /// Plays the recorded moves under the rules and checks every position and the outcome.

@@ -6,6 +6,7 @@
 //! crate's dependencies small.
 
 use super::RecordError;
+use super::csv_tables::short;
 use crate::game::Game;
 use crate::record::GameRecord;
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, Int32Type, Int64Type};
@@ -15,7 +16,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::parser::parse_message_type;
 use std::fs::File;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const GAMES_SCHEMA: &str = "message games {
@@ -56,93 +57,117 @@ fn opt_str(values: &mut Vec<ByteArray>, levels: &mut Vec<i16>, s: Option<&str>) 
     }
 }
 
-fn write_columns(path: &Path, schema: &str, columns: Vec<Column>) -> Result<(), RecordError> {
-    let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
-    let schema = Arc::new(parse_message_type(schema).map_err(pq)?);
-    let props = Arc::new(WriterProperties::builder().set_created_by("pursuit".to_owned()).build());
-    let file = File::create(path).map_err(RecordError::io(path))?;
-    let mut writer = SerializedFileWriter::new(file, schema, props).map_err(pq)?;
-    let mut group = writer.next_row_group().map_err(pq)?;
-    for column in &columns {
-        let mut col = group.next_column().map_err(pq)?.expect("schema has one column per value list");
-        match column {
-            Column::I64(v) => col.typed::<Int64Type>().write_batch(v, None, None),
-            Column::I32(v) => col.typed::<Int32Type>().write_batch(v, None, None),
-            Column::Bool(v) => col.typed::<BoolType>().write_batch(v, None, None),
-            Column::Str(v) => col.typed::<ByteArrayType>().write_batch(v, None, None),
-            Column::OptStr(v, d) => col.typed::<ByteArrayType>().write_batch(v, Some(d), None),
+/// One Parquet table written as row groups, one per batch of games.
+struct Table {
+    path: PathBuf,
+    writer: SerializedFileWriter<File>,
+    groups: usize,
+}
+
+impl Table {
+    fn create(path: &Path, schema: &str) -> Result<Self, RecordError> {
+        let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
+        let schema = Arc::new(parse_message_type(schema).map_err(pq)?);
+        let props = Arc::new(WriterProperties::builder().set_created_by("pursuit".to_owned()).build());
+        let file = File::create(path).map_err(RecordError::io(path))?;
+        let writer = SerializedFileWriter::new(file, schema, props).map_err(pq)?;
+        Ok(Self { path: path.to_owned(), writer, groups: 0 })
+    }
+
+    fn row_group(&mut self, columns: Vec<Column>) -> Result<(), RecordError> {
+        let path = &self.path;
+        let pq = |source| RecordError::Parquet { path: path.clone(), source };
+        let mut group = self.writer.next_row_group().map_err(pq)?;
+        for column in &columns {
+            let mut col = group.next_column().map_err(pq)?.expect("schema has one column per value list");
+            match column {
+                Column::I64(v) => col.typed::<Int64Type>().write_batch(v, None, None),
+                Column::I32(v) => col.typed::<Int32Type>().write_batch(v, None, None),
+                Column::Bool(v) => col.typed::<BoolType>().write_batch(v, None, None),
+                Column::Str(v) => col.typed::<ByteArrayType>().write_batch(v, None, None),
+                Column::OptStr(v, d) => col.typed::<ByteArrayType>().write_batch(v, Some(d), None),
+            }
+            .map_err(pq)?;
+            col.close().map_err(pq)?;
         }
-        .map_err(pq)?;
-        col.close().map_err(pq)?;
+        group.close().map_err(pq)?;
+        self.groups += 1;
+        Ok(())
     }
-    group.close().map_err(pq)?;
-    let file = writer.into_inner().map_err(pq)?;
-    file.sync_all().map_err(RecordError::io(path))
+
+    fn finish(self) -> Result<(), RecordError> {
+        let pq = |source| RecordError::Parquet { path: self.path.clone(), source };
+        let file = self.writer.into_inner().map_err(pq)?;
+        file.sync_all().map_err(RecordError::io(&self.path))
+    }
 }
 
-/// Writes `games.parquet`.
-pub(crate) fn write_games(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
-    let n = games.len();
-    let (mut ids, mut seeds, mut steps, mut captured) =
-        (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-    let (mut cap, mut cap_d, mut loc, mut loc_d) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (i, g) in games.iter().enumerate() {
-        ids.push(i as i64);
-        // Stored as the same 64 bits; the column's logical type says unsigned.
-        seeds.push(g.seed as i64);
-        steps.push(g.outcome.steps as i32);
-        captured.push(g.outcome.captured);
-        let capturer = g.outcome.capturer.map(|c| game.agent_id(c));
-        opt_str(&mut cap, &mut cap_d, capturer.as_deref());
-        opt_str(&mut loc, &mut loc_d, g.outcome.capture_location.map(|l| l.name()));
-    }
-    write_columns(
-        path,
-        GAMES_SCHEMA,
-        vec![
-            Column::I64(ids),
-            Column::I64(seeds),
-            Column::I32(steps),
-            Column::Bool(captured),
-            Column::OptStr(cap, cap_d),
-            Column::OptStr(loc, loc_d),
-        ],
-    )
+/// Streams `games.parquet` and `trajectories.parquet`: one row group per batch of games.
+pub(crate) struct ParquetWriter {
+    games: Table,
+    trajectories: Table,
+    ids: Vec<ByteArray>,
+    roles: Vec<ByteArray>,
 }
 
-/// Writes `trajectories.parquet`.
-pub(crate) fn write_trajectories(path: &Path, game: &Game, games: &[GameRecord]) -> Result<(), RecordError> {
-    let ids: Vec<ByteArray> =
-        (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect();
-    let roles: Vec<ByteArray> = (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect();
-    let rows: usize = games.iter().map(|g| g.positions.len()).sum();
-    let mut cols = (
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-        Vec::with_capacity(rows),
-    );
-    for (i, g) in games.iter().enumerate() {
-        for t in 0..=g.steps() {
-            for (a, p) in g.positions_at(t).iter().enumerate() {
-                cols.0.push(i as i64);
-                cols.1.push(t as i32);
-                cols.2.push(ids[a].clone());
-                cols.3.push(roles[a].clone());
-                cols.4.push(p.x);
-                cols.5.push(p.y);
-                let m = (t < g.steps()).then(|| g.moves_at(t)[a].name());
-                opt_str(&mut cols.6, &mut cols.7, m);
+impl ParquetWriter {
+    /// Creates both files in `dir`.
+    pub(crate) fn create(dir: &Path, game: &Game) -> Result<Self, RecordError> {
+        Ok(Self {
+            games: Table::create(&dir.join("games.parquet"), GAMES_SCHEMA)?,
+            trajectories: Table::create(&dir.join("trajectories.parquet"), TRAJECTORIES_SCHEMA)?,
+            ids: (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect(),
+            roles: (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect(),
+        })
+    }
+
+    /// Appends `games` (the first is game number `first`) as one row group of each table.
+    pub(crate) fn push(
+        &mut self,
+        game: &Game,
+        first: usize,
+        games: &[GameRecord],
+    ) -> Result<(), RecordError> {
+        self.games.row_group(games_columns(game, first, games))?;
+        self.trajectories.row_group(self.trajectory_columns(first, games))?;
+        Ok(())
+    }
+
+    /// Closes both files (an empty set still gets its one, empty, row group).
+    pub(crate) fn finish(mut self, game: &Game) -> Result<(), RecordError> {
+        if self.games.groups == 0 {
+            self.push(game, 0, &[])?;
+        }
+        self.games.finish()?;
+        self.trajectories.finish()
+    }
+
+    fn trajectory_columns(&self, first: usize, games: &[GameRecord]) -> Vec<Column> {
+        let rows: usize = games.iter().map(|g| g.positions.len()).sum();
+        let mut cols = (
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+        );
+        for (k, g) in games.iter().enumerate() {
+            for t in 0..=g.steps() {
+                for (a, p) in g.positions_at(t).iter().enumerate() {
+                    cols.0.push((first + k) as i64);
+                    cols.1.push(t as i32);
+                    cols.2.push(self.ids[a].clone());
+                    cols.3.push(self.roles[a].clone());
+                    cols.4.push(p.x);
+                    cols.5.push(p.y);
+                    let m = (t < g.steps()).then(|| g.moves_at(t)[a].name());
+                    opt_str(&mut cols.6, &mut cols.7, m);
+                }
             }
         }
-    }
-    write_columns(
-        path,
-        TRAJECTORIES_SCHEMA,
         vec![
             Column::I64(cols.0),
             Column::I32(cols.1),
@@ -151,8 +176,85 @@ pub(crate) fn write_trajectories(path: &Path, game: &Game, games: &[GameRecord])
             Column::I32(cols.4),
             Column::I32(cols.5),
             Column::OptStr(cols.6, cols.7),
-        ],
-    )
+        ]
+    }
+}
+
+fn games_columns(game: &Game, first: usize, games: &[GameRecord]) -> Vec<Column> {
+    let n = games.len();
+    let (mut ids, mut seeds, mut steps, mut captured) =
+        (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut cap, mut cap_d, mut loc, mut loc_d) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (k, g) in games.iter().enumerate() {
+        ids.push((first + k) as i64);
+        // Stored as the same 64 bits; the column's logical type says unsigned.
+        seeds.push(g.seed as i64);
+        steps.push(g.outcome.steps as i32);
+        captured.push(g.outcome.captured);
+        let capturer = g.outcome.capturer.map(|c| game.agent_id(c));
+        opt_str(&mut cap, &mut cap_d, capturer.as_deref());
+        opt_str(&mut loc, &mut loc_d, g.outcome.capture_location.map(|l| l.name()));
+    }
+    vec![
+        Column::I64(ids),
+        Column::I64(seeds),
+        Column::I32(steps),
+        Column::Bool(captured),
+        Column::OptStr(cap, cap_d),
+        Column::OptStr(loc, loc_d),
+    ]
+}
+
+/// Checks that the Parquet table at `path` holds exactly the rows `expected` gives (the rows of
+/// the CSV table, formatted as there), naming the first row that differs.
+pub(crate) fn check_rows(
+    path: &Path,
+    csv_name: &str,
+    expected: impl Iterator<Item = Vec<String>>,
+) -> Result<(), RecordError> {
+    let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
+    let file = File::open(path).map_err(RecordError::io(path))?;
+    let reader = SerializedFileReader::new(file).map_err(pq)?;
+    let mut rows = reader.get_row_iter(None).map_err(pq)?;
+    for (i, want) in expected.enumerate() {
+        let Some(row) = rows.next() else {
+            return Err(RecordError::invalid(
+                path,
+                None,
+                format!("ends at row {i}, before the rows of {csv_name} end"),
+            ));
+        };
+        let got = fields(&row.map_err(pq)?);
+        if got != want {
+            return Err(RecordError::invalid(
+                path,
+                None,
+                format!(
+                    "row {i} is '{}', but {csv_name} says '{}'",
+                    short(&got.join(",")),
+                    short(&want.join(","))
+                ),
+            ));
+        }
+    }
+    if rows.next().is_some() {
+        return Err(RecordError::invalid(path, None, format!("has rows beyond those of {csv_name}")));
+    }
+    Ok(())
+}
+
+fn fields(row: &parquet::record::Row) -> Vec<String> {
+    row.get_column_iter()
+        .map(|(_, f)| match f {
+            Field::Null => String::new(),
+            Field::Str(s) => s.clone(),
+            Field::Bool(b) => b.to_string(),
+            Field::Int(v) => v.to_string(),
+            Field::Long(v) => v.to_string(),
+            Field::ULong(v) => v.to_string(),
+            other => other.to_string(),
+        })
+        .collect()
 }
 
 fn read_rows(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
@@ -166,20 +268,7 @@ fn read_rows(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
     let reader = SerializedFileReader::new(file).map_err(pq)?;
     let mut out = Vec::new();
     for row in reader.get_row_iter(None).map_err(pq)? {
-        let row = row.map_err(pq)?;
-        let fields = row
-            .get_column_iter()
-            .map(|(_, f)| match f {
-                Field::Null => String::new(),
-                Field::Str(s) => s.clone(),
-                Field::Bool(b) => b.to_string(),
-                Field::Int(v) => v.to_string(),
-                Field::Long(v) => v.to_string(),
-                Field::ULong(v) => v.to_string(),
-                other => other.to_string(),
-            })
-            .collect();
-        out.push(fields);
+        out.push(fields(&row.map_err(pq)?));
     }
     Ok(out)
 }

@@ -41,40 +41,84 @@ pub struct Summary {
 impl Summary {
     /// The statistics of `games` played under `config`.
     pub fn of(config: &GameConfig, games: &[GameRecord]) -> Self {
-        let mut steps: Vec<u32> = Vec::new();
-        let mut locations = LocationCounts::default();
-        let mut capturers: BTreeMap<String, usize> =
-            (0..config.n_pursuers).map(|i| (format!("pursuer_{i}"), 0)).collect();
-        for g in games.iter().filter(|g| g.outcome.captured) {
-            steps.push(g.outcome.steps);
-            match g.outcome.capture_location {
-                Some(CaptureLocation::Corner) => locations.corner += 1,
-                Some(CaptureLocation::Boundary) => locations.boundary += 1,
-                Some(CaptureLocation::Interior) => locations.interior += 1,
-                None => {}
-            }
-            if let Some(c) = g.outcome.capturer {
-                *capturers.entry(format!("pursuer_{c}")).or_default() += 1;
+        let mut s = SummaryBuilder::new(config);
+        for g in games {
+            s.add(g);
+        }
+        s.finish()
+    }
+}
+
+/// [`Summary`] accumulated game by game, so a set of games can be summarised as it streams to
+/// disk: capture times are counted per number of rounds, which gives the exact median.
+#[derive(Clone, Debug)]
+pub(crate) struct SummaryBuilder {
+    games: usize,
+    /// `by_steps[t]`: captures after `t` rounds.
+    by_steps: Vec<usize>,
+    locations: LocationCounts,
+    capturers: BTreeMap<String, usize>,
+}
+
+impl SummaryBuilder {
+    pub(crate) fn new(config: &GameConfig) -> Self {
+        Self {
+            games: 0,
+            by_steps: Vec::new(),
+            locations: LocationCounts::default(),
+            capturers: (0..config.n_pursuers).map(|i| (format!("pursuer_{i}"), 0)).collect(),
+        }
+    }
+
+    pub(crate) fn add(&mut self, g: &GameRecord) {
+        self.games += 1;
+        if !g.outcome.captured {
+            return;
+        }
+        let t = g.outcome.steps as usize;
+        if self.by_steps.len() <= t {
+            self.by_steps.resize(t + 1, 0);
+        }
+        self.by_steps[t] += 1;
+        match g.outcome.capture_location {
+            Some(CaptureLocation::Corner) => self.locations.corner += 1,
+            Some(CaptureLocation::Boundary) => self.locations.boundary += 1,
+            Some(CaptureLocation::Interior) => self.locations.interior += 1,
+            None => {}
+        }
+        if let Some(c) = g.outcome.capturer {
+            *self.capturers.entry(format!("pursuer_{c}")).or_default() += 1;
+        }
+    }
+
+    /// The `k`-th smallest capture time (0-based).
+    fn kth(&self, k: usize) -> f64 {
+        let mut seen = 0;
+        for (t, &c) in self.by_steps.iter().enumerate() {
+            seen += c;
+            if seen > k {
+                return t as f64;
             }
         }
-        steps.sort_unstable();
-        let n = steps.len();
-        let mean = (n > 0).then(|| steps.iter().map(|&s| f64::from(s)).sum::<f64>() / n as f64);
+        unreachable!("k is below the number of captures")
+    }
+
+    pub(crate) fn finish(self) -> Summary {
+        let n: usize = self.by_steps.iter().sum();
+        // An exact integer sum (far below 2^53), so the mean is the same as summing floats.
+        let total: u64 = self.by_steps.iter().enumerate().map(|(t, &c)| t as u64 * c as u64).sum();
+        let mean = (n > 0).then(|| total as f64 / n as f64);
         let median = (n > 0).then(|| {
-            if n % 2 == 1 {
-                f64::from(steps[n / 2])
-            } else {
-                (f64::from(steps[n / 2 - 1]) + f64::from(steps[n / 2])) / 2.0
-            }
+            if n % 2 == 1 { self.kth(n / 2) } else { (self.kth(n / 2 - 1) + self.kth(n / 2)) / 2.0 }
         });
-        Self {
-            games: games.len(),
+        Summary {
+            games: self.games,
             captured: n,
-            success_rate: if games.is_empty() { 0.0 } else { n as f64 / games.len() as f64 },
+            success_rate: if self.games == 0 { 0.0 } else { n as f64 / self.games as f64 },
             mean_capture_steps: mean,
             median_capture_steps: median,
-            capture_locations: locations,
-            capturers,
+            capture_locations: self.locations,
+            capturers: self.capturers,
         }
     }
 }

@@ -23,11 +23,12 @@
 mod report;
 
 use crate::progress;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Uses};
 use anyhow::{Context, bail};
-use pursuit_env::atomic::write_file;
+use pursuit_env::files::write_file;
+use pursuit_env::output::OutputDir;
 use pursuit_env::{Boundary, Game};
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,6 +61,9 @@ pub struct Args {
     set: Vec<String>,
 }
 
+/// `reproduce` uses every table of an experiment file.
+const REPRODUCE_USES: Uses = Uses { command: "reproduce", game: true, analysis: true, train: true };
+
 /// The seed of every experiment's test games (identical starts across experiments of a grid).
 pub(crate) const TEST_SEED: u64 = 20_250_101;
 
@@ -87,6 +91,12 @@ fn s(p: &Path) -> String {
 }
 
 impl Experiment {
+    /// Whether the experiment file says it reproduces the paper's experiment `which` (its game
+    /// was checked to have that experiment's defining setting).
+    pub(crate) fn is(&self, which: crate::scenario::PaperExperiment) -> bool {
+        self.scenario.paper.as_ref().is_some_and(|p| p.experiment == which)
+    }
+
     pub(crate) fn run(&self) -> PathBuf {
         self.dir.join("run")
     }
@@ -105,17 +115,63 @@ impl Experiment {
     }
 }
 
-/// The settings a suite folder was started with: a second start must use the same.
-fn suite_settings(args: &Args, episodes: Option<u64>, games: usize, names: &[String]) -> Value {
-    json!({
-        "preset": if args.quick { "quick" } else { "paper" },
-        "episodes": episodes,
-        "games": games,
-        "set": args.set,
-        "experiments": names,
-        "test_seed": TEST_SEED,
-    })
+/// `suite.json`: the settings a suite folder was started with, every experiment's resolved
+/// configuration included. A second start must give the same, so that a report never mixes the
+/// outputs of two configurations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Suite {
+    /// `quick` or `paper`.
+    pub(crate) preset: String,
+    /// Training episodes per experiment (`None`: each file's `train.episodes`).
+    pub(crate) episodes: Option<u64>,
+    /// Test games per experiment.
+    pub(crate) games: usize,
+    /// The `--set` overrides given for every experiment.
+    pub(crate) set: Vec<String>,
+    /// The seed of every experiment's test games.
+    pub(crate) test_seed: u64,
+    /// The experiments, in order, each with its resolved configuration.
+    pub(crate) experiments: Vec<SuiteExperiment>,
 }
+
+/// One experiment of `suite.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SuiteExperiment {
+    /// The experiment's name (its file's stem).
+    pub(crate) name: String,
+    /// Its configuration, the overrides applied.
+    pub(crate) config: Scenario,
+}
+
+impl Suite {
+    fn of(args: &Args, episodes: Option<u64>, games: usize, exps: &[Experiment]) -> Self {
+        Self {
+            preset: if args.quick { "quick" } else { "paper" }.into(),
+            episodes,
+            games,
+            set: args.set.clone(),
+            test_seed: TEST_SEED,
+            experiments: exps
+                .iter()
+                // The paper's values are the report's, not a setting of any step.
+                .map(|e| SuiteExperiment {
+                    name: e.name.clone(),
+                    config: Scenario { paper: None, ..e.scenario.clone() },
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The files `reproduce` writes at the top of its folder (each experiment's folder has its own
+/// marker).
+const SUITE_FILES: [&str; 5] = ["suite.json", "timings.json", "report.md", "report.html", "fig14/"];
+
+/// The files `reproduce` writes itself in an experiment's folder (the steps' outputs are
+/// folders with markers of their own).
+const EXPERIMENT_FILES: [&str; 1] = ["examples/"];
 
 fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.configs)
@@ -148,7 +204,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     files.sort_by_key(key);
     let mut out = Vec::new();
     for file in files {
-        let (scenario, game) = Scenario::load(&file, &args.set)?;
+        let (scenario, game) = Scenario::load(&file, &args.set, REPRODUCE_USES)?;
         let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         if !args.only.is_empty() && !args.only.contains(&name) {
             continue;
@@ -166,6 +222,12 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     Ok(out)
 }
 
+/// The `--set` arguments of `sets` that a step using `uses` takes (each step is given the
+/// overrides of the tables it uses; the others would be refused by it).
+fn sets_for(sets: &[String], uses: Uses) -> Vec<String> {
+    sets.iter().filter(|a| uses.takes(a)).flat_map(|a| ["--set".to_owned(), a.clone()]).collect()
+}
+
 fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -> Vec<Step> {
     let mut steps = Vec::new();
     for e in exps {
@@ -174,9 +236,7 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         if let Some(n) = episodes {
             train.extend(["--episodes".into(), n.to_string()]);
         }
-        for set in &args.set {
-            train.extend(["--set".into(), set.clone()]);
-        }
+        train.extend(sets_for(&args.set, crate::commands::train::USES));
         let n = episodes.unwrap_or(e.scenario.train.episodes) as f64;
         let length = f64::from(e.game.config().max_steps) / 50.0;
         steps.push(Step {
@@ -213,15 +273,16 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         steps.push(Step {
             experiment: e.name.clone(),
             name: "analysis",
-            args: vec!["analyze".into(), s(&e.test())],
+            args: ["analyze".to_owned(), s(&e.test()), "--config".into(), s(&e.file)]
+                .into_iter()
+                .chain(sets_for(&args.set, crate::commands::analyze::USES))
+                .collect(),
             done: e.test().join("analysis"),
             cost: g / 150.0,
         });
         if e.bounded() {
             let mut solve = vec!["solve".to_owned(), "--config".into(), s(&e.file), "--summary-only".into()];
-            for set in &args.set {
-                solve.extend(["--set".into(), set.clone()]);
-            }
+            solve.extend(sets_for(&args.set, Uses::game("solve")));
             solve.extend(["--out".into(), s(&e.dir.join("solve"))]);
             let cells = f64::from(e.game.config().width * e.game.config().height);
             steps.push(Step {
@@ -254,55 +315,62 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
     steps
 }
 
-/// Removes what a killed step left behind: the hidden temporary siblings (`.name.tag-PID`) that
-/// atomic writes use, anywhere in an experiment's folder.
-fn clean(dir: &Path) -> anyhow::Result<()> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        let hidden = entry.file_name().to_string_lossy().starts_with('.');
-        match (hidden, path.is_dir()) {
-            (true, true) => std::fs::remove_dir_all(&path),
-            (true, false) => std::fs::remove_file(&path),
-            (false, true) => {
-                clean(&path)?;
-                Ok(())
-            }
-            (false, false) => Ok(()),
-        }
-        .with_context(|| format!("removing the leftover {}", path.display()))?;
-    }
-    Ok(())
-}
-
 /// Runs `pursuit reproduce`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (episodes, games) = match args.quick {
         true => (Some(args.episodes.unwrap_or(5_000)), args.games.unwrap_or(500)),
         false => (args.episodes, args.games.unwrap_or(1000)),
     };
+    // Every setting is checked before anything is written.
+    if episodes == Some(0) {
+        bail!("--episodes 0: give at least 1 training episode per experiment");
+    }
+    super::check_games(games)?;
     let exps = experiments(&args)?;
-    let names: Vec<String> = exps.iter().map(|e| e.name.clone()).collect();
-    let settings = suite_settings(&args, episodes, games, &names);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let settings = Suite::of(&args, episodes, games, &exps);
+    let claim = OutputDir::open(&args.out, "reproduce", true, &SUITE_FILES, |d| {
+        d.join("suite.json").is_file() // a suite folder of an older version
+    })
+    .map_err(super::out_error)?;
     let suite = args.out.join("suite.json");
-    if let Ok(text) = std::fs::read_to_string(&suite) {
-        let before: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
-        if before != settings {
-            bail!(
-                "--out {} was started with other settings ({}); continue it with those, or choose another folder",
-                args.out.display(),
-                text.trim()
-            );
+    match pursuit_env::files::read_text(&suite, pursuit_env::files::CONFIG_LIMIT) {
+        Ok(text) => {
+            let before: Suite = serde_json::from_str(&text).map_err(|e| {
+                anyhow::anyhow!(
+                    "--out {}: its suite.json was written by another version of pursuit or damaged ({}); choose another folder",
+                    args.out.display(),
+                    pursuit_env::records::short(&e.to_string())
+                )
+            })?;
+            if let Some((field, a, b)) = pursuit_env::load::first_difference(&before, &settings, "") {
+                bail!(
+                    "--out {} was started with other settings ({field} is {a} there and {b} now); continue it with those, or choose another folder",
+                    args.out.display()
+                );
+            }
         }
-    } else {
-        write_file(&suite, serde_json::to_string_pretty(&settings)? + "\n")?;
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_file(&suite, serde_json::to_string_pretty(&settings)? + "\n")?;
+        }
+        Err(e) => return Err(anyhow::Error::new(e).context(format!("reading {}", suite.display()))),
+    }
+    for e in &exps {
+        std::fs::create_dir_all(&e.dir).with_context(|| format!("creating {}", e.dir.display()))?;
+        if pursuit_env::output::Marker::read(&e.dir).is_none() {
+            pursuit_env::output::Marker::new(
+                "reproduce",
+                EXPERIMENT_FILES.iter().map(|f| (*f).to_owned()).collect(),
+            )
+            .write(&e.dir)
+            .with_context(|| format!("writing into {}", e.dir.display()))?;
+        }
     }
     let timings_path = args.out.join("timings.json");
-    let mut timings: BTreeMap<String, f64> = std::fs::read_to_string(&timings_path)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .unwrap_or_default();
+    let mut timings: BTreeMap<String, f64> =
+        pursuit_env::files::read_text(&timings_path, pursuit_env::files::CONFIG_LIMIT)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
     let steps = plan(&exps, &args, episodes, games);
     let total: f64 = steps.iter().map(|st| st.cost).sum();
     let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");
@@ -318,14 +386,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             continue;
         }
         let dir = args.out.join(&step.experiment);
-        clean(&dir)?;
         let mut line = step.args.clone();
         if step.name == "train" {
             let run = dir.join("run");
             if pursuit_marl::run::checkpoint_path(&run).exists() {
                 line.push("--resume".into());
             } else if run.exists() {
-                line.push("--overwrite".into()); // killed before its first checkpoint
+                // Killed before its first checkpoint (it has no checkpoint to resume from): the
+                // folder is this suite's own, and is replaced.
+                line.push("--overwrite".into());
             }
         }
         bar.println(format!("{label}: pursuit {}", line.join(" ")));
@@ -341,13 +410,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     bar.set_message("report");
     let report = report::write(&args.out, &exps, &steps, &timings, &settings)?;
+    drop(claim);
     bar.finish_and_clear();
-    println!(
+    crate::say(format!(
         "reproduced {} experiments in {:.1} s -> {} and {}",
         exps.len(),
         t0.elapsed().as_secs_f64(),
         report.0.display(),
         report.1.display()
-    );
+    ))?;
     Ok(())
 }

@@ -1,16 +1,14 @@
 //! The reproduction report: what `pursuit reproduce` reads back from the experiment folders,
 //! laid out as a [`Doc`] (headline table, Fig. 14, the replay, one section per experiment).
 
-use super::{Experiment, Step, TEST_SEED};
+use super::{Experiment, Step, Suite, TEST_SEED};
 use crate::report::{Block, Doc};
+use crate::scenario::{Paper, PaperExperiment};
 use anyhow::Context;
-use pursuit_env::atomic::write_file;
+use pursuit_env::files::write_file;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// The paper's results, quoted for the headline table (SPEC section 8 and the paper).
-const PAPER_STRATEGIES: &str = "serpentine corner encirclement; stepwise corner approach; same-side edge confinement; pincer flank attack";
 
 /// A JSON file of a step's output, or `Null` when it is missing.
 fn json_at(path: &Path) -> Value {
@@ -126,6 +124,20 @@ impl Results {
     }
 }
 
+/// What a mean and a worst ratio of capture time to V+ say, in words (V+ bounds the capture
+/// time of optimal pursuers against any evader, so a ratio below 1 comes from an evader that is
+/// not optimal, one above 1 from pursuers that are not).
+fn versus_optimum_reading(mean: f64, worst: f64) -> String {
+    let mut parts = Vec::new();
+    if mean < 1.0 {
+        parts.push("a mean below 1: the co-trained evader is caught sooner than an optimal evader would be");
+    }
+    if worst > 1.0 {
+        parts.push("a worst above 1: from some starts the pursuers take longer than the optimum guarantees");
+    }
+    if parts.is_empty() { String::new() } else { format!(" ({})", parts.join("; ")) }
+}
+
 fn figure(path: PathBuf, caption: &str, blocks: &mut Vec<Block>) {
     if path.is_file() {
         blocks.push(Block::Figure(path, caption.to_owned()));
@@ -139,137 +151,24 @@ pub(crate) fn write(
     exps: &[Experiment],
     steps: &[Step],
     timings: &BTreeMap<String, f64>,
-    settings: &Value,
+    settings: &Suite,
 ) -> anyhow::Result<(PathBuf, PathBuf)> {
     let results: Vec<Results> = exps.iter().map(Results::of).collect();
-    let find = |name: &str| exps.iter().position(|e| e.name.starts_with(name));
     let mut b: Vec<Block> = Vec::new();
     b.push(Block::Para(format!(
-        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings: `{}`.",
-        settings["preset"].as_str().unwrap_or("?"),
-        settings["episodes"].as_u64().map_or("each file's train.episodes".into(), |e| e.to_string()),
-        settings["games"],
-        settings
+        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings for every experiment: `{}`.",
+        settings.preset,
+        settings.episodes.map_or("each file's train.episodes".into(), |e| e.to_string()),
+        settings.games,
+        if settings.set.is_empty() { "none beyond the files".to_owned() } else { settings.set.join(" ") }
     )));
 
-    // Headline table.
+    // Headline table: a row for each value the experiment files' [paper] tables give.
     b.push(Block::Heading(2, "Headline: the paper and ours".into(), "headline".into()));
     let mut rows: Vec<Vec<String>> = Vec::new();
-    if let Some(i) = find("e1") {
-        let (e, r) = (&exps[i], &results[i]);
-        rows.push(vec![
-            "E1 success vs the co-trained evader".into(),
-            "99.9%".into(),
-            pct(&r.test["success_rate"]),
-            r.optimum(e),
-        ]);
-        rows.push(vec![
-            "E1 captures: boundary / corner / interior".into(),
-            "675 / 100 / (224)".into(),
-            locations(&r.test),
-            "-".into(),
-        ]);
-        rows.push(vec![
-            "E1 mean capture time (steps)".into(),
-            "-".into(),
-            num(&r.test["mean_capture_steps"], 2),
-            match r.versus_optimum {
-                Some((v, mean, worst)) => format!(
-                    "mean V+ of the same starts {v:.2}; capture time / V+ mean {mean:.2}, worst {worst:.2} (below 1: the co-trained evader is not optimal)"
-                ),
-                None => "-".into(),
-            },
-        ]);
-        rows.push(vec![
-            "E1 success vs the greedy evader".into(),
-            "-".into(),
-            pct(&r.greedy["success_rate"]),
-            "-".into(),
-        ]);
-        rows.push(vec![
-            "E1 number of strategies K".into(),
-            "4".into(),
-            format!("{} (knee {})", r.analysis["k"], r.analysis["knee"]),
-            "-".into(),
-        ]);
-        let names: Vec<String> = r.analysis["strategies"]
-            .as_array()
-            .map(|a| a.iter().filter_map(|s| s.as_str().map(str::to_owned)).collect())
-            .unwrap_or_default();
-        rows.push(vec!["E1 strategies".into(), PAPER_STRATEGIES.into(), names.join("; "), "-".into()]);
-        let strategies = csv_rows(&e.test().join("analysis/strategies.csv"));
-        let laziest = strategies
-            .iter()
-            .max_by(|a, b| {
-                let f = |m: &BTreeMap<String, String>| {
-                    m.get("lazy").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
-                };
-                f(a).total_cmp(&f(b))
-            })
-            .filter(|m| m.get("lazy").and_then(|v| v.parse::<f64>().ok()).is_some_and(|l| l > 0.0))
-            .map(|m| {
-                format!(
-                    "; most in strategy {} ({}, lazy rate {})",
-                    m.get("cluster").cloned().unwrap_or_default(),
-                    m.get("strategy").cloned().unwrap_or_default(),
-                    m.get("lazy").cloned().unwrap_or_default()
-                )
-            })
-            .unwrap_or_else(|| "; none among the clustered games (outliers are left out)".into());
-        rows.push(vec![
-            "Lazy pursuers, shared reward (E1)".into(),
-            "present, in strategy 1 (Fig. 15a)".into(),
-            format!("{}{laziest}", r.lazy_share()),
-            "-".into(),
-        ]);
-    }
-    if let Some(i) = find("e2") {
-        rows.push(vec![
-            "Lazy pursuers, individual reward (E2)".into(),
-            "disappear (Fig. 14)".into(),
-            results[i].lazy_share(),
-            "-".into(),
-        ]);
-        rows.push(vec![
-            "E2 success vs the co-trained evader".into(),
-            "-".into(),
-            pct(&results[i].test["success_rate"]),
-            results[i].optimum(&exps[i]),
-        ]);
-    }
-    if let Some(i) = find("e3") {
-        rows.push(vec![
-            "E3 success with obstacles".into(),
-            "96.8% (Fig. 17)".into(),
-            pct(&results[i].test["success_rate"]),
-            results[i].optimum(&exps[i]),
-        ]);
-    }
-    for (i, e) in exps.iter().enumerate().filter(|(_, e)| e.name.starts_with("e4")) {
-        let ratio = e.game.config().pursuer_speed as f64 / e.game.config().evader_speed as f64;
-        let paper = if ratio > 1.0 { "capture achieved (Fig. 16)" } else { "capture hard (Fig. 16)" };
-        rows.push(vec![
-            format!("E4 {} boundary, speed ratio {ratio}", e.game.config().boundary),
-            paper.into(),
-            format!(
-                "{} (mean {} steps)",
-                pct(&results[i].test["success_rate"]),
-                num(&results[i].test["mean_capture_steps"], 1)
-            ),
-            results[i].optimum(e),
-        ]);
-    }
-    for (i, e) in exps.iter().enumerate().filter(|(_, e)| e.name.starts_with("e5")) {
-        rows.push(vec![
-            format!("E5 grid {} x {}", e.game.config().width, e.game.config().height),
-            "not reported (our extension)".into(),
-            format!(
-                "{} (mean {} steps)",
-                pct(&results[i].test["success_rate"]),
-                num(&results[i].test["mean_capture_steps"], 1)
-            ),
-            results[i].optimum(e),
-        ]);
+    for (e, r) in exps.iter().zip(&results) {
+        let Some(paper) = &e.scenario.paper else { continue };
+        headline_rows(e, r, paper, &mut rows);
     }
     b.push(Block::Table(
         vec![
@@ -282,8 +181,9 @@ pub(crate) fn write(
     ));
     b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper's interior count, in parentheses, is the remainder of its 999 captures.".into()));
 
-    // Fig. 14: shared against individual reward from identical starts.
-    if let (Some(i1), Some(i2)) = (find("e1"), find("e2")) {
+    // Fig. 14: shared against individual reward from identical starts: the first pair of
+    // experiments whose games differ in the reward mode alone.
+    if let Some((i1, i2)) = reward_pair(exps) {
         compare((&exps[i1], &results[i1]), (&exps[i2], &results[i2]), out, &mut b)?;
     }
 
@@ -311,6 +211,164 @@ pub(crate) fn write(
         .context("building report.html")?;
     write_file(&html, page)?;
     Ok((md, html))
+}
+
+/// The first experiments `(shared, individual)` whose games are the same but for the reward
+/// mode, so their test games start from identical positions.
+fn reward_pair(exps: &[Experiment]) -> Option<(usize, usize)> {
+    use pursuit_env::RewardMode;
+    exps.iter().enumerate().filter(|(_, e)| e.game.config().reward_mode == RewardMode::Shared).find_map(
+        |(i, a)| {
+            let j = exps.iter().position(|b| {
+                let mut c = b.game.config().clone();
+                c.reward_mode = RewardMode::Shared;
+                b.game.config().reward_mode == RewardMode::Individual && &c == a.game.config()
+            })?;
+            Some((i, j))
+        },
+    )
+}
+
+/// What an experiment's game changes from the paper's default game, in words: `the paper's
+/// game`, `individual reward`, `free boundary, speed ratio 2`, `grid 8 x 8, 40 steps`.
+pub(crate) fn describe(config: &pursuit_env::GameConfig) -> String {
+    let d = pursuit_env::GameConfig::default();
+    let mut parts = Vec::new();
+    if (config.width, config.height) != (d.width, d.height) {
+        parts.push(format!("grid {} x {}", config.width, config.height));
+    }
+    if config.n_pursuers != d.n_pursuers {
+        parts.push(format!("{} pursuers", config.n_pursuers));
+    }
+    if config.boundary != d.boundary {
+        parts.push(format!("{} boundary", config.boundary));
+    }
+    if (config.pursuer_speed, config.evader_speed) != (d.pursuer_speed, d.evader_speed) {
+        let ratio = f64::from(config.pursuer_speed) / f64::from(config.evader_speed);
+        parts.push(format!("speed ratio {ratio}"));
+    }
+    if !config.obstacles.is_empty() {
+        let n = config.obstacles.len();
+        parts.push(format!("{n} obstacle{}", if n == 1 { "" } else { "s" }));
+    }
+    if config.capture_radius != d.capture_radius {
+        parts.push(format!("capture radius {}", config.capture_radius));
+    }
+    if config.max_steps != d.max_steps {
+        parts.push(format!("{} steps", config.max_steps));
+    }
+    if config.reward_mode != d.reward_mode {
+        parts.push(format!("{} reward", reward(config)));
+    }
+    if (config.rho, config.d_l) != (d.rho, d.d_l) {
+        parts.push(format!("rho {}, D_L {}", config.rho, config.d_l));
+    }
+    if parts.is_empty() { "the paper's game".into() } else { parts.join(", ") }
+}
+
+/// `shared` or `individual`.
+fn reward(config: &pursuit_env::GameConfig) -> &'static str {
+    match config.reward_mode {
+        pursuit_env::RewardMode::Shared => "shared",
+        pursuit_env::RewardMode::Individual => "individual",
+    }
+}
+
+/// The headline rows of one experiment: each value its [paper] table gives, beside ours.
+fn headline_rows(e: &Experiment, r: &Results, paper: &Paper, rows: &mut Vec<Vec<String>>) {
+    let id = paper.experiment.id();
+    let what = describe(e.game.config());
+    let reported = match (paper.success, &paper.finding) {
+        (Some(s), _) => format!(
+            "{:.1}%{}",
+            100.0 * s,
+            paper.source.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
+        ),
+        (None, Some(f)) => f.clone(),
+        (None, None) => "-".into(),
+    };
+    rows.push(vec![
+        format!("{id} success vs the co-trained evader ({what})"),
+        reported,
+        format!("{} (mean {} steps)", pct(&r.test["success_rate"]), num(&r.test["mean_capture_steps"], 2)),
+        r.optimum(e),
+    ]);
+    if let Some(c) = paper.captures {
+        rows.push(vec![
+            format!("{id} captures: boundary / corner / interior"),
+            format!("{} / {} / {}", c.boundary, c.corner, c.interior),
+            locations(&r.test),
+            "-".into(),
+        ]);
+    }
+    if paper.k.is_some() || !paper.strategies.is_empty() {
+        rows.push(vec![
+            format!("{id} capture time against the optimum"),
+            "-".into(),
+            format!("mean {} steps", num(&r.test["mean_capture_steps"], 2)),
+            match r.versus_optimum {
+                Some((v, mean, worst)) => format!(
+                    "mean V+ of the same starts {v:.2}; capture time / V+ mean {mean:.2}, worst {worst:.2}{}",
+                    versus_optimum_reading(mean, worst)
+                ),
+                None => "-".into(),
+            },
+        ]);
+        rows.push(vec![
+            format!("{id} success vs the greedy evader"),
+            "-".into(),
+            pct(&r.greedy["success_rate"]),
+            "-".into(),
+        ]);
+        rows.push(vec![
+            format!("{id} number of strategies K"),
+            paper.k.map_or("-".into(), |k| k.to_string()),
+            format!("{} (knee {})", r.analysis["k"], r.analysis["knee"]),
+            "-".into(),
+        ]);
+        let names: Vec<String> = r.analysis["strategies"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|s| s.as_str().map(str::to_owned)).collect())
+            .unwrap_or_default();
+        rows.push(vec![
+            format!("{id} strategies"),
+            if paper.strategies.is_empty() { "-".into() } else { paper.strategies.join("; ") },
+            names.join("; "),
+            "-".into(),
+        ]);
+    }
+    if let Some(lazy) = &paper.lazy {
+        rows.push(vec![
+            format!("Lazy pursuers, {} reward ({id})", reward(e.game.config())),
+            lazy.clone(),
+            format!("{}{}", r.lazy_share(), laziest_strategy(e)),
+            "-".into(),
+        ]);
+    }
+}
+
+/// Where the lazy pursuers are among the strategies: `; most in strategy 2 (..., lazy rate
+/// 0.05)`, or that the clustered games have none.
+fn laziest_strategy(e: &Experiment) -> String {
+    let strategies = csv_rows(&e.test().join("analysis/strategies.csv"));
+    let lazy =
+        |m: &BTreeMap<String, String>| m.get("lazy").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    if strategies.is_empty() {
+        return String::new();
+    }
+    strategies
+        .iter()
+        .max_by(|a, b| lazy(a).total_cmp(&lazy(b)))
+        .filter(|m| lazy(m) > 0.0)
+        .map(|m| {
+            format!(
+                "; most in strategy {} ({}, lazy rate {})",
+                m.get("cluster").cloned().unwrap_or_default(),
+                m.get("strategy").cloned().unwrap_or_default(),
+                m.get("lazy").cloned().unwrap_or_default()
+            )
+        })
+        .unwrap_or_else(|| "; none among the clustered games (outliers are left out)".into())
 }
 
 fn experiment_section(
@@ -434,7 +492,7 @@ fn experiment_section(
         // One annotated game per strategy (Figs. 10-13), for E1 as in the paper; the other
         // experiments' are in their analysis folders.
         let mut games = Vec::new();
-        let per_strategy = if e.name.starts_with("e1") { strategies.len().min(8) } else { 0 };
+        let per_strategy = if e.is(PaperExperiment::E1) { strategies.len().min(8) } else { 0 };
         for k in 1..=per_strategy {
             let p = figs.join(format!("strategy-{k}.png"));
             if p.is_file() {
@@ -454,8 +512,9 @@ fn experiment_section(
         b,
     );
     b.push(Block::Para(format!(
-        "Details: [analysis]({}/test/analysis/analysis.md), the run's `metrics.csv` and `losses.csv` in {}/run.",
-        e.name, e.name
+        "Details: {}, the run's `metrics.csv` and `losses.csv` in {}.",
+        crate::report::link("analysis", &Path::new(&e.name).join("test/analysis/analysis.md")),
+        crate::report::link(&format!("{}/run", e.name), &Path::new(&e.name).join("run"))
     )));
     let mut rows = Vec::new();
     for st in steps.iter().filter(|st| st.experiment == e.name) {
@@ -556,7 +615,7 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
         let Some((set, game)) = &r.games else { continue };
         let a = e.test().join("analysis");
         let mut picks: Vec<(usize, String)> = Vec::new();
-        if k == 0 || e.name.starts_with("e1") {
+        if k == 0 || e.is(PaperExperiment::E1) {
             let strategies = csv_rows(&a.join("strategies.csv"));
             let clusters = csv_rows(&a.join("clusters.csv"));
             for st in &strategies {
@@ -564,13 +623,12 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
                 if let Some(row) = clusters
                     .iter()
                     .find(|r| r.get("cluster") == Some(&c) && r.get("outlier").is_some_and(|o| o == "false"))
+                    && let Some(g) = row.get("game").and_then(|g| g.parse().ok())
                 {
-                    if let Some(g) = row.get("game").and_then(|g| g.parse().ok()) {
-                        picks.push((
-                            g,
-                            format!("strategy {c}: {}", st.get("strategy").cloned().unwrap_or_default()),
-                        ));
-                    }
+                    picks.push((
+                        g,
+                        format!("strategy {c}: {}", st.get("strategy").cloned().unwrap_or_default()),
+                    ));
                 }
             }
         }

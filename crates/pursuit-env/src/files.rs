@@ -1,0 +1,89 @@
+//! Reading and writing single files safely: a file is replaced atomically (written to a
+//! temporary sibling and renamed), and a file is read only up to a size limit, so that a path
+//! such as `/dev/zero` or a huge file given by mistake ends in a clear error, not in memory
+//! running out. Folders are [`crate::output`]'s.
+
+use std::fs;
+use std::io::{self, Read};
+use std::path::Path;
+
+/// The largest configuration file read (TOML or JSON settings): 16 MiB.
+pub const CONFIG_LIMIT: u64 = 16 << 20;
+
+/// Writes `bytes` to `path` through a temporary sibling file and a rename, so `path` holds
+/// either its old content or the new, never a part.
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> io::Result<()> {
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    if let Err(e) = fs::write(&tmp, bytes).and_then(|()| fs::rename(&tmp, path)) {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
+    }
+    Ok(())
+}
+
+/// Reads at most `limit` bytes of `path`; a longer file (or an endless one) is an error that
+/// says so.
+pub fn read_bytes(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    let file = fs::File::open(path)?;
+    if file.metadata()?.is_dir() {
+        return Err(io::Error::new(io::ErrorKind::IsADirectory, "is a folder, not a file"));
+    }
+    let mut buf = Vec::new();
+    file.take(limit + 1).read_to_end(&mut buf)?;
+    if buf.len() as u64 > limit {
+        return Err(io::Error::new(
+            io::ErrorKind::FileTooLarge,
+            format!("is larger than {} (the limit for this kind of file)", bytes_text(limit)),
+        ));
+    }
+    Ok(buf)
+}
+
+/// [`read_bytes`] as UTF-8 text.
+pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
+    String::from_utf8(read_bytes(path, limit)?).map_err(|e| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        )
+    })
+}
+
+/// A byte count in words: `16 MiB`.
+pub fn bytes_text(bytes: u64) -> String {
+    const UNITS: [&str; 5] = ["bytes", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u < UNITS.len() - 1 {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} bytes")
+    } else if v.fract() == 0.0 {
+        format!("{v:.0} {}", UNITS[u])
+    } else {
+        format!("{v:.1} {}", UNITS[u])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_are_replaced_whole_and_read_within_a_limit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.json");
+        write_file(&path, "first").unwrap();
+        write_file(&path, "second").unwrap();
+        assert_eq!(read_text(&path, 6).unwrap(), "second");
+        let err = read_text(&path, 5).unwrap_err();
+        assert!(err.to_string().contains("larger than 5 bytes"), "{err}");
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+        let err = read_text(Path::new("/dev/zero"), 1 << 10).unwrap_err();
+        assert!(err.to_string().contains("larger than 1 KiB"), "{err}");
+        assert_eq!(bytes_text(16 << 20), "16 MiB");
+    }
+}
