@@ -686,7 +686,10 @@ mod tests {
         let ours = root.path().join("ours");
         OutputDir::create(&ours, "test", false, &[])
             .unwrap()
-            .write(|t| Ok::<_, OutputError>(fill(t, &["a/b.csv"])))
+            .write(|t| {
+                fill(t, &["a/b.csv"]);
+                Ok::<_, OutputError>(())
+            })
             .unwrap();
         fill(&ours, &["a/notes.txt"]);
         let err = OutputDir::create(&ours, "test", true, &[]).unwrap_err().to_string();
@@ -696,7 +699,10 @@ mod tests {
         // A nested folder of another writer is fine; its input is not.
         OutputDir::create(&ours.join("analysis"), "analyze", false, &[])
             .unwrap()
-            .write(|t| Ok::<_, OutputError>(fill(t, &["report.md"])))
+            .write(|t| {
+                fill(t, &["report.md"]);
+                Ok::<_, OutputError>(())
+            })
             .unwrap();
         let input = ours.join("a/b.csv");
         let err = OutputDir::create(&ours, "test", true, &[input]).unwrap_err();
