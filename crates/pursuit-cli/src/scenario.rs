@@ -187,7 +187,7 @@ impl Scenario {
             Some(path) => pursuit_env::load::load(path, overrides)?,
             None => pursuit_env::load::parse("", Path::new("<defaults>"), overrides)?,
         };
-        let origin = path.map_or("the default settings".to_owned(), |p| p.display().to_string());
+        let origin = path.map_or("(the defaults with --set)".to_owned(), |p| p.display().to_string());
         if let Some(paper) = &scenario.paper {
             paper.experiment.check(&scenario.game).map_err(|rule| {
                 anyhow::anyhow!(

@@ -59,6 +59,15 @@ pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), LoadErro
     }
     let value = match format!("v = {raw}").parse::<toml::Table>() {
         Ok(mut t) => t.remove("v").expect("parsed table has key v"),
+        // What looks like a number but is not one TOML reads (1e400, 1_000_) is refused with
+        // the reason, rather than passed on as a string.
+        Err(e) if raw.trim().starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '+') => {
+            return Err(err(&format!(
+                "'{}' is not a valid value: {}",
+                crate::records::short(raw.trim()),
+                e.message()
+            )));
+        }
         Err(_) => toml::Value::String(raw.to_owned()),
     };
     let keys: Vec<&str> = path.split('.').map(str::trim).collect();
@@ -81,17 +90,34 @@ pub fn from_table<T: DeserializeOwned>(table: toml::Table, source: &str) -> Resu
     let value = toml::Value::Table(table);
     serde_path_to_error::deserialize(value).map_err(|e| {
         let field = e.path().to_string();
-        let message = crate::records::short(&e.into_inner().to_string());
+        let message = one_line(&e.into_inner().to_string());
+        // The deserialiser ends with "in `game.width`", which the error names already.
+        let message = match message.rfind(" in `") {
+            Some(at) if message.ends_with('`') => message[..at].to_owned(),
+            _ => message,
+        };
+        let message = crate::records::short(message.trim());
         LoadError::Field { origin: source.to_owned(), field, message }
     })
+}
+
+/// A message on one line: its lines joined by spaces.
+fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The message of a TOML error in `text`, on one line, with the line it is on: `invalid
+/// floating-point number (line 4)`.
+pub fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    crate::records::short(&one_line(e.message())) + &line.map(|l| format!(" (line {l})")).unwrap_or_default()
 }
 
 /// Parses TOML `text` (named `source` in errors), applies `overrides`, and deserialises.
 pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String]) -> Result<T, LoadError> {
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| LoadError::Syntax {
         path: source.to_owned(),
-        message: crate::records::short(e.message().trim())
-            + &e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default(),
+        message: toml_message(text, &e),
     })?;
     for arg in overrides {
         apply_override(&mut table, arg)?;

@@ -111,10 +111,8 @@ pub enum OutputError {
         /// Some of the files, comma-separated.
         files: String,
     },
-    /// The folder holds an input of the command.
-    #[error(
-        "refusing to replace {path}: it holds {input}, an input of this command, which replacing it would delete"
-    )]
+    /// The folder is, or holds, an input of the command.
+    #[error("refusing to replace {path}: {}", input_text(path, input))]
     ContainsInput {
         /// The folder.
         path: PathBuf,
@@ -152,6 +150,14 @@ pub enum OutputError {
         /// The cause.
         source: io::Error,
     },
+}
+
+fn input_text(path: &Path, input: &Path) -> String {
+    if path == input {
+        "it is an input of this command, which replacing it would delete".into()
+    } else {
+        format!("it holds {}, an input of this command, which replacing it would delete", input.display())
+    }
 }
 
 fn io_at(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
@@ -241,6 +247,9 @@ pub fn check_replaceable(dir: &Path, inputs: &[PathBuf]) -> Result<(), OutputErr
     let canonical = dir.canonicalize().map_err(io_at(dir))?;
     for input in inputs {
         let Ok(input) = resolve(input) else { continue };
+        if input == canonical {
+            return Err(OutputError::ContainsInput { path: dir.to_owned(), input: dir.to_owned() });
+        }
         if input.starts_with(&canonical) {
             return Err(OutputError::ContainsInput { path: dir.to_owned(), input });
         }
@@ -459,7 +468,38 @@ pub struct OutputDir {
     /// The folder as the user named it, for messages.
     shown: PathBuf,
     command: String,
-    _lock: Lock,
+    /// Taken (released) first when dropped.
+    lock: Option<Lock>,
+    /// Missing ancestors of the folder that claiming it created, outermost first: removed
+    /// again when dropped if still empty, so a refused or failed command leaves no trace.
+    created: Vec<PathBuf>,
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        drop(self.lock.take());
+        for dir in self.created.iter().rev() {
+            if fs::remove_dir(dir).is_err() {
+                break;
+            }
+        }
+    }
+}
+
+/// Creates `dir` and its missing ancestors; returns those it created, outermost first.
+fn create_ancestors(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let mut missing = Vec::new();
+    let mut here = dir;
+    while fs::symlink_metadata(here).is_err() {
+        missing.push(here.to_owned());
+        match here.parent() {
+            Some(p) => here = p,
+            None => break,
+        }
+    }
+    missing.reverse();
+    fs::create_dir_all(dir).map_err(io_at(dir))?;
+    Ok(missing)
 }
 
 impl OutputDir {
@@ -478,12 +518,19 @@ impl OutputDir {
             return Err(OutputError::Protected { path: path.to_owned(), what: "the root folder" });
         }
         Self::check_new(path, &dir, overwrite, inputs)?;
-        fs::create_dir_all(parent).map_err(io_at(parent))?;
-        let lock = Lock::acquire(&dir, path, command)?;
+        let created = create_ancestors(parent)?;
+        let mut this = Self {
+            path: dir.clone(),
+            shown: path.to_owned(),
+            command: command.to_owned(),
+            lock: None,
+            created,
+        };
+        this.lock = Some(Lock::acquire(&dir, path, command)?);
         clean_leftovers(&dir)?;
         // Checked again under the lock: another writer may have finished in between.
         Self::check_new(path, &dir, overwrite, inputs)?;
-        Ok(Self { path: dir, shown: path.to_owned(), command: command.to_owned(), _lock: lock })
+        Ok(this)
     }
 
     fn check_new(shown: &Path, dir: &Path, overwrite: bool, inputs: &[PathBuf]) -> Result<(), OutputError> {
@@ -522,11 +569,16 @@ impl OutputDir {
             return Err(OutputError::Protected { path: path.to_owned(), what: "the root folder" });
         }
         let (parent, _) = split(&dir);
-        fs::create_dir_all(parent).map_err(io_at(parent))?;
-        let lock = Lock::acquire(&dir, path, command)?;
+        let created = create_ancestors(parent)?;
+        let mut this = Self {
+            path: dir.clone(),
+            shown: path.to_owned(),
+            command: command.to_owned(),
+            lock: None,
+            created,
+        };
+        this.lock = Some(Lock::acquire(&dir, path, command)?);
         clean_leftovers(&dir)?;
-        let this =
-            Self { path: dir.clone(), shown: path.to_owned(), command: command.to_owned(), _lock: lock };
         let empty = fs::read_dir(&dir).map(|mut d| d.next().is_none()).unwrap_or(true);
         match Marker::read(&dir) {
             Some(m) if m.command == command => {}
@@ -627,6 +679,7 @@ impl OutputError {
             OutputError::NotOurs(p) => OutputError::NotOurs(fix(p)),
             OutputError::ForeignFiles { path, files } => OutputError::ForeignFiles { path: fix(path), files },
             OutputError::ContainsInput { path, input } => {
+                let input = if input == path { fix(input) } else { input };
                 OutputError::ContainsInput { path: fix(path), input }
             }
             OutputError::Symlink(p) => OutputError::Symlink(fix(p)),

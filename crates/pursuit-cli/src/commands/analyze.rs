@@ -36,7 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     inputs.extend(args.config.config.clone());
     let claim = super::claim(&out, "analyze", args.overwrite, &inputs)?;
     let t0 = Instant::now();
-    let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
+    let set = read_folder(&args.dir).context("reading the games")?;
     let game = set.game.clone().validate()?;
     pursuit_env::limits::check_memory(
         format!("the analysis of {} games", set.games.len()),

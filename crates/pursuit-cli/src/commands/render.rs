@@ -36,7 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.delay_ms > 10_000 {
         bail!("--delay-ms {}: give 0 to 10000 milliseconds between frames", args.delay_ms);
     }
-    let set = read_folder(&args.dir).with_context(|| format!("reading games from {}", args.dir.display()))?;
+    let set = read_folder(&args.dir).context("reading the games")?;
     let record = set.games.get(args.game).with_context(|| {
         format!(
             "--game {}: the folder has {} games (0 to {})",
@@ -93,6 +93,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("writing into {}", dir.display()))?;
         }
         None => {
+            if !matches!(prefix.components().next_back(), Some(std::path::Component::Normal(_))) {
+                bail!("--out {}: give a path ending in a file name, e.g. figures/game-3", prefix.display());
+            }
             for f in [&png, &svg] {
                 if f.exists() && !args.overwrite {
                     bail!(

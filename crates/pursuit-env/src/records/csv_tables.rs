@@ -25,10 +25,10 @@ fn csv_err(path: &Path, e: csv::Error) -> RecordError {
     RecordError::invalid(path, line, message)
 }
 
-/// `text` cut to at most 60 characters, for messages that quote what a file or an argument
+/// `text` cut to at most 100 characters, for messages that quote what a file or an argument
 /// holds (a 50 MB field is not echoed back).
 pub fn short(text: &str) -> String {
-    match text.char_indices().nth(60) {
+    match text.char_indices().nth(100) {
         Some((at, _)) => format!("{}...", &text[..at]),
         None => text.to_owned(),
     }

@@ -167,7 +167,7 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         r => r.map_err(RecordError::io(&path))?,
     };
     let config: FolderConfig = toml::from_str(&text)
-        .map_err(|e| RecordError::invalid(&path, None, e.to_string().trim().to_owned()))?;
+        .map_err(|e| RecordError::invalid(&path, None, crate::load::toml_message(&text, &e)))?;
     let game =
         config.game.clone().validate().map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
 
