@@ -10,6 +10,9 @@ use crate::config::{
 use crate::geometry::{Boundary, Move, Pos};
 use rand::Rng;
 
+/// Whole random starts drawn before [`Game::random_start`] samples the valid starts directly.
+pub const START_ATTEMPTS: usize = 64;
+
 /// Whether an agent is a pursuer or the evader.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Role {
@@ -130,6 +133,9 @@ pub struct Game {
     free_cells: Vec<Pos>,
     /// The central 2 x 2 cells: where the evader starts.
     evader_starts: Vec<Pos>,
+    /// For each evader start cell, the free cells a pursuer may start on (beyond the capture
+    /// radius).
+    start_room: Vec<usize>,
     /// `1 / (max(width, height) - 1)`, the observation scale.
     obs_scale: f32,
 }
@@ -231,6 +237,7 @@ impl Game {
             return Err(ConfigError::TooFewFreeCells { free: free_cells.len(), needed: n_pursuers + 1 });
         }
         let radius = config.capture_radius;
+        let mut start_room = Vec::with_capacity(evader_starts.len());
         for &cell in &evader_starts {
             let available = free_cells.iter().filter(|p| i64::from(p.l1(cell)) > i64::from(radius)).count();
             if available < n_pursuers {
@@ -241,6 +248,7 @@ impl Game {
                     needed: n_pursuers,
                 });
             }
+            start_room.push(available);
         }
         let obs_scale = 1.0 / (width.max(height) - 1) as f32;
         let mut game = Self {
@@ -251,6 +259,7 @@ impl Game {
             blocked,
             free_cells,
             evader_starts,
+            start_room,
             obs_scale,
             config,
         };
@@ -481,11 +490,19 @@ impl Game {
     /// Draws a random start (SPEC section 1): the evader uniform over the central 2 x 2 cells,
     /// each pursuer uniform over the free cells; a draw in which a pursuer starts within the
     /// capture radius or two agents share a cell is thrown away and drawn again.
+    ///
+    /// When such draws keep failing (many pursuers on a small grid, where nearly every draw
+    /// has two pursuers on one cell, and drawing again would take practically forever), the
+    /// same distribution is sampled directly after [`START_ATTEMPTS`] failures: the evader's
+    /// cell with probability proportional to the number of valid pursuer placements around it,
+    /// then the pursuers one by one among the cells still allowed. Each draw is an exact sample
+    /// of the valid starts, so the mixture is too; a game whose first draws succeed (every
+    /// ordinary game) is drawn exactly as before.
     pub fn random_start<R: Rng + ?Sized>(&self, rng: &mut R, positions: &mut Vec<Pos>) {
         let n = self.n_pursuers;
         positions.clear();
         positions.resize(n + 1, Pos::default());
-        loop {
+        for _ in 0..START_ATTEMPTS {
             let e = self.evader_starts[rng.random_range(0..self.evader_starts.len())];
             positions[n] = e;
             let mut ok = true;
@@ -497,6 +514,27 @@ impl Game {
             if ok {
                 return;
             }
+        }
+        // The evader's cell, weighted by the ordered placements of n distinct allowed cells.
+        let log_w: Vec<f64> =
+            self.start_room.iter().map(|&a| (0..n).map(|k| ((a - k) as f64).ln()).sum::<f64>()).collect();
+        let top = log_w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w: Vec<f64> = log_w.iter().map(|l| (l - top).exp()).collect();
+        let mut pick = rng.random::<f64>() * w.iter().sum::<f64>();
+        let mut k = 0;
+        while k + 1 < w.len() && pick >= w[k] {
+            pick -= w[k];
+            k += 1;
+        }
+        let e = self.evader_starts[k];
+        positions[n] = e;
+        for i in 0..n {
+            positions[i] = loop {
+                let p = self.free_cells[rng.random_range(0..self.free_cells.len())];
+                if p != e && !self.within_capture(p, e) && !positions[..i].contains(&p) {
+                    break p;
+                }
+            };
         }
     }
 

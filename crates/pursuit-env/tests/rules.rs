@@ -331,3 +331,26 @@ fn the_evader_starts_on_each_of_the_four_central_cells() {
     assert_eq!(cells, vec![Pos::new(4, 4), Pos::new(4, 5), Pos::new(5, 4), Pos::new(5, 5)]);
     assert!(seen.values().all(|&n| (400..600).contains(&n)), "roughly uniform: {seen:?}");
 }
+
+/// Regression: 64 pursuers on a 10 x 10 grid. Drawing whole starts again until no two
+/// pursuers share a cell would practically never end (the chance of a draw without a shared
+/// cell is below 1e-30); the direct sampler after a few failed draws gives valid starts at once,
+/// with the evader on each of its four cells about as often as the valid starts around it say.
+#[test]
+fn a_crowded_game_starts_at_once() {
+    let game = GameConfig { n_pursuers: 64, ..GameConfig::default() }.validate().unwrap();
+    let t0 = std::time::Instant::now();
+    let mut seen = std::collections::BTreeMap::new();
+    for seed in 0..400 {
+        let state = game.reset(&mut stream_rng(seed, Stream::Start));
+        let e = state.evader();
+        for (i, &p) in state.pursuers().iter().enumerate() {
+            assert!(game.is_free(p) && !game.within_capture(p, e) && !state.positions[..i].contains(&p));
+        }
+        *seen.entry(e).or_insert(0) += 1;
+    }
+    assert!(t0.elapsed().as_secs_f64() < 5.0, "400 starts took {:?}", t0.elapsed());
+    // The four central cells have the same room on the symmetric 10 x 10 grid: each near 100.
+    assert_eq!(seen.len(), 4);
+    assert!(seen.values().all(|&c| (60..140).contains(&c)), "{seen:?}");
+}

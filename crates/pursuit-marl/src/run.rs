@@ -3,15 +3,18 @@
 //!
 //! | file | content |
 //! |---|---|
-//! | `checkpoint.safetensors` | the complete trainer state ([`crate::state`]), rewritten every `train.checkpoint_every` episodes and at the end |
-//! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end |
+//! | `checkpoint.safetensors` | the complete trainer state ([`crate::state`]), written at episode 0, every `train.checkpoint_every` episodes and at the end; its header also holds the game, the caller's settings (`user`, with their fingerprint) and the lengths and fingerprints of the two CSVs |
+//! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end, with the game they were trained on (and its fingerprint) in the header |
 //! | `metrics.csv` | one row per finished episode: `episode,steps,captured,return_<agent>...` |
 //! | `losses.csv` | every 10th update: `update,agent,critic_loss,actor_loss` |
 //!
 //! (`pursuit train` adds `config.json`, `summary.json` and the learning curves.) The two CSVs
 //! are appended as training goes; each checkpoint records their lengths, and a resumed run cuts
 //! them back to those lengths, so a run killed at any point continues from its last checkpoint
-//! and ends with the same bytes as one never interrupted.
+//! and ends with the same bytes as one never interrupted. A checkpoint is used only when it is
+//! this run's: the caller approves its settings and the CSVs begin with the bytes they held
+//! when it was taken ([`resume`]); learned players play only the game they were trained on
+//! ([`load_actors`]).
 
 use crate::ACTIONS;
 use crate::agent::UpdateStats;
@@ -38,14 +41,18 @@ pub fn checkpoint_path(dir: &Path) -> PathBuf {
 }
 
 /// Saves every agent's actor and critic into `dir/weights.safetensors`, with the game they
-/// were trained on in the header (`game`, the resolved `GameConfig`).
+/// were trained on in the header (`game`, the resolved `GameConfig`, and `game_fingerprint`,
+/// the FNV-1a hash of its JSON).
 pub fn save_weights(dir: &Path, trainer: &Trainer) -> Result<(), CheckpointError> {
     let mut nets: Vec<(String, &Mlp)> = Vec::new();
     for (i, a) in trainer.agents.iter().enumerate() {
         nets.push((format!("actor.{i}"), &a.actor));
         nets.push((format!("critic.{i}"), &a.critic));
     }
-    checkpoint::save(&weights_path(dir), &nets, json!({ "game": trainer.game.config() }))
+    let game = trainer.game.config();
+    let fingerprint =
+        pursuit_env::load::fingerprint(serde_json::to_string(game).unwrap_or_default().as_bytes());
+    checkpoint::save(&weights_path(dir), &nets, json!({ "game": game, "game_fingerprint": fingerprint }))
 }
 
 /// The actors of the run in `dir`, checked against `game`: one per agent, `obs_dim ->
@@ -156,6 +163,7 @@ fn write_checkpoint(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), R
         "losses_fingerprint": prefix_fingerprint(&l, lb)?,
         "game": trainer.game.config(),
         "user": user,
+        "user_fingerprint": pursuit_env::load::fingerprint(user.to_string().as_bytes()),
     });
     if !trainer.is_finite() {
         return Err(RunError::Diverged {

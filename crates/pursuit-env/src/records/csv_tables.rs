@@ -25,13 +25,24 @@ fn csv_err(path: &Path, e: csv::Error) -> RecordError {
     RecordError::invalid(path, line, message)
 }
 
-/// `text` cut to at most 100 characters, for messages that quote what a file or an argument
-/// holds (a 50 MB field is not echoed back).
+/// `text` cut to at most 100 characters and kept on one line, for messages that quote what a
+/// file or an argument holds (a 50 MB field is not echoed back, a quoted field spanning lines
+/// does not break the message).
 pub fn short(text: &str) -> String {
-    match text.char_indices().nth(100) {
-        Some((at, _)) => format!("{}...", &text[..at]),
-        None => text.to_owned(),
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == 100 {
+            out.push_str("...");
+            break;
+        }
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            c if c.is_control() => out.push('?'),
+            c => out.push(c),
+        }
     }
+    out
 }
 
 /// Streams `games.csv` and `trajectories.csv` as games arrive.
