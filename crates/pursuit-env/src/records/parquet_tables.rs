@@ -205,9 +205,48 @@ fn games_columns(game: &Game, first: usize, games: &[GameRecord]) -> Vec<Column>
     ]
 }
 
+thread_local! {
+    /// Set while this thread reads a Parquet file under [`contained`].
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs a read of the `parquet` crate on `path`, turning a panic into an error.
+///
+/// The crate panics on some damaged files (assertions in its metadata decoding; seen here in
+/// fuzzing: "column start and length should not be negative", and reported upstream for other
+/// fields, e.g. apache/arrow-rs#9705), where it should return an error. A damaged file given by
+/// a user must end in a one-line refusal, so the read is contained: the panic is caught, and a
+/// panic hook installed once stays silent for such reads (and defers to the previous hook for
+/// every other panic).
+fn contained<T>(path: &Path, read: impl FnOnce() -> Result<T, RecordError>) -> Result<T, RecordError> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(read));
+    QUIET.with(|q| q.set(false));
+    result.unwrap_or_else(|_| {
+        Err(RecordError::invalid(path, None, "is not a valid Parquet file (its metadata is damaged)"))
+    })
+}
+
 /// Checks that the Parquet table at `path` holds exactly the rows `expected` gives (the rows of
 /// the CSV table, formatted as there), naming the first row that differs.
 pub(crate) fn check_rows(
+    path: &Path,
+    csv_name: &str,
+    expected: impl Iterator<Item = Vec<String>>,
+) -> Result<(), RecordError> {
+    contained(path, || check_rows_inner(path, csv_name, expected))
+}
+
+fn check_rows_inner(
     path: &Path,
     csv_name: &str,
     expected: impl Iterator<Item = Vec<String>>,
@@ -258,6 +297,10 @@ fn fields(row: &parquet::record::Row) -> Vec<String> {
 }
 
 fn read_rows(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
+    contained(path, || read_rows_inner(path))
+}
+
+fn read_rows_inner(path: &Path) -> Result<Vec<Vec<String>>, RecordError> {
     let pq = |source| RecordError::Parquet { path: path.to_owned(), source };
     let file = match File::open(path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
