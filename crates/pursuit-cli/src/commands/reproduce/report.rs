@@ -115,7 +115,7 @@ impl Results {
             num(&self.solve["mean_v_upper_random_starts"], 2)
         );
         match e.exploit_blocked() {
-            Some(why) => out.push_str(&format!("; best response not tabulated: {why}")),
+            Some(why) => out.push_str(&format!("; no best response ({why})")),
             None => {
                 out.push_str(&format!("; vs best-response evader {}", pct(&self.exploit["success_rate"])))
             }
@@ -179,7 +179,7 @@ pub(crate) fn write(
         ],
         rows,
     ));
-    b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper's interior count, in parentheses, is the remainder of its 999 captures.".into()));
+    b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper gives no interior count: its 224 is the remainder of its 999 captures.".into()));
 
     // Fig. 14: shared against individual reward from identical starts: the first pair of
     // experiments whose games differ in the reward mode alone.
