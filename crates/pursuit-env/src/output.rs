@@ -518,18 +518,20 @@ impl OutputDir {
             return Err(OutputError::Protected { path: path.to_owned(), what: "the root folder" });
         }
         Self::check_new(path, &dir, overwrite, inputs)?;
-        let created = create_ancestors(parent)?;
-        let mut this = Self {
-            path: dir.clone(),
-            shown: path.to_owned(),
-            command: command.to_owned(),
-            lock: None,
-            created,
-        };
-        this.lock = Some(Lock::acquire(&dir, path, command)?);
-        clean_leftovers(&dir)?;
+        let this = Self::lock(dir.clone(), parent, path, command)?;
         // Checked again under the lock: another writer may have finished in between.
         Self::check_new(path, &dir, overwrite, inputs)?;
+        Ok(this)
+    }
+
+    /// Makes the missing ancestors of `dir` (its parent is `parent`), takes its lock and
+    /// removes what killed writers left.
+    fn lock(dir: PathBuf, parent: &Path, shown: &Path, command: &str) -> Result<Self, OutputError> {
+        let created = create_ancestors(parent)?;
+        let mut this =
+            Self { path: dir, shown: shown.to_owned(), command: command.to_owned(), lock: None, created };
+        this.lock = Some(Lock::acquire(&this.path, shown, command)?);
+        clean_leftovers(&this.path)?;
         Ok(this)
     }
 
@@ -569,16 +571,7 @@ impl OutputDir {
             return Err(OutputError::Protected { path: path.to_owned(), what: "the root folder" });
         }
         let (parent, _) = split(&dir);
-        let created = create_ancestors(parent)?;
-        let mut this = Self {
-            path: dir.clone(),
-            shown: path.to_owned(),
-            command: command.to_owned(),
-            lock: None,
-            created,
-        };
-        this.lock = Some(Lock::acquire(&dir, path, command)?);
-        clean_leftovers(&dir)?;
+        let this = Self::lock(dir.clone(), parent, path, command)?;
         let empty = fs::read_dir(&dir).map(|mut d| d.next().is_none()).unwrap_or(true);
         match Marker::read(&dir) {
             Some(m) if m.command == command => {}
