@@ -11,16 +11,19 @@ pub fn capture_vs_optimum(
     points: &[(u16, Option<u32>)],
     max_steps: u32,
     title: &str,
+    value: &str,
     png: &Path,
     svg: &Path,
 ) -> Result<(), RenderError> {
-    save(&CaptureVsOptimum { points, max_steps, title }, png, svg)
+    save(&CaptureVsOptimum { points, max_steps, title, value }, png, svg)
 }
 
 struct CaptureVsOptimum<'a> {
     points: &'a [(u16, Option<u32>)],
     max_steps: u32,
     title: &'a str,
+    /// The value on the x axis: `V+` (a pursuer team measured) or `V-` (an evader).
+    value: &'a str,
 }
 
 impl Figure for CaptureVsOptimum<'_> {
@@ -29,7 +32,7 @@ impl Figure for CaptureVsOptimum<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
-        draw_capture(root, self.points, self.max_steps, self.title)
+        draw_capture(root, self.points, self.max_steps, self.title, self.value)
     }
 }
 
@@ -38,6 +41,7 @@ fn draw_capture<DB: DrawingBackend>(
     points: &[(u16, Option<u32>)],
     max_steps: u32,
     title: &str,
+    value: &str,
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
@@ -54,7 +58,7 @@ fn draw_capture<DB: DrawingBackend>(
         .configure_mesh()
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0}"))
-        .x_desc("V+ from the start (optimal capture time)")
+        .x_desc(format!("{value} from the start (optimal capture time)"))
         .y_desc("capture time against the best response")
         .draw()
         .map_err(e)?;
@@ -64,7 +68,7 @@ fn draw_capture<DB: DrawingBackend>(
             BLACK.stroke_width(2),
         ))
         .map_err(e)?
-        .label("optimal (y = V+)")
+        .label(format!("optimal (y = {value})"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     let jitter = |i: usize| ((i * 7919) % 11) as f64 / 11.0 * 0.5 - 0.25;
     let caught: Vec<(f64, f64)> = points
@@ -564,7 +568,7 @@ mod tests {
     fn draws_both_files_with_counts_in_the_legend() {
         let dir = tempfile::tempdir().unwrap();
         let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
-        capture_vs_optimum(&[(3, Some(4)), (5, None), (2, Some(2))], 50, "t", &png, &svg).unwrap();
+        capture_vs_optimum(&[(3, Some(4)), (5, None), (2, Some(2))], 50, "t", "V+", &png, &svg).unwrap();
         assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("captured (2)") && text.contains("escaped (1)"), "{text}");

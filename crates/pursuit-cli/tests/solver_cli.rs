@@ -60,6 +60,11 @@ fn solve_refuses_an_unbounded_game() {
     assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0, "nothing left behind");
 }
 
+/// The typed `exploit.json` of a folder.
+fn exploit_file(out: &std::path::Path) -> pursuit_solver::exploit::ExploitFile {
+    serde_json::from_slice(&fs::read(out.join("exploit.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn exploit_measures_greedy_pursuers_against_their_best_response() {
     let dir = tempfile::tempdir().unwrap();
@@ -79,41 +84,109 @@ fn exploit_measures_greedy_pursuers_against_their_best_response() {
     ]));
     let out = dir.path().join("exploit");
     let text = ok(&pursuit(&["exploit", "--pursuers", "greedy", "--starts", p(&starts), "--out", p(&out)]));
-    assert!(text.contains("greedy pursuers vs best response from 80 starts"), "{text}");
-    let report: serde_json::Value =
-        serde_json::from_slice(&fs::read(out.join("exploit.json")).unwrap()).unwrap();
+    let printed: f64 = text
+        .split("success ")
+        .nth(1)
+        .and_then(|t| t.split('%').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no success rate in '{text}'"));
+    let report = exploit_file(&out).pursuers.expect("the pursuers' section");
+    assert_eq!(report.pursuers, "greedy");
+    assert!(
+        (printed - 100.0 * report.success_rate).abs() < 0.051,
+        "{printed} printed, {} written",
+        report.success_rate
+    );
     let games = pursuit_env::records::read_folder(&starts).unwrap();
-    let vs_greedy = games.games.iter().filter(|g| g.outcome.captured).count() as f64 / 80.0;
-    let vs_best = report["success_rate"].as_f64().unwrap();
-    assert!(vs_best <= vs_greedy, "the best response does at least as well as the greedy evader");
-    if let Some(worst) = report["ratio_to_v_upper"]["worst"].as_f64() {
-        assert!(worst >= 1.0, "no team beats the optimum");
+    assert_eq!(report.starts.len(), 80);
+    // From every start: the best response survives at least as long as the greedy evader did,
+    // no team beats V+, and every capture has its ratio.
+    let mut longer = 0;
+    for (r, g) in report.starts.iter().zip(&games.games) {
+        let greedy = g.outcome.captured.then_some(g.outcome.steps);
+        match (r.capture_steps, greedy) {
+            (Some(b), Some(gr)) => {
+                assert!(
+                    b >= gr,
+                    "start {}: the best response is caught at {b}, the greedy evader at {gr}",
+                    r.game
+                );
+                longer += usize::from(b > gr);
+            }
+            (Some(_), None) => {
+                panic!("start {}: the greedy evader escaped but the best response was caught", r.game)
+            }
+            (None, _) => longer += 1,
+        }
+        let v = r.v_upper.expect("a bounded game has V+ from every start");
+        if let Some(c) = r.capture_steps {
+            assert!(c >= u32::from(v), "start {}: captured at {c} before V+ = {v}", r.game);
+            let ratio = r.ratio.expect("a capture has its ratio");
+            assert!((ratio - f64::from(c) / f64::from(v)).abs() < 1e-12 && ratio >= 1.0);
+        }
     }
-    assert_eq!(report["starts"].as_array().unwrap().len(), 80);
+    assert!(longer > 0, "the best response should outlast the greedy evader somewhere");
+    assert!(report.ratio_to_v_upper.expect("captures were made").worst >= 1.0);
     // The games against the best response are a folder of records with the same starts.
     let br = pursuit_env::records::read_folder(&out.join("games")).unwrap();
     assert_eq!(br.run.evader, "best-response");
     for (a, b) in br.games.iter().zip(&games.games) {
         assert_eq!(a.positions_at(0), b.positions_at(0));
     }
-    assert!(
-        out.join("exploit.png").is_file()
-            && out.join("exploit.svg").is_file()
-            && out.join("exploit.csv").is_file()
-    );
+    for (a, r) in br.games.iter().zip(&report.starts) {
+        assert_eq!(
+            a.outcome.captured.then_some(a.outcome.steps),
+            r.capture_steps,
+            "the games are the report's"
+        );
+    }
+    let csv = fs::read_to_string(out.join("exploit.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 81);
+    assert!(fs::metadata(out.join("exploit.png")).unwrap().len() > 1000);
+    assert!(fs::read_to_string(out.join("exploit.svg")).unwrap().contains("V+ from the start"));
 }
 
 #[test]
-fn optimal_pursuers_are_not_exploitable() {
+fn optimal_players_are_not_exploitable() {
     let dir = tempfile::tempdir().unwrap();
     let starts = dir.path().join("starts");
     ok(&pursuit(&["simulate", "--config", TINY, "--games", "40", "--out", p(&starts)]));
     let out = dir.path().join("exploit");
-    ok(&pursuit(&["exploit", "--pursuers", "optimal", "--starts", p(&starts), "--out", p(&out)]));
-    let report: serde_json::Value =
-        serde_json::from_slice(&fs::read(out.join("exploit.json")).unwrap()).unwrap();
-    assert_eq!(report["missed_guaranteed"], 0);
-    assert_eq!(report["ratio_to_v_upper"]["worst"].as_f64(), Some(1.0));
+    ok(&pursuit(&[
+        "exploit",
+        "--pursuers",
+        "optimal",
+        "--evader",
+        "optimal",
+        "--starts",
+        p(&starts),
+        "--out",
+        p(&out),
+    ]));
+    let file = exploit_file(&out);
+    let pursuers = file.pursuers.expect("the pursuers' section");
+    assert_eq!(pursuers.missed_guaranteed, 0);
+    // Against their best-response evader the optimal pursuers capture in exactly V+ rounds,
+    // from every start (V+ is what they guarantee, and the best response forces it).
+    for r in &pursuers.starts {
+        let v = r.v_upper.unwrap();
+        assert_eq!(r.capture_steps, Some(u32::from(v)), "start {}", r.game);
+        if v > 0 {
+            assert_eq!(r.ratio, Some(1.0));
+        }
+    }
+    // The optimal evader against its best-response pursuers is caught in exactly V- rounds,
+    // and the optimal pursuers need between V- and V+.
+    let evader = file.evader.expect("the evader's section");
+    assert_eq!(evader.games, 40);
+    for r in &evader.starts {
+        let (vu, vl) = (u32::from(r.v_upper.unwrap()), u32::from(r.v_lower.unwrap()));
+        assert_eq!(r.capture_steps, Some(vl), "start {}", r.game);
+        let c = r.optimal_capture_steps.expect("the optimal pursuers capture");
+        assert!(vl <= c && c <= vu, "start {}: {c} not within [{vl}, {vu}]", r.game);
+    }
+    assert_eq!(evader.ratio_to_v_lower.unwrap().worst, 1.0);
+    assert!(out.join("games-evader/summary.json").is_file() && out.join("exploit-evader.csv").is_file());
 }
 
 #[test]
@@ -163,9 +236,33 @@ fn the_exact_players_play_in_simulate() {
     ]));
     assert!(text.contains("greedy vs best-response"), "{text}");
     let out = dir.path().join("c");
+    let text = ok(&pursuit(&[
+        "simulate",
+        "--config",
+        TINY,
+        "--pursuers",
+        "best-response",
+        "--evader",
+        "greedy",
+        "--games",
+        "20",
+        "--out",
+        p(&out),
+    ]));
+    assert!(text.contains("best-response vs greedy"), "{text}");
     refused(
-        &pursuit(&["simulate", "--config", TINY, "--pursuers", "best-response", "--out", p(&out)]),
-        &["evader only"],
+        &pursuit(&[
+            "simulate",
+            "--config",
+            TINY,
+            "--pursuers",
+            "best-response",
+            "--evader",
+            "best-response",
+            "--out",
+            p(&dir.path().join("d")),
+        ]),
+        &["needs a fixed player"],
     );
     refused(
         &pursuit(&[
@@ -177,7 +274,7 @@ fn the_exact_players_play_in_simulate() {
             "--evader",
             "best-response",
             "--out",
-            p(&out),
+            p(&dir.path().join("e")),
         ]),
         &["deterministic"],
     );

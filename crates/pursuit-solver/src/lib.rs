@@ -12,14 +12,17 @@
 //! avoid capture forever. `V- <= V+` everywhere: committing first can only hurt.
 //!
 //! From them come the players ([`players`]): optimal pursuers (greedy on `V+`, so capture comes
-//! within `V+` rounds against every evader), the optimal evader (greedy on `V-`, so capture
-//! takes at least `V-` rounds against every pursuer team), and the best-response evader to any
-//! deterministic pursuer policy (dynamic programming over the evader's induced problem within
-//! `max_steps`). [`exploit`] measures a pursuer team against its best response and against `V+`.
+//! within `V+` rounds against every evader) and the optimal evader (greedy on `V-`, so capture
+//! takes at least `V-` rounds against every pursuer team). [`best_response`] gives the exact
+//! best response of either side to a deterministic player of the other (dynamic programming
+//! over the induced one-player problem within `max_steps`), and [`exploit`] measures a pursuer
+//! team against its best-response evader and `V+`, and an evader against its best-response
+//! pursuers and `V-`: the exploitability of both sides of a learned pair.
 //!
 //! Pursuers are interchangeable, so the tables hold one entry per *placement* (multiset of
 //! pursuer cells) rather than per ordered tuple: half the states for two pursuers.
 
+pub mod best_response;
 pub mod exploit;
 pub mod output;
 pub mod players;

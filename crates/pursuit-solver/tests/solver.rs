@@ -3,7 +3,8 @@
 use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::seed::{Stream, game_seed, stream_rng};
 use pursuit_env::{Game, GameConfig, Move, Policy, Pos, Rect, Side, play_from};
-use pursuit_solver::players::{BestResponse, OptimalEvader, OptimalPursuers};
+use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
 use pursuit_solver::{UNREACHABLE, solve};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -171,7 +172,7 @@ fn optimal_pursuers_capture_within_v_upper_against_every_evader() {
 fn best_response_does_at_least_as_well_as_every_scripted_evader() {
     let game = paper_game();
     let greedy = GreedyPursuers;
-    let br = BestResponse::new(&game, &greedy).unwrap();
+    let br = BestResponseEvader::new(&game, &greedy).unwrap();
     let scripted: Vec<Box<dyn Policy>> =
         vec![Box::new(RandomPlayer::new(Side::Evader)), Box::new(GreedyEvader)];
     // Escaping counts as surviving max_steps + 1 rounds.
@@ -194,7 +195,7 @@ fn best_response_does_at_least_as_well_as_every_scripted_evader() {
 #[test]
 fn best_response_refuses_a_random_pursuer_and_unbounded_games_are_refused() {
     let game = paper_game();
-    let err = BestResponse::new(&game, &RandomPlayer::new(Side::Pursuers)).err().unwrap();
+    let err = BestResponseEvader::new(&game, &RandomPlayer::new(Side::Pursuers)).err().unwrap();
     assert!(err.to_string().contains("deterministic"), "{err}");
     let free =
         GameConfig { boundary: pursuit_env::Boundary::Free, ..GameConfig::default() }.validate().unwrap();
@@ -211,4 +212,140 @@ fn the_solution_does_not_depend_on_the_thread_count() {
         rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| solve(&game).unwrap());
     assert_eq!(one.v_upper, two.v_upper);
     assert_eq!(one.v_lower, two.v_lower);
+}
+
+/// The best responses against a plain recursion over the game's own rules: the capture time a
+/// best-responding side gets against a fixed deterministic player, from every state and for
+/// every number of rounds left.
+fn best_responses_agree_with_brute_force(config: GameConfig) {
+    let game = config.validate().unwrap();
+    let max = game.config().max_steps;
+    let joint: Vec<[Move; 2]> = Move::ALL.iter().flat_map(|&a| Move::ALL.map(|b| [a, b])).collect();
+    let captured = |s: &[Pos]| s[..2].iter().any(|&p| game.within_capture(p, s[2]));
+    let after = |s: &[Pos], pm: [Move; 2], em: Move| {
+        vec![
+            game.moved_agent(0, s[0], pm[0]),
+            game.moved_agent(1, s[1], pm[1]),
+            game.moved_agent(2, s[2], em),
+        ]
+    };
+    let state =
+        |s: &[Pos]| pursuit_env::State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
+    let mut rng = stream_rng(0, Stream::Evader);
+    // None = escapes.
+    fn rec(
+        memo: &mut HashMap<(Vec<Pos>, u32), Option<u32>>,
+        s: Vec<Pos>,
+        h: u32,
+        step: &mut dyn FnMut(&[Pos]) -> Vec<Vec<Pos>>,
+        captured: &dyn Fn(&[Pos]) -> bool,
+        pursuers_choose: bool,
+    ) -> Option<u32> {
+        if captured(&s) {
+            return Some(0);
+        }
+        if h == 0 {
+            return None;
+        }
+        if let Some(&v) = memo.get(&(s.clone(), h)) {
+            return v;
+        }
+        let next: Vec<Option<u32>> =
+            step(&s).into_iter().map(|n| rec(memo, n, h - 1, step, captured, pursuers_choose)).collect();
+        let key = |v: &Option<u32>| v.unwrap_or(u32::MAX);
+        let best = if pursuers_choose {
+            next.iter().min_by_key(|v| key(v))
+        } else {
+            next.iter().max_by_key(|v| key(v))
+        };
+        let v = best.copied().flatten().map(|v| v + 1);
+        memo.insert((s, h), v);
+        v
+    }
+    let br_p = BestResponsePursuers::new(&game, &GreedyEvader).unwrap();
+    let br_e = BestResponseEvader::new(&game, &GreedyPursuers).unwrap();
+    let (mut memo_p, mut memo_e) = (HashMap::new(), HashMap::new());
+    let mut checked = 0;
+    for s in all_states(&game) {
+        for h in [1, max / 2, max] {
+            let mut evader_step = |s: &[Pos]| -> Vec<Vec<Pos>> {
+                let mut m = [Move::Stay];
+                GreedyEvader.act(&game, &state(s), &mut rng, &mut m);
+                joint.iter().map(|&pm| after(s, pm, m[0])).collect()
+            };
+            let want = rec(&mut memo_p, s.clone(), h, &mut evader_step, &captured, true);
+            assert_eq!(
+                br_p.capture_time(&s, max - h),
+                want,
+                "pursuers' best response at {s:?}, {h} rounds left"
+            );
+            let mut pursuer_step = |s: &[Pos]| -> Vec<Vec<Pos>> {
+                let mut m = [Move::Stay; 2];
+                GreedyPursuers.act(&game, &state(s), &mut rng, &mut m);
+                Move::ALL.iter().map(|&em| after(s, m, em)).collect()
+            };
+            let want = rec(&mut memo_e, s.clone(), h, &mut pursuer_step, &captured, false);
+            assert_eq!(
+                br_e.capture_time(&s, max - h),
+                want,
+                "evader's best response at {s:?}, {h} rounds left"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100);
+}
+
+#[test]
+fn best_responses_agree_with_brute_force_on_small_grids() {
+    best_responses_agree_with_brute_force(GameConfig {
+        width: 4,
+        height: 3,
+        max_steps: 8,
+        capture_radius: 0,
+        ..GameConfig::default()
+    });
+    best_responses_agree_with_brute_force(GameConfig {
+        width: 4,
+        height: 4,
+        max_steps: 10,
+        obstacles: vec![Rect { x: 0, y: 3, width: 1, height: 1 }],
+        ..GameConfig::default()
+    });
+}
+
+#[test]
+fn the_pursuers_best_response_plays_its_table_and_beats_every_other_team() {
+    let game = paper_game();
+    let solution = Arc::new(solve(&game).unwrap());
+    for evader in [Box::new(GreedyEvader) as Box<dyn Policy>, Box::new(OptimalEvader::new(solution.clone()))]
+    {
+        let br = BestResponsePursuers::new(&game, evader.as_ref()).unwrap();
+        let teams: Vec<Box<dyn Policy>> =
+            vec![Box::new(GreedyPursuers), Box::new(OptimalPursuers::new(solution.clone()))];
+        for seed in 0..80 {
+            let seed = game_seed(13, seed);
+            let start = game.reset(&mut stream_rng(seed, Stream::Start));
+            let best = play_from(&game, start.clone(), &mut br.clone(), evader.fresh().as_mut(), seed);
+            // It plays what its table says.
+            assert_eq!(
+                best.outcome.captured.then_some(best.outcome.steps),
+                br.capture_time(&start.positions, 0)
+            );
+            let time =
+                |r: &pursuit_env::GameRecord| if r.outcome.captured { r.outcome.steps } else { u32::MAX };
+            for team in &teams {
+                let other =
+                    play_from(&game, start.clone(), team.fresh().as_mut(), evader.fresh().as_mut(), seed);
+                assert!(time(&best) <= time(&other), "the best response is slower than {}", team.name());
+            }
+            let (vu, vl) = solution.value(&start.positions);
+            if evader.name() == "optimal" {
+                // Against the optimal evader no team beats V-; the best response needs at most V+.
+                assert!(best.outcome.steps >= u32::from(vl) && best.outcome.steps <= u32::from(vu));
+            }
+        }
+    }
+    let err = BestResponsePursuers::new(&game, &RandomPlayer::new(Side::Evader)).err().unwrap();
+    assert!(err.to_string().contains("deterministic"), "{err}");
 }

@@ -11,7 +11,7 @@
 //! | greedy | `pursuit eval ... --evader greedy` | `test-greedy/` |
 //! | analyze | `pursuit analyze .../test` | `test/analysis/` |
 //! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
-//! | exploit | `pursuit exploit --pursuers learned:.../run --starts .../test` | `exploit/` (where the best response fits) |
+//! | exploit | `pursuit exploit --pursuers learned:.../run --evader learned:.../run --starts .../test` | `exploit/`: both sides' exploitability (where the best responses fit) |
 //!
 //! A step is done when its output exists (every command writes atomically, and a training run
 //! is done when its `summary.json` is written), so a second start skips the finished steps and
@@ -111,7 +111,7 @@ impl Experiment {
         if !self.bounded() {
             return Some("the exact solver needs a bounded grid".into());
         }
-        pursuit_solver::players::BestResponse::check_size(&self.game).err().map(|e| e.to_string())
+        pursuit_solver::best_response::BestResponseEvader::check_size(&self.game).err().map(|e| e.to_string())
     }
 }
 
@@ -297,6 +297,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             let exploit = vec![
                 "exploit".to_owned(),
                 "--pursuers".into(),
+                format!("learned:{}", s(&run)),
+                "--evader".into(),
                 format!("learned:{}", s(&run)),
                 "--starts".into(),
                 s(&e.test()),

@@ -53,12 +53,17 @@ struct Results {
     greedy: Value,
     analysis: Value,
     solve: Value,
+    /// The learned pursuers against their best-response evader.
     exploit: Value,
+    /// The learned evader against its best-response pursuers and the optimal pursuers.
+    exploit_evader: Value,
 }
 
 impl Results {
     fn of(e: &Experiment) -> Self {
-        let mut exploit = json_at(&e.dir.join("exploit/exploit.json"));
+        let file = json_at(&e.dir.join("exploit/exploit.json"));
+        let mut exploit = file["pursuers"].clone();
+        let mut exploit_evader = file["evader"].clone();
         // The test games' capture times against V+ from the same starts (the exploit run
         // replays the test starts, in order).
         let v_upper: Vec<Option<f64>> = exploit["starts"]
@@ -80,8 +85,10 @@ impl Results {
             let worst = ratios.iter().map(|r| r.1).fold(0.0, f64::max);
             (ratios.iter().map(|r| r.0).sum::<f64>() / n, ratios.iter().map(|r| r.1).sum::<f64>() / n, worst)
         });
-        if let Some(o) = exploit.as_object_mut() {
-            o.remove("starts");
+        for section in [&mut exploit, &mut exploit_evader] {
+            if let Some(o) = section.as_object_mut() {
+                o.remove("starts");
+            }
         }
         Self {
             games,
@@ -92,6 +99,7 @@ impl Results {
             analysis: json_at(&e.test().join("analysis/analysis.json")),
             solve: json_at(&e.dir.join("solve/summary.json")),
             exploit,
+            exploit_evader,
         }
     }
 
@@ -424,6 +432,57 @@ fn experiment_section(
             ],
         ],
     ));
+    if r.exploit.is_object() || r.exploit_evader.is_object() {
+        b.push(Block::Para("Exploitability of both sides, from the test starts (1 is optimal on every ratio): the learned pursuers against their exact best-response evader (capture time / V+, at least 1), and the learned evader against its exact best-response pursuers (capture time / V-, at most 1) and against the optimal pursuers (capture time / V+, at most 1).".into()));
+        b.push(Block::Table(
+            vec![
+                "side".into(),
+                "against".into(),
+                "capture rate".into(),
+                "capture time / optimum: mean (worst)".into(),
+            ],
+            vec![
+                vec![
+                    "learned pursuers".into(),
+                    "best-response evader".into(),
+                    pct(&r.exploit["success_rate"]),
+                    format!(
+                        "{} ({}) of V+",
+                        num(&r.exploit["ratio_to_v_upper"]["mean"], 2),
+                        num(&r.exploit["ratio_to_v_upper"]["worst"], 2)
+                    ),
+                ],
+                vec![
+                    "learned evader".into(),
+                    "best-response pursuers".into(),
+                    pct(&r.exploit_evader["captured"]
+                        .as_f64()
+                        .zip(r.exploit_evader["games"].as_f64())
+                        .map(|(c, g)| Value::from(c / g.max(1.0)))
+                        .unwrap_or(Value::Null)),
+                    format!(
+                        "{} ({}) of V-",
+                        num(&r.exploit_evader["ratio_to_v_lower"]["mean"], 2),
+                        num(&r.exploit_evader["ratio_to_v_lower"]["worst"], 2)
+                    ),
+                ],
+                vec![
+                    "learned evader".into(),
+                    "optimal pursuers".into(),
+                    pct(&r.exploit_evader["optimal_captured"]
+                        .as_f64()
+                        .zip(r.exploit_evader["games"].as_f64())
+                        .map(|(c, g)| Value::from(c / g.max(1.0)))
+                        .unwrap_or(Value::Null)),
+                    format!(
+                        "{} ({}) of V+",
+                        num(&r.exploit_evader["ratio_to_v_upper"]["mean"], 2),
+                        num(&r.exploit_evader["ratio_to_v_upper"]["worst"], 2)
+                    ),
+                ],
+            ],
+        ));
+    }
     b.push(Block::Para(format!("Exact optimum: {}.", r.optimum(e))));
     figure(
         e.run().join("curves.png"),
