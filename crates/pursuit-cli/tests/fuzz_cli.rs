@@ -1,16 +1,17 @@
 //! Fuzzing the binary as a user meets it: random command lines (commands, `--set` overrides
 //! from a pool of hostile values, output targets that are new, a file, the user's folder, a
-//! pursuit folder, the working folder or its parent, with and without `--overwrite`), each run
-//! in a sandbox holding the user's files. Whatever the line: the exit status is 0 or 2, never a
-//! panic or an abort; a refusal is one line; nothing outside the output folder changes and
-//! nothing the program did not write is deleted.
+//! link to it, a pursuit folder of another command, one with a user's note in it, the command's
+//! own input, the working folder or its parent, with and without `--overwrite`), each run in a
+//! sandbox holding the user's files. Whatever the line: the exit status is 0 or 2, never a panic
+//! or an abort; a refusal is one line; nothing changes outside the one folder the command may
+//! write, and that folder is only ever one it may replace or a new one.
 //!
 //! `PURSUIT_FUZZ_CASES` command lines (default 400, a few seconds), from a fixed seed
 //! (`PURSUIT_FUZZ_SEED` picks another).
 
 mod common;
 
-use common::root;
+use common::{SMALL_TRAINING, root};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::collections::BTreeMap;
@@ -46,7 +47,8 @@ const SETS: [&str; 24] = [
 ];
 
 /// Where `--out` points, relative to the sandbox's working folder `work`.
-const OUTS: [&str; 8] = ["new", "nested/new", "user", "games", "file.txt", ".", "..", "games/analysis"];
+const OUTS: [&str; 11] =
+    ["new", "nested/new", "user", "link", "games", "noted", "run", "file.txt", ".", "..", "games/analysis"];
 
 fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
@@ -55,7 +57,10 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
         let Ok(entries) = fs::read_dir(&d) else { continue };
         for e in entries.flatten() {
             let path = e.path();
-            if path.is_dir() {
+            let meta = fs::symlink_metadata(&path).unwrap();
+            if meta.file_type().is_symlink() {
+                out.insert(path.clone(), fs::read_link(&path).unwrap().to_string_lossy().as_bytes().to_vec());
+            } else if meta.is_dir() {
                 out.insert(path.clone(), Vec::new());
                 stack.push(path);
             } else {
@@ -66,23 +71,37 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+fn copy_dir(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for e in fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+fn pursuit(args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit")).args(args).current_dir(dir).output().unwrap()
+}
+
 #[test]
 fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
     let cases: u32 = std::env::var("PURSUIT_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
     let seed = std::env::var("PURSUIT_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(20_261_214);
-    let tiny = root().join("configs/tiny.toml").canonicalize().unwrap();
+    let tiny = root().join("configs/tiny.toml").canonicalize().unwrap().display().to_string();
     let sandbox = tempfile::tempdir().unwrap();
-    // A folder of games to read, made once and copied into every case.
-    let base_games = sandbox.path().join("base-games");
-    let made = Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(["simulate", "--config"])
-        .arg(&tiny)
-        .args(["--games", "12", "--out"])
-        .arg(&base_games)
-        .output()
-        .unwrap();
+    // A folder of games and a training run, made once and copied into every case.
+    let base = sandbox.path().join("base");
+    fs::create_dir(&base).unwrap();
+    let made = pursuit(&["simulate", "--config", &tiny, "--games", "12", "--out", "games"], &base);
     assert!(made.status.success());
-    let command = 0..7usize;
+    let mut train = vec!["train", "--config", &tiny, "--episodes", "40", "--out", "run"];
+    train.extend(SMALL_TRAINING);
+    assert!(pursuit(&train, &base).status.success());
+    let command = 0..9usize;
     let sets = proptest::collection::vec(0..SETS.len(), 0..3);
     let strategy = (command, sets, 0..OUTS.len(), any::<bool>(), 1..40usize);
     let mut runner = TestRunner::new(Config {
@@ -99,55 +118,45 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             // The sandbox of one case: the user's files beside and around the working folder.
             let case = sandbox.path().join(format!("case-{}", k.get()));
             let work = case.join("work");
+            copy_dir(&base, &work);
             fs::create_dir_all(work.join("user")).unwrap();
             fs::write(work.join("user/thesis.txt"), "mine").unwrap();
             fs::write(work.join("file.txt"), "a file").unwrap();
             fs::write(case.join("beside.txt"), "also mine").unwrap();
-            fs::create_dir_all(work.join("games")).unwrap();
-            for e in fs::read_dir(&base_games).unwrap() {
-                let e = e.unwrap();
-                fs::copy(e.path(), work.join("games").join(e.file_name())).unwrap();
-            }
+            #[cfg(unix)]
+            std::os::unix::fs::symlink(work.join("user"), work.join("link")).unwrap();
+            copy_dir(&work.join("games"), &work.join("noted"));
+            fs::write(work.join("noted/notes.txt"), "my notes").unwrap();
             let before = snapshot(&case);
             let out_arg = OUTS[out];
             let out_path = work.join(out_arg);
-            let tiny = tiny.display().to_string();
             let games_s = games.to_string();
             let mut args: Vec<String> = match command {
                 0 => vec!["simulate", "--config", &tiny, "--games", &games_s],
                 1 => vec!["solve", "--config", &tiny, "--summary-only"],
                 2 => vec!["analyze", "games"],
-                3 => vec!["exploit", "--pursuers", "greedy", "--starts", "games"],
-                4 => vec![
-                    "train",
-                    "--config",
-                    &tiny,
-                    "--episodes",
-                    &games_s,
-                    "--set",
-                    "train.hidden=8",
-                    "--set",
-                    "train.batch=32",
-                    "--set",
-                    "train.warmup=64",
-                    "--set",
-                    "train.buffer=500",
-                ],
+                3 => vec!["exploit", "--pursuers", "greedy", "--evader", "greedy", "--starts", "games"],
+                4 => vec!["train", "--config", &tiny, "--episodes", &games_s],
                 5 => vec!["render", "games", "--game", "1"],
+                6 => vec!["eval", "--run", "run", "--games", &games_s],
+                7 => vec!["train", "--resume", "--episodes", "60"],
                 _ => vec!["bench", "analyze", "--games", &games_s],
             }
             .into_iter()
             .map(str::to_owned)
             .collect();
+            if command == 4 {
+                args.extend(SMALL_TRAINING.iter().map(|s| (*s).to_owned()));
+            }
             for s in &sets {
                 args.extend(["--set".to_owned(), SETS[*s].to_owned()]);
             }
             args.extend(["--out".to_owned(), out_arg.to_owned()]);
-            if overwrite {
+            if overwrite && command != 7 {
                 args.push("--overwrite".into());
             }
-            let run =
-                Command::new(env!("CARGO_BIN_EXE_pursuit")).args(&args).current_dir(&work).output().unwrap();
+            let arg_refs: Vec<&str> = args.iter().map(String::as_str).collect();
+            let run = pursuit(&arg_refs, &work);
             let stderr = String::from_utf8_lossy(&run.stderr);
             let code = run.status.code();
             assert!(
@@ -163,37 +172,47 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             } else {
                 ran.set((ran.get().0 + 1, ran.get().1));
             }
-            // Outside the output folder nothing changed; inside, the user's files are all there.
-            // (render's --out is a prefix: it writes PREFIX.png and PREFIX.svg.)
-            let after = snapshot(&case);
-            let target = out_path.canonicalize().unwrap_or(out_path.clone());
-            let written = |p: &Path| -> bool {
-                if command == 5 {
-                    return [out_path.with_extension("png"), out_path.with_extension("svg")]
-                        .iter()
-                        .any(|f| f == p);
-                }
-                let p = p.canonicalize().unwrap_or(p.to_owned());
-                p.starts_with(&target)
+            // The one place the command may write: a new folder, its own earlier output (games
+            // is simulate's, run is train's), or for render the two files of its prefix.
+            let existed = before.contains_key(&out_path);
+            let own = match out_arg {
+                "games" => command == 0 && overwrite,
+                "run" => command == 7 || (command == 4 && overwrite),
+                _ => false,
             };
-            let users = ["user", "file.txt", ".", ".."].contains(&out_arg);
-            for (path, bytes) in &before {
-                if written(path) && !users {
-                    continue; // the command's own output folder (a pursuit folder, replaced)
+            let writable: Option<PathBuf> = if command == 5 {
+                None
+            } else if !existed || own {
+                Some(out_path.clone())
+            } else {
+                None
+            };
+            let may_change = |p: &Path| -> bool {
+                if command == 5 {
+                    // render --out PREFIX writes PREFIX.png and .svg, replacing them only with
+                    // --overwrite.
+                    let mine = p == out_path.with_extension("png") || p == out_path.with_extension("svg");
+                    return mine && (overwrite || !before.contains_key(p));
                 }
-                assert_eq!(
-                    after.get(path),
-                    Some(bytes),
-                    "pursuit {args:?} changed or removed {}",
-                    path.display()
-                );
+                writable.as_ref().is_some_and(|w| p.starts_with(w))
+            };
+            let after = snapshot(&case);
+            for (path, bytes) in &before {
+                if !may_change(path) {
+                    assert_eq!(
+                        after.get(path),
+                        Some(bytes),
+                        "pursuit {args:?} changed or removed {}",
+                        path.display()
+                    );
+                }
             }
             for path in after.keys() {
                 if !before.contains_key(path) {
                     let parent_of_out = out_path.starts_with(path); // `nested/` made for `nested/new`
                     assert!(
-                        written(path) || parent_of_out,
-                        "pursuit {args:?} wrote {} outside its output folder",
+                        may_change(path) || parent_of_out,
+                        "pursuit {args:?} wrote {} outside the folder it may write",
                         path.display()
                     );
                 }

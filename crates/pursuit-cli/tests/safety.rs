@@ -11,6 +11,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// The marker of a folder a killed writer was filling.
+const INCOMPLETE: &str =
+    r#"{"program": "pursuit", "command": "simulate", "version": "0.1.0", "complete": false, "files": []}"#;
+
 /// The tiny scenario, as an absolute path (for commands run in another folder).
 fn tiny() -> String {
     root().join("configs/tiny.toml").canonicalize().unwrap().display().to_string()
@@ -224,8 +228,9 @@ fn train_overwrite_keeps_the_old_run_until_the_new_one_has_finished() {
     });
     child.kill().unwrap();
     child.wait().unwrap();
+    // (The killed process's lock file stays, released; the next writer takes it.)
     let mut now = tree(dir.path());
-    now.retain(|p, _| !p.to_string_lossy().starts_with(".R."));
+    now.retain(|p, _| !p.to_string_lossy().starts_with(".R.") && !p.ends_with(".pursuit-lock"));
     assert_eq!(now, before, "the old run is untouched by the killed replacement");
 
     // A replacement that finishes replaces it, and the killed one's leftovers are gone.
@@ -263,7 +268,7 @@ fn one_writer_per_folder() {
     let run = dir.path().join("R");
     train(&run, &[]);
     let mut first = spawn(&["train", "--resume", "--out", p(&run), "--episodes", "1000000"]);
-    wait_for("the training's lock", || dir.path().join(".R.pursuit-lock").exists());
+    wait_for("the training's lock", || run.join(".pursuit-lock").exists());
     let second = pursuit(&["train", "--resume", "--out", p(&run), "--episodes", "400"]);
     refused(&second, &["is being written by another pursuit process", "pursuit train"]);
     first.kill().unwrap();
@@ -360,13 +365,19 @@ fn reproduce_removes_only_its_own_leftovers_and_refuses_a_changed_experiment() {
     fs::create_dir_all(exp.join(".git")).unwrap();
     fs::write(exp.join(".git/config"), "g").unwrap();
     fs::write(exp.join(".env"), "e").unwrap();
+    // A killed step's temporary folder carries pursuit's marker; a user's folder of the same
+    // shape of name does not, and stays.
     fs::create_dir_all(exp.join(".test-greedy.tmp-999999")).unwrap();
     fs::write(exp.join(".test-greedy.tmp-999999/half"), "h").unwrap();
+    fs::write(exp.join(".test-greedy.tmp-999999/.pursuit-output.json"), INCOMPLETE).unwrap();
+    fs::create_dir_all(exp.join(".test-greedy.tmp-5")).unwrap();
+    fs::write(exp.join(".test-greedy.tmp-5/mine"), "m").unwrap();
     fs::remove_dir_all(exp.join("test-greedy")).unwrap();
     ok(&pursuit(&reproduce(&configs, &out, "200")));
     assert_eq!(fs::read_to_string(exp.join(".git/config")).unwrap(), "g");
     assert_eq!(fs::read_to_string(exp.join(".env")).unwrap(), "e");
     assert!(!exp.join(".test-greedy.tmp-999999").exists(), "the leftover is removed");
+    assert_eq!(fs::read_to_string(exp.join(".test-greedy.tmp-5/mine")).unwrap(), "m");
     assert!(exp.join("test-greedy/summary.json").is_file(), "the step ran again");
 
     // The experiment file changed: its finished steps would no longer fit it.
@@ -642,6 +653,7 @@ fn leftovers_are_cleaned_and_damaged_copies_are_found() {
     let leftover = dir.path().join(".S.tmp-999999");
     fs::create_dir(&leftover).unwrap();
     fs::write(leftover.join("trajectories.csv"), vec![b'x'; 1 << 20]).unwrap();
+    fs::write(leftover.join(".pursuit-output.json"), INCOMPLETE).unwrap();
     games(&s, 3);
     assert!(!leftover.exists());
     // A training killed right after it started can be resumed.
@@ -671,4 +683,131 @@ fn leftovers_are_cleaned_and_damaged_copies_are_found() {
     refused(&pursuit(&["render", p(&s), "--ascii"]), &["games.parquet", "row 0", "games.csv says"]);
     fs::remove_file(s.join("trajectories.parquet")).unwrap();
     refused(&pursuit(&["render", p(&s), "--ascii"]), &["trajectories.parquet is missing"]);
+}
+
+#[test]
+fn overwrite_replaces_only_an_earlier_output_of_the_same_command_and_never_a_player_it_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("R");
+    train(&run, &[]);
+    let before = tree(dir.path());
+    let learned = format!("learned:{}", run.display());
+    // The run is read by the command (its learned players): never replaced by its output.
+    refused(
+        &pursuit(&[
+            "simulate",
+            "--config",
+            "configs/tiny.toml",
+            "--pursuers",
+            &learned,
+            "--games",
+            "3",
+            "--out",
+            p(&run),
+            "--overwrite",
+        ]),
+        &["an input of this command"],
+    );
+    // Another command's folder.
+    refused(
+        &pursuit(&[
+            "simulate",
+            "--config",
+            "configs/tiny.toml",
+            "--games",
+            "3",
+            "--out",
+            p(&run),
+            "--overwrite",
+        ]),
+        &["was written by `pursuit train`, not by `pursuit simulate`"],
+    );
+    assert_eq!(tree(dir.path()), before);
+
+    // A user's file inside a nested pursuit folder (exploit's games/) stops the replacement.
+    let g = dir.path().join("G");
+    games(&g, 10);
+    let e = dir.path().join("E");
+    ok(&pursuit(&["exploit", "--pursuers", "greedy", "--starts", p(&g), "--out", p(&e)]));
+    fs::write(e.join("games/notes.md"), "n").unwrap();
+    refused(
+        &pursuit(&["exploit", "--pursuers", "greedy", "--starts", p(&g), "--out", p(&e), "--overwrite"]),
+        &["did not write", "games/notes.md"],
+    );
+    assert_eq!(fs::read_to_string(e.join("games/notes.md")).unwrap(), "n");
+}
+
+#[test]
+fn a_table_that_never_ends_and_an_analysis_too_large_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = dir.path().join("G");
+    games(&g, 3);
+    #[cfg(unix)]
+    {
+        fs::remove_file(g.join("games.csv")).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", g.join("games.csv")).unwrap();
+        refused(&pursuit(&["render", p(&g), "--ascii"]), &["games.csv", "not a regular file"]);
+    }
+    refused(
+        &pursuit(&["bench", "analyze", "--games", "100000000"]),
+        &["analysis of 100000000 games", "more than the budget"],
+    );
+}
+
+#[test]
+fn two_suites_in_one_folder_are_refused_and_a_closed_output_does_not_stop_a_suite() {
+    let dir = tempfile::tempdir().unwrap();
+    let configs = suite(dir.path(), &[("e1-a", "[paper]\nexperiment = \"E1\"\n\n[game]")]);
+    let out = dir.path().join("out");
+    let args = reproduce(&configs, &out, "5000");
+    let mut first = spawn(&args);
+    wait_for("the suite's lock", || out.join(".pursuit-lock").exists());
+    refused(&pursuit(&args), &["is being written by another pursuit process", "pursuit reproduce"]);
+    first.kill().unwrap();
+    first.wait().unwrap();
+    // `pursuit reproduce ... | head -1`: the steps' lines go nowhere, the suite goes on.
+    let args = reproduce(&configs, &out, "5000");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args(&args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(done.status.code(), Some(0), "{}", String::from_utf8_lossy(&done.stderr));
+    assert!(out.join("report.html").is_file(), "the suite finished and wrote its report");
+}
+
+#[test]
+fn no_debug_output_in_a_refusal() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = dir.path().join("G");
+    ok(&pursuit(&[
+        "simulate",
+        "--config",
+        "configs/tiny.toml",
+        "--pursuers",
+        "greedy",
+        "--evader",
+        "random",
+        "--games",
+        "6",
+        "--out",
+        p(&g),
+    ]));
+    // A captured game's capturer swapped: the outcome no longer matches the trajectory.
+    let path = g.join("games.csv");
+    let text = fs::read_to_string(&path).unwrap();
+    let swapped = if text.contains(",pursuer_0,") {
+        text.replacen(",pursuer_0,", ",pursuer_1,", 1)
+    } else {
+        text.replacen(",pursuer_1,", ",pursuer_0,", 1)
+    };
+    fs::write(&path, swapped).unwrap();
+    let out = pursuit(&["render", p(&g), "--ascii"]);
+    refused(&out, &["games.csv line", "outcome does not match", "by the rules it is captured by pursuer_"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("Outcome {") && !err.contains("Some("), "{err}");
 }

@@ -282,7 +282,16 @@ fn damaged_folders_of_games_never_panic_and_refusals_name_the_file() {
                 damage(&dir, d);
             }
             match read_folder(&dir) {
-                Ok(back) => assert_eq!(back.games.len(), back.run.games),
+                // What the reader accepts is what was written: every position, move and
+                // outcome is checked by the rules and the summary (the seeds and the players'
+                // names are labels no check can verify).
+                Ok(back) => {
+                    assert_eq!(back.game, set.game);
+                    assert_eq!(back.games.len(), set.games.len());
+                    for (a, b) in back.games.iter().zip(&set.games) {
+                        assert_eq!((&a.positions, &a.moves, a.outcome), (&b.positions, &b.moves, b.outcome));
+                    }
+                }
                 Err(e) => {
                     refused.set(refused.get() + 1);
                     let m = e.to_string();

@@ -98,6 +98,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let scenario =
                 config.read(Uses { command: "bench analyze", game: true, analysis: true, train: false })?;
             super::check_games(games)?;
+            let game = scenario.game.clone().validate()?;
+            pursuit_env::limits::check_memory(
+                format!("the analysis of {games} games"),
+                // The games themselves (a position and a move per agent and round), then the
+                // analysis of them.
+                (games as u64)
+                    .saturating_mul(u64::from(game.config().max_steps) + 1)
+                    .saturating_mul(game.n_agents() as u64 * 9)
+                    .saturating_add(scenario.analysis.memory_bytes(&game, games)),
+                "analyse fewer games",
+            )?;
             // The output is claimed before any work; without --out, a fresh temporary folder.
             let claim = match &out {
                 Some(dir) => Some(super::claim(dir, "bench", overwrite, &[])?),

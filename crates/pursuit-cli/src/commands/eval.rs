@@ -54,7 +54,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         overwrite: args.overwrite,
         parquet: true,
         command: "eval".into(),
-        inputs: vec![args.run.clone()],
+        inputs: std::iter::once(args.run.clone())
+            .chain(super::learned_inputs([p.as_str(), e.as_str()]))
+            .collect(),
     };
     let run = RunInfo { pursuers: p.clone(), evader: e.clone(), seed, games: args.games };
     let mut writer =

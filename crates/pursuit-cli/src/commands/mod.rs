@@ -66,6 +66,12 @@ pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + 
     }
 }
 
+/// The run folders that `learned:RUN_DIR` players among `specs` read: inputs of the command,
+/// which its output must not replace.
+pub fn learned_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<PathBuf> {
+    specs.into_iter().filter_map(|s| s.strip_prefix("learned:")).map(PathBuf::from).collect()
+}
+
 /// Claims the output folder `out` of `command` (see [`pursuit_env::output`]): it must not exist,
 /// or with `--overwrite` be a folder pursuit wrote that holds none of `inputs`. Every command
 /// that writes a folder claims it before doing any work.

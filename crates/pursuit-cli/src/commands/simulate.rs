@@ -54,7 +54,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         overwrite: args.overwrite,
         parquet: !args.no_parquet,
         command: "simulate".into(),
-        inputs: vec![args.config.config.clone()],
+        inputs: std::iter::once(args.config.config.clone())
+            .chain(super::learned_inputs([args.pursuers.as_str(), args.evader.as_str()]))
+            .collect(),
     };
     let run =
         RunInfo { pursuers: args.pursuers.clone(), evader: args.evader.clone(), seed, games: args.games };

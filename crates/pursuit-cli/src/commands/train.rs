@@ -82,7 +82,7 @@ fn saved_scenario(out: &Path) -> anyhow::Result<Scenario> {
 /// Runs `pursuit train`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args.out.clone();
-    let (claim, scenario, mut trainer, dir, replacing) = if args.resume {
+    let (mut claim, scenario, mut trainer, dir, replacing) = if args.resume {
         if !out.is_dir() {
             bail!("--resume: {} is not a run folder (it does not exist)", out.display());
         }
@@ -133,23 +133,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let file = args.config.as_deref().expect("clap requires --config");
         let scenario = new_scenario(&args, file)?;
         let game = scenario.game.clone().validate().context("invalid game")?;
-        let claim = super::claim(&out, "train", args.overwrite, &[file.to_owned()])?;
+        let mut claim = super::claim(&out, "train", args.overwrite, &[file.to_owned()])?;
         // Everything that can fail at the start fails here, before a file is written.
         let trainer = Trainer::new(game, scenario.train.clone(), scenario.seed)?;
-        // A new folder is trained in place (resumable after a kill); a replacement is trained
-        // beside the old run, which it replaces only when it has finished.
+        // The run starts in a temporary sibling: its configuration, its logs and a first
+        // checkpoint. A new run is then renamed into place and trained there (so a kill at any
+        // moment leaves either nothing or a run that `--resume` continues); a replacement is
+        // trained beside the old run, which it replaces only when it has finished.
         let replacing = claim.path().exists();
+        let tmp = claim.begin().map_err(super::out_error)?;
+        write_file(&tmp.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
+        run::start(&tmp, &trainer, &serde_json::to_value(&scenario)?)?;
         let dir = if replacing {
-            claim.begin().map_err(super::out_error)?
+            tmp
         } else {
-            std::fs::create_dir(claim.path()).with_context(|| format!("creating {}", out.display()))?;
+            claim.commit(&tmp).map_err(super::out_error)?;
+            claim.set_files(&RUN_FILES).map_err(super::out_error)?;
             claim.path().to_owned()
         };
-        pursuit_env::output::Marker::new("train", RUN_FILES.iter().map(|f| (*f).to_owned()).collect())
-            .write(&dir)
-            .with_context(|| format!("writing into {}", dir.display()))?;
-        write_file(&dir.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
-        run::start(&dir, &trainer, &serde_json::to_value(&scenario)?)?;
         (claim, scenario, trainer, dir, replacing)
     };
     let out = &dir;

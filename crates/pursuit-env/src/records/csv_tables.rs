@@ -14,13 +14,14 @@ pub(crate) const TRAJECTORIES_HEADER: [&str; 7] = ["game", "step", "agent", "rol
 
 fn csv_err(path: &Path, e: csv::Error) -> RecordError {
     let line = e.position().map(|p| p.line());
+    let text = e.to_string();
     let message = match e.into_kind() {
         csv::ErrorKind::Io(source) => return RecordError::Io { path: path.to_owned(), source },
         csv::ErrorKind::Utf8 { err, .. } => format!("is not UTF-8 text (field {})", err.field() + 1),
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("has {len} fields where the header has {expected_len}")
         }
-        kind => format!("is not valid CSV ({})", short(&format!("{kind:?}"))),
+        _ => format!("is not valid CSV ({})", short(&text)),
     };
     RecordError::invalid(path, line, message)
 }
@@ -127,6 +128,11 @@ fn reader(path: &Path) -> Result<csv::Reader<File>, RecordError> {
         }
         r => r.map_err(RecordError::io(path))?,
     };
+    // A device or a pipe (a link to /dev/zero) never ends: only a regular file is read, and
+    // its size is checked against memory before (see `read_folder`).
+    if !file.metadata().map_err(RecordError::io(path))?.is_file() {
+        return Err(RecordError::invalid(path, None, "is not a regular file"));
+    }
     Ok(csv::ReaderBuilder::new().has_headers(true).from_reader(file))
 }
 
@@ -159,11 +165,19 @@ fn field<T: std::str::FromStr>(
 }
 
 /// Reads `games.csv`.
-pub(crate) fn read_games(path: &Path, game: &Game) -> Result<Vec<GameRow>, RecordError> {
+/// Reads `games.csv`, which must hold `expected` rows (reading stops past them).
+pub(crate) fn read_games(path: &Path, game: &Game, expected: usize) -> Result<Vec<GameRow>, RecordError> {
     let mut r = reader(path)?;
     check_header(path, &mut r, &GAMES_HEADER)?;
     let mut rows = Vec::new();
     for rec in r.records() {
+        if rows.len() == expected {
+            return Err(RecordError::invalid(
+                path,
+                rec.ok().and_then(|r| r.position().map(|p| p.line())),
+                format!("has more than the {expected} games config.toml says"),
+            ));
+        }
         let rec = rec.map_err(|e| csv_err(path, e))?;
         let line = rec.position().map_or(0, |p| p.line());
         let index: usize = field(path, line, &rec, 0, "game")?;

@@ -140,7 +140,7 @@ impl FolderWriter {
         let mut text = serde_json::to_string_pretty(&summary).expect("a summary always serialises");
         text.push('\n');
         fs::write(&path, text).map_err(RecordError::io(&path))?;
-        let out = self.out.take().expect("finished once");
+        let mut out = self.out.take().expect("finished once");
         out.commit(&self.tmp)?;
         Ok(summary)
     }
@@ -166,24 +166,39 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
-    let config: FolderConfig = toml::from_str(&text)
-        .map_err(|e| RecordError::invalid(&path, None, crate::load::toml_message(&text, &e)))?;
+    let table: toml::Table =
+        text.parse().map_err(|e| RecordError::invalid(&path, None, crate::load::toml_message(&text, &e)))?;
+    let config: FolderConfig =
+        toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
+            RecordError::invalid(&path, None, crate::records::short(e.message()))
+        })?;
+    // A folder records every rule of its game (only `start` may be absent): a setting missing
+    // from a damaged or hand-edited file would silently take its default.
+    let all = toml::Table::try_from(GameConfig::default()).expect("a configuration serialises");
+    let given = table.get("game").and_then(toml::Value::as_table);
+    if let Some(missing) = all.keys().find(|k| given.is_none_or(|g| !g.contains_key(*k))) {
+        return Err(RecordError::invalid(
+            &path,
+            None,
+            format!("game.{missing} is missing: a folder of games records every rule of its game"),
+        ));
+    }
     let game =
         config.game.clone().validate().map_err(|e| RecordError::invalid(&path, None, e.to_string()))?;
 
-    // Every row of trajectories.csv (25 bytes of text or more) becomes one position (8 bytes)
-    // and one move: the games take at most half the file's size in memory.
+    // The tables in memory: every row of trajectories.csv (25 bytes of text or more) becomes
+    // one position (8 bytes) and one move, every row of games.csv (20 bytes or more) one row
+    // of 40 bytes. Estimated from the files' sizes before anything is read.
     let traj_path = dir.join("trajectories.csv");
-    if let Ok(meta) = fs::metadata(&traj_path) {
-        crate::limits::check_memory(
-            format!("reading the games of {}", dir.display()),
-            meta.len() / 2,
-            "read a smaller folder",
-        )
-        .map_err(|e| RecordError::invalid(&traj_path, None, e.to_string()))?;
-    }
+    let size = |p: &Path| fs::metadata(p).map(|m| m.len()).unwrap_or(0);
+    crate::limits::check_memory(
+        format!("reading the games of {}", dir.display()),
+        size(&traj_path) / 2 + size(&dir.join("games.csv")) * 2,
+        "read a smaller folder",
+    )
+    .map_err(|e| RecordError::invalid(dir, None, e.to_string()))?;
     let games_path = dir.join("games.csv");
-    let rows = csv_tables::read_games(&games_path, &game)?;
+    let rows = csv_tables::read_games(&games_path, &game, config.run.games)?;
     if rows.len() != config.run.games {
         return Err(RecordError::invalid(
             &games_path,
@@ -324,7 +339,10 @@ fn replay(
         return Err(RecordError::invalid(
             games_path,
             Some(row.line),
-            format!("game {g}: the outcome does not match its trajectory (expected {expected:?})"),
+            format!(
+                "game {g}: the outcome does not match its trajectory (by the rules it is {})",
+                expected.describe(game)
+            ),
         ));
     }
     Ok(())

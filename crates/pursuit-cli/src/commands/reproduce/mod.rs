@@ -404,7 +404,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let cli =
             <crate::Cli as clap::Parser>::try_parse_from(std::iter::once("pursuit".to_owned()).chain(line))
                 .with_context(|| format!("{label}: building the command line"))?;
-        crate::run(cli).with_context(|| label.clone())?;
+        // Every command prints its line once its work is written: a closed standard output
+        // (`pursuit reproduce ... | head -1`) ends that line, not the suite.
+        match crate::run(cli) {
+            Err(e) if crate::is_closed_pipe(&e) => {}
+            r => r.with_context(|| label.clone())?,
+        }
         timings.insert(format!("{}/{}", step.experiment, step.name), started.elapsed().as_secs_f64());
         write_file(&timings_path, serde_json::to_string_pretty(&timings)? + "\n")?;
         position += step.cost;

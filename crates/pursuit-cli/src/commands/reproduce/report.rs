@@ -603,10 +603,26 @@ fn examples(e: &Experiment, r: &Results, b: &mut Vec<Block>) -> anyhow::Result<(
             figs.push((png, format!("Test game {g}: {}", record.outcome.describe(game))));
         }
     }
+    mark(&dir)?;
     if !figs.is_empty() {
         b.push(Block::Figures(figs));
     }
     Ok(())
+}
+
+/// Marks a folder of figures that the report draws in place as reproduce's own (its marker
+/// lists what is in it), so that replacing the suite later knows them.
+fn mark(dir: &Path) -> anyhow::Result<()> {
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    files.sort();
+    pursuit_env::output::Marker::new("reproduce", files)
+        .write(dir)
+        .with_context(|| format!("writing into {}", dir.display()))
 }
 
 /// Fig. 14: games from identical starts with shared (E1) and individual (E2) reward.
@@ -664,6 +680,7 @@ fn compare(
         }
         b.push(Block::Figures(pair));
     }
+    mark(&dir)?;
     Ok(())
 }
 
