@@ -283,10 +283,16 @@ fn damaged_folders_of_games_never_panic_and_refusals_name_the_file() {
             }
             match read_folder(&dir) {
                 // What the reader accepts is what was written: every position, move and
-                // outcome is checked by the rules and the summary (the seeds and the players'
-                // names are labels no check can verify).
+                // outcome is checked by the rules and the summary (the seeds, the players'
+                // names and the reward settings are labels no replay can verify).
                 Ok(back) => {
-                    assert_eq!(back.game, set.game);
+                    let rules = |g: &GameConfig| GameConfig {
+                        rho: 0.0,
+                        d_l: 0.0,
+                        reward_mode: Default::default(),
+                        ..g.clone()
+                    };
+                    assert_eq!(rules(&back.game), rules(&set.game));
                     assert_eq!(back.games.len(), set.games.len());
                     for (a, b) in back.games.iter().zip(&set.games) {
                         assert_eq!((&a.positions, &a.moves, a.outcome), (&b.positions, &b.moves, b.outcome));
