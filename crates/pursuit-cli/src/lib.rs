@@ -37,8 +37,10 @@ pub enum Command {
     Analyze(commands::analyze::Args),
     /// Solve a bounded game exactly: V+ and V- of every state.
     Solve(commands::solve::Args),
-    /// Measure a pursuer team against its best-response evader and the exact optimum.
+    /// Measure either side (or both) against its exact best response and the exact optimum.
     Exploit(commands::exploit::Args),
+    /// The capacity check: actors that imitate the exact optimal players on every state.
+    Imitate(commands::imitate::Args),
     /// Reproduce the paper: every experiment of configs/ trained, tested, analysed and solved,
     /// then report.html and report.md.
     Reproduce(commands::reproduce::Args),
@@ -71,6 +73,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(args) => commands::analyze::run(args),
         Command::Solve(args) => commands::solve::run(args),
         Command::Exploit(args) => commands::exploit::run(args),
+        Command::Imitate(args) => commands::imitate::run(args),
         Command::Reproduce(args) => commands::reproduce::run(args),
         Command::Bench(args) => commands::bench::run(args),
     }

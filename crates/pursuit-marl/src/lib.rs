@@ -16,6 +16,7 @@ pub mod agent;
 pub mod checkpoint;
 pub mod config;
 pub mod gumbel;
+pub mod imitate;
 pub mod linalg;
 pub mod mlp;
 pub mod player;

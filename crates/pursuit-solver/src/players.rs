@@ -34,6 +34,45 @@ impl OptimalPursuers {
     pub fn new(solution: Arc<Solution>) -> Self {
         Self { solution }
     }
+
+    /// For every joint move (code `j`, base 5, pursuer 0 in the lowest digit): the worst `V+`
+    /// the evader can answer it with, and the pursuers' total L1 distance to the evader after it.
+    fn joint_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
+        let space = &self.solution.space;
+        let n = game.n_pursuers();
+        let f = space.n_cells();
+        let e = space.cell(state.evader()) as usize;
+        let mut cells = vec![0u16; n];
+        let mut joint = vec![Move::Stay; n];
+        (0..5usize.pow(n as u32))
+            .map(|code| {
+                joint_move(code, n, &mut joint);
+                let mut dist = 0;
+                for k in 0..n {
+                    let q = game.moved_agent(k, state.positions[k], joint[k]);
+                    dist += q.l1(state.evader());
+                    cells[k] = space.cell(q);
+                }
+                let p = space.rank_unsorted(&mut cells);
+                let worst = space.evader_dest[e * 5..e * 5 + 5]
+                    .iter()
+                    .map(|&d| worse(self.solution.v_upper[p * f + d as usize]))
+                    .max()
+                    .unwrap_or(0);
+                (worst, dist)
+            })
+            .collect()
+    }
+
+    /// Every optimal joint move from `state` as a bit set over joint codes (bit `j` for code
+    /// `j`): those whose worst evader answer leaves the least `V+`. Capture within `V+` follows
+    /// from playing any of them every round. Up to 3 pursuers (125 joint moves).
+    pub fn optimal_joint_moves(&self, game: &Game, state: &State) -> u128 {
+        assert!(game.n_pursuers() <= 3, "a bit set of 128 joint moves holds up to 3 pursuers");
+        let scores = self.joint_scores(game, state);
+        let least = scores.iter().map(|s| s.0).min().unwrap_or(0);
+        scores.iter().enumerate().filter(|(_, s)| s.0 == least).fold(0u128, |m, (j, _)| m | 1 << j)
+    }
 }
 
 impl Policy for OptimalPursuers {
@@ -46,32 +85,9 @@ impl Policy for OptimalPursuers {
     }
 
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
-        let space = &self.solution.space;
-        let n = game.n_pursuers();
-        let f = space.n_cells();
-        let e = space.cell(state.evader()) as usize;
-        let mut cells = vec![0u16; n];
-        let mut joint = vec![Move::Stay; n];
-        let mut best = (u32::MAX, i32::MAX, 0usize);
-        for code in 0..5usize.pow(n as u32) {
-            joint_move(code, n, &mut joint);
-            let mut dist = 0;
-            for k in 0..n {
-                let q = game.moved_agent(k, state.positions[k], joint[k]);
-                dist += q.l1(state.evader());
-                cells[k] = space.cell(q);
-            }
-            let p = space.rank_unsorted(&mut cells);
-            let worst = space.evader_dest[e * 5..e * 5 + 5]
-                .iter()
-                .map(|&d| worse(self.solution.v_upper[p * f + d as usize]))
-                .max()
-                .unwrap_or(0);
-            if (worst, dist) < (best.0, best.1) {
-                best = (worst, dist, code);
-            }
-        }
-        joint_move(best.2, n, moves);
+        let scores = self.joint_scores(game, state);
+        let best = (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0);
+        joint_move(best, game.n_pursuers(), moves);
     }
 
     fn fresh(&self) -> Box<dyn Policy> {
@@ -96,18 +112,10 @@ impl OptimalEvader {
     pub fn new(solution: Arc<Solution>) -> Self {
         Self { solution }
     }
-}
 
-impl Policy for OptimalEvader {
-    fn name(&self) -> String {
-        "optimal".to_owned()
-    }
-
-    fn side(&self) -> Side {
-        Side::Evader
-    }
-
-    fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
+    /// For each of the evader's moves in [`Move::ALL`] order: the least `V-` the pursuers can
+    /// answer it with, and its distance to the nearest pursuer after it.
+    fn move_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
         let space = &self.solution.space;
         let n = game.n_pursuers();
         let f = space.n_cells();
@@ -123,14 +131,42 @@ impl Policy for OptimalEvader {
             reach.push(space.rank_unsorted(&mut cells));
         }
         let ev = game.evader();
+        MOVES
+            .iter()
+            .map(|&m| {
+                let q = game.moved_agent(ev, state.evader(), m);
+                let d = space.cell(q) as usize;
+                let least = reach.iter().map(|&p| worse(self.solution.v_lower[p * f + d])).min().unwrap_or(0);
+                let nearest = state.pursuers().iter().map(|p| p.l1(q)).min().unwrap_or(0);
+                (least, nearest)
+            })
+            .collect()
+    }
+
+    /// Every optimal move from `state` as a bit set over [`Move::ALL`] (bit `m` for move
+    /// index `m`): those whose best pursuer answer leaves the largest `V-`.
+    pub fn optimal_moves(&self, game: &Game, state: &State) -> u8 {
+        let scores = self.move_scores(game, state);
+        let most = scores.iter().map(|s| s.0).max().unwrap_or(0);
+        scores.iter().enumerate().filter(|(_, s)| s.0 == most).fold(0u8, |m, (i, _)| m | 1 << i)
+    }
+}
+
+impl Policy for OptimalEvader {
+    fn name(&self) -> String {
+        "optimal".to_owned()
+    }
+
+    fn side(&self) -> Side {
+        Side::Evader
+    }
+
+    fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
+        let scores = self.move_scores(game, state);
         let mut best = (0u32, i32::MIN, Move::Stay);
-        for m in MOVES {
-            let q = game.moved_agent(ev, state.evader(), m);
-            let d = space.cell(q) as usize;
-            let least = reach.iter().map(|&p| worse(self.solution.v_lower[p * f + d])).min().unwrap_or(0);
-            let nearest = state.pursuers().iter().map(|p| p.l1(q)).min().unwrap_or(0);
+        for (m, &(least, nearest)) in MOVES.iter().zip(&scores) {
             if (least, nearest) > (best.0, best.1) {
-                best = (least, nearest, m);
+                best = (least, nearest, *m);
             }
         }
         moves[0] = best.2;

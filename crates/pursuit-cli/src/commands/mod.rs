@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod bench;
 pub mod eval;
 pub mod exploit;
+pub mod imitate;
 pub mod render;
 pub mod reproduce;
 pub mod simulate;

@@ -1,0 +1,369 @@
+//! The capacity check: actors of the paper's shape trained by supervised learning to imitate
+//! the exact solver's optimal players on every state of the game.
+//!
+//! A learned team can be exploited because training did not find a good policy, or because
+//! the network cannot represent one. Imitation separates the two: the teacher is the optimal
+//! pursuer team (greedy on `V+`) and the optimal evader (greedy on `V-`), the data every
+//! state `(p_0, ..., p_{n-1}, e)` not yet captured, each agent's actor `obs_dim -> hidden ->
+//! hidden -> 5` learns its own move from its own observation (the joint optimum is one
+//! deterministic policy, so each pursuer learns its part of it), by cross-entropy with Adam.
+//! The imitated actors are then measured exactly like learned ones (`pursuit exploit`): how
+//! close to the optimum an actor of this size gets is what training could reach at best.
+
+use crate::adam::Adam;
+use crate::mlp::{Mlp, Workspace};
+use pursuit_env::seed::stream_rng_id;
+use pursuit_env::{Game, Pos, State, Status};
+use pursuit_solver::Solution;
+use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use rand::seq::SliceRandom;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Settings of the imitation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitateConfig {
+    /// Passes over every state. Default 30.
+    pub epochs: usize,
+    /// Minibatch size. Default 1024.
+    pub batch: usize,
+    /// Adam's learning rate. Default 3e-3, halved every `epochs / 4` passes.
+    pub lr: f32,
+    /// Hidden layer width. Default 128 (the paper's).
+    pub hidden: usize,
+    /// Hidden layers. Default 2 (the paper's).
+    pub layers: usize,
+    /// Seed of the initial weights and the order of the states.
+    pub seed: u64,
+    /// From the second pass on, the states the exact best responses to the current actors
+    /// reach are added to each pass this many times more (0: every state once, plain
+    /// imitation). As DAgger, this trains hardest where the actors are exploited.
+    pub boost: usize,
+}
+
+impl Default for ImitateConfig {
+    fn default() -> Self {
+        Self { epochs: 30, batch: 1024, lr: 3e-3, hidden: 128, layers: 2, seed: 1, boost: 0 }
+    }
+}
+
+/// The states and the teacher's optimal moves: every agent's observation, and for each state
+/// the set of optimal joint pursuer moves and of optimal evader moves.
+///
+/// A state usually has several optimal moves (ties in `V+` or `V-`), and any of them keeps the
+/// guarantee, so the actors are asked for *an* optimal move, not the solver's tie-break: the
+/// pursuers minimise `-log P(their joint move is optimal)`, `P = sum over optimal joint moves J
+/// of prod_k p_k(J_k)`, the evader `-log P(its move is optimal)`. The pursuers learn one joint
+/// convention among the optima, together.
+#[derive(Clone, Debug, Default)]
+pub struct Dataset {
+    /// States.
+    pub len: usize,
+    /// Per agent, observations `[len, obs_dim]`.
+    pub obs: Vec<Vec<f32>>,
+    /// Per state, the optimal joint pursuer moves (bit `j` for joint code `j`, base 5, pursuer 0
+    /// in the lowest digit).
+    pub pursuers: Vec<u128>,
+    /// Per state, the optimal evader moves (bit `m` for [`Move::ALL`]`[m]`).
+    pub evader: Vec<u8>,
+    /// `cell[y * width + x]`: the index of a free cell in [`Game::free_cells`].
+    cell: Vec<u32>,
+    /// `index[code]`: the state with cell indices `code` (agent 0's digit the most
+    /// significant), or `u32::MAX` for a captured state.
+    index: Vec<u32>,
+}
+
+impl Dataset {
+    /// The state with these positions (pursuers, then the evader), if it is one of the data's.
+    pub fn find(&self, game: &Game, positions: &[Pos]) -> Option<usize> {
+        let f = game.free_cells().len();
+        let mut code = 0usize;
+        for p in positions {
+            if !game.in_grid(*p) {
+                return None;
+            }
+            let c = *self.cell.get((p.y * game.width() + p.x) as usize)?;
+            if c == u32::MAX {
+                return None;
+            }
+            code = code * f + c as usize;
+        }
+        self.index.get(code).copied().filter(|&i| i != u32::MAX).map(|i| i as usize)
+    }
+}
+
+/// How well the actors imitate their teacher after each pass.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochStats {
+    /// The pass, from 1.
+    pub epoch: usize,
+    /// Mean set loss over the pass: the pursuer team's, then the evader's.
+    pub loss: Vec<f64>,
+    /// Per agent, the share of states where its argmax is an optimal move (for a pursuer:
+    /// part of some optimal joint move).
+    pub accuracy: Vec<f64>,
+    /// Share of states where the pursuers' joint argmax is an optimal joint move.
+    pub joint_accuracy: f64,
+}
+
+/// Every state of `game` not yet captured, in a fixed order (pursuer 0's cell slowest).
+pub fn states(game: &Game) -> Vec<Vec<Pos>> {
+    let cells = game.free_cells();
+    let n = game.n_agents();
+    let mut out = Vec::new();
+    let mut idx = vec![0usize; n];
+    loop {
+        let positions: Vec<Pos> = idx.iter().map(|&i| cells[i]).collect();
+        let e = positions[n - 1];
+        if !positions[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
+            out.push(positions);
+        }
+        let mut k = n;
+        loop {
+            if k == 0 {
+                return out;
+            }
+            k -= 1;
+            idx[k] += 1;
+            if idx[k] < cells.len() {
+                break;
+            }
+            idx[k] = 0;
+        }
+    }
+}
+
+/// The teacher's data: every state with its optimal moves (see [`Dataset`]).
+pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Dataset {
+    let n = game.n_agents();
+    let od = game.obs_dim();
+    let pursuers = OptimalPursuers::new(Arc::clone(solution));
+    let evader = OptimalEvader::new(Arc::clone(solution));
+    let sets: Vec<(u128, u8)> = states
+        .par_iter()
+        .map(|s| {
+            let state = State { positions: s.clone(), t: 0, status: Status::Running };
+            (pursuers.optimal_joint_moves(game, &state), evader.optimal_moves(game, &state))
+        })
+        .collect();
+    let obs = (0..n)
+        .map(|agent| {
+            let mut o = vec![0.0; states.len() * od];
+            for (k, s) in states.iter().enumerate() {
+                game.observe(s, agent, &mut o[k * od..(k + 1) * od]); // [len, obs_dim]
+            }
+            o
+        })
+        .collect();
+    let cells = game.free_cells();
+    let mut cell = vec![u32::MAX; (game.width() * game.height()) as usize];
+    for (i, p) in cells.iter().enumerate() {
+        cell[(p.y * game.width() + p.x) as usize] = i as u32;
+    }
+    let mut data = Dataset {
+        len: states.len(),
+        obs,
+        pursuers: sets.iter().map(|s| s.0).collect(),
+        evader: sets.iter().map(|s| s.1).collect(),
+        cell,
+        index: vec![u32::MAX; cells.len().pow(n as u32)],
+    };
+    for (i, s) in states.iter().enumerate() {
+        let code = s
+            .iter()
+            .fold(0usize, |c, p| c * cells.len() + data.cell[(p.y * game.width() + p.x) as usize] as usize);
+        data.index[code] = i as u32;
+    }
+    data
+}
+
+/// Softmax of one row of logits into `p`.
+fn softmax(logits: &[f32], p: &mut [f32]) {
+    let top = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut sum = 0.0;
+    for (q, &l) in p.iter_mut().zip(logits) {
+        *q = (l - top).exp();
+        sum += *q;
+    }
+    for q in p.iter_mut() {
+        *q /= sum;
+    }
+}
+
+/// The set loss of one state for agents whose move probabilities are `probs` (`[k][5]`):
+/// `-log P`, `P = sum over the joint codes in `set` of the product of the agents' probabilities`,
+/// and its gradient with respect to each agent's logits added into `d` (`[k][5]`, scaled by
+/// `scale`).
+fn set_loss(probs: &[[f32; 5]], set: u128, scale: f32, d: &mut [&mut [f32]]) -> f64 {
+    let k = probs.len();
+    let joint = 5usize.pow(k as u32);
+    // q[a][m]: the mass of the optimal joint moves in which agent a plays m.
+    let mut q = vec![[0.0f64; 5]; k];
+    let mut total = 0.0f64;
+    for code in (0..joint).filter(|&j| set >> j & 1 == 1) {
+        let mut c = code;
+        let mut moves = [0usize; 3];
+        let mut mass = 1.0f64;
+        for (a, slot) in moves.iter_mut().enumerate().take(k) {
+            *slot = c % 5;
+            c /= 5;
+            mass *= f64::from(probs[a][*slot]);
+        }
+        total += mass;
+        for a in 0..k {
+            q[a][moves[a]] += mass;
+        }
+    }
+    let total = total.max(1e-30);
+    // d(-log P)/d z_a[m] = p_a[m] - q_a[m] / P.
+    for a in 0..k {
+        for m in 0..5 {
+            d[a][m] = scale * (probs[a][m] - (q[a][m] / total) as f32);
+        }
+    }
+    -total.ln()
+}
+
+/// Trains one actor per agent on `data` (see the [module docs](self)); `on_epoch` sees the
+/// statistics after each pass. Deterministic for a seed, whatever the thread count.
+pub fn imitate(
+    game: &Game,
+    data: &Dataset,
+    config: &ImitateConfig,
+    mut hard: impl FnMut(&[Mlp]) -> (Vec<usize>, Vec<usize>),
+    mut on_epoch: impl FnMut(&EpochStats),
+) -> (Vec<Mlp>, Vec<EpochStats>) {
+    let od = game.obs_dim();
+    let np = game.n_pursuers();
+    let mut init = stream_rng_id(config.seed, 1);
+    let mut sizes = vec![od];
+    sizes.extend(std::iter::repeat_n(config.hidden, config.layers));
+    sizes.push(crate::ACTIONS);
+    let mut actors: Vec<Mlp> = (0..game.n_agents()).map(|_| Mlp::new(&sizes, &mut init)).collect();
+    let mut opts: Vec<Adam> = actors.iter().map(|a| Adam::new(a.n_params(), config.lr)).collect();
+    let n = data.len;
+    let mut shuffle = stream_rng_id(config.seed, 2);
+    let mut history = Vec::new();
+    let halve = (config.epochs / 4).max(1);
+    let (mut hard_team, mut hard_evader): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
+    for epoch in 1..=config.epochs {
+        // Every state once, and the states the best responses reach `boost` times more.
+        if config.boost > 0 && epoch > 1 {
+            (hard_team, hard_evader) = hard(&actors);
+        }
+        let order_of = |hard: &[usize], rng: &mut pursuit_env::seed::GameRng| {
+            let mut order: Vec<usize> = (0..n).collect();
+            for _ in 0..config.boost {
+                order.extend_from_slice(hard);
+            }
+            order.shuffle(rng);
+            order
+        };
+        let order = order_of(&hard_team, &mut shuffle);
+        let order_evader = order_of(&hard_evader, &mut shuffle);
+        let lr = config.lr * 0.5f32.powi(((epoch - 1) / halve) as i32);
+        for o in &mut opts {
+            o.lr = lr;
+        }
+        let (team, evader) = actors.split_at_mut(np);
+        let (team_opts, evader_opts) = opts.split_at_mut(np);
+        // The pursuers learn together (their loss couples them); the evader alone, meanwhile.
+        let (loss_team, loss_evader) = rayon::join(
+            || pass(team, team_opts, data, &order, config.batch, od, 0, |k| data.pursuers[k]),
+            || {
+                pass(evader, evader_opts, data, &order_evader, config.batch, od, np, |k| {
+                    u128::from(data.evader[k])
+                })
+            },
+        );
+        let (accuracy, joint_accuracy) = accuracy(&actors, data, od, np);
+        let stats = EpochStats { epoch, loss: vec![loss_team, loss_evader], accuracy, joint_accuracy };
+        on_epoch(&stats);
+        history.push(stats);
+    }
+    (actors, history)
+}
+
+/// One pass of the set loss over `order` for the actors of agents `first..first + actors.len()`,
+/// whose optimal joint moves at state `k` are `set(k)`; returns the mean loss.
+#[allow(clippy::too_many_arguments)]
+fn pass(
+    actors: &mut [Mlp],
+    opts: &mut [Adam],
+    data: &Dataset,
+    order: &[usize],
+    batch: usize,
+    od: usize,
+    first: usize,
+    set: impl Fn(usize) -> u128,
+) -> f64 {
+    let k = actors.len();
+    let mut ws: Vec<Workspace> = (0..k).map(|_| Workspace::default()).collect();
+    let mut grads: Vec<Vec<f32>> = actors.iter().map(|a| vec![0.0; a.n_params()]).collect();
+    let mut x = Vec::new();
+    let mut logits: Vec<Vec<f32>> = vec![Vec::new(); k];
+    let mut d: Vec<Vec<f32>> = vec![Vec::new(); k];
+    let mut total = 0.0;
+    for chunk in order.chunks(batch) {
+        let b = chunk.len();
+        for a in 0..k {
+            x.clear();
+            for &s in chunk {
+                x.extend_from_slice(&data.obs[first + a][s * od..(s + 1) * od]); // [b, obs_dim]
+            }
+            logits[a].clear();
+            logits[a].extend_from_slice(actors[a].forward(&x, b, &mut ws[a])); // [b, 5]
+            d[a].resize(b * 5, 0.0);
+        }
+        let mut probs = vec![[0.0f32; 5]; k];
+        for (r, &s) in chunk.iter().enumerate() {
+            for a in 0..k {
+                softmax(&logits[a][r * 5..(r + 1) * 5], &mut probs[a]);
+            }
+            let mut rows: Vec<&mut [f32]> = d.iter_mut().map(|g| &mut g[r * 5..(r + 1) * 5]).collect();
+            total += set_loss(&probs, set(s), 1.0 / b as f32, &mut rows);
+        }
+        // Each actor's forward pass is redone before its backward pass, so its workspace holds
+        // its own activations (one workspace per actor keeps them).
+        for a in 0..k {
+            grads[a].fill(0.0);
+            actors[a].backward(&d[a], b, &mut ws[a], Some(&mut grads[a]), None);
+            opts[a].step(&mut actors[a].params, &grads[a]);
+        }
+    }
+    total / order.len().max(1) as f64
+}
+
+/// Each agent's share of states where its argmax is one of its optimal moves (alone), and the
+/// pursuers' share of states where their joint argmax is an optimal joint move.
+pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f64>, f64) {
+    let n = data.len;
+    let chosen: Vec<Vec<u8>> = actors
+        .par_iter()
+        .zip(&data.obs)
+        .map(|(actor, obs)| {
+            let mut ws = Workspace::default();
+            let mut out = Vec::with_capacity(n);
+            for start in (0..n).step_by(4096) {
+                let end = (start + 4096).min(n);
+                let logits = actor.forward(&obs[start * od..end * od], end - start, &mut ws);
+                out.extend(logits.chunks_exact(5).map(|l| crate::gumbel::argmax(l) as u8));
+            }
+            out
+        })
+        .collect();
+    let share = |c: usize| c as f64 / n.max(1) as f64;
+    let joint_code = |s: usize| (0..np).rev().fold(0usize, |c, a| c * 5 + usize::from(chosen[a][s]));
+    let joint = share((0..n).filter(|&s| data.pursuers[s] >> joint_code(s) & 1 == 1).count());
+    // A pursuer alone is right when some optimal joint move has its choice.
+    let alone = |a: usize, s: usize| {
+        (0..5usize.pow(np as u32))
+            .filter(|&j| data.pursuers[s] >> j & 1 == 1)
+            .any(|j| (j / 5usize.pow(a as u32)) % 5 == usize::from(chosen[a][s]))
+    };
+    let mut per_agent: Vec<f64> = (0..np).map(|a| share((0..n).filter(|&s| alone(a, s)).count())).collect();
+    per_agent.push(share((0..n).filter(|&s| data.evader[s] >> chosen[np][s] & 1 == 1).count()));
+    (per_agent, joint)
+}
