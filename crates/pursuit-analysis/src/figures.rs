@@ -445,6 +445,9 @@ pub struct LearningCurves<'a> {
     pub losses: &'a [(u64, Vec<[f32; 2]>)],
     /// Rolling window in episodes.
     pub window: usize,
+    /// Exploitability measurements, if any: the names of the series, then per measurement the
+    /// episode and one value per series (drawn as a sixth panel).
+    pub exploit: Option<(&'a [&'a str], &'a [(u64, Vec<f64>)])>,
 }
 
 fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
@@ -477,7 +480,7 @@ impl Figure for LearningCurves<'_> {
         head.draw(&Text::new(self.title.to_owned(), (16, 8), ("sans-serif", 20).into_font())).map_err(e)?;
         let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
         let mut panels = top.split_evenly((1, 3));
-        panels.extend(bottom.split_evenly((1, 2)));
+        panels.extend(bottom.split_evenly((1, if self.exploit.is_some() { 3 } else { 2 })));
         let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.0))).collect();
         let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.1)).collect();
         let returns: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
@@ -496,16 +499,29 @@ impl Figure for LearningCurves<'_> {
                 })
                 .collect()
         };
-        /// A panel: name, x axis, one line per series, whether the lines are per agent.
-        type Panel<'n> = (&'n str, &'n str, Vec<Vec<(f64, f64)>>, bool);
-        let series: [Panel<'_>; 5] = [
-            ("success rate", "episode", vec![rolling(&success, self.window)], false),
-            ("episode length (steps)", "episode", vec![rolling(&steps, self.window)], false),
-            ("return", "episode", returns, true),
-            ("critic loss", "update", losses(0), true),
-            ("actor loss", "update", losses(1), true),
+        /// A panel: name, x axis, one line per series, the series' names (empty: one line).
+        type Panel<'n> = (&'n str, &'n str, Vec<Vec<(f64, f64)>>, Vec<String>);
+        let agents: Vec<String> = self.agents.to_vec();
+        let mut series: Vec<Panel<'_>> = vec![
+            ("success rate", "episode", vec![rolling(&success, self.window)], Vec::new()),
+            ("episode length (steps)", "episode", vec![rolling(&steps, self.window)], Vec::new()),
+            ("return", "episode", returns, agents.clone()),
+            ("critic loss", "update", losses(0), agents.clone()),
+            ("actor loss", "update", losses(1), agents),
         ];
-        for ((name, x_desc, lines, per_agent), area) in series.iter().zip(panels.iter()) {
+        if let Some((names, rows)) = self.exploit {
+            let lines = (0..names.len())
+                .map(|k| {
+                    rows.iter()
+                        .filter_map(|(ep, v)| v.get(k).map(|&y| (*ep as f64, y)))
+                        .filter(|p| p.1.is_finite())
+                        .collect()
+                })
+                .collect();
+            series.push(("exploitability", "measured", lines, names.iter().map(|n| (*n).to_owned()).collect()));
+        }
+        for ((name, x_desc, lines, labels), area) in series.iter().zip(panels.iter()) {
+            let per_agent = !labels.is_empty();
             let pts = lines.iter().flatten();
             let (mut x1, mut y0, mut y1) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for &(x, y) in pts {
@@ -520,10 +536,10 @@ impl Figure for LearningCurves<'_> {
             let mut chart = ChartBuilder::on(area)
                 .margin(12)
                 .caption(
-                    if *x_desc == "update" {
-                        format!("{name} (every 10th update)")
-                    } else {
-                        format!("{name} (rolling mean of {} episodes)", self.window)
+                    match *x_desc {
+                        "update" => format!("{name} (every 10th update)"),
+                        "measured" => format!("{name} on fixed starts (1 is optimal)"),
+                        _ => format!("{name} (rolling mean of {} episodes)", self.window),
                     },
                     ("sans-serif", 16),
                 )
@@ -533,7 +549,7 @@ impl Figure for LearningCurves<'_> {
                 .map_err(e)?;
             chart
                 .configure_mesh()
-                .x_desc(*x_desc)
+                .x_desc(if *x_desc == "measured" { "episode" } else { *x_desc })
                 .x_label_formatter(&|v| format!("{v:.0}"))
                 .draw()
                 .map_err(e)?;
@@ -541,13 +557,13 @@ impl Figure for LearningCurves<'_> {
                 let colour = cluster_colour(a);
                 let s =
                     chart.draw_series(LineSeries::new(line.clone(), colour.stroke_width(2))).map_err(e)?;
-                if *per_agent {
-                    s.label(self.agents[a].clone()).legend(move |(x, y)| {
+                if per_agent {
+                    s.label(labels[a].clone()).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                     });
                 }
             }
-            if *per_agent {
+            if per_agent {
                 chart
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.9))

@@ -53,7 +53,7 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
     let fixed_evader = |spec: PlayerSpec| -> anyhow::Result<Box<dyn Policy>> {
         Ok(match spec {
             PlayerSpec::Learned(dir) => learned(&dir, Side::Evader).context("--evader")?,
-            PlayerSpec::Optimal => Box::new(OptimalEvader::new(solved().context("--evader optimal")?)),
+            PlayerSpec::Optimal => Box::new(OptimalEvader::new(game, solved().context("--evader optimal")?)),
             PlayerSpec::BestResponse => unreachable!("handled with the pursuers"),
             spec => scripted(&spec, Side::Evader),
         })

@@ -56,6 +56,87 @@ pub struct TrainConfig {
     pub gumbel_tau: f32,
     /// Weight of the squared-logit regulariser of the actor loss. Default 1e-3.
     pub logit_reg: f32,
+    /// Training against a league of opponents (`[train.league]`); off by default: the paper's
+    /// plain self-play.
+    pub league: LeagueConfig,
+    /// Every this many episodes, the exploitability of both learners is measured on
+    /// `exploit_starts` fixed starts and written to `exploitability.csv` (0: never, the
+    /// default; bounded games only).
+    pub exploit_every: u64,
+    /// The starts of the exploitability measurements. Default 500.
+    pub exploit_starts: usize,
+}
+
+/// How often each kind of opponent is met, as weights (normalised when drawn).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OpponentWeights {
+    /// The other side's learner (plain self-play).
+    pub learner: f64,
+    /// A frozen snapshot of the other side's learner.
+    pub snapshot: f64,
+    /// The random player.
+    pub random: f64,
+    /// The greedy player.
+    pub greedy: f64,
+    /// The exact solver's optimal player.
+    pub optimal: f64,
+    /// The exact best response to this side's current greedy (argmax) policy.
+    pub best_response: f64,
+}
+
+impl Default for OpponentWeights {
+    fn default() -> Self {
+        Self { learner: 0.3, snapshot: 0.1, random: 0.0, greedy: 0.1, optimal: 0.2, best_response: 0.3 }
+    }
+}
+
+impl OpponentWeights {
+    /// The weights in a fixed order: learner, snapshot, random, greedy, optimal, best response.
+    pub fn as_array(&self) -> [f64; 6] {
+        [self.learner, self.snapshot, self.random, self.greedy, self.optimal, self.best_response]
+    }
+}
+
+/// League training (PSRO and AlphaStar's league in the small): at each episode one side's
+/// learner meets an opponent drawn from its pool, the other side's learner included. Games
+/// against fixed opponents are ordinary transitions for every learner (the opponent's action
+/// enters the centralised critics, and their targets use the action the opponent takes next).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LeagueConfig {
+    /// Train against the league. Default false.
+    pub enabled: bool,
+    /// Whom the learning pursuers meet.
+    pub evaders: OpponentWeights,
+    /// Whom the learning evader meets.
+    pub pursuers: OpponentWeights,
+    /// A frozen snapshot of every learner every this many episodes. Default 5,000.
+    pub snapshot_every: u64,
+    /// Snapshots kept; the oldest is replaced. Default 8.
+    pub snapshots: usize,
+    /// The exact best responses to the learners' greedy policies are recomputed every this many
+    /// episodes. Default 2,000.
+    pub best_response_every: u64,
+    /// Against a league opponent a learner plays its greedy (argmax) policy, which is what the
+    /// best responses answer and what is tested, with a random move with this probability (its
+    /// exploration); between the learners both sample their Gumbel-softmax policies, as in plain
+    /// self-play. Default 0.1.
+    pub epsilon: f64,
+}
+
+impl Default for LeagueConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            evaders: OpponentWeights::default(),
+            pursuers: OpponentWeights::default(),
+            snapshot_every: 5_000,
+            snapshots: 8,
+            best_response_every: 2_000,
+            epsilon: 0.1,
+        }
+    }
 }
 
 impl Default for TrainConfig {
@@ -76,6 +157,9 @@ impl Default for TrainConfig {
             grad_clip: 0.5,
             gumbel_tau: 1.0,
             logit_reg: 1e-3,
+            league: LeagueConfig::default(),
+            exploit_every: 0,
+            exploit_starts: 500,
         }
     }
 }
@@ -122,6 +206,9 @@ pub enum TrainConfigError {
         /// The value given.
         value: usize,
     },
+    /// Opponent weights that are negative, not finite or all zero.
+    #[error("train.league.{0}: every weight must be a finite number of at least 0, and one above 0")]
+    BadWeights(&'static str),
     /// The whole training state would not fit in memory.
     #[error(transparent)]
     Memory(#[from] pursuit_env::limits::TooLarge),
@@ -177,6 +264,32 @@ impl TrainConfig {
         }
         if self.warmup > self.buffer {
             return Err(TrainConfigError::WarmupBeyondBuffer { warmup: self.warmup, buffer: self.buffer });
+        }
+        if self.exploit_starts == 0 || self.exploit_starts > 100_000 {
+            return Err(TrainConfigError::TooLarge { field: "exploit_starts", limit: 100_000, value: self.exploit_starts });
+        }
+        let l = &self.league;
+        if l.enabled {
+            for (side, w) in [("evaders", &l.evaders), ("pursuers", &l.pursuers)] {
+                if w.as_array().iter().any(|&x| !(x.is_finite() && x >= 0.0)) || w.as_array().iter().sum::<f64>() <= 0.0 {
+                    return Err(TrainConfigError::BadWeights(side));
+                }
+            }
+            for (name, v) in [("league.snapshot_every", l.snapshot_every), ("league.best_response_every", l.best_response_every)] {
+                if v == 0 {
+                    return Err(TrainConfigError::Zero(name));
+                }
+            }
+            if !(0.0..=1.0).contains(&l.epsilon) {
+                return Err(TrainConfigError::OutOfRange {
+                    field: "league.epsilon",
+                    range: "[0, 1]",
+                    value: l.epsilon as f32,
+                });
+            }
+            if l.snapshots == 0 || l.snapshots > 256 {
+                return Err(TrainConfigError::TooLarge { field: "league.snapshots", limit: 256, value: l.snapshots });
+            }
         }
         Ok(())
     }

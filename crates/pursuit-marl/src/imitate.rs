@@ -140,7 +140,7 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
     let n = game.n_agents();
     let od = game.obs_dim();
     let pursuers = OptimalPursuers::new(Arc::clone(solution));
-    let evader = OptimalEvader::new(Arc::clone(solution));
+    let evader = OptimalEvader::new(game, Arc::clone(solution));
     let sets: Vec<(u128, u8)> = states
         .par_iter()
         .map(|s| {

@@ -20,7 +20,15 @@ pub struct Replay {
     pub next_states: Vec<f32>,
     /// `[capacity]`: 1 when the transition ended the game.
     pub done: Vec<f32>,
+    /// `[capacity, n_agents]` in league training, empty otherwise: for an agent a fixed
+    /// opponent played (not its learner), the action that opponent takes at `s'`, which the
+    /// critics' targets use instead of the agent's target actor ([`NEXT_LEARNER`] for a
+    /// learner).
+    pub next_fixed: Vec<u8>,
 }
+
+/// The [`Replay::next_fixed`] entry of an agent its learner played.
+pub const NEXT_LEARNER: u8 = u8::MAX;
 
 impl Replay {
     /// An empty buffer for `capacity` transitions.
@@ -36,7 +44,20 @@ impl Replay {
             rewards: vec![0.0; capacity * n_agents],
             next_states: vec![0.0; capacity * state_dim],
             done: vec![0.0; capacity],
+            next_fixed: Vec::new(),
         }
+    }
+
+    /// An empty buffer that also keeps the fixed opponents' next actions (league training).
+    pub fn with_fixed_opponents(capacity: usize, state_dim: usize, n_agents: usize) -> Self {
+        let mut r = Self::new(capacity, state_dim, n_agents);
+        r.next_fixed = vec![NEXT_LEARNER; capacity * n_agents];
+        r
+    }
+
+    /// Whether the buffer keeps the fixed opponents' next actions.
+    pub fn has_fixed_opponents(&self) -> bool {
+        !self.next_fixed.is_empty()
     }
 
     /// Capacity in transitions.
@@ -69,9 +90,30 @@ impl Replay {
         self.len == 0
     }
 
-    /// Stores one transition, overwriting the oldest when full.
+    /// Stores one transition, overwriting the oldest when full; `next_fixed` (one entry per
+    /// agent, see [`Replay::next_fixed`]) only for a buffer that keeps them.
     pub fn push(&mut self, state: &[f32], actions: &[u8], rewards: &[f32], next: &[f32], done: bool) {
+        self.push_fixed(state, actions, rewards, next, done, None);
+    }
+
+    /// [`Replay::push`] with the fixed opponents' next actions.
+    pub fn push_fixed(
+        &mut self,
+        state: &[f32],
+        actions: &[u8],
+        rewards: &[f32],
+        next: &[f32],
+        done: bool,
+        next_fixed: Option<&[u8]>,
+    ) {
         let (i, d, n) = (self.cursor, self.state_dim, self.n_agents);
+        if self.has_fixed_opponents() {
+            let row = &mut self.next_fixed[i * n..(i + 1) * n];
+            match next_fixed {
+                Some(f) => row.copy_from_slice(f),
+                None => row.fill(NEXT_LEARNER),
+            }
+        }
         self.states[i * d..(i + 1) * d].copy_from_slice(state);
         self.next_states[i * d..(i + 1) * d].copy_from_slice(next);
         self.actions[i * n..(i + 1) * n].copy_from_slice(actions);

@@ -7,6 +7,10 @@
 //! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end, with the game they were trained on (and its fingerprint) in the header |
 //! | `metrics.csv` | one row per finished episode: `episode,steps,captured,return_<agent>...` |
 //! | `losses.csv` | every 10th update: `update,agent,critic_loss,actor_loss` |
+//! | `exploitability.csv` | when `train.exploit_every` is set: both sides' exploitability every so many episodes ([`crate::exploitability`]) |
+//!
+//! In league training `metrics.csv` has a last column, `opponent`: `learner` (both learners
+//! played) or the side and kind of the league opponent, e.g. `evader:best-response`.
 //!
 //! (`pursuit train` adds `config.json`, `summary.json` and the learning curves.) The two CSVs
 //! are appended as training goes; each checkpoint records their lengths, and a resumed run cuts
@@ -29,6 +33,10 @@ use std::io::{BufWriter, Read, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+/// The seed of the starts exploitability is measured on during training (the test games' seed
+/// of `pursuit reproduce`, so the first starts of its test games).
+pub const EXPLOIT_SEED: u64 = 20_250_101;
 
 /// The weights file of a run folder.
 pub fn weights_path(dir: &Path) -> PathBuf {
@@ -137,34 +145,49 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 /// moment after this can be resumed.
 pub fn start(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError> {
     let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
+    let opponent = if trainer.league.is_some() { ",opponent" } else { "" };
     let header = format!(
-        "episode,steps,captured,{}\n",
+        "episode,steps,captured,{}{opponent}\n",
         ids.iter().map(|i| format!("return_{i}")).collect::<Vec<_>>().join(",")
     );
-    for (name, text) in
-        [("metrics.csv", header.as_str()), ("losses.csv", "update,agent,critic_loss,actor_loss\n")]
-    {
-        let path = dir.join(name);
-        std::fs::write(&path, text).map_err(io(&path))?;
+    let exploit = format!("{}\n", crate::exploitability::HEADER);
+    for (name, text) in [
+        ("metrics.csv", header.as_str()),
+        ("losses.csv", "update,agent,critic_loss,actor_loss\n"),
+        ("exploitability.csv", exploit.as_str()),
+    ] {
+        if logs(trainer).iter().any(|(f, _)| *f == name) {
+            let path = dir.join(name);
+            std::fs::write(&path, text).map_err(io(&path))?;
+        }
     }
     write_checkpoint(dir, trainer, user)
 }
 
+/// The logs a run appends to, with the key each checkpoint records their length under:
+/// `metrics.csv`, `losses.csv`, and `exploitability.csv` when exploitability is measured.
+fn logs(trainer: &Trainer) -> Vec<(&'static str, &'static str)> {
+    let mut out = vec![("metrics.csv", "metrics"), ("losses.csv", "losses")];
+    if trainer.config.exploit_every > 0 {
+        out.push(("exploitability.csv", "exploitability"));
+    }
+    out
+}
+
 /// Writes the checkpoint of `trainer` into `dir` with the current lengths and fingerprints of
-/// the CSVs (flushed by the caller) and `user`; refuses a state that is not finite.
+/// its logs (flushed by the caller) and `user`; refuses a state that is not finite.
 fn write_checkpoint(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError> {
-    let (m, l) = (dir.join("metrics.csv"), dir.join("losses.csv"));
-    let (mb, lb) =
-        (std::fs::metadata(&m).map_err(io(&m))?.len(), std::fs::metadata(&l).map_err(io(&l))?.len());
-    let meta = json!({
-        "metrics_bytes": mb,
-        "metrics_fingerprint": prefix_fingerprint(&m, mb)?,
-        "losses_bytes": lb,
-        "losses_fingerprint": prefix_fingerprint(&l, lb)?,
+    let mut meta = json!({
         "game": trainer.game.config(),
         "user": user,
         "user_fingerprint": pursuit_env::load::fingerprint(user.to_string().as_bytes()),
     });
+    for (name, key) in logs(trainer) {
+        let path = dir.join(name);
+        let bytes = std::fs::metadata(&path).map_err(io(&path))?.len();
+        meta[format!("{key}_bytes")] = json!(bytes);
+        meta[format!("{key}_fingerprint")] = json!(prefix_fingerprint(&path, bytes)?);
+    }
     if !trainer.is_finite() {
         return Err(RunError::Diverged {
             update: trainer.updates,
@@ -209,7 +232,10 @@ pub fn resume(
     let user = run.get("user").cloned().unwrap_or(Value::Null);
     accept(&user).map_err(refuse)?;
     let mut cuts = Vec::new();
-    for (name, key) in [("metrics.csv", "metrics"), ("losses.csv", "losses")] {
+    let logged = vec![("metrics.csv", "metrics"), ("losses.csv", "losses")]
+        .into_iter()
+        .chain((config.exploit_every > 0).then_some(("exploitability.csv", "exploitability")));
+    for (name, key) in logged {
         let file = dir.join(name);
         let len = run.get(format!("{key}_bytes")).and_then(Value::as_u64).ok_or_else(|| {
             CheckpointError::Corrupt {
@@ -264,11 +290,26 @@ pub fn train(
         Ok(BufWriter::new(OpenOptions::new().append(true).open(&path).map_err(io(&path))?))
     };
     let (mut metrics, mut losses) = (open("metrics.csv")?, open("losses.csv")?);
+    let every = trainer.config.exploit_every;
+    let mut exploit = if every > 0 { Some(open("exploitability.csv")?) } else { None };
+    let evaluator = (every > 0)
+        .then(|| {
+            let solution = trainer.league.as_ref().and_then(|l| l.solution().cloned());
+            crate::exploitability::Evaluator::new(&trainer.game, solution, trainer.config.exploit_starts, EXPLOIT_SEED)
+        })
+        .flatten();
+    let mut next_eval = if every > 0 { (trainer.episodes / every + 1) * every } else { u64::MAX };
     let mut last_checkpoint = Some(trainer.episodes); // `start` checkpoints episode 0
     let mut next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
-    let checkpoint = |trainer: &Trainer, metrics: &mut BufWriter<File>, losses: &mut BufWriter<File>| {
+    let checkpoint = |trainer: &Trainer,
+                      metrics: &mut BufWriter<File>,
+                      losses: &mut BufWriter<File>,
+                      exploit: &mut Option<BufWriter<File>>| {
         metrics.flush().map_err(io(&dir.join("metrics.csv")))?;
         losses.flush().map_err(io(&dir.join("losses.csv")))?;
+        if let Some(x) = exploit {
+            x.flush().map_err(io(&dir.join("exploitability.csv")))?;
+        }
         write_checkpoint(dir, trainer, user)
     };
     while trainer.episodes < episodes {
@@ -276,7 +317,11 @@ pub fn train(
         let (done, stats) = trainer.step();
         for (k, ep) in done.iter().enumerate() {
             let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
-            let row = format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
+            let mut row = format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
+            if trainer.league.is_some() {
+                row.push(',');
+                row.push_str(&ep.matchup.describe());
+            }
             writeln!(metrics, "{row}").map_err(io(&dir.join("metrics.csv")))?;
         }
         if let Some(stats) = &stats {
@@ -303,16 +348,24 @@ pub fn train(
                 }
             }
         }
+        if trainer.episodes >= next_eval {
+            if let (Some(ev), Some(x)) = (&evaluator, &mut exploit) {
+                let actors = std::sync::Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect());
+                let m = ev.measure(&trainer.game, &actors, trainer.episodes);
+                writeln!(x, "{}", m.row()).map_err(io(&dir.join("exploitability.csv")))?;
+            }
+            next_eval = (trainer.episodes / every + 1) * every;
+        }
         if observe(trainer, &done, stats.as_deref()).is_break() {
             return Ok(Ended::Stopped);
         }
         if trainer.episodes >= next_checkpoint && trainer.episodes < episodes {
-            checkpoint(trainer, &mut metrics, &mut losses)?;
+            checkpoint(trainer, &mut metrics, &mut losses, &mut exploit)?;
             last_checkpoint = Some(trainer.episodes);
             next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
         }
     }
-    checkpoint(trainer, &mut metrics, &mut losses)?;
+    checkpoint(trainer, &mut metrics, &mut losses, &mut exploit)?;
     save_weights(dir, trainer)?;
     Ok(Ended::Done)
 }

@@ -86,6 +86,49 @@ impl Trainer {
         w.i32s("envs.positions", &positions);
         w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
         w.f32s("envs.returns", &self.returns.concat());
+        let mut league_json = Value::Null;
+        if let Some(l) = &self.league {
+            w.u8s("replay.next_fixed", &self.replay.next_fixed[..len * n]);
+            for (k, snap) in l.snapshots.iter().enumerate() {
+                for (i, a) in snap.iter().enumerate() {
+                    w.network(&format!("league.snapshot.{k}.actor.{i}"), a);
+                }
+            }
+            if let Some(of) = &l.best_response_of {
+                for (i, a) in of.iter().enumerate() {
+                    w.network(&format!("league.best_response_of.actor.{i}"), a);
+                }
+            }
+            let matchups: Vec<u8> = l
+                .matchups
+                .iter()
+                .flat_map(|m| {
+                    let side = match m.fixed {
+                        None => 0,
+                        Some(pursuit_env::Side::Pursuers) => 1,
+                        Some(pursuit_env::Side::Evader) => 2,
+                    };
+                    [side, m.opponent.code()]
+                })
+                .collect();
+            w.u8s("league.matchups", &matchups);
+            let mut pending = vec![crate::replay::NEXT_LEARNER; l.pending.len() * n];
+            for (e, p) in l.pending.iter().enumerate() {
+                if let (Some(moves), Some(side)) = (p, l.matchups[e].fixed) {
+                    for (agent, m) in side.agents(&self.game).zip(moves) {
+                        pending[e * n + agent] = m.index() as u8;
+                    }
+                }
+            }
+            w.u8s("league.pending", &pending);
+            league_json = json!({
+                "rng": rng_json(&l.rng),
+                "snapshots": l.snapshots.len(),
+                "best_response_of": l.best_response_of.is_some(),
+                "next_snapshot": l.next_snapshot,
+                "next_best_response": l.next_best_response,
+            });
+        }
         let trainer = json!({
             "env_steps": self.env_steps,
             "updates": self.updates,
@@ -95,6 +138,7 @@ impl Trainer {
             "replay_cursor": self.replay.cursor(),
             "adam_t": adam_t,
             "rngs": rngs,
+            "league": league_json,
         });
         w.save(path, json!({ "trainer": trainer, "run": run }))
     }
@@ -118,7 +162,7 @@ impl Trainer {
     ) -> Result<(Self, Value), CheckpointError> {
         let h = r.header().get("trainer").cloned().ok_or_else(|| r.corrupt("no trainer state".into()))?;
         // A trainer of the right shapes, whose every field is then overwritten.
-        let mut t = Trainer::new(game, config, 0).map_err(|e| r.mismatch(e.to_string()))?;
+        let mut t = Trainer::build(game, config, 0).map_err(|e| r.mismatch(e.to_string()))?;
         let (n, sd) = (t.game.n_agents(), t.game.state_dim());
         let adam_t: Vec<[u64; 2]> = h
             .get("adam_t")
@@ -200,6 +244,11 @@ impl Trainer {
             };
             t.returns[e].copy_from_slice(&returns[e * n..(e + 1) * n]);
         }
+        if t.league.is_some() {
+            load_league(r, &h, &mut t, len)?;
+        } else if !h.get("league").is_none_or(Value::is_null) {
+            return Err(r.mismatch("the checkpoint is of league training, but train.league.enabled is false".into()));
+        }
         t.env_steps = count(r, &h, "env_steps")?;
         t.updates = count(r, &h, "updates")?;
         t.episodes = count(r, &h, "episodes")?;
@@ -207,4 +256,55 @@ impl Trainer {
         let run = r.header().get("run").cloned().unwrap_or(Value::Null);
         Ok((t, run))
     }
+}
+
+/// Restores the league of a checkpoint into `t` (whose league was built from the
+/// configuration), with `len` transitions in the replay.
+fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(), CheckpointError> {
+    use crate::league::{Matchup, Opponent};
+    let lj = h.get("league").filter(|v| !v.is_null()).ok_or_else(|| {
+        r.mismatch("train.league.enabled is true, but the checkpoint is of plain self-play".into())
+    })?;
+    let (n, od, g) = (t.game.n_agents(), t.game.obs_dim(), t.envs.len());
+    t.replay.next_fixed[..len * n].copy_from_slice(&r.u8s("replay.next_fixed", len * n)?);
+    let actors = |prefix: &str| -> Result<Vec<crate::mlp::Mlp>, CheckpointError> {
+        (0..n).map(|i| r.network(&format!("{prefix}.actor.{i}"), od, crate::ACTIONS)).collect()
+    };
+    let snapshots = count(r, lj, "snapshots")? as usize;
+    let league = t.league.as_mut().expect("checked above");
+    league.snapshots =
+        (0..snapshots).map(|k| actors(&format!("league.snapshot.{k}")).map(std::sync::Arc::new)).collect::<Result<_, _>>()?;
+    league.best_response_of = match lj.get("best_response_of").and_then(Value::as_bool) {
+        Some(true) => Some(std::sync::Arc::new(actors("league.best_response_of")?)),
+        _ => None,
+    };
+    let codes = r.u8s("league.matchups", g * 2)?;
+    for e in 0..g {
+        let fixed = match codes[2 * e] {
+            0 => None,
+            1 => Some(pursuit_env::Side::Pursuers),
+            2 => Some(pursuit_env::Side::Evader),
+            c => return Err(r.corrupt(format!("league matchup side {c}"))),
+        };
+        let opponent = Opponent::from_code(codes[2 * e + 1])
+            .filter(|o| !matches!(o, Opponent::Snapshot(k) if *k >= snapshots))
+            .ok_or_else(|| r.corrupt(format!("league opponent {}", codes[2 * e + 1])))?;
+        league.matchups[e] = Matchup { fixed, opponent };
+    }
+    let pending = r.u8s("league.pending", g * n)?;
+    for e in 0..g {
+        league.pending[e] = league.matchups[e].fixed.map(|side| {
+            side.agents(&t.game)
+                .map(|a| pursuit_env::Move::from_index(usize::from(pending[e * n + a])).unwrap_or(pursuit_env::Move::Stay))
+                .collect()
+        });
+        if league.matchups[e].fixed.is_some() && pending[e * n..(e + 1) * n].iter().all(|&p| p == crate::replay::NEXT_LEARNER) {
+            league.pending[e] = None;
+        }
+    }
+    league.rng = rng_from(r, &lj["rng"], "league")?;
+    league.next_snapshot = count(r, lj, "next_snapshot")?;
+    league.next_best_response = count(r, lj, "next_best_response")?;
+    league.restore(&t.game);
+    Ok(())
 }

@@ -7,7 +7,8 @@
 use crate::agent::{Agent, Batch, UpdateStats};
 use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
-use crate::replay::Replay;
+use crate::league::{League, Matchup};
+use crate::replay::{NEXT_LEARNER, Replay};
 use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, State};
 use rayon::prelude::*;
@@ -21,6 +22,8 @@ pub struct Episode {
     pub captured: bool,
     /// Undiscounted return of each agent.
     pub returns: Vec<f32>,
+    /// Who played (both learners, unless a league opponent played one side).
+    pub matchup: Matchup,
 }
 
 /// The whole training state.
@@ -43,6 +46,8 @@ pub struct Trainer {
     pub updates: u64,
     /// Episodes finished.
     pub episodes: u64,
+    /// The league of opponents, in league training.
+    pub league: Option<League>,
     idx: Vec<usize>,
     batch: Batch,
     obs: Vec<f32>,
@@ -54,6 +59,21 @@ pub struct Trainer {
 impl Trainer {
     /// A trainer with fresh agents, every stream from `seed`.
     pub fn new(game: Game, config: TrainConfig, seed: u64) -> Result<Self, TrainConfigError> {
+        let mut t = Self::build(game, config, seed)?;
+        if let Some(league) = &mut t.league {
+            // The first best responses answer the initial actors; then every game draws.
+            let agents = &t.agents;
+            league.maintain(&t.game, 0, || agents.iter().map(|a| a.actor.clone()).collect());
+            for e in 0..t.envs.len() {
+                league.draw(e);
+            }
+        }
+        Ok(t)
+    }
+
+    /// The trainer of [`Trainer::new`] before its league (if any) has drawn anything: what a
+    /// checkpoint is loaded into.
+    pub(crate) fn build(game: Game, config: TrainConfig, seed: u64) -> Result<Self, TrainConfigError> {
         config.check_for(&game)?;
         let n = game.n_agents();
         let (od, sd) = (game.obs_dim(), game.state_dim());
@@ -63,8 +83,17 @@ impl Trainer {
             .collect();
         let mut env_rng = stream_rng_id(seed, 2);
         let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
+        let league = config.league.enabled.then(|| {
+            League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, 4))
+        });
+        let replay = if league.is_some() {
+            Replay::with_fixed_opponents(config.buffer, sd, n)
+        } else {
+            Replay::new(config.buffer, sd, n)
+        };
         Ok(Self {
-            replay: Replay::new(config.buffer, sd, n),
+            replay,
+            league,
             returns: vec![vec![0.0; n]; config.n_envs],
             envs,
             env_rng,
@@ -117,24 +146,53 @@ impl Trainer {
                     *g += l;
                 }
                 moves[e * n + i] = gumbel::argmax(&self.noise) as u8;
+                // Against a league opponent the learner plays its greedy policy (the one the
+                // best responses answer, and the one tested), a random move with probability
+                // epsilon; between the learners both sample, as in plain self-play.
+                if let Some(league) = &mut self.league
+                    && league.matchups[e].fixed.is_some()
+                {
+                    moves[e * n + i] = league.greedy_move(&logits[e * 5..(e + 1) * 5]);
+                }
             }
         }
         let mut finished = Vec::new();
         let mut joint = vec![Move::Stay; n];
         let mut rewards = vec![0.0f32; n];
+        let mut next_fixed = vec![NEXT_LEARNER; n];
         for e in 0..g {
+            // A league opponent plays its side instead of the learner.
+            if let Some(league) = &mut self.league
+                && let Some((side, fixed)) = league.fixed_moves(&self.game, e, &self.envs[e])
+            {
+                for (agent, m) in side.agents(&self.game).zip(fixed) {
+                    moves[e * n + agent] = m.index() as u8;
+                }
+            }
             for (m, &a) in joint.iter_mut().zip(&moves[e * n..(e + 1) * n]) {
                 *m = Move::from_index(usize::from(a)).expect("an action index below 5");
             }
             let status = self.game.step(&mut self.envs[e], &joint);
             self.game.rewards_into(&self.envs[e], &mut rewards);
             self.game.observe_all(&self.envs[e].positions, &mut self.next);
-            self.replay.push(
+            // The opponent's next moves are decided now, for the critics' targets.
+            next_fixed.fill(NEXT_LEARNER);
+            let matchup = self.league.as_ref().map_or(Matchup::LEARNERS, |l| l.matchups[e]);
+            if let (Some(league), false) = (&mut self.league, status.is_done())
+                && let Some(side) = matchup.fixed
+                && let Some(next) = league.decide_next(&self.game, e, &self.envs[e])
+            {
+                for (agent, m) in side.agents(&self.game).zip(next) {
+                    next_fixed[agent] = m.index() as u8;
+                }
+            }
+            self.replay.push_fixed(
                 &self.states[e * sd..(e + 1) * sd],
                 &moves[e * n..(e + 1) * n],
                 &rewards,
                 &self.next,
                 status.is_done(),
+                Some(&next_fixed),
             );
             for (r, &x) in self.returns[e].iter_mut().zip(&rewards) {
                 *r += x;
@@ -146,10 +204,18 @@ impl Trainer {
                     steps: self.envs[e].t,
                     captured: matches!(status, pursuit_env::Status::Captured { .. }),
                     returns: std::mem::replace(&mut self.returns[e], vec![0.0; n]),
+                    matchup,
                 });
                 self.episodes += 1;
                 self.game.reset_into(&mut self.env_rng, &mut self.envs[e]);
+                if let Some(league) = &mut self.league {
+                    league.draw(e);
+                }
             }
+        }
+        if let Some(league) = &mut self.league {
+            let agents = &self.agents;
+            league.maintain(&self.game, self.episodes, || agents.iter().map(|a| a.actor.clone()).collect());
         }
         // One update per `update_every` environment steps, exactly: a round adds `n_envs` steps,
         // so the remainder carries over. Before the warm-up ends no backlog builds up.
@@ -202,6 +268,19 @@ impl Trainer {
             for r in 0..b {
                 bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5]
                     .copy_from_slice(&a[r * 5..(r + 1) * 5]);
+            }
+        }
+        // Where a league opponent played, the action it takes at s' (one-hot) instead.
+        if self.replay.has_fixed_opponents() {
+            for (r, &k) in self.idx.iter().enumerate() {
+                for j in 0..n {
+                    let fixed = self.replay.next_fixed[k * n + j];
+                    if fixed != NEXT_LEARNER {
+                        let row = &mut bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5];
+                        row.fill(0.0);
+                        row[usize::from(fixed)] = 1.0;
+                    }
+                }
             }
         }
         let batch = &self.batch;

@@ -203,3 +203,93 @@ fn a_run_killed_before_its_first_periodic_checkpoint_resumes_from_episode_zero()
     train_to(&killed, &mut t, 120);
     same_files(&straight, &killed);
 }
+
+/// League training on the tiny game: every kind of opponent, snapshots and best responses
+/// often, exploitability measured often.
+fn league_config() -> TrainConfig {
+    let (_, config) = setup();
+    TrainConfig {
+        league: pursuit_marl::config::LeagueConfig {
+            enabled: true,
+            snapshot_every: 40,
+            snapshots: 2,
+            best_response_every: 60,
+            evaders: pursuit_marl::config::OpponentWeights {
+                learner: 1.0,
+                snapshot: 1.0,
+                random: 1.0,
+                greedy: 1.0,
+                optimal: 1.0,
+                best_response: 1.0,
+            },
+            ..Default::default()
+        },
+        exploit_every: 70,
+        exploit_starts: 20,
+        ..config
+    }
+}
+
+fn fresh_league(dir: &Path) -> Trainer {
+    let (game, _) = setup();
+    std::fs::create_dir_all(dir).unwrap();
+    let trainer = Trainer::new(game, league_config(), 11).unwrap();
+    run::start(dir, &trainer, &json!({ "name": "league" })).unwrap();
+    trainer
+}
+
+#[test]
+fn league_training_meets_every_opponent_and_resumes_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (straight, killed) = (tmp.path().join("a"), tmp.path().join("b"));
+    let go = |dir: &Path, t: &mut Trainer, to: u64| {
+        run::train(dir, t, to, 50, &json!({ "name": "league" }), |_, _, _| ControlFlow::Continue(())).unwrap()
+    };
+    let mut t = fresh_league(&straight);
+    go(&straight, &mut t, 400);
+    // Killed between checkpoints, with snapshots, best responses and league games in progress.
+    let mut t = fresh_league(&killed);
+    run::train(&killed, &mut t, 400, 50, &json!({ "name": "league" }), |t, _, _| {
+        if t.episodes >= 230 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    })
+    .unwrap();
+    drop(t);
+    let (game, _) = setup();
+    let (mut t, _) = run::resume(&killed, game, league_config(), |_| Ok(())).unwrap();
+    assert!((200..230).contains(&t.episodes), "resumed from the checkpoint at 200, got {}", t.episodes);
+    go(&killed, &mut t, 400);
+    for f in ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv", "exploitability.csv"] {
+        let (x, y) = (std::fs::read(straight.join(f)).unwrap(), std::fs::read(killed.join(f)).unwrap());
+        assert!(x == y, "{f} differs between the straight and the killed-and-resumed run");
+    }
+    // Every opponent kind was met, on both sides.
+    let metrics = std::fs::read_to_string(straight.join("metrics.csv")).unwrap();
+    assert!(metrics.lines().next().unwrap().ends_with(",opponent"));
+    for kind in [
+        "learner",
+        "evader:snapshot",
+        "evader:random",
+        "evader:greedy",
+        "evader:optimal",
+        "evader:best-response",
+        "pursuers:best-response",
+        "pursuers:optimal",
+    ] {
+        assert!(metrics.lines().any(|l| l.ends_with(&format!(",{kind}"))), "no game against {kind}");
+    }
+    // Exploitability every 70 episodes, with values in range.
+    let exploit = std::fs::read_to_string(straight.join("exploitability.csv")).unwrap();
+    let rows: Vec<Vec<f64>> =
+        exploit.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    // (measured after the round that reaches each multiple of 70: 4 games step together)
+    let at: Vec<u64> = rows.iter().map(|r| r[0] as u64).collect();
+    assert_eq!(at.len(), 5, "{at:?}");
+    for (k, &e) in at.iter().enumerate() {
+        assert!((70 * (k as u64 + 1)..70 * (k as u64 + 1) + 4).contains(&e), "{at:?}");
+    }
+    for r in &rows {
+        assert!((0.0..=1.0).contains(&r[1]) && (0.0..=1.0).contains(&r[3]), "{r:?}");
+        assert!(r[2].is_nan() || r[2] >= 1.0, "no team beats V+ against its best response: {r:?}");
+        assert!(r[4] <= 1.0 + 1e-9, "no evader outlasts V- against its best response: {r:?}");
+    }
+}

@@ -229,10 +229,26 @@ fn finish(
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let parsed = (|| -> Option<(bool, u32, Vec<f32>)> {
-            let returns = f.get(3..)?.iter().map(|r| r.parse().ok()).collect::<Option<Vec<f32>>>()?;
+            let returns =
+                f.get(3..3 + ids.len())?.iter().map(|r| r.parse().ok()).collect::<Option<Vec<f32>>>()?;
             Some((f.get(2)?.parse().ok()?, f.get(1)?.parse().ok()?, returns))
         })();
-        history.push(parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?);
+        let row = parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?;
+        // In league training the curves follow the games between the two learners.
+        if f.get(3 + ids.len()).is_none_or(|o| *o == "learner") {
+            history.push(row);
+        }
+    }
+    let exploit_path = out.join("exploitability.csv");
+    let mut exploit: Vec<(u64, Vec<f64>)> = Vec::new();
+    if let Ok(text) = std::fs::read_to_string(&exploit_path) {
+        for (k, line) in text.lines().enumerate().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let row = (|| -> Option<(u64, Vec<f64>)> {
+                Some((f.first()?.parse().ok()?, f.get(1..)?.iter().map(|v| v.parse().ok()).collect::<Option<_>>()?))
+            })();
+            exploit.push(row.with_context(|| format!("{} line {}: malformed row", exploit_path.display(), k + 1))?);
+        }
     }
     let mut losses: Vec<(u64, Vec<[f32; 2]>)> = Vec::new();
     let path = out.join("losses.csv");
@@ -268,7 +284,15 @@ fn finish(
         "{}: MADDPG learning curves, {} episodes, seed {}",
         scenario.name, trainer.episodes, scenario.seed
     );
-    let curves = LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window };
+    const EXPLOIT: [&str; 5] = [
+        "pursuers: success vs best response",
+        "pursuers: time / V+ vs best response",
+        "pursuers: success vs greedy",
+        "evader: time / V- vs best response",
+        "evader: time / V+ vs optimal",
+    ];
+    let exploit = (!exploit.is_empty()).then_some((&EXPLOIT[..], &exploit[..]));
+    let curves = LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window, exploit };
     save(&curves, &out.join("curves.png"), &out.join("curves.svg"))?;
     // summary.json last: its presence marks a finished run.
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;

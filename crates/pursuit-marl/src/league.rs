@@ -1,0 +1,312 @@
+//! League training: the opponents a learner meets besides the other side's learner.
+//!
+//! At the start of each episode, one side is chosen (each with probability 1/2) and its
+//! opponent is drawn from that side's weights ([`LeagueConfig`]): the other side's learner
+//! (both learners then play, as in plain self-play), a frozen snapshot of it, the random or
+//! greedy player, the exact optimal player, or the exact best response to this side's current
+//! greedy (argmax) policy. Snapshots are taken every `snapshot_every` episodes (the oldest is
+//! replaced once `snapshots` are kept); the best responses are recomputed every
+//! `best_response_every` episodes, and games in progress go on against the new ones.
+//!
+//! A fixed opponent's move for the next round is decided when a transition is stored (and then
+//! played), so the replay can hold it: the critics' targets use the action the opponent actually
+//! takes at `s'`, not a learner's target actor ([`crate::replay::Replay::next_fixed`]).
+//!
+//! Everything is a function of the run's seed (the league's own random stream), and the whole
+//! league is saved in a checkpoint: snapshots, the actors the best responses answer (the tables
+//! are recomputed from them), every game's matchup and decided moves.
+
+use crate::config::LeagueConfig;
+use crate::mlp::Mlp;
+use crate::player::LearnedPlayer;
+use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
+use pursuit_env::seed::GameRng;
+use pursuit_env::{Game, Move, Policy, Side, State};
+use pursuit_solver::Solution;
+use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use rand::Rng;
+use std::sync::Arc;
+
+/// A kind of opponent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Opponent {
+    /// The other side's learner.
+    Learner,
+    /// Snapshot `k` of the other side's learner.
+    Snapshot(usize),
+    /// The random player.
+    Random,
+    /// The greedy player.
+    Greedy,
+    /// The exact optimal player.
+    Optimal,
+    /// The exact best response to the learner.
+    BestResponse,
+}
+
+impl Opponent {
+    /// A one-byte code (for checkpoints): 0 learner, 1 random, 2 greedy, 3 optimal, 4 best
+    /// response, 16 + k snapshot `k`.
+    pub fn code(self) -> u8 {
+        match self {
+            Opponent::Learner => 0,
+            Opponent::Random => 1,
+            Opponent::Greedy => 2,
+            Opponent::Optimal => 3,
+            Opponent::BestResponse => 4,
+            Opponent::Snapshot(k) => 16 + k as u8,
+        }
+    }
+
+    /// The opponent of a code written by [`Opponent::code`].
+    pub fn from_code(c: u8) -> Option<Self> {
+        Some(match c {
+            0 => Opponent::Learner,
+            1 => Opponent::Random,
+            2 => Opponent::Greedy,
+            3 => Opponent::Optimal,
+            4 => Opponent::BestResponse,
+            c if c >= 16 => Opponent::Snapshot(usize::from(c - 16)),
+            _ => return None,
+        })
+    }
+
+    /// In words, for the metrics: `learner`, `snapshot`, `random`, `greedy`, `optimal`,
+    /// `best-response`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Opponent::Learner => "learner",
+            Opponent::Snapshot(_) => "snapshot",
+            Opponent::Random => "random",
+            Opponent::Greedy => "greedy",
+            Opponent::Optimal => "optimal",
+            Opponent::BestResponse => "best-response",
+        }
+    }
+}
+
+/// Who plays one game: at most one side is a fixed opponent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Matchup {
+    /// The side that a fixed opponent plays, if any.
+    pub fixed: Option<Side>,
+    /// The opponent (for the fixed side; [`Opponent::Learner`] when none is fixed).
+    pub opponent: Opponent,
+}
+
+impl Matchup {
+    /// Both learners.
+    pub const LEARNERS: Matchup = Matchup { fixed: None, opponent: Opponent::Learner };
+
+    /// `learner`, or e.g. `evader:best-response` (the side the opponent plays).
+    pub fn describe(&self) -> String {
+        match self.fixed {
+            None => "learner".into(),
+            Some(side) => format!("{side}:{}", self.opponent.name()),
+        }
+    }
+}
+
+/// The league's state (see the [module docs](self)).
+pub struct League {
+    /// Its settings.
+    pub config: LeagueConfig,
+    solution: Option<Arc<Solution>>,
+    optimal_pursuers: Option<OptimalPursuers>,
+    optimal_evader: Option<OptimalEvader>,
+    /// Frozen copies of every learner's actor, oldest first (a ring of `config.snapshots`).
+    pub snapshots: Vec<Arc<Vec<Mlp>>>,
+    /// The actors the current best responses answer.
+    pub best_response_of: Option<Arc<Vec<Mlp>>>,
+    br_evader: Option<BestResponseEvader>,
+    br_pursuers: Option<BestResponsePursuers>,
+    /// The league's random stream (matchups and the random player).
+    pub rng: GameRng,
+    /// Per game in progress, its matchup.
+    pub matchups: Vec<Matchup>,
+    /// Per game in progress, the fixed side's moves decided for the next round.
+    pub pending: Vec<Option<Vec<Move>>>,
+    players: Vec<Option<Box<dyn Policy>>>,
+    /// The episode count at which the next snapshot is taken.
+    pub next_snapshot: u64,
+    /// The episode count at which the best responses are next recomputed.
+    pub next_best_response: u64,
+}
+
+impl League {
+    /// A league for `n_envs` games of `game` (solved here when it is bounded and small enough,
+    /// for the optimal players and the best responses), every game between the learners
+    /// until the first draws.
+    pub fn new(game: &Game, config: LeagueConfig, n_envs: usize, rng: GameRng) -> Self {
+        let solution = pursuit_solver::solve(game).ok().map(Arc::new);
+        let optimal_pursuers = solution.as_ref().map(|s| OptimalPursuers::new(Arc::clone(s)));
+        let optimal_evader = solution.as_ref().map(|s| OptimalEvader::new(game, Arc::clone(s)));
+        Self {
+            next_snapshot: config.snapshot_every,
+            next_best_response: 0,
+            config,
+            solution,
+            optimal_pursuers,
+            optimal_evader,
+            snapshots: Vec::new(),
+            best_response_of: None,
+            br_evader: None,
+            br_pursuers: None,
+            rng,
+            matchups: vec![Matchup::LEARNERS; n_envs],
+            pending: vec![None; n_envs],
+            players: (0..n_envs).map(|_| None).collect(),
+        }
+    }
+
+    /// The exact solution, when the game has one.
+    pub fn solution(&self) -> Option<&Arc<Solution>> {
+        self.solution.as_ref()
+    }
+
+    /// Takes a snapshot and recomputes the best responses when their episode counts are
+    /// reached; `actors` gives the learners' current actors.
+    pub fn maintain(&mut self, game: &Game, episodes: u64, actors: impl Fn() -> Vec<Mlp>) {
+        if episodes >= self.next_snapshot {
+            let copy = Arc::new(actors());
+            if self.snapshots.len() < self.config.snapshots {
+                self.snapshots.push(copy);
+            } else {
+                let k = ((self.next_snapshot / self.config.snapshot_every - 1) as usize) % self.config.snapshots;
+                self.snapshots[k] = copy;
+            }
+            self.next_snapshot = (episodes / self.config.snapshot_every + 1) * self.config.snapshot_every;
+            self.refresh_players(game);
+        }
+        if episodes >= self.next_best_response {
+            self.set_best_responses(game, Arc::new(actors()));
+            self.next_best_response =
+                (episodes / self.config.best_response_every + 1) * self.config.best_response_every;
+        }
+    }
+
+    /// Recomputes the best responses to the greedy policies of `actors`.
+    pub fn set_best_responses(&mut self, game: &Game, actors: Arc<Vec<Mlp>>) {
+        if self.solution.is_some() {
+            let p = LearnedPlayer::new("learner".into(), Side::Pursuers, Arc::clone(&actors));
+            let e = LearnedPlayer::new("learner".into(), Side::Evader, Arc::clone(&actors));
+            self.br_evader = BestResponseEvader::new(game, &p).ok();
+            self.br_pursuers = BestResponsePursuers::new(game, &e).ok();
+        }
+        self.best_response_of = Some(actors);
+        self.refresh_players(game);
+    }
+
+    /// Rebuilds every game's fixed player from its matchup (after the pool changed).
+    fn refresh_players(&mut self, _game: &Game) {
+        for e in 0..self.matchups.len() {
+            self.players[e] = self.player(self.matchups[e]);
+        }
+    }
+
+    /// Draws the matchup of game `e`'s next episode and builds its fixed player.
+    pub fn draw(&mut self, e: usize) {
+        let side = if self.rng.random::<bool>() { Side::Pursuers } else { Side::Evader };
+        // The learner of `side` meets an opponent from its weights.
+        let weights = match side {
+            Side::Pursuers => &self.config.evaders,
+            Side::Evader => &self.config.pursuers,
+        };
+        let available = [
+            true,
+            !self.snapshots.is_empty(),
+            true,
+            true,
+            self.solution.is_some(),
+            self.br_evader.is_some() && self.br_pursuers.is_some(),
+        ];
+        let w: Vec<f64> =
+            weights.as_array().iter().zip(available).map(|(&w, ok)| if ok { w } else { 0.0 }).collect();
+        let total: f64 = w.iter().sum();
+        let mut pick = self.rng.random::<f64>() * total;
+        let mut kind = 0;
+        while kind + 1 < w.len() && pick >= w[kind] {
+            pick -= w[kind];
+            kind += 1;
+        }
+        let opponent = match kind {
+            0 => Opponent::Learner,
+            1 => Opponent::Snapshot(self.rng.random_range(0..self.snapshots.len())),
+            2 => Opponent::Random,
+            3 => Opponent::Greedy,
+            4 => Opponent::Optimal,
+            _ => Opponent::BestResponse,
+        };
+        let fixed = (opponent != Opponent::Learner).then(|| match side {
+            Side::Pursuers => Side::Evader,
+            Side::Evader => Side::Pursuers,
+        });
+        self.matchups[e] = Matchup { fixed, opponent };
+        self.pending[e] = None;
+        self.players[e] = self.player(self.matchups[e]);
+    }
+
+    /// The fixed player of a matchup, if any.
+    fn player(&self, m: Matchup) -> Option<Box<dyn Policy>> {
+        let side = m.fixed?;
+        Some(match (m.opponent, side) {
+            (Opponent::Learner, _) => return None,
+            (Opponent::Snapshot(k), side) => {
+                Box::new(LearnedPlayer::new("snapshot".into(), side, Arc::clone(&self.snapshots[k])))
+            }
+            (Opponent::Random, side) => Box::new(RandomPlayer::new(side)),
+            (Opponent::Greedy, Side::Pursuers) => Box::new(GreedyPursuers),
+            (Opponent::Greedy, Side::Evader) => Box::new(GreedyEvader),
+            (Opponent::Optimal, Side::Pursuers) => Box::new(self.optimal_pursuers.clone()?),
+            (Opponent::Optimal, Side::Evader) => Box::new(self.optimal_evader.clone()?),
+            (Opponent::BestResponse, Side::Pursuers) => Box::new(self.br_pursuers.clone()?),
+            (Opponent::BestResponse, Side::Evader) => Box::new(self.br_evader.clone()?),
+        })
+    }
+
+    /// The fixed side of game `e`, and its moves in `state`: the ones decided when the last
+    /// transition was stored, or decided now.
+    pub fn fixed_moves(&mut self, game: &Game, e: usize, state: &State) -> Option<(Side, Vec<Move>)> {
+        let side = self.matchups[e].fixed?;
+        if let Some(m) = self.pending[e].take() {
+            return Some((side, m));
+        }
+        let moves = self.decide(game, e, state)?;
+        Some((side, moves))
+    }
+
+    /// Decides the fixed side's moves in `state` (its next round) and keeps them for it.
+    pub fn decide_next(&mut self, game: &Game, e: usize, state: &State) -> Option<&[Move]> {
+        let moves = self.decide(game, e, state)?;
+        self.pending[e] = Some(moves);
+        self.pending[e].as_deref()
+    }
+
+    fn decide(&mut self, game: &Game, e: usize, state: &State) -> Option<Vec<Move>> {
+        let side = self.matchups[e].fixed?;
+        let player = self.players[e].as_mut()?;
+        let mut moves = vec![Move::Stay; side.agents(game).len()];
+        player.act(game, state, &mut self.rng, &mut moves);
+        Some(moves)
+    }
+
+    /// A learner's move against a league opponent: the argmax of its `logits`, or with
+    /// probability `epsilon` a uniformly random move.
+    pub fn greedy_move(&mut self, logits: &[f32]) -> u8 {
+        if self.config.epsilon > 0.0 && self.rng.random::<f64>() < self.config.epsilon {
+            self.rng.random_range(0..crate::ACTIONS) as u8
+        } else {
+            crate::gumbel::argmax(logits) as u8
+        }
+    }
+
+    /// Restores the players after a checkpoint's matchups and pool were loaded (the best
+    /// responses from the actors they answer).
+    pub fn restore(&mut self, game: &Game) {
+        if let Some(actors) = self.best_response_of.clone() {
+            self.set_best_responses(game, actors);
+        }
+        self.refresh_players(game);
+    }
+}
