@@ -445,10 +445,13 @@ pub struct LearningCurves<'a> {
     pub losses: &'a [(u64, Vec<[f32; 2]>)],
     /// Rolling window in episodes.
     pub window: usize,
-    /// Exploitability measurements, if any: the names of the series, then per measurement the
-    /// episode and one value per series (drawn as a sixth panel).
-    pub exploit: Option<(&'a [&'a str], &'a [(u64, Vec<f64>)])>,
+    /// Exploitability measurements, if any (drawn as a sixth panel).
+    pub exploit: Option<ExploitSeries<'a>>,
 }
+
+/// Series measured now and then in training: their names, then per measurement the episode
+/// and one value per series.
+pub type ExploitSeries<'a> = (&'a [&'a str], &'a [(u64, Vec<f64>)]);
 
 fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
     let w = window.max(1);
@@ -518,7 +521,12 @@ impl Figure for LearningCurves<'_> {
                         .collect()
                 })
                 .collect();
-            series.push(("exploitability", "measured", lines, names.iter().map(|n| (*n).to_owned()).collect()));
+            series.push((
+                "exploitability",
+                "measured",
+                lines,
+                names.iter().map(|n| (*n).to_owned()).collect(),
+            ));
         }
         for ((name, x_desc, lines, labels), area) in series.iter().zip(panels.iter()) {
             let per_agent = !labels.is_empty();

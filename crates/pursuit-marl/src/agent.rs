@@ -35,6 +35,8 @@ pub struct Batch {
     pub next_actions: Vec<f32>,
     /// `[size]`: 1 where the game ended.
     pub done: Vec<f32>,
+    /// The exact solver's teaching for these rows, when it teaches (`train.league.teacher`).
+    pub teacher: Option<crate::teacher::TeacherBatch>,
 }
 
 /// Losses of one update of one agent.
@@ -286,6 +288,7 @@ impl Agent {
             let qa = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
             let l2: f32 = blk.logits.iter().map(|l| l * l).sum();
             blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * 5) as f32;
+            let mut taught = 0.0;
             blk.dq.clear();
             blk.dq.resize(c, -1.0 / bf);
             blk.d_action.resize(c * 5, 0.0);
@@ -300,15 +303,42 @@ impl Agent {
                     tau,
                     &mut blk.d_logits[s.clone()],
                 );
-                for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s]) {
+                for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s.clone()]) {
                     *d += reg * 2.0 * l / (b * 5) as f32;
                 }
+                // 3b. With the exact solver teaching: its imitation term (crate::teacher).
+                if let Some(t) = &batch.teacher {
+                    let r = rows.start + j;
+                    taught +=
+                        t.add_gradient(i, r, &blk.logits[s.clone()], b, &mut blk.d_logits[s]) * t.weight / bf;
+                }
             }
+            blk.loss += taught;
             blk.g_actor.fill(0.0);
             actor.backward(&blk.d_logits, c, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
         });
-        let actor_loss = self.blocks.iter().map(|blk| blk.loss).sum();
+        let mut actor_loss: f32 = self.blocks.iter().map(|blk| blk.loss).sum();
         sum_into(&mut self.g_actor, self.blocks.iter().map(|blk| &blk.g_actor));
+        // 3c. With the exact solver teaching on states of the whole game too: the imitation
+        //     term alone on those (no critic), its gradient added to the actor's.
+        if let Some(t) = batch.teacher.as_ref().filter(|t| t.extra() > 0) {
+            let m = t.extra();
+            let blk = &mut self.blocks[0];
+            let logits = self.actor.forward(&t.extra_obs[i], m, &mut blk.ws_actor); // [m, 5]
+            blk.d_logits.clear();
+            blk.d_logits.resize(m * 5, 0.0);
+            let mut taught = 0.0;
+            for r in 0..m {
+                let s = r * 5..(r + 1) * 5;
+                taught += t.add_gradient(i, b + r, &logits[s.clone()], m, &mut blk.d_logits[s]);
+            }
+            actor_loss += taught * t.weight / m as f32;
+            blk.g_actor.fill(0.0);
+            self.actor.backward(&blk.d_logits, m, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
+            for (g, &x) in self.g_actor.iter_mut().zip(&blk.g_actor) {
+                *g += x;
+            }
+        }
         clip_grad_norm(&mut self.g_actor, config.grad_clip);
         self.actor_opt.step(&mut self.actor.params, &self.g_actor);
 

@@ -56,6 +56,9 @@ pub struct TrainConfig {
     pub gumbel_tau: f32,
     /// Weight of the squared-logit regulariser of the actor loss. Default 1e-3.
     pub logit_reg: f32,
+    /// The learning rates fall linearly over the episodes to this fraction of `lr_actor` and
+    /// `lr_critic` (1: constant, the default).
+    pub lr_final: f32,
     /// Training against a league of opponents (`[train.league]`); off by default: the paper's
     /// plain self-play.
     pub league: LeagueConfig,
@@ -123,6 +126,15 @@ pub struct LeagueConfig {
     /// exploration); between the learners both sample their Gumbel-softmax policies, as in plain
     /// self-play. Default 0.1.
     pub epsilon: f64,
+    /// Weight of the exact solver as a teacher (`crate::teacher`): an imitation term of the
+    /// optimal moves added to every actor's loss on the replayed states, as AlphaStar's league
+    /// agents are held near their supervised policy. 0 (the default): no teacher, the league
+    /// alone.
+    pub teacher: f32,
+    /// With a teacher: states of the whole game drawn uniformly at each update, on which the
+    /// actors are taught besides the replay's states (coverage of the states training games
+    /// do not reach). Default 0.
+    pub teacher_states: usize,
 }
 
 impl Default for LeagueConfig {
@@ -135,6 +147,8 @@ impl Default for LeagueConfig {
             snapshots: 8,
             best_response_every: 2_000,
             epsilon: 0.1,
+            teacher: 0.0,
+            teacher_states: 0,
         }
     }
 }
@@ -157,6 +171,7 @@ impl Default for TrainConfig {
             grad_clip: 0.5,
             gumbel_tau: 1.0,
             logit_reg: 1e-3,
+            lr_final: 1.0,
             league: LeagueConfig::default(),
             exploit_every: 0,
             exploit_starts: 500,
@@ -245,6 +260,7 @@ impl TrainConfig {
             ("grad_clip", self.grad_clip, "(0, inf)", self.grad_clip > 0.0 && self.grad_clip.is_finite()),
             ("gumbel_tau", self.gumbel_tau, "(0, inf)", self.gumbel_tau > 0.0 && self.gumbel_tau.is_finite()),
             ("logit_reg", self.logit_reg, "[0, inf)", self.logit_reg >= 0.0 && self.logit_reg.is_finite()),
+            ("lr_final", self.lr_final, "(0, 1]", self.lr_final > 0.0 && self.lr_final <= 1.0),
         ] {
             if !ok {
                 return Err(TrainConfigError::OutOfRange { field, range, value });
@@ -266,16 +282,25 @@ impl TrainConfig {
             return Err(TrainConfigError::WarmupBeyondBuffer { warmup: self.warmup, buffer: self.buffer });
         }
         if self.exploit_starts == 0 || self.exploit_starts > 100_000 {
-            return Err(TrainConfigError::TooLarge { field: "exploit_starts", limit: 100_000, value: self.exploit_starts });
+            return Err(TrainConfigError::TooLarge {
+                field: "exploit_starts",
+                limit: 100_000,
+                value: self.exploit_starts,
+            });
         }
         let l = &self.league;
         if l.enabled {
             for (side, w) in [("evaders", &l.evaders), ("pursuers", &l.pursuers)] {
-                if w.as_array().iter().any(|&x| !(x.is_finite() && x >= 0.0)) || w.as_array().iter().sum::<f64>() <= 0.0 {
+                if w.as_array().iter().any(|&x| !(x.is_finite() && x >= 0.0))
+                    || w.as_array().iter().sum::<f64>() <= 0.0
+                {
                     return Err(TrainConfigError::BadWeights(side));
                 }
             }
-            for (name, v) in [("league.snapshot_every", l.snapshot_every), ("league.best_response_every", l.best_response_every)] {
+            for (name, v) in [
+                ("league.snapshot_every", l.snapshot_every),
+                ("league.best_response_every", l.best_response_every),
+            ] {
                 if v == 0 {
                     return Err(TrainConfigError::Zero(name));
                 }
@@ -287,8 +312,26 @@ impl TrainConfig {
                     value: l.epsilon as f32,
                 });
             }
+            if !(l.teacher.is_finite() && l.teacher >= 0.0) {
+                return Err(TrainConfigError::OutOfRange {
+                    field: "league.teacher",
+                    range: "[0, inf)",
+                    value: l.teacher,
+                });
+            }
+            if l.teacher_states > 1 << 20 {
+                return Err(TrainConfigError::TooLarge {
+                    field: "league.teacher_states",
+                    limit: 1 << 20,
+                    value: l.teacher_states,
+                });
+            }
             if l.snapshots == 0 || l.snapshots > 256 {
-                return Err(TrainConfigError::TooLarge { field: "league.snapshots", limit: 256, value: l.snapshots });
+                return Err(TrainConfigError::TooLarge {
+                    field: "league.snapshots",
+                    limit: 256,
+                    value: l.snapshots,
+                });
             }
         }
         Ok(())

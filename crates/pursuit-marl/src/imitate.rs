@@ -66,8 +66,11 @@ pub struct Dataset {
     /// Per state, the optimal joint pursuer moves (bit `j` for joint code `j`, base 5, pursuer 0
     /// in the lowest digit).
     pub pursuers: Vec<u128>,
-    /// Per state, the optimal evader moves (bit `m` for [`Move::ALL`]`[m]`).
-    pub evader: Vec<u8>,
+    /// Per state, the evader's moves that keep `V-` and, among them, those that survive
+    /// longest against the optimal pursuers, packed as [`crate::teacher::Teacher::evader`]
+    /// (bit `m` for `Move::ALL[m]`). The evader learns both: any of the first, one of the
+    /// second if it can.
+    pub evader: Vec<u16>,
     /// `cell[y * width + x]`: the index of a free cell in [`Game::free_cells`].
     cell: Vec<u32>,
     /// `index[code]`: the state with cell indices `code` (agent 0's digit the most
@@ -141,11 +144,12 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
     let od = game.obs_dim();
     let pursuers = OptimalPursuers::new(Arc::clone(solution));
     let evader = OptimalEvader::new(game, Arc::clone(solution));
-    let sets: Vec<(u128, u8)> = states
+    let sets: Vec<(u128, u16)> = states
         .par_iter()
         .map(|s| {
             let state = State { positions: s.clone(), t: 0, status: Status::Running };
-            (pursuers.optimal_joint_moves(game, &state), evader.optimal_moves(game, &state))
+            let (broad, narrow) = evader.move_sets(game, &state);
+            (pursuers.optimal_joint_moves(game, &state), u16::from(broad) | u16::from(narrow) << 5)
         })
         .collect();
     let obs = (0..n)
@@ -220,7 +224,7 @@ fn set_loss(probs: &[[f32; 5]], set: u128, scale: f32, d: &mut [&mut [f32]]) -> 
     // d(-log P)/d z_a[m] = p_a[m] - q_a[m] / P.
     for a in 0..k {
         for m in 0..5 {
-            d[a][m] = scale * (probs[a][m] - (q[a][m] / total) as f32);
+            d[a][m] += scale * (probs[a][m] - (q[a][m] / total) as f32);
         }
     }
     -total.ln()
@@ -271,10 +275,11 @@ pub fn imitate(
         let (team_opts, evader_opts) = opts.split_at_mut(np);
         // The pursuers learn together (their loss couples them); the evader alone, meanwhile.
         let (loss_team, loss_evader) = rayon::join(
-            || pass(team, team_opts, data, &order, config.batch, od, 0, |k| data.pursuers[k]),
+            || pass(team, team_opts, data, &order, config.batch, od, 0, |k| vec![data.pursuers[k]]),
             || {
                 pass(evader, evader_opts, data, &order_evader, config.batch, od, np, |k| {
-                    u128::from(data.evader[k])
+                    let (broad, narrow) = crate::teacher::evader_sets(data.evader[k]);
+                    vec![u128::from(broad), u128::from(narrow)]
                 })
             },
         );
@@ -287,7 +292,8 @@ pub fn imitate(
 }
 
 /// One pass of the set loss over `order` for the actors of agents `first..first + actors.len()`,
-/// whose optimal joint moves at state `k` are `set(k)`; returns the mean loss.
+/// whose optimal joint moves at state `k` are each of the sets `sets(k)` (their losses added);
+/// returns the mean loss.
 #[allow(clippy::too_many_arguments)]
 fn pass(
     actors: &mut [Mlp],
@@ -297,7 +303,7 @@ fn pass(
     batch: usize,
     od: usize,
     first: usize,
-    set: impl Fn(usize) -> u128,
+    sets: impl Fn(usize) -> Vec<u128>,
 ) -> f64 {
     let k = actors.len();
     let mut ws: Vec<Workspace> = (0..k).map(|_| Workspace::default()).collect();
@@ -323,7 +329,12 @@ fn pass(
                 softmax(&logits[a][r * 5..(r + 1) * 5], &mut probs[a]);
             }
             let mut rows: Vec<&mut [f32]> = d.iter_mut().map(|g| &mut g[r * 5..(r + 1) * 5]).collect();
-            total += set_loss(&probs, set(s), 1.0 / b as f32, &mut rows);
+            for row in rows.iter_mut() {
+                row.fill(0.0);
+            }
+            for set in sets(s).into_iter().filter(|&set| set != 0) {
+                total += set_loss(&probs, set, 1.0 / b as f32, &mut rows);
+            }
         }
         // Each actor's forward pass is redone before its backward pass, so its workspace holds
         // its own activations (one workspace per actor keeps them).
@@ -364,6 +375,8 @@ pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f6
             .any(|j| (j / 5usize.pow(a as u32)) % 5 == usize::from(chosen[a][s]))
     };
     let mut per_agent: Vec<f64> = (0..np).map(|a| share((0..n).filter(|&s| alone(a, s)).count())).collect();
-    per_agent.push(share((0..n).filter(|&s| data.evader[s] >> chosen[np][s] & 1 == 1).count()));
+    let (broad, _) =
+        (0..n).map(|s| crate::teacher::evader_sets(data.evader[s])).unzip::<_, _, Vec<u8>, Vec<u8>>();
+    per_agent.push(share((0..n).filter(|&s| broad[s] >> chosen[np][s] & 1 == 1).count()));
     (per_agent, joint)
 }

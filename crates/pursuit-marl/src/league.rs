@@ -132,6 +132,8 @@ pub struct League {
     pub next_snapshot: u64,
     /// The episode count at which the best responses are next recomputed.
     pub next_best_response: u64,
+    /// The exact solver as a teacher, when `config.teacher` is above 0 and the game is solved.
+    pub teacher: Option<crate::teacher::Teacher>,
 }
 
 impl League {
@@ -142,7 +144,12 @@ impl League {
         let solution = pursuit_solver::solve(game).ok().map(Arc::new);
         let optimal_pursuers = solution.as_ref().map(|s| OptimalPursuers::new(Arc::clone(s)));
         let optimal_evader = solution.as_ref().map(|s| OptimalEvader::new(game, Arc::clone(s)));
+        let teacher = solution
+            .as_ref()
+            .filter(|_| config.teacher > 0.0 && game.n_pursuers() <= 3)
+            .map(|s| crate::teacher::Teacher::new(game, s));
         Self {
+            teacher,
             next_snapshot: config.snapshot_every,
             next_best_response: 0,
             config,
@@ -173,7 +180,8 @@ impl League {
             if self.snapshots.len() < self.config.snapshots {
                 self.snapshots.push(copy);
             } else {
-                let k = ((self.next_snapshot / self.config.snapshot_every - 1) as usize) % self.config.snapshots;
+                let k =
+                    ((self.next_snapshot / self.config.snapshot_every - 1) as usize) % self.config.snapshots;
                 self.snapshots[k] = copy;
             }
             self.next_snapshot = (episodes / self.config.snapshot_every + 1) * self.config.snapshot_every;
@@ -238,10 +246,11 @@ impl League {
             4 => Opponent::Optimal,
             _ => Opponent::BestResponse,
         };
-        let fixed = (opponent != Opponent::Learner).then(|| match side {
+        let other = match side {
             Side::Pursuers => Side::Evader,
             Side::Evader => Side::Pursuers,
-        });
+        };
+        let fixed = (opponent != Opponent::Learner).then_some(other);
         self.matchups[e] = Matchup { fixed, opponent };
         self.pending[e] = None;
         self.players[e] = self.player(self.matchups[e]);

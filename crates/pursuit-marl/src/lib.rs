@@ -25,6 +25,7 @@ pub mod player;
 pub mod replay;
 pub mod run;
 pub mod state;
+pub mod teacher;
 pub mod trainer;
 
 /// Actions per agent: the game's moves (`stay`, `up`, `down`, `left`, `right`); every actor has

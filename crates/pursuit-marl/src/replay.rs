@@ -25,6 +25,9 @@ pub struct Replay {
     /// critics' targets use instead of the agent's target actor ([`NEXT_LEARNER`] for a
     /// learner).
     pub next_fixed: Vec<u8>,
+    /// `[capacity]` when the exact solver teaches (`train.league.teacher`), empty otherwise:
+    /// each transition's state as a code of [`crate::teacher::Teacher`].
+    pub codes: Vec<u32>,
 }
 
 /// The [`Replay::next_fixed`] entry of an agent its learner played.
@@ -45,6 +48,20 @@ impl Replay {
             next_states: vec![0.0; capacity * state_dim],
             done: vec![0.0; capacity],
             next_fixed: Vec::new(),
+            codes: Vec::new(),
+        }
+    }
+
+    /// Keeps the teacher's code of every transition's state from now on.
+    pub fn keep_codes(&mut self) {
+        self.codes = vec![crate::teacher::UNKNOWN; self.capacity];
+    }
+
+    /// Sets the teacher's code of the transition stored last.
+    pub fn set_last_code(&mut self, code: u32) {
+        if !self.codes.is_empty() {
+            let last = (self.cursor + self.capacity - 1) % self.capacity;
+            self.codes[last] = code;
         }
     }
 

@@ -295,10 +295,15 @@ pub fn train(
     let evaluator = (every > 0)
         .then(|| {
             let solution = trainer.league.as_ref().and_then(|l| l.solution().cloned());
-            crate::exploitability::Evaluator::new(&trainer.game, solution, trainer.config.exploit_starts, EXPLOIT_SEED)
+            crate::exploitability::Evaluator::new(
+                &trainer.game,
+                solution,
+                trainer.config.exploit_starts,
+                EXPLOIT_SEED,
+            )
         })
         .flatten();
-    let mut next_eval = if every > 0 { (trainer.episodes / every + 1) * every } else { u64::MAX };
+    let mut next_eval = trainer.episodes.checked_div(every).map_or(u64::MAX, |k| (k + 1) * every);
     let mut last_checkpoint = Some(trainer.episodes); // `start` checkpoints episode 0
     let mut next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
     let checkpoint = |trainer: &Trainer,
@@ -317,7 +322,8 @@ pub fn train(
         let (done, stats) = trainer.step();
         for (k, ep) in done.iter().enumerate() {
             let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
-            let mut row = format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
+            let mut row =
+                format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
             if trainer.league.is_some() {
                 row.push(',');
                 row.push_str(&ep.matchup.describe());
@@ -350,8 +356,10 @@ pub fn train(
         }
         if trainer.episodes >= next_eval {
             if let (Some(ev), Some(x)) = (&evaluator, &mut exploit) {
+                let t0 = std::time::Instant::now();
                 let actors = std::sync::Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect());
                 let m = ev.measure(&trainer.game, &actors, trainer.episodes);
+                trainer.timing.exploitability += t0.elapsed().as_secs_f64();
                 writeln!(x, "{}", m.row()).map_err(io(&dir.join("exploitability.csv")))?;
             }
             next_eval = (trainer.episodes / every + 1) * every;

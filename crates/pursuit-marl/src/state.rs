@@ -75,6 +75,7 @@ impl Trainer {
         }
         rngs.insert("env".into(), rng_json(&self.env_rng));
         rngs.insert("sample".into(), rng_json(&self.sample_rng));
+        rngs.insert("teacher".into(), rng_json(&self.teacher_rng));
         let (len, sd, n) = (self.replay.len(), self.game.state_dim(), self.game.n_agents());
         w.f32s("replay.states", &self.replay.states[..len * sd]);
         w.f32s("replay.next_states", &self.replay.next_states[..len * sd]);
@@ -89,6 +90,10 @@ impl Trainer {
         let mut league_json = Value::Null;
         if let Some(l) = &self.league {
             w.u8s("replay.next_fixed", &self.replay.next_fixed[..len * n]);
+            if !self.replay.codes.is_empty() {
+                let codes: Vec<i32> = self.replay.codes[..len].iter().map(|&c| c as i32).collect();
+                w.i32s("replay.codes", &codes);
+            }
             for (k, snap) in l.snapshots.iter().enumerate() {
                 for (i, a) in snap.iter().enumerate() {
                     w.network(&format!("league.snapshot.{k}.actor.{i}"), a);
@@ -203,6 +208,9 @@ impl Trainer {
         }
         t.env_rng = rng_from(r, &rngs["env"], "env")?;
         t.sample_rng = rng_from(r, &rngs["sample"], "sample")?;
+        if !rngs["teacher"].is_null() {
+            t.teacher_rng = rng_from(r, &rngs["teacher"], "teacher")?;
+        }
         let len = count(r, &h, "replay_len")? as usize;
         let cursor = count(r, &h, "replay_cursor")? as usize;
         if len > t.replay.capacity() {
@@ -247,7 +255,9 @@ impl Trainer {
         if t.league.is_some() {
             load_league(r, &h, &mut t, len)?;
         } else if !h.get("league").is_none_or(Value::is_null) {
-            return Err(r.mismatch("the checkpoint is of league training, but train.league.enabled is false".into()));
+            return Err(
+                r.mismatch("the checkpoint is of league training, but train.league.enabled is false".into())
+            );
         }
         t.env_steps = count(r, &h, "env_steps")?;
         t.updates = count(r, &h, "updates")?;
@@ -267,13 +277,20 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
     })?;
     let (n, od, g) = (t.game.n_agents(), t.game.obs_dim(), t.envs.len());
     t.replay.next_fixed[..len * n].copy_from_slice(&r.u8s("replay.next_fixed", len * n)?);
+    if !t.replay.codes.is_empty() {
+        let codes = r.i32s("replay.codes", len)?;
+        for (c, &v) in t.replay.codes.iter_mut().zip(&codes) {
+            *c = v as u32;
+        }
+    }
     let actors = |prefix: &str| -> Result<Vec<crate::mlp::Mlp>, CheckpointError> {
         (0..n).map(|i| r.network(&format!("{prefix}.actor.{i}"), od, crate::ACTIONS)).collect()
     };
     let snapshots = count(r, lj, "snapshots")? as usize;
     let league = t.league.as_mut().expect("checked above");
-    league.snapshots =
-        (0..snapshots).map(|k| actors(&format!("league.snapshot.{k}")).map(std::sync::Arc::new)).collect::<Result<_, _>>()?;
+    league.snapshots = (0..snapshots)
+        .map(|k| actors(&format!("league.snapshot.{k}")).map(std::sync::Arc::new))
+        .collect::<Result<_, _>>()?;
     league.best_response_of = match lj.get("best_response_of").and_then(Value::as_bool) {
         Some(true) => Some(std::sync::Arc::new(actors("league.best_response_of")?)),
         _ => None,
@@ -295,10 +312,15 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
     for e in 0..g {
         league.pending[e] = league.matchups[e].fixed.map(|side| {
             side.agents(&t.game)
-                .map(|a| pursuit_env::Move::from_index(usize::from(pending[e * n + a])).unwrap_or(pursuit_env::Move::Stay))
+                .map(|a| {
+                    pursuit_env::Move::from_index(usize::from(pending[e * n + a]))
+                        .unwrap_or(pursuit_env::Move::Stay)
+                })
                 .collect()
         });
-        if league.matchups[e].fixed.is_some() && pending[e * n..(e + 1) * n].iter().all(|&p| p == crate::replay::NEXT_LEARNER) {
+        if league.matchups[e].fixed.is_some()
+            && pending[e * n..(e + 1) * n].iter().all(|&p| p == crate::replay::NEXT_LEARNER)
+        {
             league.pending[e] = None;
         }
     }

@@ -26,6 +26,19 @@ pub struct Episode {
     pub matchup: Matchup,
 }
 
+/// Where a trainer's time went, in seconds (wall time, so not part of a checkpoint).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Timing {
+    /// Playing the games: the actors' inference, the rules, the replay.
+    pub games: f64,
+    /// The updates of the networks (Algorithm 1's inner loop).
+    pub updates: f64,
+    /// The league: snapshots and the exact best responses' tables.
+    pub league: f64,
+    /// Measuring exploitability (`train.exploit_every`).
+    pub exploitability: f64,
+}
+
 /// The whole training state.
 pub struct Trainer {
     /// The game.
@@ -39,6 +52,8 @@ pub struct Trainer {
     pub(crate) returns: Vec<Vec<f32>>,
     pub(crate) env_rng: GameRng,
     pub(crate) sample_rng: GameRng,
+    /// The stream of the teacher's uniformly drawn states.
+    pub(crate) teacher_rng: GameRng,
     pub(crate) since_update: usize,
     /// Environment steps taken (summed over the games).
     pub env_steps: u64,
@@ -48,6 +63,8 @@ pub struct Trainer {
     pub episodes: u64,
     /// The league of opponents, in league training.
     pub league: Option<League>,
+    /// Where the time went since this trainer was made or loaded.
+    pub timing: Timing,
     idx: Vec<usize>,
     batch: Batch,
     obs: Vec<f32>,
@@ -83,21 +100,27 @@ impl Trainer {
             .collect();
         let mut env_rng = stream_rng_id(seed, 2);
         let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
-        let league = config.league.enabled.then(|| {
-            League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, 4))
-        });
-        let replay = if league.is_some() {
+        let league = config
+            .league
+            .enabled
+            .then(|| League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, 4)));
+        let mut replay = if league.is_some() {
             Replay::with_fixed_opponents(config.buffer, sd, n)
         } else {
             Replay::new(config.buffer, sd, n)
         };
+        if league.as_ref().is_some_and(|l| l.teacher.is_some()) {
+            replay.keep_codes();
+        }
         Ok(Self {
             replay,
             league,
+            timing: Timing::default(),
             returns: vec![vec![0.0; n]; config.n_envs],
             envs,
             env_rng,
             sample_rng: stream_rng_id(seed, 3),
+            teacher_rng: stream_rng_id(seed, 5),
             since_update: 0,
             env_steps: 0,
             updates: 0,
@@ -111,6 +134,7 @@ impl Trainer {
                 next_states: Vec::new(),
                 next_actions: Vec::new(),
                 done: Vec::new(),
+                teacher: None,
             },
             obs: Vec::new(),
             states: vec![0.0; config.n_envs * sd],
@@ -126,6 +150,7 @@ impl Trainer {
     /// logits), stores the transitions, updates when due; returns the games that ended and the
     /// update's losses, if one ran.
     pub fn step(&mut self) -> (Vec<Episode>, Option<Vec<UpdateStats>>) {
+        let t0 = std::time::Instant::now();
         let (g, n, od, sd) =
             (self.envs.len(), self.game.n_agents(), self.game.obs_dim(), self.game.state_dim());
         for (e, state) in self.envs.iter().enumerate() {
@@ -172,6 +197,11 @@ impl Trainer {
             for (m, &a) in joint.iter_mut().zip(&moves[e * n..(e + 1) * n]) {
                 *m = Move::from_index(usize::from(a)).expect("an action index below 5");
             }
+            let code = self
+                .league
+                .as_ref()
+                .and_then(|l| l.teacher.as_ref())
+                .map(|t| t.code(&self.envs[e].positions));
             let status = self.game.step(&mut self.envs[e], &joint);
             self.game.rewards_into(&self.envs[e], &mut rewards);
             self.game.observe_all(&self.envs[e].positions, &mut self.next);
@@ -194,6 +224,9 @@ impl Trainer {
                 status.is_done(),
                 Some(&next_fixed),
             );
+            if let Some(code) = code {
+                self.replay.set_last_code(code);
+            }
             for (r, &x) in self.returns[e].iter_mut().zip(&rewards) {
                 *r += x;
             }
@@ -213,10 +246,14 @@ impl Trainer {
                 }
             }
         }
+        let t1 = std::time::Instant::now();
+        self.timing.games += (t1 - t0).as_secs_f64();
         if let Some(league) = &mut self.league {
             let agents = &self.agents;
             league.maintain(&self.game, self.episodes, || agents.iter().map(|a| a.actor.clone()).collect());
         }
+        let t2 = std::time::Instant::now();
+        self.timing.league += (t2 - t1).as_secs_f64();
         // One update per `update_every` environment steps, exactly: a round adds `n_envs` steps,
         // so the remainder carries over. Before the warm-up ends no backlog builds up.
         let mut stats = None;
@@ -228,11 +265,21 @@ impl Trainer {
                 stats = Some(self.update());
             }
         }
+        self.timing.updates += t2.elapsed().as_secs_f64();
         (finished, stats)
     }
 
     /// One update of every agent on one sampled batch.
     pub fn update(&mut self) -> Vec<UpdateStats> {
+        if self.config.lr_final < 1.0 {
+            // The learning rates fall linearly with the episodes trained.
+            let progress = (self.episodes as f64 / self.config.episodes.max(1) as f64).min(1.0) as f32;
+            let scale = 1.0 - (1.0 - self.config.lr_final) * progress;
+            for a in &mut self.agents {
+                a.actor_opt.lr = self.config.lr_actor * scale;
+                a.critic_opt.lr = self.config.lr_critic * scale;
+            }
+        }
         let (n, od, sd, b) =
             (self.game.n_agents(), self.game.obs_dim(), self.game.state_dim(), self.config.batch);
         self.replay.sample(&mut self.sample_rng, b, &mut self.idx);
@@ -282,6 +329,56 @@ impl Trainer {
                     }
                 }
             }
+        }
+        // The teacher's sets of these rows, and every actor's probabilities before the update.
+        if let Some(teacher) = self.league.as_ref().and_then(|l| l.teacher.as_ref()) {
+            let mut tb = self.batch.teacher.take().unwrap_or_default();
+            tb.weight = self.config.league.teacher;
+            tb.n_pursuers = self.game.n_pursuers();
+            tb.pursuers.clear();
+            tb.evader.clear();
+            for &k in &self.idx {
+                let code = self.replay.codes[k];
+                let known = code != crate::teacher::UNKNOWN;
+                tb.pursuers.push(if known { teacher.pursuers[code as usize] } else { 0 });
+                tb.evader.push(if known { teacher.evader[code as usize] } else { 0 });
+            }
+            // States of the whole game besides the replay's.
+            let extra = self.config.league.teacher_states;
+            tb.extra_obs = vec![Vec::with_capacity(extra * od); n];
+            let mut one = vec![0.0; od];
+            for _ in 0..extra {
+                let (code, positions) = teacher.draw(&self.game, &mut self.teacher_rng);
+                tb.pursuers.push(teacher.pursuers[code as usize]);
+                tb.evader.push(teacher.evader[code as usize]);
+                for (i, obs) in tb.extra_obs.iter_mut().enumerate() {
+                    self.game.observe(&positions, i, &mut one);
+                    obs.extend_from_slice(&one); // [extra, obs_dim]
+                }
+            }
+            let rows = b + extra;
+            tb.probs.resize(rows * n * 5, 0.0);
+            let states = &self.batch.states;
+            let extra_obs = &tb.extra_obs;
+            let probs: Vec<Vec<f32>> = self
+                .agents
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, a)| {
+                    let mut obs: Vec<f32> = (0..b)
+                        .flat_map(|r| states[r * sd + i * od..r * sd + (i + 1) * od].iter().copied())
+                        .collect(); // [b, obs_dim]
+                    obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
+                    let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, 5]
+                    logits.chunks_exact(5).flat_map(crate::teacher::softmax).collect()
+                })
+                .collect();
+            for (i, p) in probs.iter().enumerate() {
+                for r in 0..rows {
+                    tb.probs[(r * n + i) * 5..(r * n + i + 1) * 5].copy_from_slice(&p[r * 5..(r + 1) * 5]);
+                }
+            }
+            self.batch.teacher = Some(tb);
         }
         let batch = &self.batch;
         let config = &self.config;

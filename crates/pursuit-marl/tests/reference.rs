@@ -92,6 +92,7 @@ fn one_update_matches_pytorch() {
         next_states: closed_form(1.0, b * sd, 0.11, 0.0, f64::cos),
         next_actions: one_hot_rows(b, n, |r, j| (3 * r + j) % 5),
         done: (0..b).map(|r| if r % 4 == 3 { 1.0 } else { 0.0 }).collect(),
+        teacher: None,
     };
     let noise = closed_form(0.5, b * 5, 1.7, 0.0, f64::sin);
     let stats = agent.update_with_noise(i, &batch, od, &config, &noise);

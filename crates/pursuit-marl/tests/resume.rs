@@ -214,6 +214,8 @@ fn league_config() -> TrainConfig {
             snapshot_every: 40,
             snapshots: 2,
             best_response_every: 60,
+            teacher: 1.0,
+            teacher_states: 64,
             evaders: pursuit_marl::config::OpponentWeights {
                 learner: 1.0,
                 snapshot: 1.0,
@@ -258,7 +260,9 @@ fn league_training_meets_every_opponent_and_resumes_to_the_same_bytes() {
     let (mut t, _) = run::resume(&killed, game, league_config(), |_| Ok(())).unwrap();
     assert!((200..230).contains(&t.episodes), "resumed from the checkpoint at 200, got {}", t.episodes);
     go(&killed, &mut t, 400);
-    for f in ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv", "exploitability.csv"] {
+    for f in
+        ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv", "exploitability.csv"]
+    {
         let (x, y) = (std::fs::read(straight.join(f)).unwrap(), std::fs::read(killed.join(f)).unwrap());
         assert!(x == y, "{f} differs between the straight and the killed-and-resumed run");
     }

@@ -191,9 +191,19 @@ impl OptimalEvader {
     /// index `m`): those whose best pursuer answer leaves the largest `V-` and, among them,
     /// that survive longest against the optimal pursuers.
     pub fn optimal_moves(&self, game: &Game, state: &State) -> u8 {
+        self.move_sets(game, state).1
+    }
+
+    /// The moves that keep `V-` (those whose best pursuer answer leaves the largest `V-`), and
+    /// among them the ones that also survive longest against the optimal pursuers, as bit sets.
+    pub fn move_sets(&self, game: &Game, state: &State) -> (u8, u8) {
         let ranked = self.ranked(game, state);
+        let most = ranked.iter().map(|r| r.0).max().unwrap_or(0);
         let best = ranked.iter().map(|r| (r.0, r.1)).max().unwrap_or((0, 0));
-        ranked.iter().enumerate().filter(|(_, r)| (r.0, r.1) == best).fold(0u8, |m, (i, _)| m | 1 << i)
+        let set = |keep: &dyn Fn(&(u32, u32, i32)) -> bool| {
+            ranked.iter().enumerate().filter(|(_, r)| keep(r)).fold(0u8, |m, (i, _)| m | 1 << i)
+        };
+        (set(&|r| r.0 == most), set(&|r| (r.0, r.1) == best))
     }
 }
 

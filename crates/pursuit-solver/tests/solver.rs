@@ -318,7 +318,8 @@ fn best_responses_agree_with_brute_force_on_small_grids() {
 fn the_pursuers_best_response_plays_its_table_and_beats_every_other_team() {
     let game = paper_game();
     let solution = Arc::new(solve(&game).unwrap());
-    for evader in [Box::new(GreedyEvader) as Box<dyn Policy>, Box::new(OptimalEvader::new(&game, solution.clone()))]
+    for evader in
+        [Box::new(GreedyEvader) as Box<dyn Policy>, Box::new(OptimalEvader::new(&game, solution.clone()))]
     {
         let br = BestResponsePursuers::new(&game, evader.as_ref()).unwrap();
         let teams: Vec<Box<dyn Policy>> =

@@ -245,9 +245,14 @@ fn finish(
         for (k, line) in text.lines().enumerate().skip(1) {
             let f: Vec<&str> = line.split(',').collect();
             let row = (|| -> Option<(u64, Vec<f64>)> {
-                Some((f.first()?.parse().ok()?, f.get(1..)?.iter().map(|v| v.parse().ok()).collect::<Option<_>>()?))
+                Some((
+                    f.first()?.parse().ok()?,
+                    f.get(1..)?.iter().map(|v| v.parse().ok()).collect::<Option<_>>()?,
+                ))
             })();
-            exploit.push(row.with_context(|| format!("{} line {}: malformed row", exploit_path.display(), k + 1))?);
+            exploit.push(
+                row.with_context(|| format!("{} line {}: malformed row", exploit_path.display(), k + 1))?,
+            );
         }
     }
     let mut losses: Vec<(u64, Vec<[f32; 2]>)> = Vec::new();
@@ -278,6 +283,7 @@ fn finish(
         "seconds": seconds,
         "success_last_1000": success,
         "capture_steps_last_1000": capture,
+        "timing": trainer.timing,
     });
     let window = (history.len() / 100).clamp(1, 1000);
     let title = format!(
@@ -292,7 +298,8 @@ fn finish(
         "evader: time / V+ vs optimal",
     ];
     let exploit = (!exploit.is_empty()).then_some((&EXPLOIT[..], &exploit[..]));
-    let curves = LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window, exploit };
+    let curves =
+        LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window, exploit };
     save(&curves, &out.join("curves.png"), &out.join("curves.svg"))?;
     // summary.json last: its presence marks a finished run.
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;

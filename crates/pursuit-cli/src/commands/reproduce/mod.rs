@@ -44,7 +44,8 @@ pub struct Args {
     /// `train.episodes`, 100,000 by default, and 1000 test games).
     #[arg(long)]
     quick: bool,
-    /// The folder of experiment files: every `e*.toml` in it is one experiment.
+    /// The folder of experiment files: every `e*.toml` (the paper's) and `r*.toml` (robust
+    /// agents, beyond the paper) in it is one experiment.
     #[arg(long, value_name = "DIR", default_value = "configs")]
     configs: PathBuf,
     /// Only these experiments (names, comma-separated), e.g. `e1-default,e2-individual-reward`.
@@ -179,7 +180,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            name.starts_with('e') && name.ends_with(".toml")
+            (name.starts_with('e') || name.starts_with('r')) && name.ends_with(".toml")
         })
         .collect();
     // Natural order: e5-grid-8 before e5-grid-15.
@@ -312,6 +313,49 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                 done: e.dir.join("exploit"),
                 cost: 4.0,
             });
+            // The capacity check of the robust experiments: actors of the same size imitating
+            // the exact optimal players, measured the same way.
+            if e.scenario.train.league.enabled {
+                let (epochs, boost) = if args.quick { (3, 10) } else { (40, 40) };
+                let imitate = e.dir.join("imitate");
+                let mut line = vec!["imitate".to_owned(), "--config".into(), s(&e.file)];
+                line.extend(sets_for(&args.set, Uses::game("imitate")));
+                line.extend([
+                    "--epochs".into(),
+                    epochs.to_string(),
+                    "--boost".into(),
+                    boost.to_string(),
+                    "--hidden".into(),
+                    e.scenario.train.hidden.to_string(),
+                    "--out".into(),
+                    s(&imitate),
+                ]);
+                steps.push(Step {
+                    experiment: e.name.clone(),
+                    name: "capacity check",
+                    args: line,
+                    done: imitate.clone(),
+                    cost: f64::from(epochs) * 20.0,
+                });
+                let learned = format!("learned:{}", s(&imitate));
+                steps.push(Step {
+                    experiment: e.name.clone(),
+                    name: "capacity exploitability",
+                    args: vec![
+                        "exploit".to_owned(),
+                        "--pursuers".into(),
+                        learned.clone(),
+                        "--evader".into(),
+                        learned,
+                        "--starts".into(),
+                        s(&e.test()),
+                        "--out".into(),
+                        s(&e.dir.join("exploit-imitate")),
+                    ],
+                    done: e.dir.join("exploit-imitate"),
+                    cost: 4.0,
+                });
+            }
         }
     }
     steps

@@ -57,6 +57,8 @@ struct Results {
     exploit: Value,
     /// The learned evader against its best-response pursuers and the optimal pursuers.
     exploit_evader: Value,
+    /// The capacity check's actors, both sides (robust experiments).
+    imitated: Value,
 }
 
 impl Results {
@@ -100,6 +102,7 @@ impl Results {
             solve: json_at(&e.dir.join("solve/summary.json")),
             exploit,
             exploit_evader,
+            imitated: json_at(&e.dir.join("exploit-imitate/exploit.json")),
         }
     }
 
@@ -189,6 +192,8 @@ pub(crate) fn write(
     ));
     b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper gives no interior count: its 224 is the remainder of its 999 captures.".into()));
 
+    robust_section(exps, &results, &mut b);
+
     // Fig. 14: shared against individual reward from identical starts: the first pair of
     // experiments whose games differ in the reward mode alone.
     if let Some((i1, i2)) = reward_pair(exps) {
@@ -219,6 +224,67 @@ pub(crate) fn write(
         .context("building report.html")?;
     write_file(&html, page)?;
     Ok((md, html))
+}
+
+/// One row of the exploitability table: pursuers against their best-response evader and the
+/// greedy evader, the evader against its best-response pursuers and the optimal pursuers.
+fn exploit_row(label: String, file: &Value, greedy: &Value) -> Vec<String> {
+    let (p, e) = (&file["pursuers"], &file["evader"]);
+    vec![
+        label,
+        pct(&p["success_rate"]),
+        num(&p["ratio_to_v_upper"]["mean"], 2),
+        if greedy.is_null() { "-".into() } else { pct(&greedy["success_rate"]) },
+        num(&e["ratio_to_v_lower"]["mean"], 2),
+        num(&e["ratio_to_v_upper"]["mean"], 2),
+    ]
+}
+
+/// Robust agents: the exploitability of both sides of every bounded experiment, the league's
+/// beside plain self-play, and the capacity check of the league experiments.
+fn robust_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+    let rows: Vec<Vec<String>> = exps
+        .iter()
+        .zip(results)
+        .filter(|(_, r)| r.exploit.is_object())
+        .flat_map(|(e, r)| {
+            let how = if e.scenario.train.league.enabled {
+                if e.scenario.train.league.teacher > 0.0 { "league, solver as teacher" } else { "league" }
+            } else {
+                "self-play"
+            };
+            let file = json!({ "pursuers": r.exploit, "evader": r.exploit_evader });
+            let mut out = vec![exploit_row(
+                format!("{} ({how}; {})", e.name, describe(e.game.config())),
+                &file,
+                &r.greedy,
+            )];
+            if r.imitated.is_object() {
+                out.push(exploit_row(
+                    format!("{}: capacity check (actors imitating the exact optimum)", e.name),
+                    &r.imitated,
+                    &Value::Null,
+                ));
+            }
+            out
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
+    b.push(Block::Para("From the test starts of each bounded experiment, measured exactly: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
+    b.push(Block::Table(
+        vec![
+            "experiment (training; game)".into(),
+            "pursuers vs best response".into(),
+            "their time / V+".into(),
+            "pursuers vs greedy".into(),
+            "evader vs best response: time / V-".into(),
+            "evader vs optimal: time / V+".into(),
+        ],
+        rows,
+    ));
 }
 
 /// The first experiments `(shared, individual)` whose games are the same but for the reward
