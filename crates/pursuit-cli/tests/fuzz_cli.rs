@@ -19,7 +19,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SETS: [&str; 24] = [
+const SETS: [&str; 27] = [
     "game.width=7",
     "game.width=0",
     "game.width=100000",
@@ -39,6 +39,9 @@ const SETS: [&str; 24] = [
     "train.hidden=0",
     "train.buffer=100000000000",
     "train.n_envs=1000000",
+    "train.league.enabled=true",
+    "train.league.teacher=-1",
+    "train.league.teacher=5",
     "analysis.k=0",
     "analysis.perplexity=nan",
     "paper.experiment=E9",
@@ -101,7 +104,7 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
     let mut train = vec!["train", "--config", &tiny, "--episodes", "40", "--out", "run"];
     train.extend(SMALL_TRAINING);
     assert!(pursuit(&train, &base).status.success());
-    let command = 0..9usize;
+    let command = 0..10usize;
     let sets = proptest::collection::vec(0..SETS.len(), 0..3);
     let strategy = (command, sets, 0..OUTS.len(), any::<bool>(), 1..40usize);
     let mut runner = TestRunner::new(Config {
@@ -140,6 +143,7 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
                 5 => vec!["render", "games", "--game", "1"],
                 6 => vec!["eval", "--run", "run", "--games", &games_s],
                 7 => vec!["train", "--resume", "--episodes", "60"],
+                8 => vec!["imitate", "--config", &tiny, "--epochs", "1", "--starts", &games_s],
                 _ => vec!["bench", "analyze", "--games", &games_s],
             }
             .into_iter()

@@ -97,6 +97,7 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
         "## Replay of representative games",
         "## Experiment e1-tiny",
         "## Experiment e2-tiny",
+        "## Robust agents: the exploitability of both sides",
         "E1 success vs the co-trained evader",
         "Lazy pursuers, individual reward (E2)",
         "Table 3",
@@ -165,4 +166,112 @@ fn the_report_replay_steps_in_a_headless_browser_without_script_errors() {
         .unwrap_or_else(|| panic!("no page: {dom}"));
     assert!(!body.contains("data-errors"), "script errors: {body}");
     assert!(body.contains("data-selftest=\"ok ("), "the replay self-test failed: {body}");
+}
+
+/// A robust experiment (`r*.toml`: the league, the solver as teacher, exploitability measured
+/// during training): the suite trains it against its league, runs its capacity check
+/// (imitation of the exact optimum) and measures both sides of both pairs exactly, and the
+/// report's robust section gives the figures of their `exploit.json`.
+#[test]
+fn a_robust_experiment_meets_its_league_and_is_measured_on_both_sides() {
+    use pursuit_solver::exploit::ExploitFile;
+    let dir = tempfile::tempdir().unwrap();
+    let configs = dir.path().join("configs");
+    std::fs::create_dir_all(&configs).unwrap();
+    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
+    let r1 = tiny.replace("name = \"tiny\"", "name = \"r1-tiny\"")
+        + "\n[train]\nexploit_every = 100\nexploit_starts = 50\n\n[train.league]\nenabled = true\n\
+           snapshot_every = 100\nbest_response_every = 100\nteacher = 10.0\nteacher_states = 64\n";
+    std::fs::write(configs.join("r1-tiny.toml"), r1).unwrap();
+    // Its plain self-play counterpart: the same game, no league.
+    let e1 = tiny.replace("name = \"tiny\"", "name = \"e1-tiny\"") + "\n[paper]\nexperiment = \"E1\"\n";
+    std::fs::write(configs.join("e1-tiny.toml"), e1).unwrap();
+    let out = dir.path().join("out");
+    // The paper's actor width (the small training's 32 would make the capacity check one of a
+    // smaller network).
+    let mut line = args(&configs, &out, "400");
+    let at = line.iter().position(|a| *a == "train.hidden=32").unwrap();
+    line.drain(at - 1..=at);
+    let text = ok(&pursuit(&line));
+    assert!(text.contains("reproduced 2 experiments"), "{text}");
+    let e = out.join("r1-tiny");
+
+    // The league was met: games against the best responses of both sides, and the
+    // exploitability measured every 100 episodes.
+    let metrics = std::fs::read_to_string(e.join("run/metrics.csv")).unwrap();
+    for kind in ["evader:best-response", "pursuers:best-response"] {
+        assert!(metrics.lines().any(|l| l.ends_with(kind)), "no game against {kind}");
+    }
+    let curve = std::fs::read_to_string(e.join("run/exploitability.csv")).unwrap();
+    assert_eq!(curve.lines().count(), 1 + 4, "{curve}");
+
+    // Both sides of the learned pair and of the capacity check, measured exactly.
+    let read = |f: &str| -> ExploitFile {
+        serde_json::from_str(&std::fs::read_to_string(e.join(f)).unwrap())
+            .unwrap_or_else(|err| panic!("{f}: {err}"))
+    };
+    let (learned, imitated) = (read("exploit/exploit.json"), read("exploit-imitate/exploit.json"));
+    for (what, file) in [("learned", &learned), ("imitated", &imitated)] {
+        let p = file.pursuers.as_ref().unwrap_or_else(|| panic!("{what}: no pursuers"));
+        let v = file.evader.as_ref().unwrap_or_else(|| panic!("{what}: no evader"));
+        assert_eq!((p.games, v.games), (60, 60), "{what}: every test start");
+        // No team beats V+ against its best response, no evader outlasts V- against its own.
+        for s in &p.starts {
+            assert!(s.ratio.is_none_or(|r| r >= 1.0), "{what}: {s:?}");
+        }
+        for s in &v.starts {
+            assert!(s.ratio_to_v_lower.is_none_or(|r| r <= 1.0), "{what}: {s:?}");
+            assert!(s.ratio_to_v_upper.is_none_or(|r| r <= 1.0), "{what}: {s:?}");
+        }
+    }
+    // The capacity check on this small game: actors near the exact optimum on both sides.
+    let (p, v) = (imitated.pursuers.as_ref().unwrap(), imitated.evader.as_ref().unwrap());
+    eprintln!(
+        "capacity check: pursuers {} of {} guaranteed starts captured; evader {:?}",
+        p.captured, p.guaranteed_starts, v.ratio_to_v_lower
+    );
+    assert!(p.success_rate >= 0.95, "imitated pursuers vs best response: {}", p.success_rate);
+    let to_v_lower = v.ratio_to_v_lower.as_ref().map_or(0.0, |s| s.mean);
+    assert!(to_v_lower >= 0.9, "imitated evader vs its best response: {to_v_lower}");
+
+    // The report's robust section gives those figures, the learned pair's and the capacity
+    // check's.
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let row = |label: &str| -> Vec<String> {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| {label}")))
+            .unwrap_or_else(|| panic!("no row '{label}' in report.md"));
+        line.trim_matches('|').split('|').map(|c| c.trim().to_owned()).collect()
+    };
+    assert!(md.contains("## Robust agents: the exploitability of both sides"));
+    let pct = |x: f64| format!("{:.1}%", 100.0 * x);
+    for (label, file) in
+        [("r1-tiny (league, solver as teacher", &learned), ("r1-tiny: capacity check", &imitated)]
+    {
+        let cells = row(label);
+        let (p, v) = (file.pursuers.as_ref().unwrap(), file.evader.as_ref().unwrap());
+        assert_eq!(cells[1], pct(p.success_rate), "{cells:?}");
+        let mean = |s: &Option<pursuit_solver::exploit::Stats>| {
+            s.as_ref().map_or("-".into(), |s| format!("{:.2}", s.mean))
+        };
+        assert_eq!(cells[2], mean(&p.ratio_to_v_upper), "{cells:?}");
+        assert_eq!(cells[4], mean(&v.ratio_to_v_lower), "{cells:?}");
+        assert_eq!(cells[5], mean(&v.ratio_to_v_upper), "{cells:?}");
+    }
+    // Beside its self-play counterpart, from the two experiments' own outputs.
+    assert!(md.contains("## Strong play against self-play: what survives"));
+    let cells = row("e1-tiny / r1-tiny: success vs the best-response evader");
+    assert_eq!(cells[1], pct(read_from(&out, "e1-tiny").pursuers.unwrap().success_rate), "{cells:?}");
+    assert_eq!(cells[2], pct(learned.pursuers.as_ref().unwrap().success_rate), "{cells:?}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(e.join("test-greedy/summary.json")).unwrap()).unwrap();
+    let l = &summary["capture_locations"];
+    let cells = row("e1-tiny / r1-tiny: captures of the greedy evader");
+    assert_eq!(cells[2], format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"]), "{cells:?}");
+}
+
+fn read_from(out: &Path, experiment: &str) -> pursuit_solver::exploit::ExploitFile {
+    let f = out.join(experiment).join("exploit/exploit.json");
+    serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap()
 }

@@ -224,6 +224,12 @@ pub enum TrainConfigError {
     /// Opponent weights that are negative, not finite or all zero.
     #[error("train.league.{0}: every weight must be a finite number of at least 0, and one above 0")]
     BadWeights(&'static str),
+    /// The league asks for the exact solver's players, best responses or teacher on a game
+    /// the solver cannot tabulate.
+    #[error(
+        "train.league needs the exact solver (its optimal and best-response opponents, its teacher), and {0}; give those weights and train.league.teacher 0 for this game"
+    )]
+    NeedsSolver(String),
     /// The whole training state would not fit in memory.
     #[error(transparent)]
     Memory(#[from] pursuit_env::limits::TooLarge),
@@ -341,6 +347,18 @@ impl TrainConfig {
     /// memory budget ([`pursuit_env::limits`]).
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
+        let l = &self.league;
+        let exact = |w: &OpponentWeights| w.optimal > 0.0 || w.best_response > 0.0;
+        if l.enabled && (l.teacher > 0.0 || exact(&l.evaders) || exact(&l.pursuers)) {
+            pursuit_solver::best_response::BestResponseEvader::check_size(game)
+                .map_err(|e| TrainConfigError::NeedsSolver(e.to_string()))?;
+            if l.teacher > 0.0 && game.n_pursuers() > 3 {
+                return Err(TrainConfigError::NeedsSolver(format!(
+                    "its teacher takes at most 3 pursuers (game.n_pursuers is {})",
+                    game.n_pursuers()
+                )));
+            }
+        }
         let needs = self.memory_bytes(game);
         let what = format!(
             "training with train.buffer = {}, train.hidden = {}, train.batch = {} on this game",
@@ -371,6 +389,17 @@ impl TrainConfig {
         let work = n.saturating_mul(b.saturating_mul(layers * 2 * 4 * 4));
         let batch = b.saturating_mul(4 * (2 * sd + 2 * actions * n + n + 1));
         let envs = (self.n_envs as u64).saturating_mul(4 * (sd + 4 * n) + 64);
-        replay.saturating_add(params).saturating_add(work).saturating_add(batch).saturating_add(envs)
+        // The teacher's optimal move sets: a u128 and a u16 for every ordered state.
+        let teacher = if self.league.enabled && self.league.teacher > 0.0 {
+            (game.free_cells().len() as u64).saturating_pow(n as u32).saturating_mul(18)
+        } else {
+            0
+        };
+        replay
+            .saturating_add(params)
+            .saturating_add(work)
+            .saturating_add(batch)
+            .saturating_add(envs)
+            .saturating_add(teacher)
     }
 }

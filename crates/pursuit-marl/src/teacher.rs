@@ -31,9 +31,9 @@ pub struct Teacher {
     cell: Vec<u32>,
     /// `pursuers[code]`: the optimal joint pursuer moves (bit `j` for joint code `j`).
     pub pursuers: Vec<u128>,
-    /// `evader[code]`: the evader's moves that keep `V-` (low 5 bits) and, among them, those
-    /// that survive longest against the optimal pursuers (high 5 bits, shifted by 5... see
-    /// [`evader_sets`]).
+    /// `evader[code]`: two sets of evader moves packed in 10 bits (see [`evader_sets`]): those
+    /// that keep `V-` (bits 0-4), and among them those that survive longest against the
+    /// optimal pursuers (bits 5-9).
     pub evader: Vec<u16>,
 }
 

@@ -1,8 +1,11 @@
-//! Training lifts the pursuers' success against a random evader clearly above untrained actors.
+//! Training lifts the pursuers' success against a random evader clearly above untrained actors,
+//! and training against the league with the exact solver as teacher gives pursuers that hold
+//! against their exact best-response evader, where plain self-play's do not.
 
 use pursuit_env::players::RandomPlayer;
 use pursuit_env::{GameConfig, Side, simulate};
-use pursuit_marl::config::TrainConfig;
+use pursuit_marl::config::{LeagueConfig, TrainConfig};
+use pursuit_marl::exploitability::{Evaluator, Measurement};
 use pursuit_marl::player::LearnedPlayer;
 use pursuit_marl::trainer::Trainer;
 use std::sync::Arc;
@@ -88,4 +91,64 @@ fn a_bad_hyperparameter_is_refused_with_its_rule() {
     config.buffer = 10;
     let err = Trainer::new(game, config, 1).err().unwrap().to_string();
     assert!(err.contains("train.buffer"), "{err}");
+    // A league that needs the exact solver, on a game it cannot solve (an open boundary).
+    let (_, mut config) = small();
+    config.league = LeagueConfig { enabled: true, ..LeagueConfig::default() };
+    let free =
+        GameConfig { boundary: pursuit_env::Boundary::Free, ..GameConfig::default() }.validate().unwrap();
+    let err = Trainer::new(free.clone(), config.clone(), 1).err().unwrap().to_string();
+    assert!(err.contains("train.league needs the exact solver") && err.contains("bounded"), "{err}");
+    // Without the exact opponents and the teacher, the same league trains on that game.
+    for w in [&mut config.league.evaders, &mut config.league.pursuers] {
+        (w.optimal, w.best_response) = (0.0, 0.0);
+    }
+    assert!(Trainer::new(free, config, 1).is_ok());
+}
+
+/// The exploitability of a trainer's greedy actors on 300 fixed starts of its game.
+fn exploitability(trainer: &Trainer) -> Measurement {
+    let ev = Evaluator::new(&trainer.game, None, 300, 4242).expect("a bounded game is solved");
+    let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
+    ev.measure(&trainer.game, &actors, trainer.episodes)
+}
+
+#[test]
+fn the_league_with_the_solver_as_teacher_gives_pursuers_that_beat_their_best_response() {
+    use pursuit_env::players::GreedyPursuers;
+    use pursuit_solver::best_response::BestResponseEvader;
+    let (game, config) = small();
+    // The bar comes from a scripted team on the same starts: the greedy pursuers against their
+    // best-response evader.
+    let ev = Evaluator::new(&game, None, 300, 4242).unwrap();
+    let br = BestResponseEvader::new(&game, &GreedyPursuers).unwrap();
+    let greedy = ev.starts().iter().filter(|s| br.capture_time(s, 0).is_some()).count() as f64 / 300.0;
+    let train = |league: LeagueConfig| {
+        let mut trainer = Trainer::new(game.clone(), TrainConfig { league, ..config.clone() }, 5).unwrap();
+        while trainer.episodes < 6_000 {
+            trainer.step();
+        }
+        exploitability(&trainer)
+    };
+    let plain = train(LeagueConfig::default());
+    let robust =
+        train(LeagueConfig { enabled: true, teacher: 100.0, teacher_states: 256, ..LeagueConfig::default() });
+    eprintln!("greedy pursuers vs best response: {greedy:.3}");
+    eprintln!("plain self-play: {plain:?}");
+    eprintln!("league and teacher: {robust:?}");
+    // Measured: greedy pursuers 0.52 against their best response; after 6,000 episodes plain
+    // self-play's pursuers 0.20 (time / V+ 1.64, evader 0.61 of V-), the league's with the
+    // teacher 0.96 (1.09, evader 0.87 of V-). The bars leave a margin for other processors.
+    let (r, p) = (&robust, &plain);
+    assert!(
+        r.pursuers_vs_best_response >= 0.9 && r.pursuers_vs_best_response > greedy + 0.2,
+        "robust pursuers {} vs best response (greedy pursuers {greedy})",
+        r.pursuers_vs_best_response
+    );
+    assert!(r.pursuers_time_over_v_upper <= 1.2, "{r:?}");
+    assert!(r.evader_time_over_v_lower >= 0.8, "robust evader against its best response: {r:?}");
+    assert!(
+        r.pursuers_vs_best_response > p.pursuers_vs_best_response + 0.3
+            && r.evader_time_over_v_lower > p.evader_time_over_v_lower + 0.1,
+        "the league must do better than plain self-play: {p:?} against {r:?}"
+    );
 }

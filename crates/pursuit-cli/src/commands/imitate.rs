@@ -81,6 +81,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--boost {}: give 0 to 100", args.boost);
     }
     super::check_games(args.starts)?;
+    // Every state is kept with its observations and optimal moves (and the best responses of
+    // `--boost` tabulate the same ordered states): estimated before anything is allocated.
+    pursuit_solver::best_response::BestResponseEvader::check_size(&game)
+        .context("the capacity check needs the exact solver and best responses of this game")?;
+    let n = game.n_agents() as u64;
+    let per_state = 24 + 8 * n + 16 + n * game.obs_dim() as u64 * 4 + 18 + 4;
+    let states = (game.free_cells().len() as u64).saturating_pow(n as u32);
+    pursuit_env::limits::check_memory(
+        "the capacity check's table of every state",
+        states.saturating_mul(per_state),
+        "use a smaller grid",
+    )?;
     let claim =
         super::claim(&args.out, "imitate", args.overwrite, std::slice::from_ref(&args.config.config))?;
     let solution = Arc::new(pursuit_solver::solve(&game).context("the teacher needs the exact solution")?);

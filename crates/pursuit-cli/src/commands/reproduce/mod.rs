@@ -464,8 +464,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     drop(claim);
     bar.finish_and_clear();
     crate::say(format!(
-        "reproduced {} experiments in {:.1} s -> {} and {}",
+        "reproduced {} experiment{} in {:.1} s -> {} and {}",
         exps.len(),
+        if exps.len() == 1 { "" } else { "s" },
         t0.elapsed().as_secs_f64(),
         report.0.display(),
         report.1.display()

@@ -193,6 +193,7 @@ pub(crate) fn write(
     b.push(Block::Para("Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7). The paper gives no interior count: its 224 is the remainder of its 999 captures.".into()));
 
     robust_section(exps, &results, &mut b);
+    strong_play_section(exps, &results, &mut b);
 
     // Fig. 14: shared against individual reward from identical starts: the first pair of
     // experiments whose games differ in the reward mode alone.
@@ -285,6 +286,63 @@ fn robust_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) 
         ],
         rows,
     ));
+}
+
+/// A row of a comparison table: what it shows, and how it reads that of one experiment.
+type Quantity = (&'static str, fn(&Results) -> String);
+
+/// Each robust experiment beside its plain self-play counterpart (the experiment of the same
+/// game without a league): which of the paper's findings (capture locations, strategies, lazy
+/// pursuers) survive in strong play.
+fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (r, robust) in exps.iter().zip(results).filter(|(e, _)| e.scenario.train.league.enabled) {
+        let Some((plain, p)) = exps
+            .iter()
+            .zip(results)
+            .find(|(e, _)| !e.scenario.train.league.enabled && e.game.config() == r.game.config())
+        else {
+            continue;
+        };
+        let names = |x: &Results| -> String {
+            let names: Vec<&str> = x.analysis["strategies"]
+                .as_array()
+                .map(|a| a.iter().filter_map(Value::as_str).collect())
+                .unwrap_or_default();
+            if names.is_empty() { "-".into() } else { names.join("; ") }
+        };
+        let quantities: [Quantity; 7] = [
+            ("success vs the co-trained evader", |x| {
+                format!(
+                    "{} (mean {} steps)",
+                    pct(&x.test["success_rate"]),
+                    num(&x.test["mean_capture_steps"], 2)
+                )
+            }),
+            ("success vs the greedy evader", |x| {
+                format!(
+                    "{} (mean {} steps)",
+                    pct(&x.greedy["success_rate"]),
+                    num(&x.greedy["mean_capture_steps"], 2)
+                )
+            }),
+            ("success vs the best-response evader", |x| pct(&x.exploit["success_rate"])),
+            ("captures of the co-trained evader: boundary / corner / interior", |x| locations(&x.test)),
+            ("captures of the greedy evader: boundary / corner / interior", |x| locations(&x.greedy)),
+            ("number of strategies K (knee)", |x| format!("{} ({})", x.analysis["k"], x.analysis["knee"])),
+            ("lazy pursuers", Results::lazy_share),
+        ];
+        for (what, f) in quantities {
+            rows.push(vec![format!("{} / {}: {what}", plain.name, r.name), f(p), f(robust)]);
+        }
+        rows.push(vec![format!("{} / {}: strategies", plain.name, r.name), names(p), names(robust)]);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(2, "Strong play against self-play: what survives".into(), "strong-play".into()));
+    b.push(Block::Para("Each robust experiment beside the paper's experiment of the same game: the same test starts, the same analysis of the co-trained games (the behaviour analysis of SPEC section 6), with pursuers and evader trained by plain self-play (left) or against the league with the solver as teacher (right).".into()));
+    b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
 }
 
 /// The first experiments `(shared, individual)` whose games are the same but for the reward
