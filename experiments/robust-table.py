@@ -45,12 +45,13 @@ def row(run):
         "ev_opt": e["ratio_to_v_upper"]["mean"],
         "loc": test["capture_locations"],
         "loc_greedy": greedy["capture_locations"],
+        "analysis": load(run / "test/analysis/analysis.json") if (run / "test/analysis/analysis.json").is_file() else None,
     }
 
 
 def main():
     root = Path(sys.argv[1] if len(sys.argv) > 1 else "results/robust")
-    runs = [row(d) for d in sorted(root.iterdir()) if (d / "exploit/exploit.json").is_file()]
+    runs = [row(d) for d in sorted(root.iterdir()) if (d / "summary.json").is_file() and (d / "exploit/exploit.json").is_file()]
     pct = lambda x: f"{100 * x:.1f}%"
     locs = lambda l: f"{l['boundary']} / {l['corner']} / {l['interior']}"
     print("# The robust experiments over training seeds\n")
@@ -77,6 +78,26 @@ def main():
     print("|---|---|---|")
     for r in runs:
         print(f"| {r['run']} | {locs(r['loc'])} | {locs(r['loc_greedy'])} |")
+
+
+    print("\nThe behaviour analysis of the co-trained test games (`pursuit analyze`):\n")
+    print("| run | K (knee) | strategies | games with a lazy pursuer |")
+    print("|---|---|---|---|")
+    for r in runs:
+        a = r["analysis"]
+        if a:
+            print(f"| {r['run']} | {a['k']} ({a['knee']}) | {'; '.join(a['strategies'])} | {a['lazy_games']} of {a['games']} |")
+    cap = root / "capacity-r1/exploit/exploit.json"
+    if cap.is_file():
+        c = load(cap)
+        p, e = c["pursuers"], c["evader"]
+        print("\nThe capacity check (`pursuit imitate --config configs/r1-robust.toml --epochs 40 --boost 40`,")
+        print("actors of the paper's 6 -> 128 -> 128 -> 5 shape imitating the exact optimal players on every")
+        print("state, then `pursuit exploit` on the same 1000 test starts):\n")
+        print("| actors | vs best response | time / V+ (worst) | evader vs best response: time / V- | evader vs optimal: time / V+ |")
+        print("|---|---|---|---|---|")
+        print(f"| imitating the exact optimum | {pct(p['success_rate'])} | {p['ratio_to_v_upper']['mean']:.3f} "
+              f"({p['ratio_to_v_upper']['worst']:.2f}) | {e['ratio_to_v_lower']['mean']:.3f} | {e['ratio_to_v_upper']['mean']:.3f} |")
 
 
 if __name__ == "__main__":

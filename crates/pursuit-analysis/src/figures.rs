@@ -439,8 +439,9 @@ pub struct LearningCurves<'a> {
     pub title: &'a str,
     /// Agent ids, for the legends.
     pub agents: &'a [String],
-    /// Per episode: captured, steps, returns per agent.
-    pub episodes: &'a [(bool, u32, Vec<f32>)],
+    /// Per episode drawn: its number, captured, steps, returns per agent (in league training
+    /// only the games between the two learners, so the numbers have gaps).
+    pub episodes: &'a [(u64, bool, u32, Vec<f32>)],
     /// Per logged update: update index and each agent's critic and actor losses.
     pub losses: &'a [(u64, Vec<[f32; 2]>)],
     /// Rolling window in episodes.
@@ -453,7 +454,8 @@ pub struct LearningCurves<'a> {
 /// and one value per series.
 pub type ExploitSeries<'a> = (&'a [&'a str], &'a [(u64, Vec<f64>)]);
 
-fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
+/// The rolling mean of `values` over `window` points, at the x of each point's last value.
+fn rolling(xs: &[f64], values: &[f64], window: usize) -> Vec<(f64, f64)> {
     let w = window.max(1);
     let mut out = Vec::with_capacity(values.len());
     let mut sum = 0.0;
@@ -463,7 +465,7 @@ fn rolling(values: &[f64], window: usize) -> Vec<(f64, f64)> {
             sum -= values[i - w];
         }
         if i + 1 >= w.min(values.len()) {
-            out.push(((i + 1) as f64, sum / (i + 1).min(w) as f64));
+            out.push((xs[i], sum / (i + 1).min(w) as f64));
         }
     }
     // Thin to at most 2000 points per curve.
@@ -484,11 +486,13 @@ impl Figure for LearningCurves<'_> {
         let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
         let mut panels = top.split_evenly((1, 3));
         panels.extend(bottom.split_evenly((1, if self.exploit.is_some() { 3 } else { 2 })));
-        let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.0))).collect();
-        let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.1)).collect();
+        let xs: Vec<f64> = self.episodes.iter().map(|e| e.0 as f64).collect();
+        let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.1))).collect();
+        let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.2)).collect();
         let returns: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
             .map(|a| {
-                rolling(&self.episodes.iter().map(|e| f64::from(e.2[a])).collect::<Vec<_>>(), self.window)
+                let r: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.3[a])).collect();
+                rolling(&xs, &r, self.window)
             })
             .collect();
         let losses = |k: usize| -> Vec<Vec<(f64, f64)>> {
@@ -506,8 +510,8 @@ impl Figure for LearningCurves<'_> {
         type Panel<'n> = (&'n str, &'n str, Vec<Vec<(f64, f64)>>, Vec<String>);
         let agents: Vec<String> = self.agents.to_vec();
         let mut series: Vec<Panel<'_>> = vec![
-            ("success rate", "episode", vec![rolling(&success, self.window)], Vec::new()),
-            ("episode length (steps)", "episode", vec![rolling(&steps, self.window)], Vec::new()),
+            ("success rate", "episode", vec![rolling(&xs, &success, self.window)], Vec::new()),
+            ("episode length (steps)", "episode", vec![rolling(&xs, &steps, self.window)], Vec::new()),
             ("return", "episode", returns, agents.clone()),
             ("critic loss", "update", losses(0), agents.clone()),
             ("actor loss", "update", losses(1), agents),
@@ -530,6 +534,8 @@ impl Figure for LearningCurves<'_> {
         }
         for ((name, x_desc, lines, labels), area) in series.iter().zip(panels.iter()) {
             let per_agent = !labels.is_empty();
+            // In league training the episode curves follow the games between the learners.
+            let league = self.episodes.last().is_some_and(|e| e.0 > self.episodes.len() as u64);
             let pts = lines.iter().flatten();
             let (mut x1, mut y0, mut y1) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for &(x, y) in pts {
@@ -547,6 +553,7 @@ impl Figure for LearningCurves<'_> {
                     match *x_desc {
                         "update" => format!("{name} (every 10th update)"),
                         "measured" => format!("{name} on fixed starts (1 is optimal)"),
+                        _ if league => format!("{name} (mean of {} learner games)", self.window),
                         _ => format!("{name} (rolling mean of {} episodes)", self.window),
                     },
                     ("sans-serif", 16),
@@ -558,6 +565,7 @@ impl Figure for LearningCurves<'_> {
             chart
                 .configure_mesh()
                 .x_desc(if *x_desc == "measured" { "episode" } else { *x_desc })
+                .x_labels(6)
                 .x_label_formatter(&|v| format!("{v:.0}"))
                 .draw()
                 .map_err(e)?;
@@ -587,6 +595,18 @@ impl Figure for LearningCurves<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rolling_means_stand_at_the_episodes_they_end() {
+        // Every third episode (a league's games between the learners): the curve reaches the
+        // last episode, not the count of games drawn.
+        let xs: Vec<f64> = (1..=9).map(|k| f64::from(3 * k)).collect();
+        let v: Vec<f64> = (1..=9).map(f64::from).collect();
+        let r = rolling(&xs, &v, 3);
+        assert_eq!(r.first(), Some(&(9.0, 2.0)));
+        assert_eq!(r.last(), Some(&(27.0, 8.0)));
+        assert_eq!(r.len(), 7);
+    }
 
     #[test]
     fn draws_both_files_with_counts_in_the_legend() {

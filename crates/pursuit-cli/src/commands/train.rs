@@ -223,15 +223,15 @@ fn finish(
 ) -> anyhow::Result<(f64, f64)> {
     let game = &trainer.game;
     let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
-    let mut history: Vec<(bool, u32, Vec<f32>)> = Vec::new();
+    let mut history: Vec<(u64, bool, u32, Vec<f32>)> = Vec::new();
     let metrics = out.join("metrics.csv");
     let text = std::fs::read_to_string(&metrics).with_context(|| format!("reading {}", metrics.display()))?;
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let parsed = (|| -> Option<(bool, u32, Vec<f32>)> {
+        let parsed = (|| -> Option<(u64, bool, u32, Vec<f32>)> {
             let returns =
                 f.get(3..3 + ids.len())?.iter().map(|r| r.parse().ok()).collect::<Option<Vec<f32>>>()?;
-            Some((f.get(2)?.parse().ok()?, f.get(1)?.parse().ok()?, returns))
+            Some((f.first()?.parse().ok()?, f.get(2)?.parse().ok()?, f.get(1)?.parse().ok()?, returns))
         })();
         let row = parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?;
         // In league training the curves follow the games between the two learners.
@@ -272,7 +272,7 @@ fn finish(
         }
     }
     let last = &history[history.len().saturating_sub(1000)..];
-    let caught: Vec<f64> = last.iter().filter(|e| e.0).map(|e| f64::from(e.1)).collect();
+    let caught: Vec<f64> = last.iter().filter(|e| e.1).map(|e| f64::from(e.2)).collect();
     let success = caught.len() as f64 / last.len().max(1) as f64;
     let capture = caught.iter().sum::<f64>() / caught.len().max(1) as f64;
     let summary = serde_json::json!({
