@@ -148,8 +148,7 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
         .par_iter()
         .map(|s| {
             let state = State { positions: s.clone(), t: 0, status: Status::Running };
-            let (broad, narrow) = evader.move_sets(game, &state);
-            (pursuers.optimal_joint_moves(game, &state), u16::from(broad) | u16::from(narrow) << 5)
+            crate::teacher::optimal_sets(&pursuers, &evader, game, &state)
         })
         .collect();
     let obs = (0..n)
@@ -375,8 +374,7 @@ pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f6
             .any(|j| (j / 5usize.pow(a as u32)) % 5 == usize::from(chosen[a][s]))
     };
     let mut per_agent: Vec<f64> = (0..np).map(|a| share((0..n).filter(|&s| alone(a, s)).count())).collect();
-    let (broad, _) =
-        (0..n).map(|s| crate::teacher::evader_sets(data.evader[s])).unzip::<_, _, Vec<u8>, Vec<u8>>();
-    per_agent.push(share((0..n).filter(|&s| broad[s] >> chosen[np][s] & 1 == 1).count()));
+    let broad = |s: usize| crate::teacher::evader_sets(data.evader[s]).0;
+    per_agent.push(share((0..n).filter(|&s| broad(s) >> chosen[np][s] & 1 == 1).count()));
     (per_agent, joint)
 }

@@ -37,6 +37,29 @@ pub struct Teacher {
     pub evader: Vec<u16>,
 }
 
+/// The positions of the `n` agents with state code `code` (agent 0's cell the most
+/// significant digit in base `cells.len()`).
+fn decode(cells: &[Pos], n: usize, mut code: usize) -> Vec<Pos> {
+    let mut positions = vec![Pos::default(); n];
+    for k in (0..n).rev() {
+        positions[k] = cells[code % cells.len()];
+        code /= cells.len();
+    }
+    positions
+}
+
+/// The teacher's sets at `state`: the optimal joint pursuer moves, and the evader's two sets
+/// packed as a [`Teacher::evader`] entry (the one packing [`crate::imitate::dataset`] uses too).
+pub fn optimal_sets(
+    pursuers: &OptimalPursuers,
+    evader: &OptimalEvader,
+    game: &Game,
+    state: &State,
+) -> (u128, u16) {
+    let (broad, narrow) = evader.move_sets(game, state);
+    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << 5)
+}
+
 /// The two evader sets packed in one [`Teacher::evader`] entry: `(keeps V-, and survives
 /// longest against the optimal pursuers)`.
 pub fn evader_sets(packed: u16) -> (u8, u8) {
@@ -58,19 +81,14 @@ impl Teacher {
         let states = f.pow(n as u32);
         let sets: Vec<(u128, u16)> = (0..states)
             .into_par_iter()
-            .map(|mut code| {
-                let mut positions = vec![Pos::default(); n];
-                for k in (0..n).rev() {
-                    positions[k] = cells[code % f];
-                    code /= f;
-                }
+            .map(|code| {
+                let positions = decode(cells, n, code);
                 let e = positions[n - 1];
                 if positions[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
                     return (0, 0);
                 }
                 let state = State { positions, t: 0, status: Status::Running };
-                let (broad, narrow) = evader_player.move_sets(game, &state);
-                (pursuers_player.optimal_joint_moves(game, &state), u16::from(broad) | u16::from(narrow) << 5)
+                optimal_sets(&pursuers_player, &evader_player, game, &state)
             })
             .collect();
         Self {
@@ -92,13 +110,7 @@ impl Teacher {
             if self.pursuers[code] == 0 {
                 continue;
             }
-            let mut c = code;
-            let mut positions = vec![Pos::default(); n];
-            for k in (0..n).rev() {
-                positions[k] = cells[c % self.f];
-                c /= self.f;
-            }
-            return (code as u32, positions);
+            return (code as u32, decode(cells, n, code));
         }
     }
 
