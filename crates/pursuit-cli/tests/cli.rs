@@ -278,7 +278,10 @@ fn bench_env_reports_a_rate() {
     let run = pursuit(&["bench", "env", "--rounds", "100000", "--repeats", "1"]);
     assert!(run.status.success());
     let text = String::from_utf8_lossy(&run.stdout);
-    assert!(text.contains("M agent-steps/s"), "{text}");
+    let rate = common::figure(&text, "M agent-steps/s");
+    let per_round = common::figure(&text, "ns per round");
+    // The two figures are one measurement: 3 agents per round.
+    assert!((rate * per_round / 3e3 - 1.0).abs() < 0.02, "{rate} M/s and {per_round} ns: {text}");
 }
 
 #[test]

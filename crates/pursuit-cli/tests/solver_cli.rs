@@ -205,51 +205,60 @@ fn exploit_refuses_a_random_team() {
 #[test]
 fn the_exact_players_play_in_simulate() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("a");
-    let text = ok(&pursuit(&[
-        "simulate",
-        "--config",
-        TINY,
-        "--pursuers",
-        "optimal",
-        "--evader",
-        "optimal",
-        "--games",
-        "20",
-        "--out",
-        p(&out),
-    ]));
-    assert!(text.contains("optimal vs optimal"), "{text}");
-    let out = dir.path().join("b");
-    let text = ok(&pursuit(&[
-        "simulate",
-        "--config",
-        TINY,
-        "--pursuers",
-        "greedy",
-        "--evader",
-        "best-response",
-        "--games",
-        "20",
-        "--out",
-        p(&out),
-    ]));
-    assert!(text.contains("greedy vs best-response"), "{text}");
-    let out = dir.path().join("c");
-    let text = ok(&pursuit(&[
-        "simulate",
-        "--config",
-        TINY,
-        "--pursuers",
-        "best-response",
-        "--evader",
-        "greedy",
-        "--games",
-        "20",
-        "--out",
-        p(&out),
-    ]));
-    assert!(text.contains("best-response vs greedy"), "{text}");
+    // Four teams on the same 30 starts (one seed).
+    let play = |name: &str, pursuers: &str, evader: &str| {
+        let out = dir.path().join(name);
+        let text = ok(&pursuit(&[
+            "simulate",
+            "--config",
+            TINY,
+            "--pursuers",
+            pursuers,
+            "--evader",
+            evader,
+            "--games",
+            "30",
+            "--seed",
+            "11",
+            "--out",
+            p(&out),
+        ]));
+        assert!(text.contains(&format!("{pursuers} vs {evader}")), "{text}");
+        pursuit_env::records::read_folder(&out).unwrap()
+    };
+    let optimal = play("a", "optimal", "optimal");
+    let greedy = play("g", "greedy", "greedy");
+    let br_evader = play("b", "greedy", "best-response");
+    let br_pursuers = play("c", "best-response", "greedy");
+    let game = optimal.game.clone().validate().unwrap();
+    let solution = pursuit_solver::solve(&game).unwrap();
+    let lasts = |g: &pursuit_env::GameRecord| if g.outcome.captured { g.outcome.steps } else { u32::MAX };
+    for i in 0..30 {
+        let (o, g, be, bp) =
+            (&optimal.games[i], &greedy.games[i], &br_evader.games[i], &br_pursuers.games[i]);
+        let start = o.positions_at(0);
+        for other in [g, be, bp] {
+            assert_eq!(other.positions_at(0), start, "game {i}: one seed, one start");
+        }
+        let (vu, vl) = solution.value(start);
+        let (vu, vl) = (u32::from(vu), u32::from(vl));
+        // Optimal play meets both guarantees: caught no sooner than V-, no later than V+.
+        assert!(
+            o.outcome.captured && (vl..=vu).contains(&o.outcome.steps),
+            "game {i}: {:?}, V- {vl}, V+ {vu}",
+            o.outcome
+        );
+        // The best-response evader outlasts the greedy evader against the greedy pursuers, and
+        // the best-response pursuers catch the greedy evader no later than the greedy pursuers
+        // do, and within V+ (the optimal pursuers' guarantee bounds the best answer).
+        assert!(lasts(be) >= lasts(g), "game {i}: best response {:?}, greedy {:?}", be.outcome, g.outcome);
+        assert!(
+            lasts(bp) <= lasts(g) && lasts(bp) <= vu,
+            "game {i}: {:?} against greedy {:?}, V+ {vu}",
+            bp.outcome,
+            g.outcome
+        );
+    }
     refused(
         &pursuit(&[
             "simulate",
@@ -283,5 +292,7 @@ fn the_exact_players_play_in_simulate() {
 #[test]
 fn bench_solve_reports_a_time() {
     let text = ok(&pursuit(&["bench", "solve", "--config", TINY, "--repeats", "1"]));
-    assert!(text.contains("solve 5 x 4") && text.contains(" s (median of 1)"), "{text}");
+    assert!(text.contains("solve 5 x 4 (2 pursuers, 190 placements x 19 cells"), "{text}");
+    let seconds = common::figure(&text, " s (median of 1)");
+    assert!(seconds < 60.0, "{text}");
 }

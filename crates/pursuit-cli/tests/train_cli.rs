@@ -52,12 +52,28 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
     }
     // eval: learned against learned, and against a scripted evader.
     let ev = dir.path().join("eval");
-    let text = ok(&pursuit(&["eval", "--run", p(&run), "--games", "50", "--out", p(&ev)]));
-    assert!(text.contains("50 test games"), "{text}");
+    let text = ok(&pursuit(&["eval", "--run", p(&run), "--games", "50", "--seed", "7", "--out", p(&ev)]));
     let set = pursuit_env::records::read_folder(&ev).unwrap();
     assert!(set.run.pursuers.starts_with("learned:") && set.run.evader.starts_with("learned:"));
+    assert_eq!(set.games.len(), 50);
+    assert_printed_success(&text, &set);
     let ev2 = dir.path().join("eval2");
-    ok(&pursuit(&["eval", "--run", p(&run), "--games", "20", "--evader", "greedy", "--out", p(&ev2)]));
+    let text = ok(&pursuit(&[
+        "eval",
+        "--run",
+        p(&run),
+        "--games",
+        "20",
+        "--seed",
+        "7",
+        "--evader",
+        "greedy",
+        "--out",
+        p(&ev2),
+    ]));
+    let greedy = pursuit_env::records::read_folder(&ev2).unwrap();
+    assert_eq!(greedy.run.evader, "greedy");
+    assert_printed_success(&text, &greedy);
     // Learned players in simulate and exploit (deterministic, so the best response applies).
     let learned = format!("learned:{}", run.display());
     let sim = dir.path().join("sim");
@@ -70,12 +86,57 @@ fn train_writes_a_run_that_eval_and_the_other_commands_can_play() {
         "--evader",
         "best-response",
         "--games",
-        "10",
+        "20",
+        "--seed",
+        "7",
         "--out",
         p(&sim),
     ]));
+    // The same seed gives the same starts; from each, the best-response evader lasts at least
+    // as long against the learned pursuers as the greedy evader did, and at least V+.
+    let br = pursuit_env::records::read_folder(&sim).unwrap();
+    let game = br.game.clone().validate().unwrap();
+    let solution = pursuit_solver::solve(&game).unwrap();
+    let lasts = |g: &pursuit_env::GameRecord| if g.outcome.captured { g.outcome.steps } else { u32::MAX };
+    for (b, g) in br.games.iter().zip(&greedy.games) {
+        assert_eq!(b.positions_at(0), g.positions_at(0), "game {}: the same start", b.seed);
+        assert!(
+            lasts(b) >= lasts(g),
+            "game {}: best response {:?}, greedy {:?}",
+            b.seed,
+            b.outcome,
+            g.outcome
+        );
+        let (v_upper, _) = solution.value(b.positions_at(0));
+        assert!(lasts(b) >= u32::from(v_upper), "game {}: caught before V+ = {v_upper}", b.seed);
+    }
+    // exploit on eval's starts: from each, the best response outlasts the learned evader.
     let ex = dir.path().join("ex");
-    ok(&pursuit(&["exploit", "--pursuers", &learned, "--starts", p(&ev), "--out", p(&ex)]));
+    let text = ok(&pursuit(&["exploit", "--pursuers", &learned, "--starts", p(&ev), "--out", p(&ex)]));
+    let file: pursuit_solver::exploit::ExploitFile =
+        serde_json::from_slice(&fs::read(ex.join("exploit.json")).unwrap()).unwrap();
+    let report = file.pursuers.expect("the pursuers' section");
+    assert_eq!(report.starts.len(), 50);
+    for (r, g) in report.starts.iter().zip(&set.games) {
+        let caught = r.capture_steps.unwrap_or(u32::MAX);
+        assert!(
+            caught >= lasts(g),
+            "start {}: best response {caught}, learned evader {:?}",
+            r.game,
+            g.outcome
+        );
+        let v = u32::from(r.v_upper.expect("V+ from every start"));
+        assert!(caught >= v, "start {}: captured at {caught} before V+ = {v}", r.game);
+    }
+    assert!((printed_success(&text) - 100.0 * report.success_rate).abs() < 0.051, "{text}");
+}
+
+/// The success rate a command printed is the share of captures in the folder it wrote.
+fn assert_printed_success(text: &str, set: &pursuit_env::records::RecordSet) {
+    let captured = set.games.iter().filter(|g| g.outcome.captured).count();
+    let share = 100.0 * captured as f64 / set.games.len() as f64;
+    let printed = printed_success(text);
+    assert!((printed - share).abs() < 0.051, "{printed}% printed, {share}% in the folder: {text}");
 }
 
 #[test]
@@ -163,8 +224,18 @@ fn a_corrupted_or_mismatched_run_is_refused() {
 #[test]
 fn bench_update_reports_the_update_time_and_inference() {
     let text = ok(&pursuit(&["bench", "update", "--repeats", "1", "--episodes", "0"]));
-    assert!(
-        text.contains("MADDPG update, 3 agents, batch 1024") && text.contains("us per game step"),
-        "{text}"
-    );
+    assert!(text.contains("MADDPG update, 3 agents, batch 1024"), "{text}");
+    // An update of 1.39 GFLOP cannot take less than a millisecond here, nor a forward pass of
+    // three small actors less than 100 ns; the figures are measured, not printed constants.
+    assert!(common::figure(&text, "ms (median of 1)") > 1.0, "{text}");
+    assert!(common::figure(&text, "us per game step") > 0.1, "{text}");
+}
+
+/// The percentage printed after "success ".
+fn printed_success(text: &str) -> f64 {
+    text.split("success ")
+        .nth(1)
+        .and_then(|t| t.split('%').next())
+        .and_then(|t| t.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no success rate in '{text}'"))
 }

@@ -1,13 +1,14 @@
-//! Training lifts the pursuers' success against a random evader clearly above untrained actors,
-//! and training against the league with the exact solver as teacher gives pursuers that hold
+//! Training lifts the pursuers' success against the greedy evader clearly above teams that know
+//! nothing (standing still, moving at random, untrained actors), and training against the league with the exact solver as teacher gives pursuers that hold
 //! against their exact best-response evader, where plain self-play's do not.
 
-use pursuit_env::players::RandomPlayer;
-use pursuit_env::{GameConfig, Side, simulate};
+use pursuit_env::players::{GreedyEvader, GreedyPursuers, Policy, RandomPlayer};
+use pursuit_env::{Game, GameConfig, Move, Side, State, simulate};
 use pursuit_marl::config::{LeagueConfig, TrainConfig};
 use pursuit_marl::exploitability::{Evaluator, Measurement};
 use pursuit_marl::player::LearnedPlayer;
 use pursuit_marl::trainer::Trainer;
+use rand::RngCore;
 use std::sync::Arc;
 
 fn small() -> (pursuit_env::Game, TrainConfig) {
@@ -25,30 +26,67 @@ fn small() -> (pursuit_env::Game, TrainConfig) {
     (game, config)
 }
 
-fn success_vs_random(trainer: &Trainer, games: usize) -> f64 {
-    let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
-    let pursuers = LearnedPlayer::new("learned".into(), Side::Pursuers, actors);
-    let records = simulate(&trainer.game, &pursuers, &RandomPlayer::new(Side::Evader), games, 99, &|| {});
+/// Pursuers that never move: the floor every trained team must clear.
+#[derive(Clone)]
+struct StandStill;
+
+impl Policy for StandStill {
+    fn name(&self) -> String {
+        "stand-still".into()
+    }
+    fn side(&self) -> Side {
+        Side::Pursuers
+    }
+    fn act(&mut self, _: &Game, _: &State, _: &mut dyn RngCore, moves: &mut [Move]) {
+        moves.fill(Move::Stay);
+    }
+    fn fresh(&self) -> Box<dyn Policy> {
+        Box::new(self.clone())
+    }
+}
+
+/// The share of `games` test games (seed 99) that `pursuers` win against the greedy evader.
+fn success_vs_greedy(game: &Game, pursuers: &dyn Policy, games: usize) -> f64 {
+    let records = simulate(game, pursuers, &GreedyEvader, games, 99, &|| {});
     records.iter().filter(|r| r.outcome.captured).count() as f64 / games as f64
 }
 
+fn learned(trainer: &Trainer) -> LearnedPlayer {
+    let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
+    LearnedPlayer::new("learned".into(), Side::Pursuers, actors)
+}
+
 #[test]
-fn a_short_training_beats_untrained_actors() {
+fn a_short_training_beats_the_trivial_teams_against_the_greedy_evader() {
+    // The bar comes from teams that know nothing, measured here on the same test games: against
+    // a random evader standing still already wins most games of this small grid, so the test
+    // plays the greedy evader, which trivial teams lose to.
+    let (game, _) = small();
+    let still = success_vs_greedy(&game, &StandStill, 300);
+    let random = success_vs_greedy(&game, &RandomPlayer::new(Side::Pursuers), 300);
+    let greedy = success_vs_greedy(&game, &GreedyPursuers, 300);
+    eprintln!("against the greedy evader: stand still {still:.3}, random {random:.3}, greedy {greedy:.3}");
     for seed in [1u64, 2, 3] {
         let (game, config) = small();
-        let mut trainer = Trainer::new(game, config, seed).unwrap();
-        let before = success_vs_random(&trainer, 300);
+        let mut trainer = Trainer::new(game.clone(), config, seed).unwrap();
+        let before = success_vs_greedy(&game, &learned(&trainer), 300);
         let t0 = std::time::Instant::now();
         while trainer.episodes < 2_500 {
             trainer.step();
         }
-        let after = success_vs_random(&trainer, 300);
+        let after = success_vs_greedy(&game, &learned(&trainer), 300);
         eprintln!(
             "seed {seed}: {before:.3} -> {after:.3} in {:.1} s, {} updates",
             t0.elapsed().as_secs_f64(),
             trainer.updates
         );
-        assert!(after > before + 0.15, "seed {seed}: success {before} before, {after} after training");
+        // Measured: stand still 0.00, random 0.16, untrained actors 0.03-0.17, the greedy
+        // pursuers 1.00; trained 1.00 on each seed.
+        let floor = still.max(random).max(before);
+        assert!(
+            after > floor + 0.5 && after >= 0.9 * greedy,
+            "seed {seed}: {after} after training; trivial teams reach {floor}, the greedy pursuers {greedy}"
+        );
     }
 }
 

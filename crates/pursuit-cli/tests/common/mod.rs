@@ -49,3 +49,15 @@ pub const SMALL_TRAINING: [&str; 10] = [
     "--set",
     "train.checkpoint_every=100",
 ];
+
+/// The number printed just before `unit` in `text` (as in "23.30 ms" or "56.0 M agent-steps/s"),
+/// asserted finite and positive: a smoke test of a benchmark checks the figure, not the words.
+pub fn figure(text: &str, unit: &str) -> f64 {
+    let before = text.split(unit).next().filter(|b| b.len() < text.len());
+    let value = before
+        .and_then(|b| b.trim_end().rsplit(|c: char| c.is_whitespace() || c == '(').next())
+        .and_then(|n| n.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no number before '{unit}' in '{text}'"));
+    assert!(value.is_finite() && value > 0.0, "'{value} {unit}' is not a positive figure: {text}");
+    value
+}
