@@ -34,48 +34,136 @@ fn args<'a>(configs: &'a Path, out: &'a Path, episodes: &'a str) -> Vec<&'a str>
     args
 }
 
-#[test]
-fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
-    let dir = tempfile::tempdir().unwrap();
-    let configs = suite(dir.path());
-    let out = dir.path().join("out");
-    let run = out.join("e1-tiny/run");
-    // Start, and kill the process once the first training is past its first periodic
-    // checkpoint (every 100 episodes), so that rows past it must be cut on resuming.
+/// Every file under `dir` (hidden ones too) and its bytes, lock files aside (they name the
+/// last process that held them).
+fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut todo = vec![dir.to_owned()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else if !path.to_string_lossy().ends_with("pursuit-lock") {
+                files.insert(path.strip_prefix(dir).unwrap().to_owned(), std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// The complete lines (those ending in a newline) of `file`, empty if it is missing.
+fn complete_lines(file: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(file).unwrap_or_default();
+    let end = text.rfind('\n').map_or(0, |i| i + 1);
+    text[..end].lines().map(str::to_owned).collect()
+}
+
+/// Starts `pursuit ARGS` and kills it once `metrics` has `rows` lines; returns its complete
+/// lines at that moment.
+fn kill_at(args: &[&str], metrics: &Path, rows: usize) -> Vec<String> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args(&configs, &out, "4000"))
+        .args(args)
         .current_dir(root())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    let rows = || std::fs::read_to_string(run.join("metrics.csv")).map_or(0, |t| t.lines().count());
-    while rows() < 160 {
-        assert!(t0.elapsed() < Duration::from_secs(60), "not 160 episodes after a minute");
+    let count = || std::fs::read_to_string(metrics).map_or(0, |t| t.lines().count());
+    while count() < rows {
+        assert!(t0.elapsed() < Duration::from_secs(120), "not {rows} episodes after two minutes");
+        assert!(child.try_wait().unwrap().is_none(), "the suite ended before {rows} episodes");
         std::thread::sleep(Duration::from_millis(2));
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(!run.join("summary.json").exists(), "killed before the training finished");
-    assert!(!out.join("report.html").exists());
+    complete_lines(metrics)
+}
 
-    // Started again with other settings: refused, nothing touched.
-    refused(&pursuit(&args(&configs, &out, "10")), &["was started with other settings"]);
-    // Started again as before: resumes and finishes.
-    let text = ok(&pursuit(&args(&configs, &out, "4000")));
-    assert!(text.contains("reproduced 2 experiments"), "{text}");
-    let metrics = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+/// The episode numbers of a `metrics.csv`, checked to be 1..N once each.
+fn episodes_once_each(metrics: &Path) -> u64 {
+    let lines = complete_lines(metrics);
     let numbers: Vec<u64> =
-        metrics.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
-    assert!(
-        numbers.len() >= 4000 && numbers.iter().zip(1..).all(|(&n, k)| n == k),
-        "episodes 1..N once each"
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
-    let resumed = summary["resumed_at"].as_u64().unwrap();
-    assert!(resumed >= 100 && resumed.is_multiple_of(100), "resumed from a periodic checkpoint: {summary}");
+        lines.iter().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    assert!(numbers.iter().zip(1..).all(|(&n, k)| n == k), "{}: episodes 1..N once each", metrics.display());
+    numbers.len() as u64
+}
+
+/// The `resumed_at` episode of a training run's `summary.json`.
+fn resumed_at(run: &Path) -> u64 {
+    let text = std::fs::read_to_string(run.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    summary["resumed_at"].as_u64().unwrap_or_else(|| panic!("no resumed_at in {text}"))
+}
+
+#[test]
+fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let configs = suite(dir.path());
+    let out = dir.path().join("out");
+    let (e1, e2) = (out.join("e1-tiny/run"), out.join("e2-tiny/run"));
+    // Start, and kill the process once the first training is past its first periodic
+    // checkpoint (every 100 episodes), so that rows past it must be cut on resuming.
+    let killed_e1 = kill_at(&args(&configs, &out, "4000"), &e1.join("metrics.csv"), 160);
+    assert!(!e1.join("summary.json").exists(), "killed before the training finished");
+    assert!(!out.join("report.md").exists());
+
+    // Started again with other settings: refused, and not a byte changed.
+    let before = snapshot(&out);
+    refused(&pursuit(&args(&configs, &out, "10")), &["was started with other settings"]);
+    assert!(snapshot(&out) == before, "a refused start changed the suite folder");
+
+    // Started again as before, and killed at a random point of the second training (printed,
+    // and fixed by PURSUIT_TEST_KILL_AT to replay a failure).
+    let at: usize =
+        std::env::var("PURSUIT_TEST_KILL_AT").ok().and_then(|v| v.parse().ok()).unwrap_or_else(|| {
+            let nanos =
+                std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().subsec_nanos();
+            110 + nanos as usize % 3800
+        });
+    eprintln!("killing the second training at {at} rows (PURSUIT_TEST_KILL_AT={at} replays it)");
+    let killed_e2 = kill_at(&args(&configs, &out, "4000"), &e2.join("metrics.csv"), at);
+    assert!(e1.join("summary.json").is_file() && !e2.join("summary.json").exists());
+
+    // Started a third time: resumes and finishes.
+    ok(&pursuit(&args(&configs, &out, "4000")));
+    for (run, killed) in [(&e1, &killed_e1), (&e2, &killed_e2)] {
+        assert!(episodes_once_each(&run.join("metrics.csv")) >= 4000);
+        // A checkpoint is written at the first round whose episodes reach a multiple of 100,
+        // and a round ends at most one game in each of the n_envs environments.
+        let config: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run.join("config.json")).unwrap()).unwrap();
+        let n_envs = config["train"]["n_envs"].as_u64().unwrap();
+        let resumed = resumed_at(run);
+        assert!(resumed >= 100 && resumed % 100 < n_envs, "resumed from a periodic checkpoint: {resumed}");
+        // A resume is bit-identical: the rows the killed process wrote, past its checkpoint
+        // too (cut on resuming, and played again), are the rows of the finished run.
+        let finished = complete_lines(&run.join("metrics.csv"));
+        assert!(killed.len() > resumed as usize, "killed past the checkpoint it resumed from");
+        assert!(
+            finished[..killed.len()] == killed[..],
+            "{}: the resumed run differs from the killed one",
+            run.display()
+        );
+    }
+    // Every step ran once: the timings hold one entry per step of each experiment.
+    let timings: std::collections::BTreeMap<String, f64> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
+    for e in ["e1-tiny", "e2-tiny"] {
+        for step in ["train", "test games", "vs greedy evader", "analysis", "exact solver", "exploitability"] {
+            let t = timings
+                .get(&format!("{e}/{step}"))
+                .unwrap_or_else(|| panic!("no timing of {e}/{step}: {timings:?}"));
+            assert!(t.is_finite() && *t >= 0.0);
+        }
+    }
+    for e in ["e1-tiny/test", "e2-tiny/test-greedy"] {
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(e).join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["games"], 60, "{e}: the suite's --games");
+    }
 
     // Every step's output and both reports.
     for e in ["e1-tiny", "e2-tiny"] {
@@ -122,9 +210,15 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
     assert!(!html.contains("src=\"http") && !html.contains("src=\"file"), "self-contained");
     assert!(html.contains("id=\"replay-data\""));
 
-    // A third start has nothing left to do and writes the same report.
+    // A fourth start has nothing left to do: no step runs (the timings are unchanged) and the
+    // report it writes again is the same, byte for byte, as is every other file.
+    let before = snapshot(&out);
     ok(&pursuit(&args(&configs, &out, "4000")));
-    assert!(std::fs::read_to_string(out.join("report.md")).unwrap() == md, "the report is reproducible");
+    let after = snapshot(&out);
+    for (file, bytes) in &before {
+        assert!(after.get(file) == Some(bytes), "{} changed on a start with nothing to do", file.display());
+    }
+    assert_eq!(before.len(), after.len(), "files appeared on a start with nothing to do");
 }
 
 /// Chromium's name on Debian, or another common one, if installed.
