@@ -151,7 +151,8 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
     let timings: std::collections::BTreeMap<String, f64> =
         serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
     for e in ["e1-tiny", "e2-tiny"] {
-        for step in ["train", "test games", "vs greedy evader", "analysis", "exact solver", "exploitability"] {
+        for step in ["train", "test games", "vs greedy evader", "analysis", "exact solver", "exploitability"]
+        {
             let t = timings
                 .get(&format!("{e}/{step}"))
                 .unwrap_or_else(|| panic!("no timing of {e}/{step}: {timings:?}"));

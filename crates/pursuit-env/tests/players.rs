@@ -55,8 +55,39 @@ fn the_greedy_evader_maximises_the_distance_to_the_nearest_pursuer() {
 fn greedy_players_are_deterministic() {
     use pursuit_env::Policy;
     assert!(GreedyPursuers.is_deterministic() && GreedyEvader.is_deterministic());
-    let game = GameConfig::default().validate().unwrap();
+    // From a fixed start, the games of different seeds are one game: the random stream is
+    // never read.
+    let game = GameConfig {
+        start: Some(pursuit_env::StartConfig { pursuers: vec![[0, 0], [9, 1]], evader: [5, 7] }),
+        ..GameConfig::default()
+    }
+    .validate()
+    .unwrap();
     let a = pursuit_env::play(&game, &mut GreedyPursuers, &mut GreedyEvader, 11);
-    let b = pursuit_env::play(&game, &mut GreedyPursuers, &mut GreedyEvader, 11);
-    assert_eq!(a, b);
+    let b = pursuit_env::play(&game, &mut GreedyPursuers, &mut GreedyEvader, 12);
+    assert_eq!(
+        (a.positions, a.moves, a.outcome),
+        (b.positions, b.moves, b.outcome),
+        "another seed changed the game"
+    );
+    // And every move of random games is the function of the state alone: a fresh player asked
+    // at any recorded state, out of its game's order, chooses the recorded move.
+    let game = GameConfig::default().validate().unwrap();
+    let records = pursuit_env::simulate(&game, &GreedyPursuers, &GreedyEvader, 50, 3, &|| {});
+    let n = game.n_agents();
+    for r in &records {
+        for t in (0..r.outcome.steps as usize).rev() {
+            let positions = r.positions_at(t).to_vec();
+            let s = State { positions, t: t as u32, status: Status::Running };
+            assert_eq!(GreedyEvader::choose(&game, &s), r.moves_at(t)[n - 1], "game {} step {t}", r.seed);
+            let mut moves = vec![Move::Stay; n - 1];
+            GreedyPursuers.fresh().act(
+                &game,
+                &s,
+                &mut pursuit_env::seed::stream_rng(t as u64, pursuit_env::seed::Stream::Start),
+                &mut moves,
+            );
+            assert_eq!(moves[..], r.moves_at(t)[..n - 1], "game {} step {t}", r.seed);
+        }
+    }
 }

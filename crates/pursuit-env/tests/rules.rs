@@ -42,13 +42,39 @@ fn arb_game() -> impl Strategy<Value = Game> {
         })
 }
 
+/// Whether `p` is free by the rules of SPEC section 1, read from the configuration alone (the
+/// boundary mode and the obstacle rectangles), not from the game's padded table of free cells.
+fn free_by_the_rules(game: &Game, p: Pos) -> bool {
+    let c = game.config();
+    let (w, h) = (c.width as i32, c.height as i32);
+    let inside = match c.boundary {
+        Boundary::Bounded => (0..w).contains(&p.x) && (0..h).contains(&p.y),
+        Boundary::Semi => p.x >= 0 && p.y >= 0,
+        Boundary::Free => true,
+    };
+    let in_obstacle =
+        |r: &Rect| (r.x..r.x + r.width as i32).contains(&p.x) && (r.y..r.y + r.height as i32).contains(&p.y);
+    inside && !c.obstacles.iter().any(in_obstacle)
+}
+
+/// The capture location of SPEC section 1 from `free_by_the_rules`: a corner is blocked in
+/// both axes, a boundary cell in one.
+fn location_by_the_rules(game: &Game, e: Pos) -> CaptureLocation {
+    let blocked = |dx: i32, dy: i32| !free_by_the_rules(game, Pos::new(e.x + dx, e.y + dy));
+    match (blocked(0, 1) || blocked(0, -1), blocked(1, 0) || blocked(-1, 0)) {
+        (true, true) => CaptureLocation::Corner,
+        (false, false) => CaptureLocation::Interior,
+        _ => CaptureLocation::Boundary,
+    }
+}
+
 /// The single-cell rule, written independently of `Game::moved`: walk cell by cell.
 fn reference_move(game: &Game, p: Pos, m: Move, speed: u32) -> Pos {
     let (dx, dy) = m.delta();
     let mut at = p;
     for k in 1..=speed as i32 {
         let next = Pos::new(p.x + dx * k, p.y + dy * k);
-        if !game.is_free(next) {
+        if !free_by_the_rules(game, next) {
             break;
         }
         at = next;
@@ -78,10 +104,10 @@ proptest! {
     fn agents_stand_only_on_free_cells(game in arb_game(), seed in any::<u64>()) {
         let end = play_random(&game, seed, |_, after, _| {
             for &p in &after.positions {
-                assert!(game.is_free(p), "agent on blocked cell {p}");
+                assert!(free_by_the_rules(&game, p), "agent on blocked cell {p}");
             }
         });
-        prop_assert!(end.positions.iter().all(|&p| game.is_free(p)));
+        prop_assert!(end.positions.iter().all(|&p| free_by_the_rules(&game, p)));
     }
 
     #[test]
@@ -94,7 +120,7 @@ proptest! {
                 let travelled = p.l1(q) as u32;
                 assert!(travelled <= u);
                 if m != Move::Stay && travelled < u {
-                    assert!(!game.is_free(q.offset(m)), "stopped early at {q} before a free cell");
+                    assert!(!free_by_the_rules(&game, q.offset(m)), "stopped early at {q} before a free cell");
                 }
             }
         });
@@ -113,6 +139,7 @@ proptest! {
                     let best = *near.iter().min().unwrap();
                     assert_eq!(near[capturer], best, "capturer is the nearest pursuer");
                     assert_eq!(near.iter().position(|&d| d == best), Some(capturer), "lowest index on ties");
+                    assert_eq!(game.capture_location(e), location_by_the_rules(&game, e), "captured on {}", e);
                 }
                 _ => assert!(!caught, "a pursuer within {r} but no capture"),
             }
@@ -155,7 +182,7 @@ proptest! {
                     for (j, &p) in after.pursuers().iter().enumerate() {
                         let expected = match mode {
                             RewardMode::Shared => d_l,
-                            RewardMode::Individual if game.within_capture(p, e) => d_l,
+                            RewardMode::Individual if p.l1(e) <= game.config().capture_radius as i32 => d_l,
                             RewardMode::Individual => -d_l,
                         };
                         assert_eq!(rewards[j], expected, "pursuer {j}");
@@ -171,8 +198,10 @@ proptest! {
         let e = state.evader();
         prop_assert!(game.evader_starts().contains(&e));
         for (i, &p) in state.pursuers().iter().enumerate() {
-            prop_assert!(game.in_grid(p) && game.is_free(p));
-            prop_assert!(!game.within_capture(p, e));
+            let c = game.config();
+            prop_assert!((0..c.width as i32).contains(&p.x) && (0..c.height as i32).contains(&p.y), "{} outside the grid", p);
+            prop_assert!(free_by_the_rules(&game, p));
+            prop_assert!(p.l1(e) > game.config().capture_radius as i32, "a pursuer starts within capture");
             prop_assert!(!state.positions[..i].contains(&p));
         }
         prop_assert_eq!(state.t, 0);
@@ -309,12 +338,21 @@ fn capture_beats_the_last_round() {
 }
 
 #[test]
-fn the_same_seed_gives_the_same_game_in_lockstep() {
-    let game =
-        GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
-    let a = play_random(&game, 42, |_, _, _| {});
-    let b = play_random(&game, 42, |_, _, _| {});
-    assert_eq!(a, b);
+fn the_same_seed_gives_the_same_game_whatever_ran_before() {
+    let config = GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() };
+    let game = config.clone().validate().unwrap();
+    let forward: Vec<State> = (0..20).map(|s| play_random(&game, s, |_, _, _| {})).collect();
+    // A second game built on another thread plays other games first, then the seeds in reverse:
+    // no state is shared between games or carried from one to the next.
+    let mut backward = std::thread::spawn(move || {
+        let game = config.validate().unwrap();
+        play_random(&game, 999, |_, _, _| {});
+        (0..20).rev().map(|s| play_random(&game, s, |_, _, _| {})).collect::<Vec<State>>()
+    })
+    .join()
+    .unwrap();
+    backward.reverse();
+    assert!(forward == backward, "a seed gave another game after other games or in another Game");
     let starts: std::collections::HashSet<Vec<Pos>> =
         (0..50).map(|s| game.reset(&mut stream_rng(s, Stream::Start)).positions).collect();
     assert!(starts.len() > 40, "different seeds give different starts");
@@ -345,7 +383,11 @@ fn a_crowded_game_starts_at_once() {
         let state = game.reset(&mut stream_rng(seed, Stream::Start));
         let e = state.evader();
         for (i, &p) in state.pursuers().iter().enumerate() {
-            assert!(game.is_free(p) && !game.within_capture(p, e) && !state.positions[..i].contains(&p));
+            assert!(
+                free_by_the_rules(&game, p)
+                    && p.l1(e) > game.config().capture_radius as i32
+                    && !state.positions[..i].contains(&p)
+            );
         }
         *seen.entry(e).or_insert(0) += 1;
     }
