@@ -276,3 +276,108 @@ fn the_evader_shuttling_along_a_wall_and_wandering_in_a_corner() {
     let r = record(&g, &[far, far2, e]);
     assert!(pursuit_analysis::behaviours::evader_behaviours(&g, &r, &Default::default()).is_empty());
 }
+
+/// Three planted strategies, built by hand on the paper's grid, each from five rows and five
+/// variants (the evader pushing into its wall at none or one of its first steps):
+/// - one pursuer runs at an evader on the right wall while the other stands (5 steps);
+/// - both run right, the capturer on the evader's row and the other five rows above (8 steps);
+/// - the capturer runs right while the other runs left, away from the evader (8 steps).
+///
+/// With the other pursuer above the evader in some games and below it in others, the labels
+/// tell those apart: they are two strategies, not one.
+fn planted() -> (Game, Vec<GameRecord>, Vec<usize>) {
+    let g = game();
+    let (mut records, mut truth) = (Vec::new(), Vec::new());
+    let line =
+        |x0: i32, dx: i32, y: i32, steps: i32| (0..=steps).map(|t| (x0 + dx * t, y)).collect::<Vec<_>>();
+    for strategy in 0..3 {
+        for y in 0..5 {
+            for push in [None, Some(0), Some(1), Some(2), Some(3)] {
+                let other_row = y + 5;
+                let (steps, capturer, other) = match strategy {
+                    0 => (5, line(3, 1, y, 5), line(0, 0, other_row, 5)),
+                    1 => (8, line(0, 1, y, 8), line(1, 1, other_row, 8)),
+                    _ => (8, line(0, 1, y, 8), line(9, -1, other_row, 8)),
+                };
+                let evader = line(9, 0, y, steps);
+                let mut r = record(&g, &[&capturer, &other, &evader]);
+                assert!(
+                    r.outcome.captured && r.outcome.capturer == Some(0),
+                    "{strategy} {y}: {:?}",
+                    r.outcome
+                );
+                if let Some(t) = push {
+                    r.moves[t * 3 + 2] = Move::Right; // into the wall: the evader stays
+                }
+                records.push(r);
+                truth.push(strategy);
+            }
+        }
+    }
+    (g, records, truth)
+}
+
+#[test]
+fn the_pipeline_finds_the_planted_strategies() {
+    let (g, records, truth) = planted();
+    // Within a strategy the pursuers' labels are the same in every game (the variants change
+    // only the evader's recorded moves), and they differ between strategies.
+    let pursuers = |r: &GameRecord| label_game(&g, r, &LabelConfig::default()).actions;
+    for (r, &s) in records.iter().zip(&truth) {
+        assert_eq!(pursuers(r), pursuers(&records[25 * s]), "a game of strategy {s}");
+    }
+    let a = analyze(&g, &records, &AnalysisConfig::default());
+    let c = a.clustering.as_ref().expect("90 captured games are clustered");
+    eprintln!("elbow {:?}, knee {:?}, K {}", c.sse, c.knee, c.k);
+    assert_eq!(c.k, 3, "the elbow's K; SSE {:?}", c.sse);
+    let found: Vec<usize> = c.games.iter().map(|&i| truth[i]).collect();
+    let ari = pursuit_analysis::cluster::adjusted_rand(&c.labels, &found);
+    assert!(ari > 0.99, "the clusters are the planted strategies: ARI {ari}");
+}
+
+/// Points drawn around `k` centres in `dims` dimensions, spread `spread`, and their blob.
+fn blobs(k: usize, per: usize, dims: usize, spread: f64, seed: u64) -> (ndarray::Array2<f64>, Vec<usize>) {
+    // SplitMix64: uniform numbers in [-1, 1) without another dependency.
+    let mut state = seed;
+    let mut uniform = move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (z ^ (z >> 31)) as f64 / 2f64.powi(63) - 1.0
+    };
+    let centres: Vec<Vec<f64>> = (0..k).map(|_| (0..dims).map(|_| 10.0 * uniform()).collect()).collect();
+    let mut x = ndarray::Array2::zeros((k * per, dims));
+    let mut truth = Vec::new();
+    for i in 0..k * per {
+        for d in 0..dims {
+            // A sum of uniforms: near-Gaussian noise.
+            let noise: f64 = (0..4).map(|_| uniform()).sum::<f64>() * spread;
+            x[[i, d]] = centres[i % k][d] + noise;
+        }
+        truth.push(i % k);
+    }
+    (x, truth)
+}
+
+#[test]
+fn tsne_keeps_known_blobs_apart() {
+    // Five blobs in 20 dimensions: in the 2-D embedding a point's 5 nearest neighbours are of
+    // its own blob (leave-one-out accuracy above 0.95).
+    let (x, truth) = blobs(5, 60, 20, 1.0, 3);
+    let y = pursuit_analysis::cluster::tsne(&x, 30.0, 1).unwrap();
+    let n = truth.len();
+    let mut right = 0;
+    for i in 0..n {
+        let mut d: Vec<(f64, usize)> = (0..n)
+            .filter(|&j| j != i)
+            .map(|j| ((y[[i, 0]] - y[[j, 0]]).powi(2) + (y[[i, 1]] - y[[j, 1]]).powi(2), j))
+            .collect();
+        d.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let votes = d[..5].iter().filter(|(_, j)| truth[*j] == truth[i]).count();
+        right += usize::from(votes >= 3);
+    }
+    let accuracy = right as f64 / n as f64;
+    eprintln!("t-SNE 5-NN accuracy on five blobs: {accuracy:.3}");
+    assert!(accuracy > 0.95, "{accuracy}");
+}

@@ -354,3 +354,19 @@ fn analyze_writes_the_report_with_every_section_and_figure() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("analysis.kk"));
 }
+
+#[test]
+fn bench_analyze_refuses_to_time_a_clustering_that_did_not_run() {
+    // Five games are too few to cluster: the time would be of less than it claims.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let run = pursuit(&["bench", "analyze", "--games", "5", "--out", path(&out)]);
+    assert_refused(&run, &["the clustering did not run", "at least", "--games"], &out);
+    // Enough games: the figure is there and positive.
+    let run = pursuit(&["bench", "analyze", "--games", "60"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    let analysis = common::figure(&text, "s, with the report");
+    let total = common::figure(&text, "s\n");
+    assert!(analysis <= total, "{text}");
+}

@@ -126,6 +126,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let t0 = Instant::now();
             let analysis = pursuit_analysis::analysis::analyze(&game, &records, &scenario.analysis);
             let t_analysis = t0.elapsed().as_secs_f64();
+            // The figure claims to time the whole analysis: a clustering that was skipped (too
+            // few captured games) or an embedding that failed would make it a time of less.
+            let Some(clustering) = &analysis.clustering else {
+                anyhow::bail!(
+                    "bench analyze: the clustering did not run ({}); nothing to time, use more --games",
+                    analysis.clustering_skipped.as_deref().unwrap_or("no reason given")
+                );
+            };
+            anyhow::ensure!(
+                clustering.tsne.iter().any(|v| v.is_finite()),
+                "bench analyze: the t-SNE embedding did not run; nothing to time"
+            );
             let write = |dir: &std::path::Path| -> anyhow::Result<()> {
                 pursuit_analysis::report::write_report(
                     dir,
