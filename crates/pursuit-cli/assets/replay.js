@@ -1,9 +1,11 @@
 // The report's interactive replay: plain JavaScript, no libraries. The games are the JSON in
 // <script id="replay-data">: [{title, width, height, obstacles: [[x, y, w, h]], agents: [id],
 // positions: [[[x, y] per agent] per step], labels: [[label per pursuer..., cooperative] per
-// step], outcome}]. Opened as report.html#selftest the page steps the replay itself and writes
-// the result into the body attribute data-selftest, and every script error into data-errors (the
-// browser test reads both).
+// step], outcome}]. Opened as report.html#selftest the page drives every control itself (the
+// game list, first, back, forward, last, the slider, the arrow keys, play and pause), checks
+// after each the step shown and that every agent's disc is drawn where the data puts it, and
+// writes the result into the body attribute data-selftest, and every script error into
+// data-errors (the browser test reads both).
 (function () {
   "use strict";
   var errors = [];
@@ -28,6 +30,8 @@
   var g = 0;
   var t = 0;
   var timer = null;
+  // Where the last frame put the grid: its lowest column, highest row and cell size in pixels.
+  var layout = null;
 
   games.forEach(function (game, i) {
     var o = document.createElement("option");
@@ -60,6 +64,7 @@
     // Cell (x, y) with y up: its top-left corner on the canvas.
     var px = function (x) { return 1 + (x - b.x0) * cell; };
     var py = function (y) { return 1 + (b.y1 - y) * cell; };
+    layout = { x0: b.x0, y1: b.y1, cell: cell };
     ctx.fillStyle = "#ffffff";
     ctx.fillRect(0, 0, canvas.width, canvas.height);
     ctx.fillStyle = "#f4f4f4";
@@ -178,26 +183,127 @@
   go(0);
 
   if (window.location.hash === "#selftest") {
-    var result = "ok";
-    var before = canvas.toDataURL();
-    root.querySelector("[data-do=forward]").click();
-    root.querySelector("[data-do=forward]").click();
-    var after = canvas.toDataURL();
-    root.querySelector("[data-do=back]").click();
-    root.querySelector("[data-do=back]").click();
-    var back = canvas.toDataURL();
-    if (before === after) {
-      result = "stepping forward did not change the frame";
-    } else if (before !== back) {
-      result = "stepping back did not restore the first frame";
+    selftest();
+  }
+
+  function selftest() {
+    var problems = [];
+    var discs = 0;
+    var frames = 0;
+    function rgb(hex) {
+      return [1, 3, 5].map(function (i) { return parseInt(hex.substr(i, 2), 16); });
     }
-    if (games.length > 1) {
-      select.value = "1";
-      select.dispatchEvent(new Event("change"));
-      if (info.textContent.indexOf("step 0 of") !== 0) {
-        result = "choosing another game did not restart the replay";
+    // The step the page shows, in its text, its slider and its state, is `step`, and each agent
+    // not hidden under a later one is a disc of its colour on its cell.
+    function expect(what, step) {
+      frames += 1;
+      var head = info.textContent.split("\n")[0];
+      if (head.indexOf("step " + step + " of ") !== 0 || t !== step || Number(slider.value) !== step) {
+        problems.push(games[g].title + ", " + what + ": shows '" + head + "', expected step " + step);
+        return;
+      }
+      var at = games[g].positions[step];
+      var cell = layout.cell;
+      for (var a = 0; a < at.length; a++) {
+        var hidden = false;
+        for (var b = a + 1; b < at.length; b++) {
+          hidden = hidden || (at[b][0] === at[a][0] && at[b][1] === at[a][1]);
+        }
+        if (hidden) {
+          continue;
+        }
+        // A point inside the disc, clear of its label and of the trails through the centre.
+        var x = Math.round(1 + (at[a][0] - layout.x0 + 0.5 + 0.22) * cell);
+        var y = Math.round(1 + (layout.y1 - at[a][1] + 0.5 - 0.24) * cell);
+        var pixel = ctx.getImageData(x, y, 1, 1).data;
+        var want = rgb(a === at.length - 1 ? evaderColour : colours[a % colours.length]);
+        var off = Math.max(Math.abs(pixel[0] - want[0]), Math.abs(pixel[1] - want[1]), Math.abs(pixel[2] - want[2]));
+        if (off > 8) {
+          problems.push(games[g].title + ", " + what + ": agent " + a + " is not drawn on (" + at[a] + ") at step " + step);
+        }
+        discs += 1;
       }
     }
-    document.body.setAttribute("data-selftest", result + " (" + games.length + " games)");
+    function click(name) {
+      root.querySelector("[data-do=" + name + "]").click();
+    }
+    function key(name) {
+      document.dispatchEvent(new KeyboardEvent("keydown", { key: name }));
+    }
+    for (var i = 0; i < games.length; i++) {
+      select.value = String(i);
+      select.dispatchEvent(new Event("change"));
+      var steps = games[i].positions.length - 1;
+      var at = 0;
+      var move = function (s) { at = Math.max(0, Math.min(steps, s)); return at; };
+      expect("choosing the game", 0);
+      var first = canvas.toDataURL();
+      click("back");
+      expect("back at the first step", move(at - 1));
+      click("forward");
+      click("forward");
+      expect("forward twice", move(at + 2));
+      var second = canvas.toDataURL();
+      if (steps >= 2 && second === first) {
+        problems.push(games[i].title + ": stepping forward did not change the frame");
+      }
+      click("back");
+      expect("back", move(at - 1));
+      click("last");
+      expect("last", move(steps));
+      if (info.textContent.indexOf(games[i].outcome) < 0) {
+        problems.push(games[i].title + ": the last step does not show the outcome");
+      }
+      click("forward");
+      expect("forward at the last step", move(at + 1));
+      click("first");
+      expect("first", move(0));
+      if (canvas.toDataURL() !== first) {
+        problems.push(games[i].title + ": first did not restore the first frame");
+      }
+      slider.value = String(Math.min(steps, 2));
+      slider.dispatchEvent(new Event("input"));
+      expect("the slider", move(2));
+      if (canvas.toDataURL() !== second) {
+        problems.push(games[i].title + ": the slider's frame is not the one stepping gives");
+      }
+      key("ArrowRight");
+      expect("the right arrow", move(at + 1));
+      key("ArrowLeft");
+      key("ArrowLeft");
+      expect("the left arrow", move(at - 2));
+    }
+    // Play runs the longest game on from its start (a step every 350 ms), and pause holds it.
+    var longest = 0;
+    games.forEach(function (game, i) {
+      if (game.positions.length > games[longest].positions.length) {
+        longest = i;
+      }
+    });
+    select.value = String(longest);
+    select.dispatchEvent(new Event("change"));
+    if (games[longest].positions.length < 3) {
+      problems.push("no game of two steps or more to play and pause");
+    }
+    click("play");
+    setTimeout(function () {
+      if (t !== 1 || timer === null) {
+        problems.push("play did not step once in 400 ms (step " + t + ")");
+      }
+      expect("playing", t);
+      click("play");
+      var paused = t;
+      setTimeout(function () {
+        if (t !== paused || timer !== null) {
+          problems.push("pause did not hold the replay (step " + paused + ", then " + t + ")");
+        }
+        expect("paused", paused);
+        var result = problems.length === 0 ? "ok" : problems.join(" | ");
+        document.body.setAttribute(
+          "data-selftest",
+          result + " (" + games.length + " games, " + frames + " frames, " + discs + " discs checked)"
+        );
+      }, 1000);
+    }, 400);
   }
 })();

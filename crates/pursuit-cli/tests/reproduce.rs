@@ -1,6 +1,7 @@
 //! `pursuit reproduce` end to end on a tiny suite: killed part way, started again, it finishes
 //! without losing work and writes a report with every section and figure; the report's replay
-//! runs in a headless browser without a script error.
+//! holds the test games it names, and in a headless browser every control gives the frame it
+//! should.
 
 mod common;
 
@@ -232,7 +233,7 @@ fn browser() -> Option<PathBuf> {
 }
 
 #[test]
-fn the_report_replay_steps_in_a_headless_browser_without_script_errors() {
+fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_browser() {
     let Some(chromium) = browser() else {
         // CI installs chromium and sets PURSUIT_REQUIRE_BROWSER, so there the test cannot skip.
         assert!(
@@ -247,8 +248,41 @@ fn the_report_replay_steps_in_a_headless_browser_without_script_errors() {
     let out = dir.path().join("out");
     ok(&pursuit(&args(&configs, &out, "300")));
     let page = out.join("report.html").canonicalize().unwrap();
+    // The replay's games are the test games they name, position for position.
+    let html = std::fs::read_to_string(&page).unwrap();
+    let data = html
+        .split("<script id=\"replay-data\" type=\"application/json\">")
+        .nth(1)
+        .and_then(|d| d.split("</script>").next())
+        .expect("the replay data");
+    let replays: Vec<serde_json::Value> = serde_json::from_str(data).unwrap();
+    assert!(replays.len() >= 4, "representative games of both experiments: {}", replays.len());
+    for r in &replays {
+        let title = r["title"].as_str().unwrap();
+        let (name, rest) = title.split_once(": game ").unwrap_or_else(|| panic!("title '{title}'"));
+        let index: usize = rest.split(' ').next().unwrap().parse().unwrap();
+        let set = pursuit_env::records::read_folder(&out.join(name).join("test")).unwrap();
+        let record = &set.games[index];
+        assert_eq!((r["width"].as_u64(), r["height"].as_u64()), (Some(5), Some(4)), "{title}");
+        let obstacles: Vec<[i64; 4]> = serde_json::from_value(r["obstacles"].clone()).unwrap();
+        let want: Vec<[i64; 4]> = set
+            .game
+            .obstacles
+            .iter()
+            .map(|o| [i64::from(o.x), i64::from(o.y), i64::from(o.width), i64::from(o.height)])
+            .collect();
+        assert_eq!(obstacles, want, "{title}");
+        let positions: Vec<Vec<[i32; 2]>> = serde_json::from_value(r["positions"].clone()).unwrap();
+        assert_eq!(positions.len(), record.steps() + 1, "{title}: every step");
+        for (t, step) in positions.iter().enumerate() {
+            let recorded: Vec<[i32; 2]> = record.positions_at(t).iter().map(|p| [p.x, p.y]).collect();
+            assert_eq!(step, &recorded, "{title}: step {t}");
+        }
+        assert_eq!(r["labels"].as_array().unwrap().len(), record.steps(), "{title}: a label row per move");
+    }
+    // In the browser the page drives every control and checks each frame against that data.
     let dom = Command::new(chromium)
-        .args(["--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=5000", "--dump-dom"])
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=10000", "--dump-dom"])
         .arg(format!("file://{}#selftest", page.display()))
         .arg(format!("--user-data-dir={}", dir.path().join("profile").display()))
         .output()
@@ -260,7 +294,16 @@ fn the_report_replay_steps_in_a_headless_browser_without_script_errors() {
         .and_then(|b| b.split('>').next())
         .unwrap_or_else(|| panic!("no page: {dom}"));
     assert!(!body.contains("data-errors"), "script errors: {body}");
-    assert!(body.contains("data-selftest=\"ok ("), "the replay self-test failed: {body}");
+    let result = body
+        .split("data-selftest=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .unwrap_or_else(|| panic!("the self-test did not finish: {body}"));
+    let want = format!("ok ({} games, ", replays.len());
+    assert!(result.starts_with(&want), "the replay self-test: {result}");
+    let discs: usize =
+        result.split(" frames, ").nth(1).and_then(|d| d.split(' ').next()).unwrap().parse().unwrap();
+    assert!(discs >= 2 * 12 * replays.len(), "every agent of every checked frame: {result}");
 }
 
 /// A robust experiment (`r*.toml`: the league, the solver as teacher, exploitability measured
