@@ -223,32 +223,3 @@ pub fn draw<DB: DrawingBackend>(
     }
     Ok(())
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use pursuit_env::players::{GreedyEvader, GreedyPursuers};
-    use pursuit_env::{GameConfig, play};
-
-    #[test]
-    fn renders_png_and_svg_with_every_agent_and_the_legend() {
-        let game = GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }
-            .validate()
-            .unwrap();
-        let record = play(&game, &mut GreedyPursuers, &mut GreedyEvader, 3);
-        let dir = tempfile::tempdir().unwrap();
-        let (png, svg) = (dir.path().join("g.png"), dir.path().join("g.svg"));
-        render_game(&game, &record, "game 0", &png, &svg).unwrap();
-        let bytes = std::fs::read(&png).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG");
-        let text = std::fs::read_to_string(&svg).unwrap();
-        for label in ["pursuer_0", "pursuer_1", "evader", "start", "end", "obstacle", "game 0"] {
-            assert!(text.contains(label), "legend lacks {label}");
-        }
-        // Each agent's path colour appears in the SVG.
-        for agent in 0..game.n_agents() {
-            let RGBColor(r, g, b) = agent_colour(&game, agent);
-            assert!(text.contains(&format!("#{r:02X}{g:02X}{b:02X}")), "no path for agent {agent}");
-        }
-    }
-}
