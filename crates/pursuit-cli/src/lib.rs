@@ -6,10 +6,8 @@
 #![deny(clippy::print_stdout)]
 
 pub mod commands;
-pub mod players;
 pub mod progress;
 pub mod report;
-pub mod scenario;
 
 use clap::{Parser, Subcommand};
 

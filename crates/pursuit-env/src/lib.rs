@@ -125,7 +125,7 @@ pub use config::{ConfigError, GameConfig, Rect, RewardMode, StartConfig, StartEr
 pub use game::{CaptureLocation, Game, Role, State, Status};
 pub use geometry::{Boundary, Move, Pos};
 pub use play::{play, play_from, simulate, simulate_range};
-pub use players::{PlayerSpec, Policy, Side};
+pub use players::{Policy, Side};
 pub use record::{GameRecord, Outcome};
 pub use records::{RecordError, RecordSet, RunInfo, Summary};
 

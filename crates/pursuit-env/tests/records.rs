@@ -2,11 +2,11 @@
 //! files, and a reader that refuses truncated or inconsistent folders.
 
 use pursuit_env::output::OutputError;
-use pursuit_env::players::{GreedyPursuers, RandomPlayer};
+use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::records::{
     WriteOptions, read_folder, read_games_parquet, read_trajectories_parquet, write_folder,
 };
-use pursuit_env::{GameConfig, PlayerSpec, RecordError, RecordSet, Rect, RunInfo, Side, simulate};
+use pursuit_env::{GameConfig, Policy, RecordError, RecordSet, Rect, RunInfo, Side, simulate};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -23,8 +23,15 @@ fn tiny_config() -> GameConfig {
 
 fn play_set(config: &GameConfig, pursuers: &str, evader: &str, games: usize, seed: u64) -> RecordSet {
     let game = config.clone().validate().unwrap();
-    let p = pursuers.parse::<PlayerSpec>().unwrap().build_scripted(Side::Pursuers).unwrap();
-    let e = evader.parse::<PlayerSpec>().unwrap().build_scripted(Side::Evader).unwrap();
+    let scripted = |name: &str, side: Side| -> Box<dyn Policy> {
+        match (name, side) {
+            ("random", side) => Box::new(RandomPlayer::new(side)),
+            ("greedy", Side::Pursuers) => Box::new(GreedyPursuers),
+            ("greedy", Side::Evader) => Box::new(GreedyEvader),
+            _ => panic!("not a scripted player: {name}"),
+        }
+    };
+    let (p, e) = (scripted(pursuers, Side::Pursuers), scripted(evader, Side::Evader));
     RecordSet {
         run: RunInfo { pursuers: pursuers.into(), evader: evader.into(), seed, games },
         game: config.clone(),

@@ -1,7 +1,7 @@
 //! `pursuit analyze`: label, describe and cluster a folder of games.
 
-use crate::scenario::Uses;
 use anyhow::Context;
+use pursuit::scenario::Uses;
 use pursuit_analysis::analysis::analyze;
 use pursuit_analysis::report::write_report;
 use pursuit_env::records::read_folder;

@@ -1,7 +1,7 @@
 //! `pursuit bench`: measure a hot path and print its rate.
 
 use super::OptionalConfigArgs;
-use crate::scenario::Uses;
+use pursuit::scenario::Uses;
 use pursuit_env::bench::EnvBench;
 use std::time::Instant;
 

@@ -1,10 +1,10 @@
 //! `pursuit eval`: test games of a training run's learned players (argmax), as a folder of
 //! game records.
 
-use crate::players::{self, Players};
 use crate::progress;
-use crate::scenario::Scenario;
 use anyhow::Context;
+use pursuit::players::{self, Players};
+use pursuit::scenario::Scenario;
 use pursuit_env::records::{FolderWriter, WriteOptions};
 use pursuit_env::{RunInfo, simulate_range};
 use std::path::PathBuf;

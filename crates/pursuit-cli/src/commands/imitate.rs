@@ -4,8 +4,8 @@
 
 use super::ConfigArgs;
 use crate::progress;
-use crate::scenario::{Scenario, Uses};
 use anyhow::{Context, bail};
+use pursuit::scenario::{Scenario, Uses};
 use pursuit_marl::imitate::{self, ImitateConfig};
 use serde_json::json;
 use std::path::PathBuf;

@@ -39,8 +39,8 @@ pub struct OptionalConfigArgs {
 impl OptionalConfigArgs {
     /// The scenario: the file (or the defaults) with the overrides applied, the tables `uses`
     /// names checked.
-    pub fn read(&self, uses: crate::scenario::Uses) -> anyhow::Result<crate::scenario::Scenario> {
-        crate::scenario::Scenario::read(self.config.as_deref(), &self.set, uses)
+    pub fn read(&self, uses: pursuit::scenario::Uses) -> anyhow::Result<pursuit::scenario::Scenario> {
+        pursuit::scenario::Scenario::read(self.config.as_deref(), &self.set, uses)
     }
 }
 

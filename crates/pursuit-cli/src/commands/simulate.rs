@@ -1,9 +1,9 @@
 //! `pursuit simulate`: play games between two players, in parallel, and write the folder.
 
 use super::ConfigArgs;
-use crate::players::{self, Players};
 use crate::progress;
-use crate::scenario::{Scenario, Uses};
+use pursuit::players::{self, Players};
+use pursuit::scenario::{Scenario, Uses};
 use pursuit_env::records::{FolderWriter, WriteOptions};
 use pursuit_env::{RunInfo, simulate_range};
 use std::path::PathBuf;

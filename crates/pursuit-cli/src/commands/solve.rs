@@ -1,8 +1,8 @@
 //! `pursuit solve`: the exact values of every state of a bounded game.
 
 use super::ConfigArgs;
-use crate::scenario::{Scenario, Uses};
 use anyhow::Context;
+use pursuit::scenario::{Scenario, Uses};
 use pursuit_solver::output::{self, SolveSummary};
 use std::path::PathBuf;
 

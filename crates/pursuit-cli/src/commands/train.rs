@@ -2,8 +2,8 @@
 //! resumable (`pursuit_marl::run`).
 
 use crate::progress;
-use crate::scenario::{Scenario, Uses};
 use anyhow::{Context, bail};
+use pursuit::scenario::{Scenario, Uses};
 use pursuit_analysis::figure::save;
 use pursuit_analysis::figures::LearningCurves;
 use pursuit_env::files::write_file;

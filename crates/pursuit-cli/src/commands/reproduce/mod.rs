@@ -23,8 +23,8 @@
 mod report;
 
 use crate::progress;
-use crate::scenario::{Scenario, Uses};
 use anyhow::{Context, bail};
+use pursuit::scenario::{Scenario, Uses};
 use pursuit_env::files::write_file;
 use pursuit_env::output::OutputDir;
 use pursuit_env::{Boundary, Game};
@@ -94,7 +94,7 @@ fn s(p: &Path) -> String {
 impl Experiment {
     /// Whether the experiment file says it reproduces the paper's experiment `which` (its game
     /// was checked to have that experiment's defining setting).
-    pub(crate) fn is(&self, which: crate::scenario::PaperExperiment) -> bool {
+    pub(crate) fn is(&self, which: pursuit::scenario::PaperExperiment) -> bool {
         self.scenario.paper.as_ref().is_some_and(|p| p.experiment == which)
     }
 

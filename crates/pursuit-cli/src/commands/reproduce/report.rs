@@ -3,8 +3,8 @@
 
 use super::{Experiment, Step, Suite, TEST_SEED};
 use crate::report::{Block, Doc};
-use crate::scenario::{Paper, PaperExperiment};
 use anyhow::Context;
+use pursuit::scenario::{Paper, PaperExperiment};
 use pursuit_env::files::write_file;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
