@@ -21,10 +21,10 @@
 
 use crate::analysis::{Analysis, AnalysisConfig};
 use crate::behaviours::Behaviour;
-use crate::figure::{RenderError, save};
 use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
 use crate::taxonomy::{Action, COOP};
 use pursuit_env::{Game, GameRecord};
+use pursuit_plot::figure::{RenderError, save};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::fs;

@@ -42,4 +42,3 @@ fn every_scenario_file_loads() {
     }
     assert!(n >= 9);
 }
-

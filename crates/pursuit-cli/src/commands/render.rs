@@ -1,9 +1,9 @@
 //! `pursuit render`: one game of a folder as PNG and SVG, or as ASCII frames.
 
 use anyhow::{Context, bail};
-use pursuit_analysis::render::render_game;
 use pursuit_env::output::Marker;
 use pursuit_env::records::read_folder;
+use pursuit_plot::render::render_game;
 use std::path::PathBuf;
 use std::time::Duration;
 

@@ -4,13 +4,13 @@
 use crate::progress;
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_analysis::figure::save;
-use pursuit_analysis::figures::LearningCurves;
 use pursuit_env::files::write_file;
 use pursuit_env::load::first_difference;
 use pursuit_env::output::OutputDir;
 use pursuit_marl::run::{self, Ended};
 use pursuit_marl::trainer::Trainer;
+use pursuit_plot::curves::LearningCurves;
+use pursuit_plot::figure::save;
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};

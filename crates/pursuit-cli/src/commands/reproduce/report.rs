@@ -723,7 +723,7 @@ fn examples(e: &Experiment, r: &Results, b: &mut Vec<Block>) -> anyhow::Result<(
             let record = &set.games[g];
             let title = format!("{}, test game {g}: {}", e.name, record.outcome.describe(game));
             let png = dir.join(format!("game-{g}.png"));
-            pursuit_analysis::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
+            pursuit_plot::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
             figs.push((png, format!("Test game {g}: {}", record.outcome.describe(game))));
         }
     }
@@ -799,7 +799,7 @@ fn compare(
             let record = &set.games[g];
             let title = format!("game {g}, {tag} reward: {}", record.outcome.describe(game));
             let png = dir.join(format!("game-{g}-{tag}.png"));
-            pursuit_analysis::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
+            pursuit_plot::render::render_game(game, record, &title, &png, &png.with_extension("svg"))?;
             pair.push((png, format!("Start {g}, {tag} reward")));
         }
         b.push(Block::Figures(pair));

@@ -2,28 +2,12 @@
 //! obstacles, each agent's path with a start mark (circle) and an end mark (square), a legend,
 //! and the capture point (a ring on the evader's last cell).
 
+use crate::colours::agent_colour;
 use crate::figure::{Figure, RenderError, save};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use pursuit_env::{Boundary, Game, GameRecord, Pos};
 use std::path::Path;
-
-/// Pursuer colours in agent order (then repeating); the evader is green.
-pub const PURSUER_COLOURS: [RGBColor; 6] = [
-    RGBColor(214, 39, 40),
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-];
-/// The evader's colour.
-pub const EVADER_COLOUR: RGBColor = RGBColor(44, 160, 44);
-
-/// The colour of agent `agent` in `game`.
-pub fn agent_colour(game: &Game, agent: usize) -> RGBColor {
-    if agent == game.evader() { EVADER_COLOUR } else { PURSUER_COLOURS[agent % PURSUER_COLOURS.len()] }
-}
 
 /// Width and height of a rendering in pixels.
 pub const SIZE: (u32, u32) = (900, 720);

@@ -1,0 +1,14 @@
+//! Figures for every crate: one [`figure::Figure`] mechanism that writes PNG and SVG (fonts
+//! embedded), the colours all figures share, one game drawn as the paper draws trajectories,
+//! the learning curves of a training run and the exploitability figure.
+//!
+//! It depends on the game crate only, so training, the solver's commands and the analysis
+//! all draw with it without depending on one another; the analysis figures (Figs. 6-13) live
+//! in `pursuit-analysis`, beside what they show.
+
+pub mod colours;
+pub mod curves;
+pub mod exploit;
+pub mod figure;
+pub mod inspect;
+pub mod render;
