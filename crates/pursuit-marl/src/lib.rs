@@ -20,6 +20,7 @@ pub mod gumbel;
 pub mod imitate;
 pub mod league;
 pub mod linalg;
+pub mod logs;
 pub mod mlp;
 pub mod player;
 pub mod replay;

@@ -6,7 +6,7 @@
 //! | `checkpoint.safetensors` | the complete trainer state ([`crate::state`]), written at episode 0, every `train.checkpoint_every` episodes and at the end; its header also holds the game, the caller's settings (`user`, with their fingerprint) and the lengths and fingerprints of the two CSVs |
 //! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end, with the game they were trained on (and its fingerprint) in the header |
 //! | `metrics.csv` | one row per finished episode: `episode,steps,captured,return_<agent>...` |
-//! | `losses.csv` | every 10th update: `update,agent,critic_loss,actor_loss` |
+//! | `losses.csv` | every [`LOSS_EVERY`]th update: `update,agent,critic_loss,actor_loss` |
 //! | `exploitability.csv` | when `train.exploit_every` is set: both sides' exploitability every so many episodes ([`crate::exploitability`]) |
 //!
 //! In league training `metrics.csv` has a last column, `opponent`: `learner` (both learners
@@ -24,6 +24,7 @@ use crate::ACTIONS;
 use crate::agent::UpdateStats;
 use crate::checkpoint::{self, CheckpointError};
 use crate::config::TrainConfig;
+use crate::logs::{EpisodeRow, LOSS_EVERY, LossRow};
 use crate::mlp::Mlp;
 use crate::trainer::{Episode, Trainer};
 use pursuit_env::{Game, GameConfig};
@@ -145,15 +146,12 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 /// moment after this can be resumed.
 pub fn start(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError> {
     let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
-    let opponent = if trainer.league.is_some() { ",opponent" } else { "" };
-    let header = format!(
-        "episode,steps,captured,{}{opponent}\n",
-        ids.iter().map(|i| format!("return_{i}")).collect::<Vec<_>>().join(",")
-    );
+    let header = EpisodeRow::header(&ids, trainer.league.is_some()) + "\n";
     let exploit = format!("{}\n", crate::exploitability::HEADER);
+    let losses = format!("{}\n", LossRow::HEADER);
     for (name, text) in [
         ("metrics.csv", header.as_str()),
-        ("losses.csv", "update,agent,critic_loss,actor_loss\n"),
+        ("losses.csv", losses.as_str()),
         ("exploitability.csv", exploit.as_str()),
     ] {
         if logs(trainer).iter().any(|(f, _)| *f == name) {
@@ -321,14 +319,14 @@ pub fn train(
         let first = trainer.episodes;
         let (done, stats) = trainer.step();
         for (k, ep) in done.iter().enumerate() {
-            let returns: Vec<String> = ep.returns.iter().map(|r| format!("{r}")).collect();
-            let mut row =
-                format!("{},{},{},{}", first + k as u64 + 1, ep.steps, ep.captured, returns.join(","));
-            if trainer.league.is_some() {
-                row.push(',');
-                row.push_str(&ep.matchup.describe());
-            }
-            writeln!(metrics, "{row}").map_err(io(&dir.join("metrics.csv")))?;
+            let row = EpisodeRow {
+                episode: first + k as u64 + 1,
+                steps: ep.steps,
+                captured: ep.captured,
+                returns: ep.returns.clone(),
+                opponent: trainer.league.is_some().then(|| ep.matchup.describe()),
+            };
+            writeln!(metrics, "{}", row.line()).map_err(io(&dir.join("metrics.csv")))?;
         }
         if let Some(stats) = &stats {
             for (i, s) in stats.iter().enumerate() {
@@ -348,9 +346,14 @@ pub fn train(
                         kept,
                     });
                 }
-                if trainer.updates.is_multiple_of(10) {
-                    writeln!(losses, "{},{},{},{}", trainer.updates, ids[i], s.critic_loss, s.actor_loss)
-                        .map_err(io(&dir.join("losses.csv")))?;
+                if trainer.updates.is_multiple_of(LOSS_EVERY) {
+                    let row = LossRow {
+                        update: trainer.updates,
+                        agent: ids[i].clone(),
+                        critic_loss: s.critic_loss,
+                        actor_loss: s.actor_loss,
+                    };
+                    writeln!(losses, "{}", row.line()).map_err(io(&dir.join("losses.csv")))?;
                 }
             }
         }

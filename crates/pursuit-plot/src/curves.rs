@@ -11,20 +11,47 @@ pub struct LearningCurves<'a> {
     pub title: &'a str,
     /// Agent ids, for the legends.
     pub agents: &'a [String],
-    /// Per episode drawn: its number, captured, steps, returns per agent (in league training
-    /// only the games between the two learners, so the numbers have gaps).
-    pub episodes: &'a [(u64, bool, u32, Vec<f32>)],
-    /// Per logged update: update index and each agent's critic and actor losses.
-    pub losses: &'a [(u64, Vec<[f32; 2]>)],
+    /// The episodes drawn (in league training only the games between the two learners, so
+    /// the numbers have gaps).
+    pub episodes: &'a [EpisodePoint],
+    /// Per logged update, each agent's losses.
+    pub losses: &'a [LossPoint],
     /// Rolling window in episodes.
     pub window: usize,
     /// Exploitability measurements, if any (drawn as a sixth panel).
-    pub exploit: Option<ExploitSeries<'a>>,
+    pub exploit: Option<Measured<'a>>,
 }
 
-/// Series measured now and then in training: their names, then per measurement the episode
-/// and one value per series.
-pub type ExploitSeries<'a> = (&'a [&'a str], &'a [(u64, Vec<f64>)]);
+/// One episode of the curves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodePoint {
+    /// Its number.
+    pub episode: u64,
+    /// Whether the evader was caught.
+    pub captured: bool,
+    /// Rounds played.
+    pub steps: u32,
+    /// Each agent's return.
+    pub returns: Vec<f32>,
+}
+
+/// The losses of every agent at one logged update.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LossPoint {
+    /// The update.
+    pub update: u64,
+    /// Per agent, in agent order: critic loss, actor loss.
+    pub critic_actor: Vec<[f32; 2]>,
+}
+
+/// Series measured now and then in training.
+#[derive(Clone, Copy, Debug)]
+pub struct Measured<'a> {
+    /// The series' names.
+    pub names: &'a [&'a str],
+    /// Per measurement, the episode and one value per series.
+    pub rows: &'a [(u64, Vec<f64>)],
+}
 
 /// The rolling mean of `values` over `window` points, at the x of each point's last value.
 fn rolling(xs: &[f64], values: &[f64], window: usize) -> Vec<(f64, f64)> {
@@ -58,12 +85,12 @@ impl Figure for LearningCurves<'_> {
         let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
         let mut panels = top.split_evenly((1, 3));
         panels.extend(bottom.split_evenly((1, if self.exploit.is_some() { 3 } else { 2 })));
-        let xs: Vec<f64> = self.episodes.iter().map(|e| e.0 as f64).collect();
-        let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.1))).collect();
-        let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.2)).collect();
+        let xs: Vec<f64> = self.episodes.iter().map(|e| e.episode as f64).collect();
+        let success: Vec<f64> = self.episodes.iter().map(|e| f64::from(u8::from(e.captured))).collect();
+        let steps: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.steps)).collect();
         let returns: Vec<Vec<(f64, f64)>> = (0..self.agents.len())
             .map(|a| {
-                let r: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.3[a])).collect();
+                let r: Vec<f64> = self.episodes.iter().map(|e| f64::from(e.returns[a])).collect();
                 rolling(&xs, &r, self.window)
             })
             .collect();
@@ -72,7 +99,7 @@ impl Figure for LearningCurves<'_> {
                 .map(|a| {
                     self.losses
                         .iter()
-                        .filter_map(|(u, l)| l.get(a).map(|l| (*u as f64, f64::from(l[k]))))
+                        .filter_map(|p| p.critic_actor.get(a).map(|l| (p.update as f64, f64::from(l[k]))))
                         .filter(|p| p.1.is_finite())
                         .collect()
                 })
@@ -88,7 +115,7 @@ impl Figure for LearningCurves<'_> {
             ("critic loss", "update", losses(0), agents.clone()),
             ("actor loss", "update", losses(1), agents),
         ];
-        if let Some((names, rows)) = self.exploit {
+        if let Some(Measured { names, rows }) = self.exploit {
             let lines = (0..names.len())
                 .map(|k| {
                     rows.iter()
@@ -107,7 +134,7 @@ impl Figure for LearningCurves<'_> {
         for ((name, x_desc, lines, labels), area) in series.iter().zip(panels.iter()) {
             let per_agent = !labels.is_empty();
             // In league training the episode curves follow the games between the learners.
-            let league = self.episodes.last().is_some_and(|e| e.0 > self.episodes.len() as u64);
+            let league = self.episodes.last().is_some_and(|e| e.episode > self.episodes.len() as u64);
             let pts = lines.iter().flatten();
             let (mut x1, mut y0, mut y1) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for &(x, y) in pts {

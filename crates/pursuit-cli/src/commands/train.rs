@@ -7,9 +7,11 @@ use pursuit::scenario::{Scenario, Uses};
 use pursuit_env::files::write_file;
 use pursuit_env::load::first_difference;
 use pursuit_env::output::OutputDir;
+use pursuit_marl::exploitability::Measurement;
+use pursuit_marl::logs::{EpisodeRow, LossRow, TrainSummary};
 use pursuit_marl::run::{self, Ended};
 use pursuit_marl::trainer::Trainer;
-use pursuit_plot::curves::LearningCurves;
+use pursuit_plot::curves::{EpisodePoint, LearningCurves, LossPoint, Measured};
 use pursuit_plot::figure::save;
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
@@ -223,68 +225,45 @@ fn finish(
 ) -> anyhow::Result<(f64, f64)> {
     let game = &trainer.game;
     let ids: Vec<String> = (0..game.n_agents()).map(|a| game.agent_id(a)).collect();
-    let mut history: Vec<(u64, bool, u32, Vec<f32>)> = Vec::new();
-    let metrics = out.join("metrics.csv");
-    let text = std::fs::read_to_string(&metrics).with_context(|| format!("reading {}", metrics.display()))?;
-    for (k, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let parsed = (|| -> Option<(u64, bool, u32, Vec<f32>)> {
-            let returns =
-                f.get(3..3 + ids.len())?.iter().map(|r| r.parse().ok()).collect::<Option<Vec<f32>>>()?;
-            Some((f.first()?.parse().ok()?, f.get(2)?.parse().ok()?, f.get(1)?.parse().ok()?, returns))
-        })();
-        let row = parsed.with_context(|| format!("{} line {}: malformed row", metrics.display(), k + 1))?;
-        // In league training the curves follow the games between the two learners.
-        if f.get(3 + ids.len()).is_none_or(|o| *o == "learner") {
-            history.push(row);
-        }
-    }
+    // In league training the curves follow the games between the two learners.
+    let history: Vec<EpisodePoint> = EpisodeRow::read(&out.join("metrics.csv"), &ids)?
+        .into_iter()
+        .filter(EpisodeRow::between_learners)
+        .map(|r| EpisodePoint {
+            episode: r.episode,
+            captured: r.captured,
+            steps: r.steps,
+            returns: r.returns,
+        })
+        .collect();
     let exploit_path = out.join("exploitability.csv");
-    let mut exploit: Vec<(u64, Vec<f64>)> = Vec::new();
-    if let Ok(text) = std::fs::read_to_string(&exploit_path) {
-        for (k, line) in text.lines().enumerate().skip(1) {
-            let f: Vec<&str> = line.split(',').collect();
-            let row = (|| -> Option<(u64, Vec<f64>)> {
-                Some((
-                    f.first()?.parse().ok()?,
-                    f.get(1..)?.iter().map(|v| v.parse().ok()).collect::<Option<_>>()?,
-                ))
-            })();
-            exploit.push(
-                row.with_context(|| format!("{} line {}: malformed row", exploit_path.display(), k + 1))?,
-            );
-        }
-    }
-    let mut losses: Vec<(u64, Vec<[f32; 2]>)> = Vec::new();
-    let path = out.join("losses.csv");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    for (k, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let number = |i: usize| f.get(i).and_then(|l| l.parse::<f32>().ok());
-        let (update, loss) = f
-            .first()
-            .and_then(|u| u.parse::<u64>().ok())
-            .zip(number(2).zip(number(3)).map(|(c, a)| [c, a]))
-            .with_context(|| format!("{} line {}: malformed row", path.display(), k + 1))?;
+    let exploit: Vec<(u64, Vec<f64>)> = if exploit_path.is_file() {
+        Measurement::read(&exploit_path)?.iter().map(|m| (m.episode, m.values().to_vec())).collect()
+    } else {
+        Vec::new()
+    };
+    let mut losses: Vec<LossPoint> = Vec::new();
+    for row in LossRow::read(&out.join("losses.csv"))? {
+        let loss = [row.critic_loss, row.actor_loss];
         match losses.last_mut() {
-            Some((u, v)) if *u == update => v.push(loss),
-            _ => losses.push((update, vec![loss])),
+            Some(p) if p.update == row.update => p.critic_actor.push(loss),
+            _ => losses.push(LossPoint { update: row.update, critic_actor: vec![loss] }),
         }
     }
     let last = &history[history.len().saturating_sub(1000)..];
-    let caught: Vec<f64> = last.iter().filter(|e| e.1).map(|e| f64::from(e.2)).collect();
+    let caught: Vec<f64> = last.iter().filter(|e| e.captured).map(|e| f64::from(e.steps)).collect();
     let success = caught.len() as f64 / last.len().max(1) as f64;
     let capture = caught.iter().sum::<f64>() / caught.len().max(1) as f64;
-    let summary = serde_json::json!({
-        "episodes": trainer.episodes,
-        "updates": trainer.updates,
-        "env_steps": trainer.env_steps,
-        "resumed_at": started,
-        "seconds": seconds,
-        "success_last_1000": success,
-        "capture_steps_last_1000": capture,
-        "timing": trainer.timing,
-    });
+    let summary = TrainSummary {
+        episodes: trainer.episodes,
+        updates: trainer.updates,
+        env_steps: trainer.env_steps,
+        resumed_at: started,
+        seconds,
+        success_last_1000: success,
+        capture_steps_last_1000: capture,
+        timing: trainer.timing,
+    };
     let window = (history.len() / 100).clamp(1, 1000);
     let title = format!(
         "{}: MADDPG learning curves, {} episodes, seed {}",
@@ -297,11 +276,11 @@ fn finish(
         "evader: time / V- vs best response",
         "evader: time / V+ vs optimal",
     ];
-    let exploit = (!exploit.is_empty()).then_some((&EXPLOIT[..], &exploit[..]));
+    let exploit = (!exploit.is_empty()).then_some(Measured { names: &EXPLOIT, rows: &exploit });
     let curves =
         LearningCurves { title: &title, agents: &ids, episodes: &history, losses: &losses, window, exploit };
     save(&curves, &out.join("curves.png"), &out.join("curves.svg"))?;
     // summary.json last: its presence marks a finished run.
-    write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    write_file(&TrainSummary::path(out), summary.to_json())?;
     Ok((success, capture))
 }
