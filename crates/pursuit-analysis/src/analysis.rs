@@ -216,7 +216,7 @@ pub struct Clustering {
     /// t-SNE coordinates, `[games, 2]` (`NaN` for games left out of the embedding).
     pub tsne: Array2<f64>,
     /// Gaussian-mixture component of each clustered game.
-    pub gmm_labels: Vec<usize>,
+    pub gmm_labels: Vec<Option<usize>>,
     /// Scores of K-means (inliers).
     pub kmeans_scores: Scores,
     /// Scores of the mixture (inliers, same features).
@@ -228,7 +228,7 @@ pub struct Clustering {
     /// The named strategies, one per cluster.
     pub strategies: Vec<Strategy>,
     /// Per cluster: the inlier nearest its centroid.
-    pub representatives: Vec<usize>,
+    pub representatives: Vec<Option<usize>>,
     /// Per cluster: a few inliers for the panels, nearest first.
     pub panels: Vec<Vec<usize>>,
 }
@@ -453,9 +453,9 @@ fn fit_clusters(
         || cluster::kmeans(&xi, k, other_init, config.restarts, seed ^ 0xa11),
     );
     let (gmm_inliers, other) = (gmm_labels?, other?);
-    let mut gmm_all = vec![usize::MAX; x.nrows()];
+    let mut gmm_all = vec![None; x.nrows()];
     for (j, &i) in inliers.iter().enumerate() {
-        gmm_all[i] = gmm_inliers[j];
+        gmm_all[i] = Some(gmm_inliers[j]);
     }
     let kmeans_scores = cluster::scores(&xi, &fit.labels);
     let gmm_scores = cluster::scores(&xi, &gmm_inliers);
@@ -490,7 +490,7 @@ fn fit_clusters(
             .map(|&i| (cluster::dist2(x.row(i), fit.centroids.row(c)), i))
             .collect();
         members.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        representatives.push(members.first().map_or(usize::MAX, |m| chosen[m.1]));
+        representatives.push(members.first().map(|m| chosen[m.1]));
         panels.push(members.iter().take(config.panels_per_cluster).map(|m| chosen[m.1]).collect());
     }
     Ok(Clustering {

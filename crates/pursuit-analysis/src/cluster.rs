@@ -243,7 +243,7 @@ pub fn gmm(data: &Array2<f64>, k: usize, restarts: usize, seed: u64) -> Result<V
 }
 
 /// Clustering quality scores.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scores {
     /// Mean silhouette, in `[-1, 1]`, higher is better.
     pub silhouette: f64,

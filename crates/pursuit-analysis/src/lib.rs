@@ -11,6 +11,7 @@ pub mod cluster;
 pub mod features;
 pub mod figures;
 pub mod labels;
-pub mod report;
+pub mod outputs;
 pub mod strategies;
+pub mod tables;
 pub mod taxonomy;

@@ -3,7 +3,7 @@
 use pursuit_analysis::analysis::{AnalysisConfig, analyze};
 use pursuit_analysis::behaviours::Behaviour;
 use pursuit_analysis::labels::{LabelConfig, label_game};
-use pursuit_analysis::report::write_report;
+use pursuit_analysis::outputs::write_report;
 use pursuit_analysis::taxonomy::Action::{self, *};
 use pursuit_env::players::{GreedyEvader, GreedyPursuers};
 use pursuit_env::{Game, GameConfig, GameRecord, Move, Outcome, Pos, simulate};
@@ -380,4 +380,46 @@ fn tsne_keeps_known_blobs_apart() {
     let accuracy = right as f64 / n as f64;
     eprintln!("t-SNE 5-NN accuracy on five blobs: {accuracy:.3}");
     assert!(accuracy > 0.95, "{accuracy}");
+}
+
+#[test]
+fn the_tables_read_back_what_the_analysis_wrote() {
+    use pursuit_analysis::outputs::Headline;
+    use pursuit_analysis::tables::{read_clusters, read_lazy, read_strategies};
+    let g = game();
+    let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
+    let config = AnalysisConfig { restarts: 3, ..AnalysisConfig::default() };
+    let a = analyze(&g, &set, &config);
+    let dir = tempfile::tempdir().unwrap();
+    let head = write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();
+    assert_eq!(Headline::read(dir.path()).unwrap(), head);
+    let c = a.clustering.as_ref().unwrap();
+    let strategies = read_strategies(dir.path()).unwrap();
+    assert_eq!(strategies.len(), c.strategies.len());
+    for (read, s) in strategies.iter().zip(&c.strategies) {
+        assert_eq!((read.cluster, &read.name, read.paper_name), (s.cluster, &s.name, s.paper_name));
+        assert_eq!(read.traits.games, s.traits.games);
+        assert!((read.traits.success - s.traits.success).abs() <= 5e-5);
+        assert_eq!(read.traits.behaviours.len(), s.traits.behaviours.len());
+    }
+    let clusters = read_clusters(dir.path()).unwrap();
+    assert_eq!(clusters.iter().map(|r| r.game).collect::<Vec<_>>(), c.games);
+    assert_eq!(clusters.iter().map(|r| r.cluster).collect::<Vec<_>>(), c.labels);
+    assert_eq!(clusters.iter().map(|r| r.gmm).collect::<Vec<_>>(), c.gmm_labels);
+    let lazy = read_lazy(dir.path()).unwrap();
+    assert_eq!(lazy.len(), 2 * set.len());
+    let lazy_games = (0..set.len()).filter(|&g| lazy.iter().any(|r| r.game == g && r.lazy)).count();
+    assert_eq!(lazy_games, a.lazy_games);
+    // A damaged table is an error naming the file and the line.
+    let path = dir.path().join("strategies.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.replacen(",false,", ",perhaps,", 1).replacen(",true,", ",perhaps,", 1))
+        .unwrap();
+    let err = read_strategies(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("strategies.csv line 2"), "{err}");
+    std::fs::write(dir.path().join("lazy.csv"), "game,pursuer,slack,lazy\n").unwrap();
+    let err = read_lazy(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("lazy.csv line 1") && err.contains("header"), "{err}");
+    std::fs::write(dir.path().join("analysis.json"), "{\"games\": 1}").unwrap();
+    assert!(Headline::read(dir.path()).unwrap_err().to_string().contains("analysis.json"));
 }

@@ -16,7 +16,7 @@ fn the_analysis_figures_show_its_numbers() {
     let a = analyze(&g, &set, &config);
     let c = a.clustering.as_ref().expect("clustered");
     let dir = tempfile::tempdir().unwrap();
-    pursuit_analysis::report::write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();
+    pursuit_analysis::outputs::write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();
     let figs = dir.path().join("figures");
     let svg = |name: &str| std::fs::read_to_string(figs.join(format!("{name}.svg"))).unwrap();
     for (name, size) in [("coop_heatmap", (860, 800)), ("elbow", (760, 560)), ("tsne", (820, 720))] {

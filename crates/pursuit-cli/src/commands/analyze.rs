@@ -3,7 +3,7 @@
 use anyhow::Context;
 use pursuit::scenario::Uses;
 use pursuit_analysis::analysis::analyze;
-use pursuit_analysis::report::write_report;
+use pursuit_analysis::outputs::write_report;
 use pursuit_env::records::read_folder;
 use std::path::PathBuf;
 use std::time::Instant;

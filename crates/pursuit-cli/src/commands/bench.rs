@@ -139,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "bench analyze: the t-SNE embedding did not run; nothing to time"
             );
             let write = |dir: &std::path::Path| -> anyhow::Result<()> {
-                pursuit_analysis::report::write_report(
+                pursuit_analysis::outputs::write_report(
                     dir,
                     &game,
                     &records,

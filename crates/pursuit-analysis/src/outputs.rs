@@ -5,7 +5,7 @@
 //! |---|---|
 //! | `labels.csv` | `game,step,agent,action`: one row per pursuer and step before the last |
 //! | `coop.csv` | `game,step,coop`: the cooperative action, empty when there is none |
-//! | `lazy.csv` | `game,agent,slack_steps,lazy` |
+//! | `lazy.csv` | `game,agent,slack_steps,lazy` ([`crate::tables::LazyRow`]) |
 //! | `actions.csv` | each single action's count and share |
 //! | `coop_table.csv` | the 6 x 6 symmetric counts over captured games (Fig. 6) |
 //! | `coop_pairs.csv` | the 21 cooperative actions' counts and shares |
@@ -13,19 +13,18 @@
 //! | `spans.csv` | `game,agent,behaviour,start,end`: every occurrence |
 //! | `features.csv` | the clustered games' feature matrix (for outside tools) |
 //! | `elbow.csv` | `k,sse` with the configured initialisation (Fig. 7) |
-//! | `clusters.csv` | `game,cluster,outlier,tsne_x,tsne_y,gmm` (Fig. 8) |
-//! | `strategies.csv` | Table 4: per strategy its games, success, capture shares, lazy rate, same-side share, behaviours, start layout |
-//! | `analysis.json` | the headline numbers |
+//! | `clusters.csv` | `game,cluster,outlier,tsne_x,tsne_y,gmm` (Fig. 8; [`crate::tables::ClusterRow`]) |
+//! | `strategies.csv` | Table 4: per strategy its games, success, capture shares, lazy rate, same-side share, behaviours, start layout ([`crate::tables::read_strategies`]) |
+//! | `analysis.json` | the headline numbers ([`Headline`]) |
 //! | `figures/` | `coop_heatmap`, `elbow`, `tsne`, `panels`, `strategy-N` (PNG and SVG) |
 //! | `analysis.md` | everything above tied together |
 
 use crate::analysis::{Analysis, AnalysisConfig};
-use crate::behaviours::Behaviour;
 use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
 use crate::taxonomy::{Action, COOP};
 use pursuit_env::{Game, GameRecord};
 use pursuit_plot::figure::{RenderError, save};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::fs;
 use std::io;
@@ -57,7 +56,8 @@ fn pct(x: f64) -> String {
 }
 
 /// The headline numbers (`analysis.json`).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Headline {
     /// Games analysed.
     pub games: usize,
@@ -142,12 +142,10 @@ pub fn write_report(
     let figs = dir.join("figures");
     fs::create_dir_all(&figs)
         .map_err(|source| ReportError::Io { path: figs.display().to_string(), source })?;
-    let n = game.n_pursuers();
 
     // Labels, cooperative actions, lazy flags.
     let mut labels = String::from("game,step,agent,action\n");
     let mut coop = String::from("game,step,coop\n");
-    let mut lazy = String::from("game,agent,slack_steps,lazy\n");
     for (g, l) in a.labels.iter().enumerate() {
         for (t, row) in l.actions.iter().enumerate() {
             for (k, act) in row.iter().enumerate() {
@@ -155,13 +153,10 @@ pub fn write_report(
             }
             let _ = writeln!(coop, "{g},{t},{}", l.coop[t].unwrap_or(""));
         }
-        for k in 0..n {
-            let _ = writeln!(lazy, "{g},{},{},{}", game.agent_id(k), l.slack_steps[k], l.lazy[k]);
-        }
     }
     write(dir, "labels.csv", &labels)?;
     write(dir, "coop.csv", &coop)?;
-    write(dir, "lazy.csv", &lazy)?;
+    write(dir, "lazy.csv", &crate::tables::lazy_csv(game, &a.labels))?;
 
     // Action statistics.
     let total: u64 = a.action_counts.iter().sum::<u64>().max(1);
@@ -248,51 +243,8 @@ pub fn write_report(
             let _ = writeln!(elbow, "{k},{v:.6}");
         }
         write(dir, "elbow.csv", &elbow)?;
-        let mut clusters = String::from("game,cluster,outlier,tsne_x,tsne_y,gmm\n");
-        for (i, &g) in c.games.iter().enumerate() {
-            let gmm = if c.gmm_labels[i] == usize::MAX { String::new() } else { c.gmm_labels[i].to_string() };
-            let coord = |v: f64| if v.is_finite() { format!("{v:.6}") } else { String::new() };
-            let _ = writeln!(
-                clusters,
-                "{g},{},{},{},{},{gmm}",
-                c.labels[i],
-                c.outliers[i],
-                coord(c.tsne[[i, 0]]),
-                coord(c.tsne[[i, 1]])
-            );
-        }
-        write(dir, "clusters.csv", &clusters)?;
-        let mut strat = String::from(
-            "cluster,strategy,paper_name,games,success,corner,boundary,interior,lazy,same_side,mean_steps,typical_start",
-        );
-        for b in Behaviour::ALL {
-            let _ = write!(strat, ",{}", b.name().replace(' ', "_"));
-        }
-        strat.push('\n');
-        for s in &c.strategies {
-            let t = &s.traits;
-            let _ = write!(
-                strat,
-                "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{}",
-                s.cluster + 1,
-                csv_field(&s.name),
-                s.paper_name,
-                t.games,
-                t.success,
-                t.corner,
-                t.boundary,
-                t.interior,
-                t.lazy,
-                t.same_side,
-                t.mean_steps,
-                csv_field(&t.typical_start)
-            );
-            for b in &t.behaviours {
-                let _ = write!(strat, ",{b:.4}");
-            }
-            strat.push('\n');
-        }
-        write(dir, "strategies.csv", &strat)?;
+        write(dir, "clusters.csv", &crate::tables::clusters_csv(c))?;
+        write(dir, "strategies.csv", &crate::tables::strategies_csv(&c.strategies))?;
 
         save(
             &Elbow {
@@ -331,10 +283,8 @@ pub fn write_report(
             })
             .collect();
         save(&ClusterPanels { game, rows }, &figs.join("panels.png"), &figs.join("panels.svg"))?;
-        for (k, &g) in c.representatives.iter().enumerate() {
-            if g == usize::MAX {
-                continue;
-            }
+        for (k, g) in c.representatives.iter().enumerate() {
+            let Some(g) = *g else { continue };
             let title = format!("strategy {}: {} (game {g})", k + 1, c.strategies[k].name);
             save(
                 &AnnotatedGame { game, record: &records[g], labels: &a.labels[g], title: &title },
@@ -489,8 +439,8 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
                 m,
                 "\nNames come from the clusters' measured traits (see `pursuit_analysis::strategies`); \"(ours)\" marks a cluster that fits none of the paper's four. Table: [strategies.csv](strategies.csv).\n\n![panels](figures/panels.png)\n"
             );
-            for (k, &g) in c.representatives.iter().enumerate() {
-                if g != usize::MAX {
+            for (k, g) in c.representatives.iter().enumerate() {
+                if g.is_some() {
                     let _ = writeln!(m, "![strategy {}](figures/strategy-{}.png)\n", k + 1, k + 1);
                 }
             }
@@ -505,8 +455,8 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
         let _ = writeln!(m, "- {n}: [PNG](figures/{n}.png), [SVG](figures/{n}.svg)");
     }
     if let Some(c) = &a.clustering {
-        for (k, &g) in c.representatives.iter().enumerate() {
-            if g != usize::MAX {
+        for (k, g) in c.representatives.iter().enumerate() {
+            if g.is_some() {
                 let _ = writeln!(
                     m,
                     "- strategy {0}: [PNG](figures/strategy-{0}.png), [SVG](figures/strategy-{0}.svg)",
@@ -529,14 +479,4 @@ fn init_name(init: crate::cluster::Init) -> &'static str {
 
 fn json_of(config: &AnalysisConfig) -> String {
     serde_json::to_string_pretty(config).map(|v| v + "\n").unwrap_or_default()
-}
-
-/// A CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a line break
-/// (strategy names such as "interior capture, opposite-side start" do).
-fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\"")).into()
-    } else {
-        s.into()
-    }
 }
