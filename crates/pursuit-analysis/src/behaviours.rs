@@ -87,6 +87,15 @@ impl Behaviour {
         Behaviour::ConfinedWandering,
     ];
 
+    /// The pursuers' behaviours (Table 3), in table order; the others are the evader's.
+    pub const PURSUERS: [Behaviour; 5] = [
+        Behaviour::Serpentine,
+        Behaviour::ParallelApproach,
+        Behaviour::VerticalApproach,
+        Behaviour::LadderLike,
+        Behaviour::Lazy,
+    ];
+
     /// The name used in tables.
     pub const fn name(self) -> &'static str {
         match self {

@@ -29,6 +29,9 @@ pub enum TableError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A JSON file is not the type it should hold.
+    #[error(transparent)]
+    Json(#[from] pursuit_env::files::JsonFileError),
     /// The file is not the table it should be.
     #[error("{path} line {line}: {what}")]
     Malformed {
@@ -241,9 +244,7 @@ pub fn read_lazy(dir: &Path) -> Result<Vec<LazyRow>, TableError> {
 impl Headline {
     /// Reads `analysis.json` of analysis folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        let path = dir.join("analysis.json");
-        let text = std::fs::read_to_string(&path).map_err(|source| io(&path, source))?;
-        serde_json::from_str(&text).map_err(|e| malformed(&path, e.line() as u64, &e.to_string()))
+        Ok(pursuit_env::files::read_json(&dir.join("analysis.json"))?)
     }
 }
 

@@ -6,8 +6,8 @@
 #![deny(clippy::print_stdout)]
 
 pub mod commands;
+pub mod doc;
 pub mod progress;
-pub mod report;
 
 use clap::{Parser, Subcommand};
 

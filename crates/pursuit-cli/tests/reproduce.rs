@@ -221,6 +221,17 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
         assert!(after.get(file) == Some(bytes), "{} changed on a start with nothing to do", file.display());
     }
     assert_eq!(before.len(), after.len(), "files appeared on a start with nothing to do");
+
+    // A damaged output of a finished step is an error naming it, not a report with gaps; the
+    // report already written stays.
+    let summary = out.join("e1-tiny/test/summary.json");
+    let kept = std::fs::read(&summary).unwrap();
+    std::fs::write(&summary, "garbage").unwrap();
+    refused(&pursuit(&args(&configs, &out, "4000")), &["e1-tiny/test/summary.json line 1"]);
+    std::fs::write(&summary, &kept).unwrap();
+    std::fs::remove_file(out.join("e2-tiny/test/analysis/strategies.csv")).unwrap();
+    refused(&pursuit(&args(&configs, &out, "4000")), &["e2-tiny/test/analysis/strategies.csv"]);
+    assert!(std::fs::read_to_string(out.join("report.md")).unwrap() == md);
 }
 
 /// Chromium's name on Debian, or another common one, if installed.

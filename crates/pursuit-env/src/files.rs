@@ -50,6 +50,41 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
     })
 }
 
+/// A JSON file that could not be read as the type it should hold.
+#[derive(Debug, thiserror::Error)]
+pub enum JsonFileError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: io::Error,
+    },
+    /// The file is not that type's JSON (a missing or misspelt field, a wrong value).
+    #[error("{path} line {line}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// Line of the error, from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Reads the JSON file `path` (at most [`CONFIG_LIMIT`] bytes) as a `T`: every output file
+/// that one stage writes and another reads is a typed struct, read with this.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, JsonFileError> {
+    let at = || path.display().to_string();
+    let text = read_text(path, CONFIG_LIMIT).map_err(|source| JsonFileError::Io { path: at(), source })?;
+    serde_json::from_str(&text).map_err(|e| JsonFileError::Invalid {
+        path: at(),
+        line: e.line(),
+        message: e.to_string(),
+    })
+}
+
 /// A byte count in words: `16 MiB`.
 pub fn bytes_text(bytes: u64) -> String {
     const UNITS: [&str; 5] = ["bytes", "KiB", "MiB", "GiB", "TiB"];

@@ -29,6 +29,9 @@ pub enum LogError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A JSON file is not the type it should hold.
+    #[error(transparent)]
+    Json(#[from] pursuit_env::files::JsonFileError),
     /// A line is not a row of the file's format.
     #[error("{path} line {line}: {what}")]
     Malformed {
@@ -248,9 +251,7 @@ impl TrainSummary {
 
     /// Reads the summary of run folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, LogError> {
-        let path = Self::path(dir);
-        let text = read(&path)?;
-        serde_json::from_str(&text).map_err(|e| malformed(&path, e.line(), e.to_string()))
+        Ok(pursuit_env::files::read_json(&Self::path(dir))?)
     }
 }
 

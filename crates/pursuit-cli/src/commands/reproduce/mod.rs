@@ -13,14 +13,24 @@
 //! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
 //! | exploit | `pursuit exploit --pursuers learned:.../run --evader learned:.../run --starts .../test` | `exploit/`: both sides' exploitability (where the best responses fit) |
 //!
-//! A step is done when its output exists (every command writes atomically, and a training run
-//! is done when its `summary.json` is written), so a second start skips the finished steps and
-//! resumes a killed training from its last checkpoint. The test games of every experiment use
-//! the same seed, so experiments on the same grid start from identical positions (Fig. 14
-//! compares E1 and E2 game by game). At the end `OUT/report.md` and `OUT/report.html` are
-//! written from the folders ([`report`]).
+//! | examples | (drawn by the suite) | `examples/`: the first captured and the first escaped test game |
+//!
+//! and the suite one more, `fig14/`: the same starts under shared and individual reward (the
+//! first two experiments whose games differ only in the reward mode; drawn by the suite).
+//!
+//! A step is done when its output exists (every command writes atomically, a training run is
+//! done when its `summary.json` is written, a folder of figures when its marker is), so a
+//! second start skips the finished steps and resumes a killed training from its last
+//! checkpoint. The test games of every experiment use the same seed, so experiments on the
+//! same grid start from identical positions (Fig. 14 compares E1 and E2 game by game). At the
+//! end `OUT/report.md` and `OUT/report.html` are written from the folders: every step's output
+//! read back typed ([`results`]), the numbers computed from them ([`stats`]), the figures
+//! drawn by steps ([`figures`]), the text laid out ([`sections`]).
 
-mod report;
+mod figures;
+mod results;
+mod sections;
+mod stats;
 
 use crate::progress;
 use anyhow::{Context, bail};
@@ -77,14 +87,78 @@ pub(crate) struct Experiment {
     pub(crate) dir: PathBuf,
 }
 
-/// One step: a `pursuit` command line, the output that marks it done, and a guess of its cost
-/// in seconds (for the ETA).
+/// One step: what it does, the output that marks it done, and a guess of its cost in seconds
+/// (for the ETA).
 pub(crate) struct Step {
+    /// The experiment it belongs to (its folder), or [`FIG14`] for the suite's own figure.
     pub(crate) experiment: String,
-    pub(crate) name: &'static str,
-    pub(crate) args: Vec<String>,
+    pub(crate) name: StepName,
+    pub(crate) action: Action,
     pub(crate) done: PathBuf,
     pub(crate) cost: f64,
+}
+
+/// The `experiment` of the suite's Fig. 14 step (its timing's key is `fig14/Fig. 14 games`).
+pub(crate) const FIG14: &str = "fig14";
+
+/// The steps of an experiment, in plan order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum StepName {
+    Train,
+    Test,
+    Greedy,
+    Analysis,
+    Solve,
+    Exploit,
+    Capacity,
+    CapacityExploit,
+    Examples,
+    Fig14,
+}
+
+impl StepName {
+    /// The step's name in the progress display, the report and `timings.json`.
+    pub(crate) fn label(self) -> &'static str {
+        match self {
+            StepName::Train => "train",
+            StepName::Test => "test games",
+            StepName::Greedy => "vs greedy evader",
+            StepName::Analysis => "analysis",
+            StepName::Solve => "exact solver",
+            StepName::Exploit => "exploitability",
+            StepName::Capacity => "capacity check",
+            StepName::CapacityExploit => "capacity exploitability",
+            StepName::Examples => "example games",
+            StepName::Fig14 => "Fig. 14 games",
+        }
+    }
+}
+
+impl std::fmt::Display for StepName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// What a step does.
+pub(crate) enum Action {
+    /// A `pursuit` command line.
+    Command(Vec<String>),
+    /// Draw the experiment's example games ([`figures::draw_examples`]).
+    Examples,
+    /// Draw Fig. 14 from these two experiments (indices: shared, individual reward).
+    Fig14(usize, usize),
+}
+
+impl Step {
+    /// The step as the report's table shows it: the command line, or what the suite draws.
+    pub(crate) fn shown(&self) -> String {
+        match &self.action {
+            Action::Command(args) => format!("`pursuit {}`", args.join(" ")),
+            Action::Examples => "(drawn by reproduce into examples/)".into(),
+            Action::Fig14(..) => "(drawn by reproduce into fig14/)".into(),
+        }
+    }
 }
 
 fn s(p: &Path) -> String {
@@ -242,8 +316,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         let length = f64::from(e.game.config().max_steps) / 50.0;
         steps.push(Step {
             experiment: e.name.clone(),
-            name: "train",
-            args: train,
+            name: StepName::Train,
+            action: Action::Command(train),
             done: run.join("summary.json"),
             cost: n / 700.0 * length,
         });
@@ -258,26 +332,28 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         let g = games as f64;
         steps.push(Step {
             experiment: e.name.clone(),
-            name: "test games",
-            args: eval(&e.test(), None),
+            name: StepName::Test,
+            action: Action::Command(eval(&e.test(), None)),
             done: e.test(),
             cost: g / 500.0,
         });
         let greedy = e.dir.join("test-greedy");
         steps.push(Step {
             experiment: e.name.clone(),
-            name: "vs greedy evader",
-            args: eval(&greedy, Some("greedy")),
+            name: StepName::Greedy,
+            action: Action::Command(eval(&greedy, Some("greedy"))),
             done: greedy,
             cost: g / 500.0,
         });
         steps.push(Step {
             experiment: e.name.clone(),
-            name: "analysis",
-            args: ["analyze".to_owned(), s(&e.test()), "--config".into(), s(&e.file)]
-                .into_iter()
-                .chain(sets_for(&args.set, crate::commands::analyze::USES))
-                .collect(),
+            name: StepName::Analysis,
+            action: Action::Command(
+                ["analyze".to_owned(), s(&e.test()), "--config".into(), s(&e.file)]
+                    .into_iter()
+                    .chain(sets_for(&args.set, crate::commands::analyze::USES))
+                    .collect(),
+            ),
             done: e.test().join("analysis"),
             cost: g / 150.0,
         });
@@ -288,8 +364,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             let cells = f64::from(e.game.config().width * e.game.config().height);
             steps.push(Step {
                 experiment: e.name.clone(),
-                name: "exact solver",
-                args: solve,
+                name: StepName::Solve,
+                action: Action::Command(solve),
                 done: e.dir.join("solve"),
                 cost: (cells / 100.0).powi(3) * 0.1,
             });
@@ -308,8 +384,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             ];
             steps.push(Step {
                 experiment: e.name.clone(),
-                name: "exploitability",
-                args: exploit,
+                name: StepName::Exploit,
+                action: Action::Command(exploit),
                 done: e.dir.join("exploit"),
                 cost: 4.0,
             });
@@ -332,16 +408,16 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                 ]);
                 steps.push(Step {
                     experiment: e.name.clone(),
-                    name: "capacity check",
-                    args: line,
+                    name: StepName::Capacity,
+                    action: Action::Command(line),
                     done: imitate.clone(),
                     cost: f64::from(epochs) * 20.0,
                 });
                 let learned = format!("learned:{}", s(&imitate));
                 steps.push(Step {
                     experiment: e.name.clone(),
-                    name: "capacity exploitability",
-                    args: vec![
+                    name: StepName::CapacityExploit,
+                    action: Action::Command(vec![
                         "exploit".to_owned(),
                         "--pursuers".into(),
                         learned.clone(),
@@ -351,14 +427,46 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                         s(&e.test()),
                         "--out".into(),
                         s(&e.dir.join("exploit-imitate")),
-                    ],
+                    ]),
                     done: e.dir.join("exploit-imitate"),
                     cost: 4.0,
                 });
             }
         }
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: StepName::Examples,
+            action: Action::Examples,
+            done: figures::done(&e.dir.join("examples")),
+            cost: 0.5,
+        });
+    }
+    if let Some((i, j)) = reward_pair(exps) {
+        steps.push(Step {
+            experiment: FIG14.into(),
+            name: StepName::Fig14,
+            action: Action::Fig14(i, j),
+            done: figures::done(&args.out.join("fig14")),
+            cost: 0.5,
+        });
     }
     steps
+}
+
+/// The first experiments `(shared, individual)` whose games are the same but for the reward
+/// mode, so their test games start from identical positions (Fig. 14).
+pub(crate) fn reward_pair(exps: &[Experiment]) -> Option<(usize, usize)> {
+    use pursuit_env::RewardMode;
+    exps.iter().enumerate().filter(|(_, e)| e.game.config().reward_mode == RewardMode::Shared).find_map(
+        |(i, a)| {
+            let j = exps.iter().position(|b| {
+                let mut c = b.game.config().clone();
+                c.reward_mode = RewardMode::Shared;
+                b.game.config().reward_mode == RewardMode::Individual && &c == a.game.config()
+            })?;
+            Some((i, j))
+        },
+    )
 }
 
 /// Runs `pursuit reproduce`.
@@ -431,28 +539,45 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             bar.reset_eta();
             continue;
         }
-        let dir = args.out.join(&step.experiment);
-        let mut line = step.args.clone();
-        if step.name == "train" {
-            let run = dir.join("run");
-            if pursuit_marl::run::checkpoint_path(&run).exists() {
-                line.push("--resume".into());
-            } else if run.exists() {
-                // Killed before its first checkpoint (it has no checkpoint to resume from): the
-                // folder is this suite's own, and is replaced.
-                line.push("--overwrite".into());
-            }
-        }
-        bar.println(format!("{label}: pursuit {}", line.join(" ")));
         let started = Instant::now();
-        let cli =
-            <crate::Cli as clap::Parser>::try_parse_from(std::iter::once("pursuit".to_owned()).chain(line))
+        match &step.action {
+            Action::Command(args_) => {
+                let mut line = args_.clone();
+                if step.name == StepName::Train {
+                    let run = args.out.join(&step.experiment).join("run");
+                    if pursuit_marl::run::checkpoint_path(&run).exists() {
+                        line.push("--resume".into());
+                    } else if run.exists() {
+                        // Killed before its first checkpoint (it has no checkpoint to resume
+                        // from): the folder is this suite's own, and is replaced.
+                        line.push("--overwrite".into());
+                    }
+                }
+                bar.println(format!("{label}: pursuit {}", line.join(" ")));
+                let cli = <crate::Cli as clap::Parser>::try_parse_from(
+                    std::iter::once("pursuit".to_owned()).chain(line),
+                )
                 .with_context(|| format!("{label}: building the command line"))?;
-        // Every command prints its line once its work is written: a closed standard output
-        // (`pursuit reproduce ... | head -1`) ends that line, not the suite.
-        match crate::run(cli) {
-            Err(e) if crate::is_closed_pipe(&e) => {}
-            r => r.with_context(|| label.clone())?,
+                // Every command prints its line once its work is written: a closed standard
+                // output (`pursuit reproduce ... | head -1`) ends that line, not the suite.
+                match crate::run(cli) {
+                    Err(e) if crate::is_closed_pipe(&e) => {}
+                    r => r.with_context(|| label.clone())?,
+                }
+            }
+            Action::Examples => {
+                let e = exps
+                    .iter()
+                    .find(|e| e.name == step.experiment)
+                    .expect("a step of the suite's experiment");
+                let r = results::Results::read(e, &steps).with_context(|| label.clone())?;
+                figures::draw_examples(&e.name, &e.dir, &r).with_context(|| label.clone())?;
+            }
+            &Action::Fig14(i, j) => {
+                let read = |e: &Experiment| results::Results::read(e, &steps).with_context(|| label.clone());
+                figures::draw_fig14(&args.out, &read(&exps[i])?, &read(&exps[j])?)
+                    .with_context(|| label.clone())?;
+            }
         }
         timings.insert(format!("{}/{}", step.experiment, step.name), started.elapsed().as_secs_f64());
         write_file(&timings_path, serde_json::to_string_pretty(&timings)? + "\n")?;
@@ -460,7 +585,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_position((position * 10.0) as u64);
     }
     bar.set_message("report");
-    let report = report::write(&args.out, &exps, &steps, &timings, &settings)?;
+    let results =
+        exps.iter().map(|e| results::Results::read(e, &steps)).collect::<anyhow::Result<Vec<_>>>()?;
+    let report = sections::write(&args.out, &exps, &results, &steps, &timings, &settings)?;
     drop(claim);
     bar.finish_and_clear();
     crate::say(format!(

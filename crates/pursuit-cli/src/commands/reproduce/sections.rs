@@ -1,0 +1,748 @@
+//! The reproduction report's text: the headline table beside the paper's values (from each
+//! experiment file's `[paper]` table), the robust and strong-play sections, Fig. 14, the replay
+//! and one section per experiment, laid out as a [`Doc`] and written as `report.md` and
+//! `report.html`. It reads nothing itself: the outputs come typed from [`super::results`], the
+//! numbers computed from them from [`super::stats`], the figures from the plan's steps.
+
+use super::figures::{example_games, example_png, fig14_games, fig14_png};
+use super::results::Results;
+use super::stats::{LazyComparison, VersusOptimum, laziest};
+use super::{Experiment, Step, Suite, TEST_SEED};
+use crate::doc::{Block, Doc};
+use anyhow::Context;
+use pursuit::scenario::{Paper, PaperExperiment};
+use pursuit_analysis::behaviours::Behaviour;
+use pursuit_env::files::write_file;
+use pursuit_env::records::LocationCounts;
+use pursuit_solver::exploit::Stats;
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn pct(x: f64) -> String {
+    format!("{:.1}%", 100.0 * x)
+}
+
+fn opt_pct(x: Option<f64>) -> String {
+    x.map_or("-".into(), pct)
+}
+
+fn num(x: Option<f64>, digits: usize) -> String {
+    x.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+fn mean(s: &Option<Stats>) -> Option<f64> {
+    s.as_ref().map(|s| s.mean)
+}
+
+fn worst(s: &Option<Stats>) -> Option<f64> {
+    s.as_ref().map(|s| s.worst)
+}
+
+/// `boundary / corner / interior`.
+fn locations(l: &LocationCounts) -> String {
+    format!("{} / {} / {}", l.boundary, l.corner, l.interior)
+}
+
+/// `K (knee K)` as the analysis found them (`null` when the clustering was skipped).
+fn k_and_knee(r: &Results) -> (String, String) {
+    let show = |v: Option<usize>| v.map_or("null".into(), |v| v.to_string());
+    (show(r.analysis.k), show(r.analysis.knee))
+}
+
+fn figure(path: PathBuf, caption: &str, blocks: &mut Vec<Block>) {
+    if path.is_file() {
+        blocks.push(Block::Figure(path, caption.to_owned()));
+    }
+}
+
+/// Writes `out/report.md` and `out/report.html`: headline table, Fig. 14, the replay and the
+/// per-experiment sections; returns their paths.
+pub(crate) fn write(
+    out: &Path,
+    exps: &[Experiment],
+    results: &[Results],
+    steps: &[Step],
+    timings: &BTreeMap<String, f64>,
+    settings: &Suite,
+) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let mut b: Vec<Block> = Vec::new();
+    b.push(Block::Para(format!(
+        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings for every experiment: `{}`.",
+        settings.preset,
+        settings.episodes.map_or("each file's train.episodes".into(), |e| e.to_string()),
+        settings.games,
+        if settings.set.is_empty() { "none beyond the files".to_owned() } else { settings.set.join(" ") }
+    )));
+
+    // Headline table: a row for each value the experiment files' [paper] tables give.
+    b.push(Block::Heading(2, "Headline: the paper and ours".into(), "headline".into()));
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (e, r) in exps.iter().zip(results) {
+        let Some(paper) = &e.scenario.paper else { continue };
+        headline_rows(e, r, paper, &mut rows);
+    }
+    b.push(Block::Table(
+        vec![
+            "quantity".into(),
+            "paper".into(),
+            "ours".into(),
+            "exact optimum and exploitability (ours)".into(),
+        ],
+        rows,
+    ));
+    b.push(Block::Para(format!(
+        "Success is over the test games against the evader trained with the pursuers; the exploitability column plays the same starts against the exact best-response evader of the (deterministic) learned pursuers, and the optimum is the solver's guaranteed capture time V+ (SPEC section 7).{}",
+        interior_note(exps)
+    )));
+
+    robust_section(exps, results, &mut b);
+    strong_play_section(exps, results, &mut b);
+
+    // Fig. 14: shared against individual reward from identical starts.
+    if let Some((i1, i2)) = super::reward_pair(exps) {
+        compare((&exps[i1], &results[i1]), (&exps[i2], &results[i2]), out, &mut b);
+    }
+
+    // The replay.
+    b.push(Block::Heading(2, "Replay of representative games".into(), "replay-games".into()));
+    let data = replay_data(exps, results);
+    let data = serde_json::to_string(&data)?.replace("</", "<\\/");
+    b.push(Block::Html(
+        format!(
+            "<div id=\"replay\"><div><canvas width=\"560\" height=\"560\"></canvas></div><div><p><select aria-label=\"game\"></select></p><p class=\"controls\"><button data-do=\"first\" title=\"first step\">\u{23EE}</button> <button data-do=\"back\" title=\"step back (left arrow)\">\u{25C0}</button> <button data-do=\"play\" title=\"play or pause\">\u{25B6}</button> <button data-do=\"forward\" title=\"step forward (right arrow)\">\u{25B6}\u{25B6}</button> <button data-do=\"last\" title=\"last step\">\u{23ED}</button></p><p><input type=\"range\" min=\"0\" max=\"0\" value=\"0\" aria-label=\"step\"></p><div class=\"info\"></div></div></div>\n<script id=\"replay-data\" type=\"application/json\">{data}</script>"
+        ),
+        "The interactive replay of representative games is in report.html.".into(),
+    ));
+    b.push(Block::Para("Representative games of every experiment: for E1 the first game of each strategy, for the others the first captured and the first escaped game. Labels are the single actions of each pursuer and their cooperative action (SPEC section 5).".into()));
+
+    // Per experiment.
+    for (e, r) in exps.iter().zip(results) {
+        experiment_section(e, r, steps, timings, &mut b);
+    }
+    let doc = Doc { title: "pursuit: reproduction of Xu and Dang (2025)".into(), blocks: b };
+    let (md, html) = (out.join("report.md"), out.join("report.html"));
+    write_file(&md, doc.markdown(out))?;
+    let page = doc
+        .html(include_str!("../../../assets/report.css"), include_str!("../../../assets/replay.js"))
+        .context("building report.html")?;
+    write_file(&html, page)?;
+    Ok((md, html))
+}
+
+/// What the headline's interior counts are in the paper: it gives none, so the files' value is
+/// the remainder of its captures (said for every experiment whose `[paper]` table gives
+/// capture locations).
+fn interior_note(exps: &[Experiment]) -> String {
+    let notes: Vec<String> = exps
+        .iter()
+        .filter_map(|e| {
+            let paper = e.scenario.paper.as_ref()?;
+            let c = paper.captures?;
+            let captured = c.boundary + c.corner + c.interior;
+            Some(format!(
+                " The paper gives no interior count for {}: its {} is the remainder of its {captured} captures.",
+                paper.experiment.id(),
+                c.interior
+            ))
+        })
+        .collect();
+    notes.concat()
+}
+
+/// One row of the exploitability table: pursuers against their best-response evader and the
+/// greedy evader, the evader against its best-response pursuers and the optimal pursuers.
+fn exploit_row(
+    label: String,
+    file: &pursuit_solver::exploit::ExploitFile,
+    greedy: Option<f64>,
+) -> Vec<String> {
+    let (p, e) = (file.pursuers.as_ref(), file.evader.as_ref());
+    vec![
+        label,
+        opt_pct(p.map(|p| p.success_rate)),
+        num(p.and_then(|p| mean(&p.ratio_to_v_upper)), 2),
+        opt_pct(greedy),
+        num(e.and_then(|e| mean(&e.ratio_to_v_lower)), 2),
+        num(e.and_then(|e| mean(&e.ratio_to_v_upper)), 2),
+    ]
+}
+
+/// How an experiment was trained, in words.
+fn training(e: &Experiment) -> &'static str {
+    let league = &e.scenario.train.league;
+    match (league.enabled, league.teacher > 0.0) {
+        (false, _) => "self-play",
+        (true, false) => "league",
+        (true, true) => "league, solver as teacher",
+    }
+}
+
+/// Robust agents: the exploitability of both sides of every bounded experiment, the league's
+/// beside plain self-play, and the capacity check of the league experiments.
+fn robust_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+    let rows: Vec<Vec<String>> = exps
+        .iter()
+        .zip(results)
+        .filter_map(|(e, r)| Some((e, r, r.exploit.as_ref()?)))
+        .flat_map(|(e, r, file)| {
+            let label = format!("{} ({}; {})", e.name, training(e), describe(e.game.config()));
+            let mut out = vec![exploit_row(label, file, Some(r.greedy.success_rate))];
+            if let Some(imitated) = &r.imitated {
+                let label = format!("{}: capacity check (actors imitating the exact optimum)", e.name);
+                out.push(exploit_row(label, imitated, None));
+            }
+            out
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
+    b.push(Block::Para("From the test starts of each bounded experiment, measured exactly: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
+    b.push(Block::Table(
+        vec![
+            "experiment (training; game)".into(),
+            "pursuers vs best response".into(),
+            "their time / V+".into(),
+            "pursuers vs greedy".into(),
+            "evader vs best response: time / V-".into(),
+            "evader vs optimal: time / V+".into(),
+        ],
+        rows,
+    ));
+}
+
+/// `NAME; NAME` of the strategies, or `-`.
+fn strategy_names(r: &Results) -> String {
+    if r.analysis.strategies.is_empty() { "-".into() } else { r.analysis.strategies.join("; ") }
+}
+
+/// A row of a comparison table: what it shows, and how it reads that of one experiment.
+type Quantity = (&'static str, fn(&Results) -> String);
+
+/// Each robust experiment beside its plain self-play counterpart (the experiment of the same
+/// game without a league): which of the paper's findings (capture locations, strategies, lazy
+/// pursuers) survive in strong play.
+fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (r, robust) in exps.iter().zip(results).filter(|(e, _)| e.scenario.train.league.enabled) {
+        let Some((plain, p)) = exps
+            .iter()
+            .zip(results)
+            .find(|(e, _)| !e.scenario.train.league.enabled && e.game.config() == r.game.config())
+        else {
+            continue;
+        };
+        let quantities: [Quantity; 7] = [
+            ("success vs the co-trained evader", |x| {
+                format!("{} (mean {} steps)", pct(x.test.success_rate), num(x.test.mean_capture_steps, 2))
+            }),
+            ("success vs the greedy evader", |x| {
+                format!("{} (mean {} steps)", pct(x.greedy.success_rate), num(x.greedy.mean_capture_steps, 2))
+            }),
+            ("success vs the best-response evader", |x| {
+                opt_pct(x.exploit_pursuers().map(|p| p.success_rate))
+            }),
+            ("captures of the co-trained evader: boundary / corner / interior", |x| {
+                locations(&x.test.capture_locations)
+            }),
+            ("captures of the greedy evader: boundary / corner / interior", |x| {
+                locations(&x.greedy.capture_locations)
+            }),
+            ("number of strategies K (knee)", |x| {
+                let (k, knee) = k_and_knee(x);
+                format!("{k} ({knee})")
+            }),
+            ("lazy pursuers", lazy_share),
+        ];
+        for (what, f) in quantities {
+            rows.push(vec![format!("{} / {}: {what}", plain.name, r.name), f(p), f(robust)]);
+        }
+        rows.push(vec![
+            format!("{} / {}: strategies", plain.name, r.name),
+            strategy_names(p),
+            strategy_names(robust),
+        ]);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(2, "Strong play against self-play: what survives".into(), "strong-play".into()));
+    b.push(Block::Para("Each robust experiment beside the paper's experiment of the same game: the same test starts, the same analysis of the co-trained games (the behaviour analysis of SPEC section 6), with pursuers and evader trained by plain self-play (left) or against the league with the solver as teacher (right).".into()));
+    b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
+}
+
+/// The share of test games with a lazy pursuer.
+fn lazy_share(r: &Results) -> String {
+    let (l, g) = (r.analysis.lazy_games, r.analysis.games);
+    if g == 0 {
+        return "-".into();
+    }
+    format!("{:.1}% of games ({l} of {g})", 100.0 * l as f64 / g as f64)
+}
+
+/// What an experiment's game changes from the paper's default game, in words: `the paper's
+/// game`, `individual reward`, `free boundary, speed ratio 2`, `grid 8 x 8, 40 steps`.
+pub(crate) fn describe(config: &pursuit_env::GameConfig) -> String {
+    let d = pursuit_env::GameConfig::default();
+    let mut parts = Vec::new();
+    if (config.width, config.height) != (d.width, d.height) {
+        parts.push(format!("grid {} x {}", config.width, config.height));
+    }
+    if config.n_pursuers != d.n_pursuers {
+        parts.push(format!("{} pursuers", config.n_pursuers));
+    }
+    if config.boundary != d.boundary {
+        parts.push(format!("{} boundary", config.boundary));
+    }
+    if (config.pursuer_speed, config.evader_speed) != (d.pursuer_speed, d.evader_speed) {
+        let ratio = f64::from(config.pursuer_speed) / f64::from(config.evader_speed);
+        parts.push(format!("speed ratio {ratio}"));
+    }
+    if !config.obstacles.is_empty() {
+        let n = config.obstacles.len();
+        parts.push(format!("{n} obstacle{}", if n == 1 { "" } else { "s" }));
+    }
+    if config.capture_radius != d.capture_radius {
+        parts.push(format!("capture radius {}", config.capture_radius));
+    }
+    if config.max_steps != d.max_steps {
+        parts.push(format!("{} steps", config.max_steps));
+    }
+    if config.reward_mode != d.reward_mode {
+        parts.push(format!("{} reward", reward(config)));
+    }
+    if (config.rho, config.d_l) != (d.rho, d.d_l) {
+        parts.push(format!("rho {}, D_L {}", config.rho, config.d_l));
+    }
+    if parts.is_empty() { "the paper's game".into() } else { parts.join(", ") }
+}
+
+/// `shared` or `individual`.
+fn reward(config: &pursuit_env::GameConfig) -> &'static str {
+    match config.reward_mode {
+        pursuit_env::RewardMode::Shared => "shared",
+        pursuit_env::RewardMode::Individual => "individual",
+    }
+}
+
+/// The exact optimum of an experiment in words: the guaranteed share and mean V+ of random
+/// starts, and the learned pursuers' success against their best-response evader.
+fn optimum(e: &Experiment, r: &Results) -> String {
+    let Some(solve) = &r.solve else {
+        return format!("no exact solver for a {} boundary (bounded grids only)", e.game.config().boundary);
+    };
+    let mut out = format!(
+        "capture guaranteed from {} of random starts (mean V+ {:.2})",
+        pct(solve.guaranteed_share),
+        solve.mean_v_upper_random_starts
+    );
+    match (e.exploit_blocked(), r.exploit_pursuers()) {
+        (Some(why), _) => out.push_str(&format!("; no best response ({why})")),
+        (None, p) => {
+            out.push_str(&format!("; vs best-response evader {}", opt_pct(p.map(|p| p.success_rate))))
+        }
+    }
+    out
+}
+
+/// The headline rows of one experiment: each value its [paper] table gives, beside ours.
+fn headline_rows(e: &Experiment, r: &Results, paper: &Paper, rows: &mut Vec<Vec<String>>) {
+    let id = paper.experiment.id();
+    let what = describe(e.game.config());
+    let reported = match (paper.success, &paper.finding) {
+        (Some(s), _) => format!(
+            "{:.1}%{}",
+            100.0 * s,
+            paper.source.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
+        ),
+        (None, Some(f)) => f.clone(),
+        (None, None) => "-".into(),
+    };
+    rows.push(vec![
+        format!("{id} success vs the co-trained evader ({what})"),
+        reported,
+        format!("{} (mean {} steps)", pct(r.test.success_rate), num(r.test.mean_capture_steps, 2)),
+        optimum(e, r),
+    ]);
+    if let Some(c) = paper.captures {
+        rows.push(vec![
+            format!("{id} captures: boundary / corner / interior"),
+            format!("{} / {} / {}", c.boundary, c.corner, c.interior),
+            locations(&r.test.capture_locations),
+            "-".into(),
+        ]);
+    }
+    if paper.k.is_some() || !paper.strategies.is_empty() {
+        rows.push(vec![
+            format!("{id} capture time against the optimum"),
+            "-".into(),
+            format!("mean {} steps", num(r.test.mean_capture_steps, 2)),
+            match VersusOptimum::of(r) {
+                Some(v) => format!(
+                    "mean V+ of the same starts {:.2}; capture time / V+ mean {:.2}, worst {:.2}{}",
+                    v.mean_v_upper,
+                    v.mean_ratio,
+                    v.worst_ratio,
+                    v.reading()
+                ),
+                None => "-".into(),
+            },
+        ]);
+        rows.push(vec![
+            format!("{id} success vs the greedy evader"),
+            "-".into(),
+            pct(r.greedy.success_rate),
+            "-".into(),
+        ]);
+        let (k, knee) = k_and_knee(r);
+        rows.push(vec![
+            format!("{id} number of strategies K"),
+            paper.k.map_or("-".into(), |k| k.to_string()),
+            format!("{k} (knee {knee})"),
+            "-".into(),
+        ]);
+        rows.push(vec![
+            format!("{id} strategies"),
+            if paper.strategies.is_empty() { "-".into() } else { paper.strategies.join("; ") },
+            r.analysis.strategies.join("; "),
+            "-".into(),
+        ]);
+    }
+    if let Some(lazy) = &paper.lazy {
+        rows.push(vec![
+            format!("Lazy pursuers, {} reward ({id})", reward(e.game.config())),
+            lazy.clone(),
+            format!("{}{}", lazy_share(r), laziest_strategy(r)),
+            "-".into(),
+        ]);
+    }
+}
+
+/// Where the lazy pursuers are among the strategies: `; most in strategy 2 (..., lazy rate
+/// 0.05)`, or that the clustered games have none.
+fn laziest_strategy(r: &Results) -> String {
+    if r.strategies.is_empty() {
+        return String::new();
+    }
+    match laziest(&r.strategies) {
+        Some(s) => {
+            format!("; most in strategy {} ({}, lazy rate {:.4})", s.cluster + 1, s.name, s.traits.lazy)
+        }
+        None => "; none among the clustered games (outliers are left out)".into(),
+    }
+}
+
+/// The columns of Table 4 in the report.
+const TABLE4: [&str; 10] = [
+    "cluster",
+    "strategy",
+    "games",
+    "success",
+    "corner",
+    "boundary",
+    "lazy",
+    "same_side",
+    "mean_steps",
+    "typical_start",
+];
+
+fn experiment_section(
+    e: &Experiment,
+    r: &Results,
+    steps: &[Step],
+    timings: &BTreeMap<String, f64>,
+    b: &mut Vec<Block>,
+) {
+    b.push(Block::Heading(2, format!("Experiment {}", e.name), e.name.clone()));
+    let c = e.game.config();
+    b.push(Block::Para(format!(
+        "{} x {} grid, {} pursuers, {} boundary, speeds {}/{}, {} obstacles, {} reward, max {} steps. Trained {} episodes ({} updates) in {} s; success over the last 1000 training episodes {}.",
+        c.width,
+        c.height,
+        c.n_pursuers,
+        c.boundary,
+        c.pursuer_speed,
+        c.evader_speed,
+        c.obstacles.len(),
+        reward(c),
+        c.max_steps,
+        r.train.episodes,
+        r.train.updates,
+        num(Some(r.train.seconds), 1),
+        pct(r.train.success_last_1000),
+    )));
+    let p = r.exploit_pursuers();
+    b.push(Block::Table(
+        vec![
+            "test".into(),
+            "success".into(),
+            "mean capture (steps)".into(),
+            "boundary / corner / interior".into(),
+        ],
+        vec![
+            vec![
+                "vs co-trained evader".into(),
+                pct(r.test.success_rate),
+                num(r.test.mean_capture_steps, 2),
+                locations(&r.test.capture_locations),
+            ],
+            vec![
+                "vs greedy evader".into(),
+                pct(r.greedy.success_rate),
+                num(r.greedy.mean_capture_steps, 2),
+                locations(&r.greedy.capture_locations),
+            ],
+            vec![
+                "vs best-response evader".into(),
+                opt_pct(p.map(|p| p.success_rate)),
+                num(p.and_then(|p| mean(&p.capture_steps)), 2),
+                "-".into(),
+            ],
+        ],
+    ));
+    if p.is_some() || r.exploit_evader().is_some() {
+        let v = r.exploit_evader();
+        let share = |captured: Option<usize>| {
+            opt_pct(captured.zip(v).map(|(c, v)| c as f64 / (v.games as f64).max(1.0)))
+        };
+        b.push(Block::Para("Exploitability of both sides, from the test starts (1 is optimal on every ratio): the learned pursuers against their exact best-response evader (capture time / V+, at least 1), and the learned evader against its exact best-response pursuers (capture time / V-, at most 1) and against the optimal pursuers (capture time / V+, at most 1).".into()));
+        b.push(Block::Table(
+            vec![
+                "side".into(),
+                "against".into(),
+                "capture rate".into(),
+                "capture time / optimum: mean (worst)".into(),
+            ],
+            vec![
+                vec![
+                    "learned pursuers".into(),
+                    "best-response evader".into(),
+                    opt_pct(p.map(|p| p.success_rate)),
+                    format!(
+                        "{} ({}) of V+",
+                        num(p.and_then(|p| mean(&p.ratio_to_v_upper)), 2),
+                        num(p.and_then(|p| worst(&p.ratio_to_v_upper)), 2)
+                    ),
+                ],
+                vec![
+                    "learned evader".into(),
+                    "best-response pursuers".into(),
+                    share(v.map(|v| v.captured)),
+                    format!(
+                        "{} ({}) of V-",
+                        num(v.and_then(|v| mean(&v.ratio_to_v_lower)), 2),
+                        num(v.and_then(|v| worst(&v.ratio_to_v_lower)), 2)
+                    ),
+                ],
+                vec![
+                    "learned evader".into(),
+                    "optimal pursuers".into(),
+                    share(v.map(|v| v.optimal_captured)),
+                    format!(
+                        "{} ({}) of V+",
+                        num(v.and_then(|v| mean(&v.ratio_to_v_upper)), 2),
+                        num(v.and_then(|v| worst(&v.ratio_to_v_upper)), 2)
+                    ),
+                ],
+            ],
+        ));
+    }
+    b.push(Block::Para(format!("Exact optimum: {}.", optimum(e, r))));
+    figure(
+        e.run().join("curves.png"),
+        "Learning curves: success rate, episode length, returns, critic losses",
+        b,
+    );
+    let a = e.test().join("analysis");
+    let figs = a.join("figures");
+    figure(figs.join("coop_heatmap.png"), "Cooperative actions of the two pursuers (Fig. 6)", b);
+    figure(figs.join("elbow.png"), "Elbow curve with the knee (Fig. 7)", b);
+    let pair: Vec<(PathBuf, String)> = [
+        (figs.join("tsne.png"), "t-SNE of the games, coloured by K-means cluster (Fig. 8)"),
+        (figs.join("panels.png"), "The strategies' capture locations and traits (Fig. 9)"),
+    ]
+    .into_iter()
+    .filter(|(p, _)| p.is_file())
+    .map(|(p, c)| (p, c.to_owned()))
+    .collect();
+    if !pair.is_empty() {
+        b.push(Block::Figures(pair));
+    }
+    if !r.strategies.is_empty() {
+        let behaviours = Behaviour::PURSUERS;
+        let rows4 = r
+            .strategies
+            .iter()
+            .map(|s| {
+                let t = &s.traits;
+                vec![
+                    (s.cluster + 1).to_string(),
+                    s.name.clone(),
+                    t.games.to_string(),
+                    format!("{:.4}", t.success),
+                    format!("{:.4}", t.corner),
+                    format!("{:.4}", t.boundary),
+                    format!("{:.4}", t.lazy),
+                    format!("{:.4}", t.same_side),
+                    format!("{:.2}", t.mean_steps),
+                    t.typical_start.clone(),
+                ]
+            })
+            .collect();
+        b.push(Block::Para("Table 4: the strategies (K-means clusters of the test games), with capture-location rates, the share of games with a lazy pursuer and of games whose pursuers start on the same side of the evader.".into()));
+        b.push(Block::Table(TABLE4.iter().map(|c| (*c).to_owned()).collect(), rows4));
+        let rows3 = r
+            .strategies
+            .iter()
+            .map(|s| {
+                std::iter::once(s.name.clone())
+                    .chain(behaviours.iter().map(|&x| {
+                        let i = Behaviour::ALL.iter().position(|&y| y == x).expect("a behaviour");
+                        format!("{:.4}", s.traits.behaviours[i])
+                    }))
+                    .collect()
+            })
+            .collect();
+        b.push(Block::Para(
+            "Table 3: the share of games of each strategy in which a pursuer shows each behaviour.".into(),
+        ));
+        b.push(Block::Table(
+            std::iter::once("strategy".to_owned())
+                .chain(behaviours.iter().map(|x| x.name().to_owned()))
+                .collect(),
+            rows3,
+        ));
+        // One annotated game per strategy (Figs. 10-13), for E1 as in the paper; the other
+        // experiments' are in their analysis folders.
+        let mut games = Vec::new();
+        let per_strategy = if e.is(PaperExperiment::E1) { r.strategies.len().min(8) } else { 0 };
+        for k in 1..=per_strategy {
+            let p = figs.join(format!("strategy-{k}.png"));
+            if p.is_file() {
+                games.push((p, format!("A game of strategy {k} with its action sequence (Figs. 10-13)")));
+            }
+        }
+        for chunk in games.chunks(2) {
+            b.push(Block::Figures(chunk.to_vec()));
+        }
+    }
+    let examples: Vec<(PathBuf, String)> = example_games(r)
+        .into_iter()
+        .map(|g| {
+            (example_png(&e.dir, g), format!("Test game {g}: {}", r.games.games[g].outcome.describe(&r.game)))
+        })
+        .collect();
+    if !examples.is_empty() {
+        b.push(Block::Figures(examples));
+    }
+    figure(
+        e.dir.join("exploit/exploit.png"),
+        "Capture time against the best-response evader versus V+ from the same starts",
+        b,
+    );
+    b.push(Block::Para(format!(
+        "Details: {}, the run's `metrics.csv` and `losses.csv` in {}.",
+        crate::doc::link("analysis", &Path::new(&e.name).join("test/analysis/analysis.md")),
+        crate::doc::link(&format!("{}/run", e.name), &Path::new(&e.name).join("run"))
+    )));
+    let mut rows = Vec::new();
+    for st in steps.iter().filter(|st| st.experiment == e.name) {
+        let label = st.name.label();
+        let t = timings.get(&format!("{}/{label}", e.name)).map_or("-".into(), |t| format!("{t:.1}"));
+        rows.push(vec![label.to_owned(), t, st.shown()]);
+    }
+    b.push(Block::Table(vec!["step".into(), "seconds".into(), "command".into()], rows));
+    let config = std::fs::read_to_string(&e.file).unwrap_or_default();
+    b.push(Block::Code(format!("# {}\n{config}", e.file.display())));
+}
+
+/// Fig. 14: games from identical starts with shared (E1) and individual (E2) reward.
+fn compare(
+    (e1, r1): (&Experiment, &Results),
+    (e2, r2): (&Experiment, &Results),
+    out: &Path,
+    b: &mut Vec<Block>,
+) {
+    b.push(Block::Heading(
+        2,
+        "Shared against individual reward from identical starts (Fig. 14)".into(),
+        "fig14".into(),
+    ));
+    let cmp = LazyComparison::of(r1, r2);
+    let (id1, id2) = (experiment_id(e1), experiment_id(e2));
+    b.push(Block::Para(format!(
+        "The {} test games of {id1} (shared reward, Eq. 14) and {id2} (individual reward, Eq. 34) start from {} positions. A lazy pursuer (SPEC section 6) appears in {} {id1} games and {} {id2} games; in {} starts only under shared reward, in {} only under individual reward.",
+        cmp.games,
+        if cmp.same_starts { "identical" } else { "different (the grids differ)" },
+        cmp.count(|a, _| a),
+        cmp.count(|_, b| b),
+        cmp.count(|a, b| a && !b),
+        cmp.count(|a, b| !a && b)
+    )));
+    for g in fig14_games(r1, r2) {
+        let pair = ["shared", "individual"]
+            .into_iter()
+            .map(|tag| (fig14_png(out, g, tag), format!("Start {g}, {tag} reward")))
+            .collect();
+        b.push(Block::Figures(pair));
+    }
+}
+
+/// The paper's id of an experiment (`E1`), or its name.
+fn experiment_id(e: &Experiment) -> String {
+    e.scenario.paper.as_ref().map_or(e.name.clone(), |p| p.experiment.id().to_owned())
+}
+
+/// Representative games for the replay.
+fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
+    let mut out = Vec::new();
+    for (k, (e, r)) in exps.iter().zip(results).enumerate() {
+        let (set, game) = (&r.games, &r.game);
+        let mut picks: Vec<(usize, String)> = Vec::new();
+        if k == 0 || e.is(PaperExperiment::E1) {
+            for s in &r.strategies {
+                if let Some(row) = r.clusters.iter().find(|row| row.cluster == s.cluster && !row.outlier) {
+                    picks.push((row.game, format!("strategy {}: {}", s.cluster + 1, s.name)));
+                }
+            }
+        }
+        if let Some(g) = set.games.iter().position(|r| r.outcome.captured) {
+            picks.push((g, "captured".into()));
+        }
+        if let Some(g) = set.games.iter().position(|r| !r.outcome.captured) {
+            picks.push((g, "escaped".into()));
+        }
+        picks.dedup_by_key(|p| p.0);
+        for (g, what) in picks {
+            let record = &set.games[g];
+            let l = pursuit_analysis::labels::label_game(game, record, &e.scenario.analysis.labels);
+            let game_labels: Vec<Vec<&str>> = (0..record.steps())
+                .map(|t| {
+                    let mut step: Vec<&str> = l.actions[t].iter().map(|a| a.name()).collect();
+                    if game.n_pursuers() == 2 {
+                        step.push(l.coop[t].unwrap_or("-"));
+                    }
+                    step
+                })
+                .collect();
+            let positions: Vec<Vec<[i32; 2]>> = (0..=record.steps())
+                .map(|t| record.positions_at(t).iter().map(|p| [p.x, p.y]).collect())
+                .collect();
+            let obstacles: Vec<[u32; 4]> =
+                game.config().obstacles.iter().map(|o| [o.x as u32, o.y as u32, o.width, o.height]).collect();
+            out.push(json!({
+                "title": format!("{}: game {g} ({what})", e.name),
+                "width": game.config().width,
+                "height": game.config().height,
+                "obstacles": obstacles,
+                "agents": (0..game.n_agents()).map(|a| game.agent_id(a)).collect::<Vec<_>>(),
+                "positions": positions,
+                "labels": game_labels,
+                "outcome": record.outcome.describe(game),
+            }));
+        }
+    }
+    out
+}
