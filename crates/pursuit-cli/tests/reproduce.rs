@@ -14,7 +14,10 @@ use std::time::{Duration, Instant};
 fn suite(dir: &Path) -> PathBuf {
     let configs = dir.join("configs");
     std::fs::create_dir_all(&configs).unwrap();
-    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
+    // tiny.toml is the tests' game, left out of suites (`suite = false`); these copies are in.
+    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml"))
+        .unwrap()
+        .replace("suite = false", "suite = true");
     // The [paper] tables name the experiment each file plays (E1, E2): the report takes the
     // role from there and from the game, never from the file name.
     let e1 = tiny.replace("name = \"tiny\"", "name = \"e1-tiny\"")
@@ -327,7 +330,10 @@ fn a_robust_experiment_meets_its_league_and_is_measured_on_both_sides() {
     let dir = tempfile::tempdir().unwrap();
     let configs = dir.path().join("configs");
     std::fs::create_dir_all(&configs).unwrap();
-    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
+    // tiny.toml itself is in the folder too, and left out of the suite (`suite = false`).
+    let original = std::fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
+    std::fs::write(configs.join("tiny.toml"), &original).unwrap();
+    let tiny = original.replace("suite = false", "suite = true");
     let r1 = tiny.replace("name = \"tiny\"", "name = \"r1-tiny\"")
         + "\n[train]\nexploit_every = 100\nexploit_starts = 50\n\n[train.league]\nenabled = true\n\
            snapshot_every = 100\nbest_response_every = 100\nteacher = 10.0\nteacher_states = 64\n";

@@ -338,7 +338,9 @@ fn a_run_knows_its_game() {
 fn suite(dir: &Path, files: &[(&str, &str)]) -> PathBuf {
     let configs = dir.join("configs");
     fs::create_dir_all(&configs).unwrap();
-    let tiny = fs::read_to_string(root().join("configs/tiny.toml")).unwrap();
+    let tiny = fs::read_to_string(root().join("configs/tiny.toml"))
+        .unwrap()
+        .replace("suite = false", "suite = true");
     for (name, extra) in files {
         let text = tiny.replace("name = \"tiny\"", &format!("name = \"{name}\"")).replace("[game]", extra);
         fs::write(configs.join(format!("{name}.toml")), text).unwrap();

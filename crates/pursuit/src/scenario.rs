@@ -3,6 +3,7 @@
 //! ```toml
 //! name = "e1-default"   # the experiment id
 //! seed = 1              # master seed of every random stream
+//! suite = true          # an experiment of `pursuit reproduce` (the default)
 //! [game]                # pursuit_env::GameConfig; omitted fields take the paper's defaults
 //! width = 10
 //! ```
@@ -19,13 +20,17 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The settings of one experiment.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scenario {
     /// The experiment id, e.g. `e1-default`.
     pub name: String,
     /// Master seed; `--seed` on the command line replaces it.
     pub seed: u64,
+    /// Whether `pursuit reproduce` runs this file as an experiment of its suite (default true;
+    /// `configs/tiny.toml`, the tests' small game, says false).
+    #[serde(default = "yes")]
+    pub suite: bool,
     /// The game's rules.
     pub game: GameConfig,
     /// The behaviour analysis (`pursuit analyze`).
@@ -35,6 +40,24 @@ pub struct Scenario {
     /// What the paper reports for this experiment (read by `pursuit reproduce`'s report; no
     /// command's work depends on it).
     pub paper: Option<Paper>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: String::new(),
+            seed: 0,
+            suite: true,
+            game: GameConfig::default(),
+            analysis: AnalysisConfig::default(),
+            train: TrainConfig::default(),
+            paper: None,
+        }
+    }
 }
 
 /// The paper's experiments (SPEC section 8).

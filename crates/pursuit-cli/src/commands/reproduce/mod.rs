@@ -54,8 +54,9 @@ pub struct Args {
     /// `train.episodes`, 100,000 by default, and 1000 test games).
     #[arg(long)]
     quick: bool,
-    /// The folder of experiment files: every `e*.toml` (the paper's) and `r*.toml` (robust
-    /// agents, beyond the paper) in it is one experiment.
+    /// The folder of experiment files: every scenario file (`*.toml`) in it is one experiment,
+    /// unless it says `suite = false`. Its role in the report (the paper's E1 ... E5, a robust
+    /// experiment) comes from its `[paper]` table and its settings, never from its name.
     #[arg(long, value_name = "DIR", default_value = "configs")]
     configs: PathBuf,
     /// Only these experiments (names, comma-separated), e.g. `e1-default,e2-individual-reward`.
@@ -254,7 +255,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            (name.starts_with('e') || name.starts_with('r')) && name.ends_with(".toml")
+            name.ends_with(".toml") && !name.starts_with('.')
         })
         .collect();
     // Natural order: e5-grid-8 before e5-grid-15.
@@ -281,7 +282,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     for file in files {
         let (scenario, game) = Scenario::load(&file, &args.set, REPRODUCE_USES)?;
         let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        if !args.only.is_empty() && !args.only.contains(&name) {
+        if !scenario.suite || (!args.only.is_empty() && !args.only.contains(&name)) {
             continue;
         }
         out.push(Experiment { dir: args.out.join(&name), name, file, scenario, game });
@@ -292,7 +293,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
         }
     }
     if out.is_empty() {
-        bail!("--configs {}: no experiment files (e*.toml)", args.configs.display());
+        bail!("--configs {}: no experiment files (*.toml without suite = false)", args.configs.display());
     }
     Ok(out)
 }
