@@ -61,6 +61,8 @@ pub enum Move {
 impl Move {
     /// All moves in action-index order.
     pub const ALL: [Move; 5] = [Move::Stay, Move::Up, Move::Down, Move::Left, Move::Right];
+    /// The number of moves: every agent's number of actions.
+    pub const COUNT: usize = Move::ALL.len();
     /// The four moves that change the cell.
     pub const DIRECTIONS: [Move; 4] = [Move::Up, Move::Down, Move::Left, Move::Right];
 

@@ -9,6 +9,7 @@
 //! 14.6 ms split by agents, 12.9 ms by blocks; 9.4-9.7 ms once the target actors also ran in
 //! parallel).
 
+use crate::ACTIONS;
 use crate::adam::{Adam, clip_grad_norm, soft_update};
 use crate::config::TrainConfig;
 use crate::gumbel;
@@ -132,7 +133,7 @@ impl Agent {
         rng: GameRng,
     ) -> Self {
         let h = config.hidden;
-        let actor = Mlp::new(&[obs_dim, h, h, 5], init);
+        let actor = Mlp::new(&[obs_dim, h, h, ACTIONS], init);
         let critic = Mlp::new(&[critic_in, h, h, 1], init);
         let blocks = (0..CHUNKS)
             .map(|_| Block {
@@ -171,7 +172,7 @@ impl Agent {
         obs_dim: usize,
         tau: f32,
     ) -> &[f32] {
-        self.target_noise.resize(size * 5, 0.0);
+        self.target_noise.resize(size * ACTIONS, 0.0);
         gumbel::gumbel_noise(&mut self.rng, &mut self.target_noise);
         let noise = &self.target_noise;
         let sd = next_states.len() / size;
@@ -180,10 +181,10 @@ impl Agent {
             self.target_obs.extend_from_slice(&next_states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [size, obs_dim]
         }
         let logits = self.target_actor.forward(&self.target_obs, size, &mut self.ws_rollout); // [size, 5]
-        self.target_action.resize(size * 5, 0.0);
-        let mut soft = [0.0f32; 5];
+        self.target_action.resize(size * ACTIONS, 0.0);
+        let mut soft = [0.0f32; ACTIONS];
         for r in 0..size {
-            let s = r * 5..(r + 1) * 5;
+            let s = r * ACTIONS..(r + 1) * ACTIONS;
             gumbel::forward(
                 &logits[s.clone()],
                 &noise[s.clone()],
@@ -207,7 +208,7 @@ impl Agent {
     /// actor's action drawn from the agent's own stream.
     pub fn update(&mut self, i: usize, batch: &Batch, obs_dim: usize, config: &TrainConfig) -> UpdateStats {
         let mut noise = std::mem::take(&mut self.noise);
-        noise.resize(batch.size * 5, 0.0);
+        noise.resize(batch.size * ACTIONS, 0.0);
         gumbel::gumbel_noise(&mut self.rng, &mut noise);
         let stats = self.update_with_noise(i, batch, obs_dim, config, &noise);
         self.noise = noise;
@@ -225,7 +226,7 @@ impl Agent {
         noise: &[f32],
     ) -> UpdateStats {
         let b = batch.size;
-        assert_eq!(noise.len(), b * 5, "noise is [size, 5]");
+        assert_eq!(noise.len(), b * ACTIONS, "noise is [size, 5]");
         let n = batch.rewards.len() / b;
         let sd = batch.states.len() / b;
         let ci = self.critic.inputs(); // state_dim + 5 n
@@ -273,30 +274,30 @@ impl Agent {
             let logits = actor.forward(&blk.obs, c, &mut blk.ws_actor); // [c, 5]
             blk.logits.clear();
             blk.logits.extend_from_slice(logits);
-            blk.soft.resize(c * 5, 0.0);
-            blk.hard.resize(c * 5, 0.0);
+            blk.soft.resize(c * ACTIONS, 0.0);
+            blk.hard.resize(c * ACTIONS, 0.0);
             for (j, r) in rows.clone().enumerate() {
-                let s = j * 5..(j + 1) * 5;
+                let s = j * ACTIONS..(j + 1) * ACTIONS;
                 let (soft, hard) = (&mut blk.soft[s.clone()], &mut blk.hard[s.clone()]);
-                gumbel::forward(&blk.logits[s], &noise[r * 5..(r + 1) * 5], tau, soft, hard);
+                gumbel::forward(&blk.logits[s], &noise[r * ACTIONS..(r + 1) * ACTIONS], tau, soft, hard);
             }
             // blk.critic_in still holds [s | a] for these rows: put the actor's action in.
             for j in 0..c {
-                let at = j * ci + sd + i * 5;
-                blk.critic_in[at..at + 5].copy_from_slice(&blk.hard[j * 5..(j + 1) * 5]);
+                let at = j * ci + sd + i * ACTIONS;
+                blk.critic_in[at..at + ACTIONS].copy_from_slice(&blk.hard[j * ACTIONS..(j + 1) * ACTIONS]);
             }
             let qa = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
             let l2: f32 = blk.logits.iter().map(|l| l * l).sum();
-            blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * 5) as f32;
+            blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * ACTIONS) as f32;
             let mut taught = 0.0;
             blk.dq.clear();
             blk.dq.resize(c, -1.0 / bf);
-            blk.d_action.resize(c * 5, 0.0);
-            let own = sd + i * 5..sd + (i + 1) * 5; // this agent's action columns of the critic input
+            blk.d_action.resize(c * ACTIONS, 0.0);
+            let own = sd + i * ACTIONS..sd + (i + 1) * ACTIONS; // this agent's action columns of the critic input
             critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some((&mut blk.d_action, own))); // [c, 5]
-            blk.d_logits.resize(c * 5, 0.0);
+            blk.d_logits.resize(c * ACTIONS, 0.0);
             for j in 0..c {
-                let s = j * 5..(j + 1) * 5;
+                let s = j * ACTIONS..(j + 1) * ACTIONS;
                 gumbel::backward(
                     &blk.soft[s.clone()],
                     &blk.d_action[s.clone()],
@@ -304,7 +305,7 @@ impl Agent {
                     &mut blk.d_logits[s.clone()],
                 );
                 for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s.clone()]) {
-                    *d += reg * 2.0 * l / (b * 5) as f32;
+                    *d += reg * 2.0 * l / (b * ACTIONS) as f32;
                 }
                 // 3b. With the exact solver teaching: its imitation term (crate::teacher).
                 if let Some(t) = &batch.teacher {
@@ -326,10 +327,10 @@ impl Agent {
             let blk = &mut self.blocks[0];
             let logits = self.actor.forward(&t.extra_obs[i], m, &mut blk.ws_actor); // [m, 5]
             blk.d_logits.clear();
-            blk.d_logits.resize(m * 5, 0.0);
+            blk.d_logits.resize(m * ACTIONS, 0.0);
             let mut taught = 0.0;
             for r in 0..m {
-                let s = r * 5..(r + 1) * 5;
+                let s = r * ACTIONS..(r + 1) * ACTIONS;
                 taught += t.add_gradient(i, b + r, &logits[s.clone()], m, &mut blk.d_logits[s]);
             }
             actor_loss += taught * t.weight / m as f32;

@@ -12,6 +12,7 @@
 
 use crate::adam::Adam;
 use crate::mlp::{Mlp, Workspace};
+use crate::{ACTIONS, streams};
 use pursuit_env::seed::stream_rng_id;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
@@ -199,19 +200,19 @@ fn softmax(logits: &[f32], p: &mut [f32]) {
 /// `-log P`, `P = sum over the joint codes in `set` of the product of the agents' probabilities`,
 /// and its gradient with respect to each agent's logits added into `d` (`[k][5]`, scaled by
 /// `scale`).
-fn set_loss(probs: &[[f32; 5]], set: u128, scale: f32, d: &mut [&mut [f32]]) -> f64 {
+fn set_loss(probs: &[[f32; ACTIONS]], set: u128, scale: f32, d: &mut [&mut [f32]]) -> f64 {
     let k = probs.len();
-    let joint = 5usize.pow(k as u32);
+    let joint = ACTIONS.pow(k as u32);
     // q[a][m]: the mass of the optimal joint moves in which agent a plays m.
-    let mut q = vec![[0.0f64; 5]; k];
+    let mut q = vec![[0.0f64; ACTIONS]; k];
     let mut total = 0.0f64;
     for code in (0..joint).filter(|&j| set >> j & 1 == 1) {
         let mut c = code;
         let mut moves = [0usize; 3];
         let mut mass = 1.0f64;
         for (a, slot) in moves.iter_mut().enumerate().take(k) {
-            *slot = c % 5;
-            c /= 5;
+            *slot = c % ACTIONS;
+            c /= ACTIONS;
             mass *= f64::from(probs[a][*slot]);
         }
         total += mass;
@@ -240,14 +241,14 @@ pub fn imitate(
 ) -> (Vec<Mlp>, Vec<EpochStats>) {
     let od = game.obs_dim();
     let np = game.n_pursuers();
-    let mut init = stream_rng_id(config.seed, 1);
+    let mut init = stream_rng_id(config.seed, streams::INIT);
     let mut sizes = vec![od];
     sizes.extend(std::iter::repeat_n(config.hidden, config.layers));
     sizes.push(crate::ACTIONS);
     let mut actors: Vec<Mlp> = (0..game.n_agents()).map(|_| Mlp::new(&sizes, &mut init)).collect();
     let mut opts: Vec<Adam> = actors.iter().map(|a| Adam::new(a.n_params(), config.lr)).collect();
     let n = data.len;
-    let mut shuffle = stream_rng_id(config.seed, 2);
+    let mut shuffle = stream_rng_id(config.seed, streams::IMITATE_SHUFFLE);
     let mut history = Vec::new();
     let halve = (config.epochs / 4).max(1);
     let (mut hard_team, mut hard_evader): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
@@ -320,14 +321,15 @@ fn pass(
             }
             logits[a].clear();
             logits[a].extend_from_slice(actors[a].forward(&x, b, &mut ws[a])); // [b, 5]
-            d[a].resize(b * 5, 0.0);
+            d[a].resize(b * ACTIONS, 0.0);
         }
-        let mut probs = vec![[0.0f32; 5]; k];
+        let mut probs = vec![[0.0f32; ACTIONS]; k];
         for (r, &s) in chunk.iter().enumerate() {
             for a in 0..k {
-                softmax(&logits[a][r * 5..(r + 1) * 5], &mut probs[a]);
+                softmax(&logits[a][r * ACTIONS..(r + 1) * ACTIONS], &mut probs[a]);
             }
-            let mut rows: Vec<&mut [f32]> = d.iter_mut().map(|g| &mut g[r * 5..(r + 1) * 5]).collect();
+            let mut rows: Vec<&mut [f32]> =
+                d.iter_mut().map(|g| &mut g[r * ACTIONS..(r + 1) * ACTIONS]).collect();
             for row in rows.iter_mut() {
                 row.fill(0.0);
             }
@@ -359,19 +361,19 @@ pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f6
             for start in (0..n).step_by(4096) {
                 let end = (start + 4096).min(n);
                 let logits = actor.forward(&obs[start * od..end * od], end - start, &mut ws);
-                out.extend(logits.chunks_exact(5).map(|l| crate::gumbel::argmax(l) as u8));
+                out.extend(logits.chunks_exact(ACTIONS).map(|l| crate::gumbel::argmax(l) as u8));
             }
             out
         })
         .collect();
     let share = |c: usize| c as f64 / n.max(1) as f64;
-    let joint_code = |s: usize| (0..np).rev().fold(0usize, |c, a| c * 5 + usize::from(chosen[a][s]));
+    let joint_code = |s: usize| (0..np).rev().fold(0usize, |c, a| c * ACTIONS + usize::from(chosen[a][s]));
     let joint = share((0..n).filter(|&s| data.pursuers[s] >> joint_code(s) & 1 == 1).count());
     // A pursuer alone is right when some optimal joint move has its choice.
     let alone = |a: usize, s: usize| {
-        (0..5usize.pow(np as u32))
+        (0..ACTIONS.pow(np as u32))
             .filter(|&j| data.pursuers[s] >> j & 1 == 1)
-            .any(|j| (j / 5usize.pow(a as u32)) % 5 == usize::from(chosen[a][s]))
+            .any(|j| (j / ACTIONS.pow(a as u32)) % ACTIONS == usize::from(chosen[a][s]))
     };
     let mut per_agent: Vec<f64> = (0..np).map(|a| share((0..n).filter(|&s| alone(a, s)).count())).collect();
     let broad = |s: usize| crate::teacher::evader_sets(data.evader[s]).0;

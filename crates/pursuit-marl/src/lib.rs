@@ -26,9 +26,11 @@ pub mod player;
 pub mod replay;
 pub mod run;
 pub mod state;
+pub mod streams;
 pub mod teacher;
 pub mod trainer;
 
 /// Actions per agent: the game's moves (`stay`, `up`, `down`, `left`, `right`); every actor has
-/// this many logits and every one-hot action this many columns.
-pub const ACTIONS: usize = pursuit_env::Move::ALL.len();
+/// this many logits and every one-hot action this many columns (shapes written `[rows, 5]` in
+/// comments are `[rows, ACTIONS]`).
+pub const ACTIONS: usize = pursuit_env::Move::COUNT;

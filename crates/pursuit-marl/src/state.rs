@@ -15,6 +15,7 @@
 //! cursor, and every random stream as its ChaCha8 seed, stream id and word position. The
 //! networks use the same names as a weights file, so a checkpoint can also be played.
 
+use crate::ACTIONS;
 use crate::checkpoint::{CheckpointError, Reader, Writer};
 use crate::config::TrainConfig;
 use crate::trainer::Trainer;
@@ -227,7 +228,7 @@ impl Trainer {
         t.replay.rewards[..len * n].copy_from_slice(&r.f32s("replay.rewards", Some(len * n))?);
         t.replay.done[..len].copy_from_slice(&r.f32s("replay.done", Some(len))?);
         t.replay.actions[..len * n].copy_from_slice(&r.u8s("replay.actions", len * n)?);
-        if t.replay.actions[..len * n].iter().any(|&a| a >= 5) {
+        if t.replay.actions[..len * n].iter().any(|&a| usize::from(a) >= ACTIONS) {
             return Err(r.corrupt("replay.actions holds an action index of 5 or more".into()));
         }
         let g = t.envs.len();

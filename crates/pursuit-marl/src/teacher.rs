@@ -13,6 +13,7 @@
 //! The states of the replay include the league's games against the exact best responses: the
 //! learners are taught hardest where they are exploited (DAgger's idea).
 
+use crate::ACTIONS;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
@@ -57,13 +58,14 @@ pub fn optimal_sets(
     state: &State,
 ) -> (u128, u16) {
     let (broad, narrow) = evader.move_sets(game, state);
-    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << 5)
+    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << ACTIONS)
 }
 
 /// The two evader sets packed in one [`Teacher::evader`] entry: `(keeps V-, and survives
 /// longest against the optimal pursuers)`.
 pub fn evader_sets(packed: u16) -> (u8, u8) {
-    ((packed & 0x1f) as u8, (packed >> 5 & 0x1f) as u8)
+    let set = (1u16 << ACTIONS) - 1; // one bit per move
+    ((packed & set) as u8, (packed >> ACTIONS & set) as u8)
 }
 
 impl Teacher {
@@ -160,9 +162,9 @@ impl TeacherBatch {
 }
 
 /// The softmax of one row of logits.
-pub fn softmax(logits: &[f32]) -> [f32; 5] {
+pub fn softmax(logits: &[f32]) -> [f32; ACTIONS] {
     let top = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut p = [0.0f32; 5];
+    let mut p = [0.0f32; ACTIONS];
     let mut sum = 0.0;
     for (q, &l) in p.iter_mut().zip(logits) {
         *q = (l - top).exp();
@@ -212,22 +214,22 @@ impl TeacherBatch {
         if set == 0 {
             return 0.0;
         }
-        let probs = |k: usize| -> [f32; 5] {
+        let probs = |k: usize| -> [f32; ACTIONS] {
             if k == agent {
                 mine
             } else {
-                let at = (row * n + k) * 5;
-                self.probs[at..at + 5].try_into().expect("five")
+                let at = (row * n + k) * ACTIONS;
+                self.probs[at..at + ACTIONS].try_into().expect("a row of ACTIONS")
             }
         };
-        let all: Vec<[f32; 5]> = (0..np).map(probs).collect();
-        let mut q = [0.0f64; 5];
+        let all: Vec<[f32; ACTIONS]> = (0..np).map(probs).collect();
+        let mut q = [0.0f64; ACTIONS];
         let mut total = 0.0f64;
-        for code in (0..5usize.pow(np as u32)).filter(|&j| set >> j & 1 == 1) {
+        for code in (0..ACTIONS.pow(np as u32)).filter(|&j| set >> j & 1 == 1) {
             let (mut c, mut mass, mut own) = (code, 1.0f64, 0);
             for (k, pk) in all.iter().enumerate() {
-                let m = c % 5;
-                c /= 5;
+                let m = c % ACTIONS;
+                c /= ACTIONS;
                 mass *= f64::from(pk[m]);
                 if k == agent {
                     own = m;

@@ -9,6 +9,7 @@ use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
 use crate::league::{League, Matchup};
 use crate::replay::{NEXT_LEARNER, Replay};
+use crate::{ACTIONS, streams};
 use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, State};
 use rayon::prelude::*;
@@ -94,16 +95,23 @@ impl Trainer {
         config.check_for(&game)?;
         let n = game.n_agents();
         let (od, sd) = (game.obs_dim(), game.state_dim());
-        let mut init = stream_rng_id(seed, 1);
+        let mut init = stream_rng_id(seed, streams::INIT);
         let agents = (0..n)
-            .map(|i| Agent::new(od, sd + 5 * n, &config, &mut init, stream_rng_id(seed, 100 + i as u64)))
+            .map(|i| {
+                Agent::new(
+                    od,
+                    sd + ACTIONS * n,
+                    &config,
+                    &mut init,
+                    stream_rng_id(seed, streams::AGENT + i as u64),
+                )
+            })
             .collect();
-        let mut env_rng = stream_rng_id(seed, 2);
+        let mut env_rng = stream_rng_id(seed, streams::ENVS);
         let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
-        let league = config
-            .league
-            .enabled
-            .then(|| League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, 4)));
+        let league = config.league.enabled.then(|| {
+            League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, streams::LEAGUE))
+        });
         let mut replay = if league.is_some() {
             Replay::with_fixed_opponents(config.buffer, sd, n)
         } else {
@@ -119,8 +127,8 @@ impl Trainer {
             returns: vec![vec![0.0; n]; config.n_envs],
             envs,
             env_rng,
-            sample_rng: stream_rng_id(seed, 3),
-            teacher_rng: stream_rng_id(seed, 5),
+            sample_rng: stream_rng_id(seed, streams::SAMPLE),
+            teacher_rng: stream_rng_id(seed, streams::TEACHER),
             since_update: 0,
             env_steps: 0,
             updates: 0,
@@ -139,7 +147,7 @@ impl Trainer {
             obs: Vec::new(),
             states: vec![0.0; config.n_envs * sd],
             next: vec![0.0; sd],
-            noise: vec![0.0; 5],
+            noise: vec![0.0; ACTIONS],
             agents,
             config,
             game,
@@ -167,7 +175,7 @@ impl Trainer {
             for e in 0..g {
                 // Gumbel-max: the argmax of logits plus Gumbel noise samples softmax(logits).
                 gumbel::gumbel_noise(&mut self.env_rng, &mut self.noise);
-                for (g, &l) in self.noise.iter_mut().zip(&logits[e * 5..(e + 1) * 5]) {
+                for (g, &l) in self.noise.iter_mut().zip(&logits[e * ACTIONS..(e + 1) * ACTIONS]) {
                     *g += l;
                 }
                 moves[e * n + i] = gumbel::argmax(&self.noise) as u8;
@@ -177,7 +185,7 @@ impl Trainer {
                 if let Some(league) = &mut self.league
                     && league.matchups[e].fixed.is_some()
                 {
-                    moves[e * n + i] = league.greedy_move(&logits[e * 5..(e + 1) * 5]);
+                    moves[e * n + i] = league.greedy_move(&logits[e * ACTIONS..(e + 1) * ACTIONS]);
                 }
             }
         }
@@ -290,14 +298,14 @@ impl Trainer {
         bt.rewards.clear();
         bt.done.clear();
         bt.actions.clear();
-        bt.actions.resize(b * n * 5, 0.0);
+        bt.actions.resize(b * n * ACTIONS, 0.0);
         for (r, &k) in self.idx.iter().enumerate() {
             bt.states.extend_from_slice(&self.replay.states[k * sd..(k + 1) * sd]);
             bt.next_states.extend_from_slice(&self.replay.next_states[k * sd..(k + 1) * sd]);
             bt.rewards.extend_from_slice(&self.replay.rewards[k * n..(k + 1) * n]);
             bt.done.push(self.replay.done[k]);
             for j in 0..n {
-                bt.actions[r * n * 5 + j * 5 + usize::from(self.replay.actions[k * n + j])] = 1.0;
+                bt.actions[r * n * ACTIONS + j * ACTIONS + usize::from(self.replay.actions[k * n + j])] = 1.0;
             }
         }
         // The target actors' actions at s' (shared by every agent's target, Eq. 17), the actors
@@ -310,11 +318,11 @@ impl Trainer {
             .enumerate()
             .map(|(j, agent)| agent.target_actions(j, next_states, b, od, tau)) // [b, 5] each
             .collect();
-        bt.next_actions.resize(b * n * 5, 0.0);
+        bt.next_actions.resize(b * n * ACTIONS, 0.0);
         for (j, a) in chosen.iter().enumerate() {
             for r in 0..b {
-                bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5]
-                    .copy_from_slice(&a[r * 5..(r + 1) * 5]);
+                bt.next_actions[r * n * ACTIONS + j * ACTIONS..r * n * ACTIONS + (j + 1) * ACTIONS]
+                    .copy_from_slice(&a[r * ACTIONS..(r + 1) * ACTIONS]);
             }
         }
         // Where a league opponent played, the action it takes at s' (one-hot) instead.
@@ -323,7 +331,8 @@ impl Trainer {
                 for j in 0..n {
                     let fixed = self.replay.next_fixed[k * n + j];
                     if fixed != NEXT_LEARNER {
-                        let row = &mut bt.next_actions[r * n * 5 + j * 5..r * n * 5 + (j + 1) * 5];
+                        let row = &mut bt.next_actions
+                            [r * n * ACTIONS + j * ACTIONS..r * n * ACTIONS + (j + 1) * ACTIONS];
                         row.fill(0.0);
                         row[usize::from(fixed)] = 1.0;
                     }
@@ -357,7 +366,7 @@ impl Trainer {
                 }
             }
             let rows = b + extra;
-            tb.probs.resize(rows * n * 5, 0.0);
+            tb.probs.resize(rows * n * ACTIONS, 0.0);
             let states = &self.batch.states;
             let extra_obs = &tb.extra_obs;
             let probs: Vec<Vec<f32>> = self
@@ -370,12 +379,13 @@ impl Trainer {
                         .collect(); // [b, obs_dim]
                     obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
                     let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, 5]
-                    logits.chunks_exact(5).flat_map(crate::teacher::softmax).collect()
+                    logits.chunks_exact(ACTIONS).flat_map(crate::teacher::softmax).collect()
                 })
                 .collect();
             for (i, p) in probs.iter().enumerate() {
                 for r in 0..rows {
-                    tb.probs[(r * n + i) * 5..(r * n + i + 1) * 5].copy_from_slice(&p[r * 5..(r + 1) * 5]);
+                    tb.probs[(r * n + i) * ACTIONS..(r * n + i + 1) * ACTIONS]
+                        .copy_from_slice(&p[r * ACTIONS..(r + 1) * ACTIONS]);
                 }
             }
             self.batch.teacher = Some(tb);

@@ -29,7 +29,9 @@ pub struct Scenario {
     pub seed: u64,
     /// Whether `pursuit reproduce` runs this file as an experiment of its suite (default true;
     /// `configs/tiny.toml`, the tests' small game, says false).
-    #[serde(default = "yes")]
+    /// (Written only when false, so that the settings recorded in runs and suites of files
+    /// without it, before it existed, stay the same.)
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
     pub suite: bool,
     /// The game's rules.
     pub game: GameConfig,
@@ -44,6 +46,11 @@ pub struct Scenario {
 
 fn yes() -> bool {
     true
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_yes(b: &bool) -> bool {
+    *b
 }
 
 impl Default for Scenario {
