@@ -395,24 +395,32 @@ fn cluster_games(
     let sample = x.select(ndarray::Axis(0), &embedded);
     std::thread::scope(|scope| {
         let tsne_job = scope.spawn(|| cluster::tsne(&sample, config.perplexity, config.seed));
-        let rest = fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, &x);
-        let tsne_part = tsne_job
-            .join()
-            .unwrap_or_else(|_| Err(ClusterError::TooFew("the t-SNE thread panicked".into())))?;
-        let mut tsne = Array2::<f64>::from_elem((x.nrows(), 2), f64::NAN);
-        for (j, &i) in embedded.iter().enumerate() {
-            tsne[[i, 0]] = tsne_part[[j, 0]];
-            tsne[[i, 1]] = tsne_part[[j, 1]];
-        }
-        let mut c = rest?;
-        c.tsne = tsne;
-        c.features = full.clone();
-        c.varying_columns = varying.len();
-        Ok(c)
+        // The embedding of every clustered game (NaN for those left out), once the thread ends.
+        let tsne = || -> Result<Array2<f64>, ClusterError> {
+            let part = tsne_job
+                .join()
+                .unwrap_or_else(|_| Err(ClusterError::TooFew("the t-SNE thread panicked".into())))?;
+            let mut tsne = Array2::<f64>::from_elem((x.nrows(), 2), f64::NAN);
+            for (j, &i) in embedded.iter().enumerate() {
+                tsne[[i, 0]] = part[[j, 0]];
+                tsne[[i, 1]] = part[[j, 1]];
+            }
+            Ok(tsne)
+        };
+        let reduced = Reduced { full: full.clone(), varying_columns: varying.len(), x: &x };
+        fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, reduced, tsne)
     })
 }
 
-/// K-means, outliers, the mixture and the strategies on the reduced features `x`.
+/// The clustered games' features: all of them, and the varying columns `x` K-means sees.
+struct Reduced<'a> {
+    full: Array2<f64>,
+    varying_columns: usize,
+    x: &'a Array2<f64>,
+}
+
+/// K-means, outliers, the mixture and the strategies on the reduced features, with the t-SNE
+/// embedding `tsne` gives once they are done.
 #[allow(clippy::too_many_arguments)]
 fn fit_clusters(
     game: &Game,
@@ -422,8 +430,10 @@ fn fit_clusters(
     chosen: &[usize],
     config: &AnalysisConfig,
     k_max: usize,
-    x: &Array2<f64>,
+    reduced: Reduced<'_>,
+    tsne: impl FnOnce() -> Result<Array2<f64>, ClusterError>,
 ) -> Result<Clustering, ClusterError> {
+    let x = reduced.x;
     let chosen = chosen.to_vec();
     let ks: Vec<usize> = (1..=k_max).collect();
     let seed = config.seed;
@@ -495,8 +505,8 @@ fn fit_clusters(
     }
     Ok(Clustering {
         games: chosen,
-        features: Array2::zeros((0, 0)),
-        varying_columns: 0,
+        features: reduced.full,
+        varying_columns: reduced.varying_columns,
         ks,
         sse,
         sse_inliers: fit.sse,
@@ -505,7 +515,7 @@ fn fit_clusters(
         k,
         labels: labels_all,
         outliers,
-        tsne: Array2::zeros((0, 2)),
+        tsne: tsne()?,
         gmm_labels: gmm_all,
         kmeans_scores,
         gmm_scores,

@@ -26,6 +26,7 @@ use crate::checkpoint::{self, CheckpointError};
 use crate::config::TrainConfig;
 use crate::logs::{EpisodeRow, LOSS_EVERY, LossRow};
 use crate::mlp::Mlp;
+use crate::trainer::Round;
 use crate::trainer::{Episode, Trainer};
 use pursuit_env::{Game, GameConfig};
 use serde_json::{Value, json};
@@ -317,7 +318,7 @@ pub fn train(
     };
     while trainer.episodes < episodes {
         let first = trainer.episodes;
-        let (done, stats) = trainer.step();
+        let Round { episodes: done, update: stats } = trainer.step();
         for (k, ep) in done.iter().enumerate() {
             let row = EpisodeRow {
                 episode: first + k as u64 + 1,

@@ -40,6 +40,15 @@ pub struct Timing {
     pub exploitability: f64,
 }
 
+/// What one [`Trainer::step`] did.
+#[derive(Clone, Debug)]
+pub struct Round {
+    /// The games that ended in this round, in environment order.
+    pub episodes: Vec<Episode>,
+    /// Every agent's losses, if an update ran (the last one, if several did).
+    pub update: Option<Vec<UpdateStats>>,
+}
+
 /// The whole training state.
 pub struct Trainer {
     /// The game.
@@ -155,9 +164,8 @@ impl Trainer {
     }
 
     /// Plays one round of every game (exploring with a Gumbel-max sample of each actor's
-    /// logits), stores the transitions, updates when due; returns the games that ended and the
-    /// update's losses, if one ran.
-    pub fn step(&mut self) -> (Vec<Episode>, Option<Vec<UpdateStats>>) {
+    /// logits), stores the transitions, updates when due.
+    pub fn step(&mut self) -> Round {
         let t0 = std::time::Instant::now();
         let (g, n, od, sd) =
             (self.envs.len(), self.game.n_agents(), self.game.obs_dim(), self.game.state_dim());
@@ -274,7 +282,7 @@ impl Trainer {
             }
         }
         self.timing.updates += t2.elapsed().as_secs_f64();
-        (finished, stats)
+        Round { episodes: finished, update: stats }
     }
 
     /// One update of every agent on one sampled batch.
