@@ -96,17 +96,24 @@ impl Ordered {
     /// Calls `fixed` (a deterministic policy of one side) on every state that is not captured
     /// and maps its move: `f(game, state, moves)` gives the value stored. In parallel chunks,
     /// each with a fresh copy of the policy.
+    ///
+    /// The tables hold one move per state, so the policy must be what
+    /// [`Policy::is_deterministic`] promises: a function of the positions alone, not of the
+    /// round, its memory or its random stream. That promise is checked, not trusted: at every
+    /// 61st state a second fresh copy is asked again in another round (the last) with another
+    /// random stream, and a different move refuses the policy.
     fn over_states<T: Copy + Default + Send>(
         &self,
         game: &Game,
         fixed: &dyn Policy,
         value: impl Fn(&[Pos], &[Move]) -> T + Sync,
-    ) -> (Vec<T>, Vec<bool>) {
+    ) -> Result<(Vec<T>, Vec<bool>), SolveError> {
         let chunk = 4096;
         let mut out = vec![T::default(); self.states];
         let mut captured = vec![false; self.states];
         let side = fixed.side();
         let moves_len = side.agents(game).len();
+        let broken = std::sync::atomic::AtomicBool::new(false);
         out.par_chunks_mut(chunk).zip(captured.par_chunks_mut(chunk)).enumerate().for_each(
             |(c, (vals, cap))| {
                 let mut policy = fixed.fresh();
@@ -115,22 +122,38 @@ impl Ordered {
                     Side::Evader => pursuit_env::seed::Stream::Evader,
                 };
                 let mut rng = pursuit_env::seed::stream_rng(0, stream);
+                let mut other_rng = pursuit_env::seed::stream_rng(1, stream);
                 let mut positions = Vec::with_capacity(self.n + 1);
                 let mut moves = vec![Move::Stay; moves_len];
+                let mut again = vec![Move::Stay; moves_len];
                 for (i, (v, cp)) in vals.iter_mut().zip(cap.iter_mut()).enumerate() {
-                    self.decode(c * chunk + i, &mut positions);
+                    let s = c * chunk + i;
+                    self.decode(s, &mut positions);
                     let e = positions[self.n];
                     *cp = positions[..self.n].iter().any(|&p| game.within_capture(p, e));
                     if *cp {
                         continue;
                     }
-                    let state = State { positions: positions.clone(), t: 0, status: Status::Running };
+                    let mut state = State { positions: positions.clone(), t: 0, status: Status::Running };
                     policy.act(game, &state, &mut rng, &mut moves);
+                    if s % 61 == 0 {
+                        state.t = self.max_steps.saturating_sub(1) as u32;
+                        fixed.fresh().act(game, &state, &mut other_rng, &mut again);
+                        if again != moves {
+                            broken.store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
+                    }
                     *v = value(&positions, &moves);
                 }
             },
         );
-        (out, captured)
+        if broken.into_inner() {
+            return Err(SolveError::NotDeterministic(format!(
+                "{} (it says it is, but its move at a state changed with the round or the random stream)",
+                fixed.name()
+            )));
+        }
+        Ok((out, captured))
     }
 
     /// Fills the value tables round by round with `round(prev, s)` for the states not captured,
@@ -215,10 +238,10 @@ impl BestResponseEvader {
                 code = code * o.f + o.space.cell(q) as usize;
             }
             code as u32
-        });
+        })?;
         let (values, kept) = o.tables(&captured, |prev, s| {
             let (p, e) = (next_p[s] as usize, s % o.f);
-            let best = o.space.evader_dest[e * 5..e * 5 + 5]
+            let best = o.space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT]
                 .iter()
                 .map(|&d| prev[p * o.f + d as usize])
                 .max()
@@ -317,7 +340,7 @@ impl BestResponsePursuers {
     pub fn new(game: &Game, evader: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(evader, Side::Evader, "the pursuers' best response")?;
         let n = game.n_pursuers();
-        let joint = 5usize.pow(n as u32);
+        let joint = Move::COUNT.pow(n as u32);
         // The table, the evader's moves (u16), capture flags and the successor codes per
         // pursuer code (J of them, u32): 3 + 4 J / F bytes per state.
         let f_guess = game.free_cells().len().max(1) as u64;
@@ -326,7 +349,7 @@ impl BestResponsePursuers {
         let ev = game.evader();
         let (next_e, captured) = o.over_states(game, evader, |positions, moves| {
             o.space.cell(game.moved_agent(ev, positions[o.n], moves[0]))
-        });
+        })?;
         let codes = o.states / o.f;
         let mut succ = vec![0u32; codes * joint];
         succ.par_chunks_mut(joint).enumerate().for_each(|(code, out)| {

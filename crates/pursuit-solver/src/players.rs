@@ -11,8 +11,8 @@ use std::sync::Arc;
 pub(crate) fn joint_move(code: usize, n: usize, out: &mut [Move]) {
     let mut c = code;
     for m in out.iter_mut().take(n) {
-        *m = MOVES[c % 5];
-        c /= 5;
+        *m = MOVES[c % Move::COUNT];
+        c /= Move::COUNT;
     }
 }
 
@@ -44,7 +44,7 @@ impl OptimalPursuers {
         let e = space.cell(state.evader()) as usize;
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
-        (0..5usize.pow(n as u32))
+        (0..Move::COUNT.pow(n as u32))
             .map(|code| {
                 joint_move(code, n, &mut joint);
                 let mut dist = 0;
@@ -54,7 +54,7 @@ impl OptimalPursuers {
                     cells[k] = space.cell(q);
                 }
                 let p = space.rank_unsorted(&mut cells);
-                let worst = space.evader_dest[e * 5..e * 5 + 5]
+                let worst = space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT]
                     .iter()
                     .map(|&d| worse(self.solution.v_upper[p * f + d as usize]))
                     .max()
@@ -166,8 +166,8 @@ impl OptimalEvader {
         // The placements the pursuers can reach, once.
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
-        let mut reach = Vec::with_capacity(5usize.pow(n as u32));
-        for code in 0..5usize.pow(n as u32) {
+        let mut reach = Vec::with_capacity(Move::COUNT.pow(n as u32));
+        for code in 0..Move::COUNT.pow(n as u32) {
             joint_move(code, n, &mut joint);
             for k in 0..n {
                 cells[k] = space.cell(game.moved_agent(k, state.positions[k], joint[k]));

@@ -41,7 +41,7 @@ fn bit(set: &[u64], i: usize) -> bool {
 fn all_moves_in(space: &Space, src: &[u64], dst: &mut [u64]) {
     dst.fill(0);
     for e in 0..space.n_cells() {
-        let dest = &space.evader_dest[e * 5..e * 5 + 5];
+        let dest = &space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT];
         if dest.iter().all(|&d| bit(src, d as usize)) {
             dst[e / 64] |= 1 << (e % 64);
         }

@@ -93,10 +93,18 @@ impl Space {
             .flat_map(|e| Move::ALL.map(|m| space.cell(game.moved_agent(ev, space.cells[e], m))))
             .collect();
 
-        // Successor placements and capture sets, placement by placement.
+        // Successor placements and capture sets, placement by placement. A placement is a
+        // multiset of cells (pursuers are interchangeable), so member `k` moves as pursuer `k`
+        // would: that needs every pursuer to move alike, which the rules give (one
+        // `game.pursuer_speed` for all; SPEC section 1). A rule that gave pursuers their own
+        // speeds would have to drop the interchangeability.
+        assert!(
+            (0..n).all(|k| game.speed(k) == game.speed(0)),
+            "the solver's placements need pursuers that all move alike"
+        );
         let mut members = vec![0u16; n];
         let mut next = vec![0u16; n];
-        let joint = 5usize.pow(n as u32);
+        let joint = Move::COUNT.pow(n as u32);
         space.succ_start.reserve(placements + 1);
         space.captured = vec![0u64; placements * space.words];
         let mut list = Vec::with_capacity(joint);
@@ -107,8 +115,8 @@ impl Space {
             for j in 0..joint {
                 let mut code = j;
                 for (k, &c) in members.iter().enumerate() {
-                    let m = Move::ALL[code % 5];
-                    code /= 5;
+                    let m = Move::ALL[code % Move::COUNT];
+                    code /= Move::COUNT;
                     next[k] = space.cell(game.moved_agent(k, space.cells[c as usize], m));
                 }
                 list.push(space.rank_unsorted(&mut next) as u32);

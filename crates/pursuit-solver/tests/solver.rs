@@ -350,3 +350,51 @@ fn the_pursuers_best_response_plays_its_table_and_beats_every_other_team() {
     let err = BestResponsePursuers::new(&game, &RandomPlayer::new(Side::Evader)).err().unwrap();
     assert!(err.to_string().contains("deterministic"), "{err}");
 }
+
+/// A policy that says it is deterministic but is not: greedy in even rounds, still in odd ones
+/// (`rounds`), or greedy unless its random stream says otherwise (`random`).
+#[derive(Clone)]
+struct Pretender {
+    rounds: bool,
+}
+
+impl Policy for Pretender {
+    fn name(&self) -> String {
+        "pretender".into()
+    }
+    fn side(&self) -> Side {
+        Side::Pursuers
+    }
+    fn act(
+        &mut self,
+        game: &Game,
+        state: &pursuit_env::State,
+        rng: &mut dyn rand::RngCore,
+        moves: &mut [Move],
+    ) {
+        GreedyPursuers.act(game, state, rng, moves);
+        let odd = if self.rounds { state.t % 2 == 1 } else { rng.next_u32() % 2 == 1 };
+        if odd {
+            moves.fill(Move::Stay);
+        }
+    }
+    fn fresh(&self) -> Box<dyn Policy> {
+        Box::new(self.clone())
+    }
+    fn is_deterministic(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn the_best_response_checks_that_the_policy_it_answers_is_a_function_of_the_positions() {
+    let game = GameConfig { width: 5, height: 4, max_steps: 20, ..GameConfig::default() }.validate().unwrap();
+    for rounds in [true, false] {
+        let err = BestResponseEvader::new(&game, &Pretender { rounds }).err().expect("refused").to_string();
+        assert!(
+            err.contains("pretender") && err.contains("changed with the round or the random stream"),
+            "{err}"
+        );
+    }
+    assert!(BestResponseEvader::new(&game, &GreedyPursuers).is_ok());
+}
