@@ -55,6 +55,13 @@
 //! The global state of the centralised critics ([`Game::observe_all`]) is the concatenation of
 //! all observations in agent order (18).
 //!
+//! Neither holds the round `t`, as in the paper, though the escape after `max_steps` ends the
+//! game and pays `±D_L`: the end is a rule of the game (a termination, not a cut-off of an
+//! endless task), yet a player cannot see it coming, so a policy of the positions alone (every
+//! learned player, and what the exact best responses assume of the player they answer) plays the
+//! same in round 1 as in round `max_steps`. Adding `t / max_steps` to the observation would be a
+//! change of the rules, with a new [`RULES_VERSION`].
+//!
 //! ## Rewards (Eqs. 9-15 and 34)
 //!
 //! Each round gives one reward per agent ([`Game::rewards_into`]):
