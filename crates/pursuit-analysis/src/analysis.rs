@@ -257,8 +257,16 @@ pub struct Analysis {
     pub clustering_skipped: Option<String>,
 }
 
-/// Runs the analysis.
-pub fn analyze(game: &Game, records: &[GameRecord], config: &AnalysisConfig) -> Analysis {
+impl pursuit_env::Rules for AnalysisConfig {
+    type Error = AnalysisConfigError;
+
+    fn check(&self) -> Result<(), AnalysisConfigError> {
+        AnalysisConfig::check(self)
+    }
+}
+
+/// Runs the analysis with settings that passed their rules ([`pursuit_env::Valid::new`]).
+pub fn analyze(game: &Game, records: &[GameRecord], config: &pursuit_env::Valid<AnalysisConfig>) -> Analysis {
     let n = game.n_pursuers();
     let labels: Vec<GameLabels> = records.par_iter().map(|r| label_game(game, r, &config.labels)).collect();
     let spans: Vec<Vec<Span>> = records

@@ -5,6 +5,7 @@ use pursuit_analysis::behaviours::Behaviour;
 use pursuit_analysis::labels::{LabelConfig, label_game};
 use pursuit_analysis::outputs::write_report;
 use pursuit_analysis::taxonomy::Action::{self, *};
+use pursuit_env::Valid;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers};
 use pursuit_env::{Game, GameConfig, GameRecord, Move, Outcome, Pos, simulate};
 
@@ -56,7 +57,7 @@ fn a_serpentine_pursuer_is_labelled_drive_intercept_alternating() {
     let r = record(&g, &[p0, p1, e]);
     assert_eq!(actions(&g, &r, 0), vec![Drive, Intercept, Drive, Intercept]);
     assert_eq!(actions(&g, &r, 1), vec![Idle; 4]);
-    let a = analyze(&g, std::slice::from_ref(&r), &AnalysisConfig::default());
+    let a = analyze(&g, std::slice::from_ref(&r), &Valid::new(AnalysisConfig::default()).unwrap());
     assert!(
         a.spans[0]
             .iter()
@@ -153,7 +154,7 @@ fn the_whole_analysis_is_consistent_and_deterministic() {
     let g =
         GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
     let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
-    let config = AnalysisConfig { restarts: 3, ..AnalysisConfig::default() };
+    let config = Valid::new(AnalysisConfig { restarts: 3, ..AnalysisConfig::default() }).unwrap();
     let a = analyze(&g, &set, &config);
     // The coop table is symmetric, and its upper triangle plus the steps without a pair is every
     // step of every captured game.
@@ -209,7 +210,7 @@ fn the_whole_analysis_is_consistent_and_deterministic() {
 fn too_few_games_skip_the_clustering_with_a_reason() {
     let g = game();
     let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 5, 1, &|| {});
-    let a = analyze(&g, &set, &AnalysisConfig::default());
+    let a = analyze(&g, &set, &Valid::new(AnalysisConfig::default()).unwrap());
     assert!(a.clustering.is_none());
     assert!(a.clustering_skipped.unwrap().contains("at least"));
 }
@@ -220,7 +221,8 @@ fn too_few_games_skip_the_clustering_with_a_reason() {
 fn tsne_of_150_greedy_games_does_not_overflow_the_stack() {
     let g = game();
     let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
-    let a = analyze(&g, &set, &AnalysisConfig { restarts: 2, ..AnalysisConfig::default() });
+    let a =
+        analyze(&g, &set, &Valid::new(AnalysisConfig { restarts: 2, ..AnalysisConfig::default() }).unwrap());
     let c = a.clustering.expect("clustered");
     assert!(c.tsne.iter().all(|v| v.is_finite()));
 }
@@ -326,7 +328,7 @@ fn the_pipeline_finds_the_planted_strategies() {
     for (r, &s) in records.iter().zip(&truth) {
         assert_eq!(pursuers(r), pursuers(&records[25 * s]), "a game of strategy {s}");
     }
-    let a = analyze(&g, &records, &AnalysisConfig::default());
+    let a = analyze(&g, &records, &Valid::new(AnalysisConfig::default()).unwrap());
     let c = a.clustering.as_ref().expect("90 captured games are clustered");
     eprintln!("elbow {:?}, knee {:?}, K {}", c.sse, c.knee, c.k);
     assert_eq!(c.k, 3, "the elbow's K; SSE {:?}", c.sse);
@@ -388,7 +390,7 @@ fn the_tables_read_back_what_the_analysis_wrote() {
     use pursuit_analysis::tables::{read_clusters, read_lazy, read_strategies};
     let g = game();
     let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
-    let config = AnalysisConfig { restarts: 3, ..AnalysisConfig::default() };
+    let config = Valid::new(AnalysisConfig { restarts: 3, ..AnalysisConfig::default() }).unwrap();
     let a = analyze(&g, &set, &config);
     let dir = tempfile::tempdir().unwrap();
     let head = write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();

@@ -3,6 +3,7 @@
 
 use plotters::style::RGBColor;
 use pursuit_analysis::analysis::{AnalysisConfig, analyze};
+use pursuit_env::Valid;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers};
 use pursuit_env::{GameConfig, simulate};
 use pursuit_plot::inspect::{elements, number as get, png_size};
@@ -12,7 +13,7 @@ fn the_analysis_figures_show_its_numbers() {
     let g =
         GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap();
     let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 150, 8, &|| {});
-    let config = AnalysisConfig { restarts: 3, ..AnalysisConfig::default() };
+    let config = Valid::new(AnalysisConfig { restarts: 3, ..AnalysisConfig::default() }).unwrap();
     let a = analyze(&g, &set, &config);
     let c = a.clustering.as_ref().expect("clustered");
     let dir = tempfile::tempdir().unwrap();

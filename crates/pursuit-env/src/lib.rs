@@ -127,6 +127,7 @@ pub mod players;
 pub mod record;
 pub mod records;
 pub mod seed;
+pub mod valid;
 
 pub use config::{ConfigError, GameConfig, Rect, RewardMode, StartConfig, StartError};
 pub use game::{CaptureLocation, Game, Role, State, Status};
@@ -135,6 +136,7 @@ pub use play::{play, play_from, simulate, simulate_range};
 pub use players::{Policy, Side};
 pub use record::{GameRecord, Outcome};
 pub use records::{RecordError, RecordSet, RunInfo, Summary};
+pub use valid::{Rules, Valid};
 
 /// The version of the rules above; bumped, with a line under "Versions", whenever they change.
 pub const RULES_VERSION: u32 = 1;

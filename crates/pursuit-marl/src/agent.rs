@@ -14,6 +14,7 @@ use crate::adam::{Adam, clip_grad_norm, soft_update};
 use crate::config::TrainConfig;
 use crate::gumbel;
 use crate::mlp::{Mlp, Workspace};
+use pursuit_env::Valid;
 use pursuit_env::seed::GameRng;
 use rayon::prelude::*;
 
@@ -128,7 +129,7 @@ impl Agent {
     pub fn new(
         obs_dim: usize,
         critic_in: usize,
-        config: &TrainConfig,
+        config: &Valid<TrainConfig>,
         init: &mut GameRng,
         rng: GameRng,
     ) -> Self {

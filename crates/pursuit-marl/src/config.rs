@@ -403,3 +403,11 @@ impl TrainConfig {
             .saturating_add(teacher)
     }
 }
+
+impl pursuit_env::Rules for TrainConfig {
+    type Error = TrainConfigError;
+
+    fn check(&self) -> Result<(), TrainConfigError> {
+        TrainConfig::check(self)
+    }
+}

@@ -10,6 +10,7 @@ use crate::gumbel;
 use crate::league::{League, Matchup};
 use crate::replay::{NEXT_LEARNER, Replay};
 use crate::{ACTIONS, streams};
+use pursuit_env::Valid;
 use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, State};
 use rayon::prelude::*;
@@ -53,8 +54,8 @@ pub struct Round {
 pub struct Trainer {
     /// The game.
     pub game: Game,
-    /// Hyperparameters.
-    pub config: TrainConfig,
+    /// Hyperparameters, checked.
+    pub config: Valid<TrainConfig>,
     /// One agent per player: pursuers, then the evader.
     pub agents: Vec<Agent>,
     pub(crate) replay: Replay,
@@ -102,6 +103,7 @@ impl Trainer {
     /// checkpoint is loaded into.
     pub(crate) fn build(game: Game, config: TrainConfig, seed: u64) -> Result<Self, TrainConfigError> {
         config.check_for(&game)?;
+        let config = Valid::new(config)?;
         let n = game.n_agents();
         let (od, sd) = (game.obs_dim(), game.state_dim());
         let mut init = stream_rng_id(seed, streams::INIT);

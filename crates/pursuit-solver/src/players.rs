@@ -125,8 +125,8 @@ impl OptimalEvader {
     }
 
     /// Per move in [`Move::ALL`] order: the least `V-` the pursuers can answer it with, how long
-    /// it survives then against the optimal pursuers (`u32::MAX`: escapes), and its distance to
-    /// the nearest pursuer.
+    /// it survives then against the optimal pursuers within `max_steps` rounds from the start
+    /// (`u32::MAX`: escapes), and its distance to the nearest pursuer.
     fn ranked(&self, game: &Game, state: &State) -> Vec<(u32, u32, i32)> {
         let scores = self.move_scores(game, state);
         let next: Option<Vec<Pos>> = self.against.as_ref().map(|_| {
@@ -147,7 +147,11 @@ impl OptimalEvader {
                         if p.iter().any(|&q| game.within_capture(q, e)) {
                             0
                         } else {
-                            br.capture_time(&positions, state.t + 1).map_or(u32::MAX, |v| v + 1)
+                            // Counted as from the first round, whatever the round: the evader
+                            // stays a function of the positions alone (what `is_deterministic`
+                            // promises and the best response against it needs); at round 0,
+                            // where the teacher asks, nothing changes.
+                            br.capture_time(&positions, 1).map_or(u32::MAX, |v| v + 1)
                         }
                     }
                     _ => 0,

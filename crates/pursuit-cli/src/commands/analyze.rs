@@ -44,7 +44,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "analyse fewer games, or set analysis.features = \"histogram\"",
     )?;
     let t_read = t0.elapsed().as_secs_f64();
-    let analysis = analyze(&game, &set.games, &scenario.analysis);
+    let config = pursuit_env::Valid::new(scenario.analysis.clone())?;
+    let analysis = analyze(&game, &set.games, &config);
     let t_analyze = t0.elapsed().as_secs_f64() - t_read;
     let source = format!("{} ({} vs {})", args.dir.display(), set.run.pursuers, set.run.evader);
     let head = claim

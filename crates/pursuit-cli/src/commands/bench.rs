@@ -123,8 +123,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 scenario.seed,
                 &|| {},
             );
+            let config = pursuit_env::Valid::new(scenario.analysis.clone())?;
             let t0 = Instant::now();
-            let analysis = pursuit_analysis::analysis::analyze(&game, &records, &scenario.analysis);
+            let analysis = pursuit_analysis::analysis::analyze(&game, &records, &config);
             let t_analysis = t0.elapsed().as_secs_f64();
             // The figure claims to time the whole analysis: a clustering that was skipped (too
             // few captured games) or an embedding that failed would make it a time of less.
