@@ -233,6 +233,18 @@ pub struct Clustering {
     pub panels: Vec<Vec<usize>>,
 }
 
+/// The cooperative actions of one pair of pursuers over captured games (Fig. 6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairTable {
+    /// The pair's pursuers, `a < b`.
+    pub pair: (usize, usize),
+    /// Symmetric counts, `[6][6]` in [`Action::PURSUIT`] order (`i != j` counted in both cells).
+    pub table: [[u64; 6]; 6],
+    /// Steps of captured games in which the pair had no cooperative action (one of them idle
+    /// or invalid).
+    pub no_coop_steps: u64,
+}
+
 /// Everything the analysis finds in a set of games.
 #[derive(Clone, Debug)]
 pub struct Analysis {
@@ -240,11 +252,9 @@ pub struct Analysis {
     pub labels: Vec<GameLabels>,
     /// Per game behaviour occurrences.
     pub spans: Vec<Vec<Span>>,
-    /// Symmetric counts of cooperative actions over captured games, `[6][6]` in
-    /// [`Action::PURSUIT`] order (a pair `i != j` counted in both cells).
-    pub coop_table: [[u64; 6]; 6],
-    /// Steps of captured games with no cooperative action (a pursuer idle or invalid).
-    pub no_coop_steps: u64,
+    /// The cooperative actions of each pair of pursuers ([`crate::labels::pursuer_pairs`]) over
+    /// captured games.
+    pub coop: Vec<PairTable>,
     /// Single action counts over all games, `[8]`.
     pub action_counts: [u64; 8],
     /// Lazy pursuer-games over all games, and games with a lazy pursuer.
@@ -289,23 +299,28 @@ pub fn analyze(game: &Game, records: &[GameRecord], config: &pursuit_env::Valid<
         })
         .collect();
 
-    let mut coop_table = [[0u64; 6]; 6];
-    let mut no_coop_steps = 0;
+    let mut coop: Vec<PairTable> = crate::labels::pursuer_pairs(n)
+        .into_iter()
+        .map(|pair| PairTable { pair, table: [[0; 6]; 6], no_coop_steps: 0 })
+        .collect();
     let mut action_counts = [0u64; 8];
     for (r, l) in records.iter().zip(&labels) {
         for row in &l.actions {
             for a in row {
                 action_counts[a.index()] += 1;
             }
-            if r.outcome.captured && n == 2 {
-                let (a, b) = (row[0], row[1]);
+            if !r.outcome.captured {
+                continue;
+            }
+            for p in &mut coop {
+                let (a, b) = (row[p.pair.0], row[p.pair.1]);
                 if a.is_pursuit() && b.is_pursuit() {
-                    coop_table[a.index()][b.index()] += 1;
+                    p.table[a.index()][b.index()] += 1;
                     if a != b {
-                        coop_table[b.index()][a.index()] += 1;
+                        p.table[b.index()][a.index()] += 1;
                     }
                 } else {
-                    no_coop_steps += 1;
+                    p.no_coop_steps += 1;
                 }
             }
         }
@@ -316,21 +331,12 @@ pub fn analyze(game: &Game, records: &[GameRecord], config: &pursuit_env::Valid<
         Ok(c) => (Some(c), None),
         Err(e) => (None, Some(e.to_string())),
     };
-    Analysis {
-        labels,
-        spans,
-        coop_table,
-        no_coop_steps,
-        action_counts,
-        lazy_games,
-        behaviours,
-        clustering,
-        clustering_skipped,
-    }
+    Analysis { labels, spans, coop, action_counts, lazy_games, behaviours, clustering, clustering_skipped }
 }
 
 fn behaviour_rows(game: &Game, labels: &[GameLabels], spans: &[Vec<Span>]) -> Vec<BehaviourRow> {
     let ev = game.evader();
+    let pairs = crate::labels::pursuer_pairs(game.n_pursuers());
     Behaviour::ALL
         .iter()
         .map(|&b| {
@@ -350,10 +356,15 @@ fn behaviour_rows(game: &Game, labels: &[GameLabels], spans: &[Vec<Span>]) -> Ve
                         } else {
                             actions[l.actions[t][span.agent].index()] += 1;
                         }
-                        if let Some(c) = l.coop[t] {
+                        // The pairs the agent is in (every pair for the evader's behaviours).
+                        for (c, &(a, b)) in l.coop[t].iter().zip(&pairs) {
+                            let Some(c) = c else { continue };
+                            if span.agent != ev && span.agent != a && span.agent != b {
+                                continue;
+                            }
                             match coop.iter_mut().find(|(n, _)| n == c) {
                                 Some((_, k)) => *k += 1,
-                                None => coop.push((c.to_owned(), 1)),
+                                None => coop.push(((*c).to_owned(), 1)),
                             }
                         }
                     }

@@ -4,7 +4,7 @@
 //! | set | per game | dimensions (paper's game) |
 //! |---|---|---|
 //! | `sequence` (the paper's) | per step: one-hot single action of each pursuer (8 labels) and one-hot evader move (5), zero-padded to `max_steps` | `50 x (8 + 8 + 5) = 1050` |
-//! | `histogram` | each pursuer's label shares (8 each), the evader's move shares (5), the cooperative action shares (21), game length / `max_steps`, capture location one-hot (corner, boundary, interior, escaped) | `8 + 8 + 5 + 21 + 1 + 4 = 47` |
+//! | `histogram` | each pursuer's label shares (8 each), the evader's move shares (5), each pair of pursuers' cooperative action shares (21 each, pairs in [`crate::labels::pursuer_pairs`] order), game length / `max_steps`, capture location one-hot (corner, boundary, interior, escaped) | `8 + 8 + 5 + 21 + 1 + 4 = 47` |
 //!
 //! `sequence` keeps the order of actions, as the paper's `x_i = [a_P1, a_P2, a_E]`; `histogram`
 //! is order-free and much smaller, so it clusters games by their mix of actions.
@@ -48,9 +48,10 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
     let ev = game.evader();
     let per_step = 8 * n + 5;
     let coop = coop_names();
+    let pairs = n * n.saturating_sub(1) / 2;
     let dims = match set {
         FeatureSet::Sequence => max * per_step,
-        FeatureSet::Histogram => 8 * n + 5 + coop.len() + 1 + 4,
+        FeatureSet::Histogram => 8 * n + 5 + coop.len() * pairs + 1 + 4,
     };
     let mut x = Array2::<f64>::zeros((records.len(), dims));
     for (g, (record, lab)) in records.iter().zip(labels).enumerate() {
@@ -74,12 +75,14 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
                         row[8 * slot + lab.actions[t][k].index()] += w;
                     }
                     row[8 * n + record.moves_at(t)[ev].index()] += w;
-                    if let Some(c) = lab.coop[t] {
-                        let i = coop.iter().position(|&name| name == c).expect("a known name");
-                        row[8 * n + 5 + i] += w;
+                    for (p, c) in lab.coop[t].iter().enumerate() {
+                        if let Some(c) = c {
+                            let i = coop.iter().position(|name| name == c).expect("a known name");
+                            row[8 * n + 5 + coop.len() * p + i] += w;
+                        }
                     }
                 }
-                let base = 8 * n + 5 + coop.len();
+                let base = 8 * n + 5 + coop.len() * pairs;
                 row[base] = steps as f64 / max as f64;
                 let loc = match record.outcome.capture_location {
                     Some(CaptureLocation::Corner) => 0,

@@ -308,9 +308,15 @@ impl AnnotatedGame<'_> {
             let seq = self.labels.actions.iter().map(|row| row[k].name().to_owned()).collect();
             out.extend(wrap(format!("{}:", self.game.agent_id(k)), seq));
         }
-        if self.game.n_pursuers() == 2 {
-            let coop = self.labels.coop.iter().map(|c| c.unwrap_or("-").replace(' ', "_")).collect();
-            out.extend(wrap("cooperative:".to_owned(), coop));
+        let pairs = crate::labels::pursuer_pairs(self.game.n_pursuers());
+        for (p, &(a, b)) in pairs.iter().enumerate() {
+            let coop = self.labels.coop.iter().map(|c| c[p].unwrap_or("-").replace(' ', "_")).collect();
+            let head = if pairs.len() == 1 {
+                "cooperative:".to_owned()
+            } else {
+                format!("cooperative, {} and {}:", self.game.agent_id(a), self.game.agent_id(b))
+            };
+            out.extend(wrap(head, coop));
         }
         out
     }

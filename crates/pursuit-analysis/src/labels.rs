@@ -27,9 +27,9 @@ impl Default for LabelConfig {
 pub struct GameLabels {
     /// `actions[t][k]`: pursuer `k`'s single action at step `t` (`0..steps`).
     pub actions: Vec<Vec<Action>>,
-    /// `coop[t]`: the cooperative action of pursuers 0 and 1 at step `t`, if any (two-pursuer
-    /// games only; `None` everywhere otherwise).
-    pub coop: Vec<Option<&'static str>>,
+    /// `coop[t][p]`: the cooperative action of pair `p` of [`pursuer_pairs`] at step `t`, if
+    /// both of its pursuers pursued (one pair, pursuers 0 and 1, in the paper's game).
+    pub coop: Vec<Vec<Option<&'static str>>>,
     /// Steps in which each pursuer stayed or moved away from the evader.
     pub slack_steps: Vec<usize>,
     /// Whether each pursuer was lazy.
@@ -61,6 +61,12 @@ pub fn evader_headings(record: &GameRecord, evader: usize) -> Vec<(i32, i32)> {
         .collect()
 }
 
+/// Every pair of pursuers `(a, b)`, `a < b`, in order: `(0, 1), (0, 2), ..., (n - 2, n - 1)`.
+/// Cooperative actions (SPEC section 5) are labelled, counted and drawn per pair.
+pub fn pursuer_pairs(n: usize) -> Vec<(usize, usize)> {
+    (0..n).flat_map(|a| (a + 1..n).map(move |b| (a, b))).collect()
+}
+
 /// Labels one game.
 pub fn label_game(game: &Game, record: &GameRecord, config: &LabelConfig) -> GameLabels {
     let n = game.n_pursuers();
@@ -81,7 +87,9 @@ pub fn label_game(game: &Game, record: &GameRecord, config: &LabelConfig) -> Gam
         }
         actions.push(row);
     }
-    let coop = actions.iter().map(|row| if n == 2 { coop_name(row[0], row[1]) } else { None }).collect();
+    let pairs = pursuer_pairs(n);
+    let coop =
+        actions.iter().map(|row| pairs.iter().map(|&(a, b)| coop_name(row[a], row[b])).collect()).collect();
     GameLabels {
         actions,
         coop,

@@ -18,8 +18,11 @@
 //! | `analysis.json` | the headline numbers ([`Headline`]) |
 //! | `figures/` | `coop_heatmap`, `elbow`, `tsne`, `panels`, `strategy-N` (PNG and SVG) |
 //! | `analysis.md` | everything above tied together |
+//!
+//! The three `coop*` tables and the heatmap are per pair of pursuers: with more than two
+//! pursuers each name gets its pair, as `coop_table-pursuer_0-pursuer_2.csv`.
 
-use crate::analysis::{Analysis, AnalysisConfig};
+use crate::analysis::{Analysis, AnalysisConfig, PairTable};
 use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
 use crate::taxonomy::{Action, COOP};
 use pursuit_env::{Game, GameRecord};
@@ -93,9 +96,34 @@ pub struct Headline {
     pub clustering_skipped: Option<String>,
 }
 
-/// The coop pair counts: name, count (each unordered pair once).
-fn coop_pairs(a: &Analysis) -> Vec<(String, u64)> {
-    (0..6).flat_map(|i| (i..6).map(move |j| (COOP[i][j].to_owned(), a.coop_table[i][j]))).collect()
+/// The cooperative actions' counts of one pair of pursuers: name, count (each of the 21 once).
+fn coop_pairs(p: &PairTable) -> Vec<(String, u64)> {
+    (0..6).flat_map(|i| (i..6).map(move |j| (COOP[i][j].to_owned(), p.table[i][j]))).collect()
+}
+
+/// The cooperative actions' counts summed over every pair of pursuers.
+fn coop_totals(a: &Analysis) -> Vec<(String, u64)> {
+    let mut totals: Vec<(String, u64)> = Vec::new();
+    for p in &a.coop {
+        for (k, (name, c)) in coop_pairs(p).into_iter().enumerate() {
+            match totals.get_mut(k) {
+                Some(t) => t.1 += c,
+                None => totals.push((name, c)),
+            }
+        }
+    }
+    totals
+}
+
+/// The suffix of a pair's files: none with two pursuers (the only pair, as in the paper),
+/// `-pursuer_0-pursuer_2` with more.
+pub fn pair_suffix(game: &Game, (a, b): (usize, usize)) -> String {
+    if game.n_pursuers() == 2 { String::new() } else { format!("-{}-{}", game.agent_id(a), game.agent_id(b)) }
+}
+
+/// `pursuer_0 and pursuer_1`.
+fn pair_name(game: &Game, p: &PairTable) -> String {
+    format!("{} and {}", game.agent_id(p.pair.0), game.agent_id(p.pair.1))
 }
 
 /// The headline numbers of an analysis.
@@ -103,7 +131,7 @@ pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
     use pursuit_env::CaptureLocation::*;
     let count = |l| records.iter().filter(|r| r.outcome.capture_location == Some(l)).count();
     let total: u64 = a.action_counts.iter().sum::<u64>().max(1);
-    let mut top = coop_pairs(a);
+    let mut top = coop_totals(a);
     top.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
     top.truncate(5);
     let c = a.clustering.as_ref();
@@ -143,19 +171,25 @@ pub fn write_report(
     fs::create_dir_all(&figs)
         .map_err(|source| ReportError::Io { path: figs.display().to_string(), source })?;
 
-    // Labels, cooperative actions, lazy flags.
+    // Labels, cooperative actions (per pair of pursuers), lazy flags.
     let mut labels = String::from("game,step,agent,action\n");
-    let mut coop = String::from("game,step,coop\n");
     for (g, l) in a.labels.iter().enumerate() {
         for (t, row) in l.actions.iter().enumerate() {
             for (k, act) in row.iter().enumerate() {
                 let _ = writeln!(labels, "{g},{t},{},{act}", game.agent_id(k));
             }
-            let _ = writeln!(coop, "{g},{t},{}", l.coop[t].unwrap_or(""));
         }
     }
     write(dir, "labels.csv", &labels)?;
-    write(dir, "coop.csv", &coop)?;
+    for (pi, p) in a.coop.iter().enumerate() {
+        let mut coop = String::from("game,step,coop\n");
+        for (g, l) in a.labels.iter().enumerate() {
+            for (t, row) in l.coop.iter().enumerate() {
+                let _ = writeln!(coop, "{g},{t},{}", row[pi].unwrap_or(""));
+            }
+        }
+        write(dir, &format!("coop{}.csv", pair_suffix(game, p.pair)), &coop)?;
+    }
     write(dir, "lazy.csv", &crate::tables::lazy_csv(game, &a.labels))?;
 
     // Action statistics.
@@ -166,32 +200,40 @@ pub fn write_report(
         let _ = writeln!(actions, "{x},{c},{:.6}", c as f64 / total as f64);
     }
     write(dir, "actions.csv", &actions)?;
-    let mut table = String::from("action");
-    for x in Action::PURSUIT {
-        let _ = write!(table, ",{x}");
-    }
-    table.push('\n');
-    for (i, x) in Action::PURSUIT.iter().enumerate() {
-        let _ = write!(table, "{x}");
-        for j in 0..6 {
-            let _ = write!(table, ",{}", a.coop_table[i][j]);
+    for p in &a.coop {
+        let suffix = pair_suffix(game, p.pair);
+        let mut table = String::from("action");
+        for x in Action::PURSUIT {
+            let _ = write!(table, ",{x}");
         }
         table.push('\n');
+        for (i, x) in Action::PURSUIT.iter().enumerate() {
+            let _ = write!(table, "{x}");
+            for j in 0..6 {
+                let _ = write!(table, ",{}", p.table[i][j]);
+            }
+            table.push('\n');
+        }
+        write(dir, &format!("coop_table{suffix}.csv"), &table)?;
+        let pairs = coop_pairs(p);
+        let pair_total: u64 = pairs.iter().map(|p| p.1).sum::<u64>().max(1);
+        let mut pairs_csv = String::from("coop,count,share\n");
+        for (name, c) in &pairs {
+            let _ = writeln!(pairs_csv, "{name},{c},{:.6}", *c as f64 / pair_total as f64);
+        }
+        let _ = writeln!(pairs_csv, "none,{},", p.no_coop_steps);
+        write(dir, &format!("coop_pairs{suffix}.csv"), &pairs_csv)?;
+        let title = if suffix.is_empty() {
+            "cooperative actions over captured games".to_owned()
+        } else {
+            format!("cooperative actions of {} over captured games", pair_name(game, p))
+        };
+        save(
+            &CoopHeatmap { table: &p.table, title: &title },
+            &figs.join(format!("coop_heatmap{suffix}.png")),
+            &figs.join(format!("coop_heatmap{suffix}.svg")),
+        )?;
     }
-    write(dir, "coop_table.csv", &table)?;
-    let pairs = coop_pairs(a);
-    let pair_total: u64 = pairs.iter().map(|p| p.1).sum::<u64>().max(1);
-    let mut pairs_csv = String::from("coop,count,share\n");
-    for (name, c) in &pairs {
-        let _ = writeln!(pairs_csv, "{name},{c},{:.6}", *c as f64 / pair_total as f64);
-    }
-    let _ = writeln!(pairs_csv, "none,{},", a.no_coop_steps);
-    write(dir, "coop_pairs.csv", &pairs_csv)?;
-    save(
-        &CoopHeatmap { table: &a.coop_table, title: "cooperative actions over captured games" },
-        &figs.join("coop_heatmap.png"),
-        &figs.join("coop_heatmap.svg"),
-    )?;
 
     // Behaviours (Table 3) and their occurrences.
     let mut beh = String::from("behaviour,instances,games,share_of_games");
@@ -327,17 +369,28 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
         let _ = writeln!(m, "| {name} | {} |", pct(*share));
     }
     let _ = writeln!(m, "\nTables: [actions.csv](actions.csv), per step [labels.csv](labels.csv).\n");
-    let _ =
-        writeln!(m, "## Cooperative actions (Fig. 6)\n\n![cooperative actions](figures/coop_heatmap.png)\n");
-    let _ = writeln!(m, "| cooperative action | steps |\n|---|---|");
-    for (name, c) in &h.top_coop {
-        let _ = writeln!(m, "| {name} | {c} |");
+    let _ = writeln!(m, "## Cooperative actions (Fig. 6)\n");
+    for p in &a.coop {
+        let suffix = pair_suffix(game, p.pair);
+        if !suffix.is_empty() {
+            let _ = writeln!(m, "### {}\n", pair_name(game, p));
+        }
+        let _ = writeln!(m, "![cooperative actions](figures/coop_heatmap{suffix}.png)\n");
+        let _ = writeln!(m, "| cooperative action | steps |\n|---|---|");
+        let mut top = coop_pairs(p);
+        top.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+        for (name, c) in top.iter().take(5) {
+            let _ = writeln!(m, "| {name} | {c} |");
+        }
+        let _ = writeln!(
+            m,
+            "\nSteps of captured games with no cooperative action (a pursuer idle or invalid): {}. All 21: [coop_pairs{suffix}.csv](coop_pairs{suffix}.csv); per step [coop{suffix}.csv](coop{suffix}.csv); figure [PNG](figures/coop_heatmap{suffix}.png), [SVG](figures/coop_heatmap{suffix}.svg).\n",
+            p.no_coop_steps
+        );
     }
-    let _ = writeln!(
-        m,
-        "\nSteps of captured games with no cooperative action (a pursuer idle or invalid): {}. All 21: [coop_pairs.csv](coop_pairs.csv); per step [coop.csv](coop.csv); figure [PNG](figures/coop_heatmap.png), [SVG](figures/coop_heatmap.svg).\n",
-        a.no_coop_steps
-    );
+    if a.coop.is_empty() {
+        let _ = writeln!(m, "One pursuer: no pair of pursuers, so no cooperative actions.\n");
+    }
     let _ = writeln!(
         m,
         "## Behaviours (Table 3)\n\n| behaviour | occurrences | games | main actions | main cooperative actions |\n|---|---|---|---|---|"
@@ -447,9 +500,10 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
         }
     }
     let _ = writeln!(m, "## Figures\n");
-    let mut names = vec!["coop_heatmap"];
+    let mut names: Vec<String> =
+        a.coop.iter().map(|p| format!("coop_heatmap{}", pair_suffix(game, p.pair))).collect();
     if a.clustering.is_some() {
-        names.extend(["elbow", "tsne", "panels"]);
+        names.extend(["elbow", "tsne", "panels"].map(str::to_owned));
     }
     for n in names {
         let _ = writeln!(m, "- {n}: [PNG](figures/{n}.png), [SVG](figures/{n}.svg)");

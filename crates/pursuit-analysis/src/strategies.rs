@@ -83,6 +83,18 @@ fn layout(p: Pos, q: Pos, e: Pos) -> &'static str {
     }
 }
 
+/// The start layout of three or more pursuers: how many of the evader's quadrants they are in.
+fn quadrants(pursuers: &[Pos], e: Pos) -> &'static str {
+    let quad = |a: &Pos| ((a.x >= e.x) as u8) << 1 | (a.y >= e.y) as u8;
+    let used = pursuers.iter().fold(0u8, |m, p| m | 1 << quad(p)).count_ones();
+    match used {
+        1 => "same quadrant",
+        2 => "two quadrants",
+        3 => "three quadrants",
+        _ => "four quadrants",
+    }
+}
+
 /// Per-game facts the traits are computed from.
 #[derive(Clone, Debug)]
 pub struct GameFacts {
@@ -92,7 +104,8 @@ pub struct GameFacts {
     pub steps: usize,
     /// Some pursuer was lazy.
     pub lazy: bool,
-    /// The first two pursuers started on the same side of the evader's first heading.
+    /// The pursuers started on the same side of the evader's first heading (none strictly on
+    /// the other side of another).
     pub same_side: bool,
     /// Start layout.
     pub layout: &'static str,
@@ -111,11 +124,14 @@ impl GameFacts {
     ) -> Self {
         let start = record.positions_at(0);
         let e = start[game.evader()];
-        let (same_side, layout) = if game.n_pursuers() >= 2 {
-            let (a, b) = (side(start[0], e, heading), side(start[1], e, heading));
-            (a == b || a == 0 || b == 0, layout(start[0], start[1], e))
-        } else {
-            (true, "single pursuer")
+        let pursuers = &start[..game.n_pursuers()];
+        // On the same side: no two pursuers strictly on opposite sides of the heading.
+        let sides: Vec<i32> = pursuers.iter().map(|&p| side(p, e, heading)).filter(|&s| s != 0).collect();
+        let same_side = sides.windows(2).all(|w| w[0] == w[1]);
+        let layout = match pursuers {
+            [_] => "single pursuer",
+            [p, q] => layout(*p, *q, e),
+            more => quadrants(more, e),
         };
         Self {
             location: record.outcome.capture_location,

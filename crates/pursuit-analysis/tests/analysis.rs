@@ -160,12 +160,13 @@ fn the_whole_analysis_is_consistent_and_deterministic() {
     // step of every captured game.
     for i in 0..6 {
         for j in 0..6 {
-            assert_eq!(a.coop_table[i][j], a.coop_table[j][i]);
+            assert_eq!(a.coop[0].table[i][j], a.coop[0].table[j][i]);
         }
     }
-    let upper: u64 = (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| a.coop_table[i][j]).sum();
+    let upper: u64 =
+        (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| a.coop[0].table[i][j]).sum();
     let steps: u64 = set.iter().filter(|r| r.outcome.captured).map(|r| r.steps() as u64).sum();
-    assert_eq!(upper + a.no_coop_steps, steps);
+    assert_eq!(upper + a.coop[0].no_coop_steps, steps);
     let c = a.clustering.as_ref().expect("enough games to cluster");
     assert!(c.k >= 1 && c.k <= 10);
     assert_eq!(c.strategies.len(), c.k);
@@ -424,4 +425,74 @@ fn the_tables_read_back_what_the_analysis_wrote() {
     assert!(err.contains("lazy.csv line 1") && err.contains("header"), "{err}");
     std::fs::write(dir.path().join("analysis.json"), "{\"games\": 1}").unwrap();
     assert!(Headline::read(dir.path()).unwrap_err().to_string().contains("analysis.json"));
+}
+
+#[test]
+fn three_and_four_pursuers_get_every_pair_analysed() {
+    use pursuit_analysis::labels::pursuer_pairs;
+    use pursuit_analysis::outputs::pair_suffix;
+    for n in [3u32, 4] {
+        let g = GameConfig { n_pursuers: n, ..GameConfig::default() }.validate().unwrap();
+        let set = simulate(&g, &GreedyPursuers, &GreedyEvader, 120, 3, &|| {});
+        let config = Valid::new(AnalysisConfig {
+            restarts: 2,
+            features: pursuit_analysis::features::FeatureSet::Histogram,
+            ..AnalysisConfig::default()
+        })
+        .unwrap();
+        let a = analyze(&g, &set, &config);
+        let pairs = pursuer_pairs(n as usize);
+        assert_eq!(pairs.len(), (n * (n - 1) / 2) as usize);
+        assert_eq!(a.coop.iter().map(|p| p.pair).collect::<Vec<_>>(), pairs);
+        // Every pair's table: symmetric, and with the steps without a cooperative action it
+        // counts every step of every captured game; the greedy pursuers pursue, so no table is
+        // all zeros.
+        let steps: u64 = set.iter().filter(|r| r.outcome.captured).map(|r| r.steps() as u64).sum();
+        for p in &a.coop {
+            let upper: u64 =
+                (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| p.table[i][j]).sum();
+            assert_eq!(upper + p.no_coop_steps, steps, "pair {:?}", p.pair);
+            assert!(upper > 0, "pair {:?}: an empty table", p.pair);
+            for i in 0..6 {
+                for j in 0..6 {
+                    assert_eq!(p.table[i][j], p.table[j][i]);
+                }
+            }
+        }
+        // The labels agree with the tables: pair p's cooperative action at a step is the name
+        // of its two pursuers' actions.
+        for l in &a.labels {
+            for (t, row) in l.actions.iter().enumerate() {
+                for (k, &(x, y)) in pairs.iter().enumerate() {
+                    assert_eq!(l.coop[t][k], pursuit_analysis::taxonomy::coop_name(row[x], row[y]));
+                }
+            }
+        }
+        let c = a.clustering.as_ref().expect("clustered");
+        assert_eq!(
+            c.features.ncols(),
+            8 * n as usize + 5 + 21 * pairs.len() + 1 + 4,
+            "histogram features per pair"
+        );
+        // Files and figures per pair, linked from analysis.md.
+        let dir = tempfile::tempdir().unwrap();
+        write_report(dir.path(), &g, &set, &a, &config, "test").unwrap();
+        let md = std::fs::read_to_string(dir.path().join("analysis.md")).unwrap();
+        for p in &a.coop {
+            let suffix = pair_suffix(&g, p.pair);
+            assert!(suffix.starts_with("-pursuer_"), "{suffix}");
+            for f in [
+                format!("coop{suffix}.csv"),
+                format!("coop_table{suffix}.csv"),
+                format!("coop_pairs{suffix}.csv"),
+            ] {
+                assert!(dir.path().join(&f).is_file(), "{f} missing");
+            }
+            let svg = std::fs::read_to_string(dir.path().join(format!("figures/coop_heatmap{suffix}.svg")))
+                .unwrap();
+            assert!(svg.contains(&format!("{} and {}", g.agent_id(p.pair.0), g.agent_id(p.pair.1))));
+            assert!(md.contains(&format!("figures/coop_heatmap{suffix}.png")));
+        }
+        assert!(!dir.path().join("coop_table.csv").exists(), "no file for a pair that is not one");
+    }
 }

@@ -65,10 +65,11 @@ fn the_analysis_figures_show_its_numbers() {
 
     // The cooperative heatmap: every cell's count and share, as text.
     let text = svg("coop_heatmap");
-    let total: u64 = (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| a.coop_table[i][j]).sum();
+    let total: u64 =
+        (0..6).flat_map(|i| (i..6).map(move |j| (i, j))).map(|(i, j)| a.coop[0].table[i][j]).sum();
     for i in 0..6 {
         for j in 0..6 {
-            let n = a.coop_table[i][j];
+            let n = a.coop[0].table[i][j];
             let cell = format!("{n} ({:.1}%)", 100.0 * n as f64 / total as f64);
             assert!(text.contains(&format!(">\n{cell}\n</text>")), "no cell '{cell}'");
         }

@@ -1,7 +1,7 @@
 // The report's interactive replay: plain JavaScript, no libraries. The games are the JSON in
 // <script id="replay-data">: [{title, width, height, obstacles: [[x, y, w, h]], agents: [id],
-// positions: [[[x, y] per agent] per step], labels: [[label per pursuer..., cooperative] per
-// step], outcome}]. Opened as report.html#selftest the page drives every control itself (the
+// positions: [[[x, y] per agent] per step], labels: [[label per pursuer..., cooperative per
+// pair of pursuers] per step], outcome, and with more than one pair, pairs: [name per pair]}]. Opened as report.html#selftest the page drives every control itself (the
 // game list, first, back, forward, last, the slider, the arrow keys, play and pause), checks
 // after each the step shown and that every agent's disc is drawn where the data puts it, and
 // writes the result into the body attribute data-selftest, and every script error into
@@ -125,7 +125,7 @@
     if (t > 0 && game.labels.length >= t) {
       var l = game.labels[t - 1];
       for (var k = 0; k < l.length; k++) {
-        var who = k < n - 1 ? game.agents[k] : "cooperative";
+        var who = k < n - 1 ? game.agents[k] : game.pairs ? "cooperative, " + game.pairs[k - (n - 1)] : "cooperative";
         lines.push(who + ": " + l[k]);
       }
     }

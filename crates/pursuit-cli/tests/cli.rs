@@ -335,3 +335,36 @@ fn bench_analyze_refuses_to_time_a_clustering_that_did_not_run() {
     let total = common::figure(&text, "s\n");
     assert!(analysis <= total, "{text}");
 }
+
+#[test]
+fn analyze_handles_three_pursuers_pair_by_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("sim");
+    let run = pursuit(&[
+        "simulate",
+        "--config",
+        &config("e1-default.toml"),
+        "--set",
+        "game.n_pursuers=3",
+        "--pursuers",
+        "greedy",
+        "--evader",
+        "greedy",
+        "--games",
+        "60",
+        "--out",
+        path(&sim),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = pursuit(&["analyze", path(&sim)]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let a = sim.join("analysis");
+    for pair in ["pursuer_0-pursuer_1", "pursuer_0-pursuer_2", "pursuer_1-pursuer_2"] {
+        let table = fs::read_to_string(a.join(format!("coop_table-{pair}.csv"))).unwrap();
+        // Six rows of counts, not all zero.
+        let counts: u64 =
+            table.lines().skip(1).flat_map(|l| l.split(',').skip(1).map(|v| v.parse::<u64>().unwrap())).sum();
+        assert!(counts > 0, "{pair}: {table}");
+        assert!(a.join(format!("figures/coop_heatmap-{pair}.png")).is_file());
+    }
+}

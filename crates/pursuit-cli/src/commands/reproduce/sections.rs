@@ -557,7 +557,15 @@ fn experiment_section(
     );
     let a = e.test().join("analysis");
     let figs = a.join("figures");
-    figure(figs.join("coop_heatmap.png"), "Cooperative actions of the two pursuers (Fig. 6)", b);
+    for (x, y) in pursuit_analysis::labels::pursuer_pairs(c.n_pursuers as usize) {
+        let suffix = pursuit_analysis::outputs::pair_suffix(&e.game, (x, y));
+        let caption = if suffix.is_empty() {
+            "Cooperative actions of the two pursuers (Fig. 6)".to_owned()
+        } else {
+            format!("Cooperative actions of {} and {} (Fig. 6)", e.game.agent_id(x), e.game.agent_id(y))
+        };
+        figure(figs.join(format!("coop_heatmap{suffix}.png")), &caption, b);
+    }
     figure(figs.join("elbow.png"), "Elbow curve with the knee (Fig. 7)", b);
     let pair: Vec<(PathBuf, String)> = [
         (figs.join("tsne.png"), "t-SNE of the games, coloured by K-means cluster (Fig. 8)"),
@@ -718,12 +726,11 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
         for (g, what) in picks {
             let record = &set.games[g];
             let l = pursuit_analysis::labels::label_game(game, record, &e.scenario.analysis.labels);
+            // Each pursuer's single action, then each pair's cooperative action.
             let game_labels: Vec<Vec<&str>> = (0..record.steps())
                 .map(|t| {
                     let mut step: Vec<&str> = l.actions[t].iter().map(|a| a.name()).collect();
-                    if game.n_pursuers() == 2 {
-                        step.push(l.coop[t].unwrap_or("-"));
-                    }
+                    step.extend(l.coop[t].iter().map(|c| c.unwrap_or("-")));
                     step
                 })
                 .collect();
@@ -732,7 +739,7 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
                 .collect();
             let obstacles: Vec<[u32; 4]> =
                 game.config().obstacles.iter().map(|o| [o.x as u32, o.y as u32, o.width, o.height]).collect();
-            out.push(json!({
+            let mut entry = json!({
                 "title": format!("{}: game {g} ({what})", e.name),
                 "width": game.config().width,
                 "height": game.config().height,
@@ -741,7 +748,17 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
                 "positions": positions,
                 "labels": game_labels,
                 "outcome": record.outcome.describe(game),
-            }));
+            });
+            // With more than one pair of pursuers, the pairs' names for the cooperative labels.
+            let pairs = pursuit_analysis::labels::pursuer_pairs(game.n_pursuers());
+            if pairs.len() > 1 {
+                let names: Vec<String> = pairs
+                    .iter()
+                    .map(|&(a, b)| format!("{} + {}", game.agent_id(a), game.agent_id(b)))
+                    .collect();
+                entry["pairs"] = json!(names);
+            }
+            out.push(entry);
         }
     }
     out
