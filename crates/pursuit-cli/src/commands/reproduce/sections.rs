@@ -15,7 +15,6 @@ use pursuit_analysis::behaviours::Behaviour;
 use pursuit_env::files::write_file;
 use pursuit_env::records::LocationCounts;
 use pursuit_solver::exploit::Stats;
-use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -703,8 +702,29 @@ fn experiment_id(e: &Experiment) -> String {
     e.scenario.paper.as_ref().map_or(e.name.clone(), |p| p.experiment.id().to_owned())
 }
 
+/// One game of the replay, as `assets/replay.js` reads it (fields in alphabetical order, as
+/// the report's pages written before this type have them).
+#[derive(serde::Serialize)]
+struct ReplayGame<'a> {
+    /// Agent ids, pursuers then the evader.
+    agents: Vec<String>,
+    height: u32,
+    /// Per move: each pursuer's single action, then each pair's cooperative action.
+    labels: Vec<Vec<&'a str>>,
+    /// `[x, y, width, height]` per obstacle.
+    obstacles: Vec<[u32; 4]>,
+    outcome: String,
+    /// The pairs' names, with more than one pair of pursuers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pairs: Option<Vec<String>>,
+    /// Per step, `[x, y]` per agent.
+    positions: Vec<Vec<[i32; 2]>>,
+    title: String,
+    width: u32,
+}
+
 /// Representative games for the replay.
-fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
+fn replay_data<'a>(exps: &[Experiment], results: &'a [Results]) -> Vec<ReplayGame<'a>> {
     let mut out = Vec::new();
     for (k, (e, r)) in exps.iter().zip(results).enumerate() {
         let (set, game) = (&r.games, &r.game);
@@ -739,26 +759,21 @@ fn replay_data(exps: &[Experiment], results: &[Results]) -> Vec<Value> {
                 .collect();
             let obstacles: Vec<[u32; 4]> =
                 game.config().obstacles.iter().map(|o| [o.x as u32, o.y as u32, o.width, o.height]).collect();
-            let mut entry = json!({
-                "title": format!("{}: game {g} ({what})", e.name),
-                "width": game.config().width,
-                "height": game.config().height,
-                "obstacles": obstacles,
-                "agents": (0..game.n_agents()).map(|a| game.agent_id(a)).collect::<Vec<_>>(),
-                "positions": positions,
-                "labels": game_labels,
-                "outcome": record.outcome.describe(game),
-            });
             // With more than one pair of pursuers, the pairs' names for the cooperative labels.
             let pairs = pursuit_analysis::labels::pursuer_pairs(game.n_pursuers());
-            if pairs.len() > 1 {
-                let names: Vec<String> = pairs
-                    .iter()
-                    .map(|&(a, b)| format!("{} + {}", game.agent_id(a), game.agent_id(b)))
-                    .collect();
-                entry["pairs"] = json!(names);
-            }
-            out.push(entry);
+            out.push(ReplayGame {
+                agents: (0..game.n_agents()).map(|a| game.agent_id(a)).collect(),
+                height: game.config().height,
+                labels: game_labels,
+                obstacles,
+                outcome: record.outcome.describe(game),
+                pairs: (pairs.len() > 1).then(|| {
+                    pairs.iter().map(|&(a, b)| format!("{} + {}", game.agent_id(a), game.agent_id(b))).collect()
+                }),
+                positions,
+                title: format!("{}: game {g} ({what})", e.name),
+                width: game.config().width,
+            });
         }
     }
     out
