@@ -1,5 +1,5 @@
 //! The whole analysis of a set of games, as one value ([`Analysis`]) computed from the games
-//! and an [`AnalysisConfig`]; [`crate::report`] writes it out.
+//! and an [`AnalysisConfig`]; [`crate::outputs`] writes it out.
 
 use crate::behaviours::{self, Behaviour, BehaviourConfig, Span};
 use crate::cluster::{self, ClusterError, Init, Scores};

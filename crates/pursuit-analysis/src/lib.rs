@@ -2,8 +2,9 @@
 //!
 //! [`taxonomy`] labels single and cooperative pursuit actions (Eqs. 26-30), [`labels`] applies
 //! it to games, [`behaviours`] finds organised action sequences, [`features`] and [`cluster`]
-//! group games into clusters that [`strategies`] names, [`analysis`] runs it all and
-//! [`report`] writes it out; [`figure`], [`figures`] and [`render`] draw PNG and SVG.
+//! group games into clusters that [`strategies`] names, [`analysis`] runs it all,
+//! [`outputs`] writes it out and [`tables`] reads back what other stages need; [`figures`]
+//! draws the paper's figures with `pursuit-plot`.
 
 pub mod analysis;
 pub mod behaviours;

@@ -4,7 +4,7 @@
 //!
 //! | file | rows |
 //! |---|---|
-//! | `analysis.json` | [`Headline`](crate::outputs::Headline) |
+//! | `analysis.json` | [`Headline`] |
 //! | `strategies.csv` | [`Strategy`] (Table 4, numbers with 4 decimals, mean steps with 2) |
 //! | `clusters.csv` | [`ClusterRow`] |
 //! | `lazy.csv` | [`LazyRow`] |

@@ -7,7 +7,7 @@
 //! |---|---|
 //! | `metrics.csv` | [`EpisodeRow`]: `episode,steps,captured,return_<agent>...[,opponent]` |
 //! | `losses.csv` | [`LossRow`]: `update,agent,critic_loss,actor_loss`, every [`LOSS_EVERY`]th update |
-//! | `exploitability.csv` | [`Measurement`](crate::exploitability::Measurement) every `train.exploit_every` episodes |
+//! | `exploitability.csv` | [`Measurement`] every `train.exploit_every` episodes |
 //! | `summary.json` | [`TrainSummary`], written last: its presence marks a finished run |
 
 use crate::exploitability::Measurement;

@@ -24,8 +24,8 @@
 //! checkpoint. The test games of every experiment use the same seed, so experiments on the
 //! same grid start from identical positions (Fig. 14 compares E1 and E2 game by game). At the
 //! end `OUT/report.md` and `OUT/report.html` are written from the folders: every step's output
-//! read back typed ([`results`]), the numbers computed from them ([`stats`]), the figures
-//! drawn by steps ([`figures`]), the text laid out ([`sections`]).
+//! read back typed (`results.rs`), the numbers computed from them (`stats.rs`), the figures
+//! drawn by steps (`figures.rs`), the text laid out (`sections.rs`).
 
 mod figures;
 mod results;
