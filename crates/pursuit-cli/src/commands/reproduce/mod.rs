@@ -521,11 +521,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     let timings_path = args.out.join("timings.json");
+    // The time of every step run so far (a first start has none); a damaged file is an error
+    // naming it, like every other output the suite reads back.
     let mut timings: BTreeMap<String, f64> =
-        pursuit_env::files::read_text(&timings_path, pursuit_env::files::CONFIG_LIMIT)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or_default();
+        if timings_path.is_file() { pursuit_env::files::read_json(&timings_path)? } else { BTreeMap::new() };
     let steps = plan(&exps, &args, episodes, games);
     let total: f64 = steps.iter().map(|st| st.cost).sum();
     let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");

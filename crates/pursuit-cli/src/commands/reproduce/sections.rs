@@ -768,7 +768,10 @@ fn replay_data<'a>(exps: &[Experiment], results: &'a [Results]) -> Vec<ReplayGam
                 obstacles,
                 outcome: record.outcome.describe(game),
                 pairs: (pairs.len() > 1).then(|| {
-                    pairs.iter().map(|&(a, b)| format!("{} + {}", game.agent_id(a), game.agent_id(b))).collect()
+                    pairs
+                        .iter()
+                        .map(|&(a, b)| format!("{} + {}", game.agent_id(a), game.agent_id(b)))
+                        .collect()
                 }),
                 positions,
                 title: format!("{}: game {g} ({what})", e.name),
