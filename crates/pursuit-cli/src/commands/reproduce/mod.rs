@@ -12,7 +12,7 @@
 //! | analyze | `pursuit analyze .../test` | `test/analysis/` |
 //! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
 //! | exploit | `pursuit exploit --pursuers learned:.../run --evader learned:.../run --starts .../test` | `exploit/`: both sides' exploitability (where the best responses fit) |
-//!
+//! | capacity | `pursuit imitate ...` and `pursuit exploit` of its actors (league experiments) | `imitate/`, `exploit-imitate/` |
 //! | examples | (drawn by the suite) | `examples/`: the first captured and the first escaped test game |
 //!
 //! and the suite one more, `fig14/`: the same starts under shared and individual reward (the
