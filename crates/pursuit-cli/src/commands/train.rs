@@ -81,6 +81,13 @@ fn saved_scenario(out: &Path) -> anyhow::Result<Scenario> {
     serde_json::from_str(&text).with_context(|| format!("--resume: {} is malformed", path.display()))
 }
 
+/// The window of the success and capture time reported during and after training
+/// (`success_last_1000` in `summary.json`): the last this many episodes.
+const RECENT: usize = 1000;
+
+/// The progress line's success and capture time are refreshed every this many updates.
+const PROGRESS_EVERY: u64 = 10;
+
 /// Runs `pursuit train`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args.out.clone();
@@ -162,7 +169,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let bar = progress::bar(episodes, "train", "episodes");
     bar.set_position(started.min(episodes));
     bar.reset_eta();
-    let mut recent: VecDeque<(bool, u32)> = VecDeque::with_capacity(1000);
+    let mut recent: VecDeque<(bool, u32)> = VecDeque::with_capacity(RECENT);
     let t0 = Instant::now();
     let ended = run::train(
         out,
@@ -172,13 +179,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &serde_json::to_value(&scenario)?,
         |trainer, done, stats| {
             for ep in done {
-                if recent.len() == 1000 {
+                if recent.len() == RECENT {
                     recent.pop_front();
                 }
                 recent.push_back((ep.captured, ep.steps));
             }
             bar.set_position(trainer.episodes.min(episodes));
-            if stats.is_some() && trainer.updates % 10 == 0 {
+            if stats.is_some() && trainer.updates.is_multiple_of(PROGRESS_EVERY) {
                 let caught = recent.iter().filter(|r| r.0).count();
                 let mean =
                     recent.iter().filter(|r| r.0).map(|r| f64::from(r.1)).sum::<f64>() / caught.max(1) as f64;
@@ -250,7 +257,7 @@ fn finish(
             _ => losses.push(LossPoint { update: row.update, critic_actor: vec![loss] }),
         }
     }
-    let last = &history[history.len().saturating_sub(1000)..];
+    let last = &history[history.len().saturating_sub(RECENT)..];
     let caught: Vec<f64> = last.iter().filter(|e| e.captured).map(|e| f64::from(e.steps)).collect();
     let success = caught.len() as f64 / last.len().max(1) as f64;
     let capture = caught.iter().sum::<f64>() / caught.len().max(1) as f64;
