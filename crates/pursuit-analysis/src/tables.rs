@@ -18,31 +18,9 @@ use pursuit_env::Game;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// A table of the analysis folder that could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A JSON file is not the type it should hold.
-    #[error(transparent)]
-    Json(#[from] pursuit_env::files::JsonFileError),
-    /// The file is not the table it should be.
-    #[error("{path} line {line}: {what}")]
-    Malformed {
-        /// The file.
-        path: String,
-        /// Line number, from 1 (the header).
-        line: u64,
-        /// What is wrong.
-        what: String,
-    },
-}
+/// A table of the analysis folder that could not be read: the file and the line, and what is
+/// wrong.
+pub use pursuit_env::files::FileError as TableError;
 
 /// The columns of `strategies.csv` before the behaviours' shares.
 pub const STRATEGY_COLUMNS: [&str; 12] = [
@@ -244,14 +222,14 @@ pub fn read_lazy(dir: &Path) -> Result<Vec<LazyRow>, TableError> {
 impl Headline {
     /// Reads `analysis.json` of analysis folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        Ok(pursuit_env::files::read_json(&dir.join("analysis.json"))?)
+        pursuit_env::files::read_json(&dir.join("analysis.json"))
     }
 }
 
 /// The rows of CSV file `path` with their line numbers, its header checked to be `header` and
 /// every row of its width.
 fn records(path: &Path, header: &[String]) -> Result<Vec<(u64, Vec<String>)>, TableError> {
-    let file = std::fs::File::open(path).map_err(|source| io(path, source))?;
+    let file = std::fs::File::open(path).map_err(|source| TableError::io(path, source))?;
     let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
     let head = reader.headers().map_err(|e| malformed(path, 1, &e.to_string()))?;
     if head.iter().ne(header.iter().map(String::as_str)) {
@@ -270,12 +248,8 @@ fn records(path: &Path, header: &[String]) -> Result<Vec<(u64, Vec<String>)>, Ta
         .collect()
 }
 
-fn io(path: &Path, source: std::io::Error) -> TableError {
-    TableError::Io { path: path.display().to_string(), source }
-}
-
 fn malformed(path: &Path, line: u64, what: &str) -> TableError {
-    TableError::Malformed { path: path.display().to_string(), line, what: what.to_owned() }
+    TableError::invalid(path, line as usize, what)
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a line break.

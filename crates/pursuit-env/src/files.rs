@@ -50,9 +50,10 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
     })
 }
 
-/// A JSON file that could not be read as the type it should hold.
+/// An output file (JSON or a CSV table) that could not be read as the type it should hold:
+/// the one error of every typed reader of the stages' outputs.
 #[derive(Debug, thiserror::Error)]
-pub enum JsonFileError {
+pub enum FileError {
     /// The file could not be read.
     #[error("{path}: {source}")]
     Io {
@@ -61,7 +62,7 @@ pub enum JsonFileError {
         /// The cause.
         source: io::Error,
     },
-    /// The file is not that type's JSON (a missing or misspelt field, a wrong value).
+    /// The file is not that type's (a missing or misspelt field or column, a wrong value).
     #[error("{path} line {line}: {message}")]
     Invalid {
         /// The file.
@@ -73,16 +74,23 @@ pub enum JsonFileError {
     },
 }
 
+impl FileError {
+    /// `path` could not be read.
+    pub fn io(path: &Path, source: io::Error) -> Self {
+        Self::Io { path: path.display().to_string(), source }
+    }
+
+    /// Line `line` of `path` is not what it should be.
+    pub fn invalid(path: &Path, line: usize, message: impl Into<String>) -> Self {
+        Self::Invalid { path: path.display().to_string(), line, message: message.into() }
+    }
+}
+
 /// Reads the JSON file `path` (at most [`CONFIG_LIMIT`] bytes) as a `T`: every output file
 /// that one stage writes and another reads is a typed struct, read with this.
-pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, JsonFileError> {
-    let at = || path.display().to_string();
-    let text = read_text(path, CONFIG_LIMIT).map_err(|source| JsonFileError::Io { path: at(), source })?;
-    serde_json::from_str(&text).map_err(|e| JsonFileError::Invalid {
-        path: at(),
-        line: e.line(),
-        message: e.to_string(),
-    })
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, FileError> {
+    let text = read_text(path, CONFIG_LIMIT).map_err(|source| FileError::io(path, source))?;
+    serde_json::from_str(&text).map_err(|e| FileError::invalid(path, e.line(), e.to_string()))
 }
 
 /// A byte count in words: `16 MiB`.

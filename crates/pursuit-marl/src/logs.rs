@@ -18,31 +18,8 @@ use std::path::Path;
 /// `losses.csv` logs every this many updates.
 pub const LOSS_EVERY: u64 = 10;
 
-/// A log that could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum LogError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A JSON file is not the type it should hold.
-    #[error(transparent)]
-    Json(#[from] pursuit_env::files::JsonFileError),
-    /// A line is not a row of the file's format.
-    #[error("{path} line {line}: {what}")]
-    Malformed {
-        /// The file.
-        path: String,
-        /// Line number, from 1 (the header).
-        line: usize,
-        /// What is wrong.
-        what: String,
-    },
-}
+/// A log that could not be read: the file and the line, and what is wrong.
+pub use pursuit_env::files::FileError as LogError;
 
 /// One finished episode (`metrics.csv`).
 #[derive(Clone, Debug, PartialEq)]
@@ -96,7 +73,11 @@ impl EpisodeRow {
         } else if head == Self::header(ids, false) {
             false
         } else {
-            return Err(malformed(path, 1, format!("the header should be '{}'", Self::header(ids, false))));
+            return Err(LogError::invalid(
+                path,
+                1,
+                format!("the header should be '{}'", Self::header(ids, false)),
+            ));
         };
         let n = ids.len();
         lines
@@ -116,7 +97,7 @@ impl EpisodeRow {
                     })
                 })();
                 row.ok_or_else(|| {
-                    malformed(path, k + 2, format!("not a row of {}", Self::header(ids, league)))
+                    LogError::invalid(path, k + 2, format!("not a row of {}", Self::header(ids, league)))
                 })
             })
             .collect()
@@ -150,7 +131,7 @@ impl LossRow {
         let text = read(path)?;
         let mut lines = text.lines();
         if lines.next() != Some(Self::HEADER) {
-            return Err(malformed(path, 1, format!("the header should be '{}'", Self::HEADER)));
+            return Err(LogError::invalid(path, 1, format!("the header should be '{}'", Self::HEADER)));
         }
         lines
             .enumerate()
@@ -165,7 +146,7 @@ impl LossRow {
                         actor_loss: actor.parse().ok()?,
                     })
                 })();
-                row.ok_or_else(|| malformed(path, k + 2, format!("not a row of {}", Self::HEADER)))
+                row.ok_or_else(|| LogError::invalid(path, k + 2, format!("not a row of {}", Self::HEADER)))
             })
             .collect()
     }
@@ -177,7 +158,7 @@ impl Measurement {
         let text = read(path)?;
         let mut lines = text.lines();
         if lines.next() != Some(crate::exploitability::HEADER) {
-            return Err(malformed(
+            return Err(LogError::invalid(
                 path,
                 1,
                 format!("the header should be '{}'", crate::exploitability::HEADER),
@@ -198,7 +179,9 @@ impl Measurement {
                         evader_time_over_v_upper: e.parse().ok()?,
                     })
                 })();
-                row.ok_or_else(|| malformed(path, k + 2, "not a row of exploitability.csv".to_owned()))
+                row.ok_or_else(|| {
+                    LogError::invalid(path, k + 2, "not a row of exploitability.csv".to_owned())
+                })
             })
             .collect()
     }
@@ -251,16 +234,12 @@ impl TrainSummary {
 
     /// Reads the summary of run folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, LogError> {
-        Ok(pursuit_env::files::read_json(&Self::path(dir))?)
+        pursuit_env::files::read_json(&Self::path(dir))
     }
 }
 
 fn read(path: &Path) -> Result<String, LogError> {
-    std::fs::read_to_string(path).map_err(|source| LogError::Io { path: path.display().to_string(), source })
-}
-
-fn malformed(path: &Path, line: usize, what: String) -> LogError {
-    LogError::Malformed { path: path.display().to_string(), line, what }
+    std::fs::read_to_string(path).map_err(|source| LogError::io(path, source))
 }
 
 #[cfg(test)]
