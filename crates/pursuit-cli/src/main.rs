@@ -28,17 +28,7 @@ fn main() {
         if pursuit_cli::is_closed_pipe(&err) {
             std::process::exit(0);
         }
-        let mut chain: Vec<String> = Vec::new();
-        for cause in err.chain() {
-            let text = cause.to_string().replace('\n', " ");
-            // A context that already says everything its cause says (an OS error quoted in
-            // full by its context) is not repeated.
-            if chain.last().is_some_and(|last: &String| last.ends_with(&text)) {
-                continue;
-            }
-            chain.push(text);
-        }
-        eprintln!("error: {}", chain.join(": "));
+        eprintln!("error: {}", pursuit::error_line(&err));
         std::process::exit(2);
     }
 }

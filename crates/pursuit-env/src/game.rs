@@ -640,6 +640,26 @@ impl Game {
         }
     }
 
+    /// The positions that agent `agent`'s observation `obs` ([`Game::observe`]) encodes, the
+    /// inverse of `observe`: its own cell, then each other agent's offset, in agent order.
+    /// Values are rounded to the nearest cell, so an observation that went through `f32`
+    /// arithmetic decodes to the cells it came from. `obs` has length [`Game::obs_dim`].
+    pub fn positions_from_observation(&self, agent: usize, obs: &[f32], out: &mut Vec<Pos>) {
+        let inv = 1.0 / self.obs_scale;
+        let cell = |v: f32| (v * inv).round() as i32;
+        let me = Pos::new(cell(obs[0]), cell(obs[1]));
+        out.clear();
+        let mut k = 2;
+        for j in 0..self.n_agents() {
+            if j == agent {
+                out.push(me);
+            } else {
+                out.push(Pos::new(me.x + cell(obs[k]), me.y + cell(obs[k + 1])));
+                k += 2;
+            }
+        }
+    }
+
     /// Every agent's observation, concatenated in agent order: the global state of the
     /// centralised critics, `[n_agents * obs_dim]`.
     #[inline]

@@ -224,6 +224,23 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn every_observation_decodes_to_the_positions(game in arb_game(), seed in any::<u64>()) {
+        // After random play, so that positions beyond an open boundary are covered too.
+        let mut seen = Vec::new();
+        let end = play_random(&game, seed, |_, after, _| seen.push(after.positions.clone()));
+        seen.push(end.positions);
+        let mut all = vec![0.0; game.state_dim()];
+        let mut decoded = Vec::new();
+        for positions in &seen {
+            game.observe_all(positions, &mut all);
+            for (i, obs) in all.chunks(game.obs_dim()).enumerate() {
+                game.positions_from_observation(i, obs, &mut decoded);
+                prop_assert_eq!(&decoded, positions, "agent {}", i);
+            }
+        }
+    }
 }
 
 fn tiny() -> Game {

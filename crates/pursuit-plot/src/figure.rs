@@ -69,6 +69,20 @@ pub fn save(figure: &impl Figure, png: &Path, svg: &Path) -> Result<(), RenderEr
     Ok(())
 }
 
+/// Draws `figure` into pixels, row-major RGB of its [`Figure::size`] (for a Python
+/// environment's `render_mode="rgb_array"`).
+pub fn pixels(figure: &impl Figure) -> Result<Vec<u8>, String> {
+    register_font();
+    let (w, h) = figure.size();
+    let mut buffer = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        figure.draw(&root)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(buffer)
+}
+
 /// `dir/.name.tmp-PID.ext` for `dir/name.ext`.
 fn temporary(path: &Path) -> std::path::PathBuf {
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();

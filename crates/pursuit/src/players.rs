@@ -196,6 +196,44 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
     Ok(Players { pursuers, evader })
 }
 
+/// Builds one side's player: `name` for `side`, and for `best-response` the best response to
+/// the fixed player `against` of the other side (for a caller that plays the other side
+/// itself, such as a Python agent).
+pub fn build_side(game: &Game, side: Side, name: &str, against: Option<&str>) -> anyhow::Result<Box<dyn Policy>> {
+    let spec: PlayerSpec = name.parse()?;
+    let builder = Builder::new(game);
+    let other = match side {
+        Side::Pursuers => Side::Evader,
+        Side::Evader => Side::Pursuers,
+    };
+    Ok(match (spec, against) {
+        (PlayerSpec::Fixed(p), None) => builder.fixed(&p, side)?,
+        (PlayerSpec::Fixed(p), Some(a)) => {
+            bail!("{p} plays by itself: only best-response answers another player (got against {a})")
+        }
+        (PlayerSpec::BestResponse, None) => {
+            bail!("best-response needs the fixed player it answers (greedy, optimal, learned:RUN_DIR, ...)")
+        }
+        (PlayerSpec::BestResponse, Some(a)) => {
+            let fixed = match a.parse::<PlayerSpec>()? {
+                PlayerSpec::Fixed(f) => f,
+                PlayerSpec::BestResponse => bail!("a best response needs a fixed player to answer, not best-response"),
+            };
+            let fixed = builder.fixed(&fixed, other).with_context(|| format!("the {other} player {a}"))?;
+            match side {
+                Side::Pursuers => Box::new(
+                    BestResponsePursuers::new(game, fixed.as_ref())
+                        .with_context(|| format!("best-response against {}", fixed.name()))?,
+                ),
+                Side::Evader => Box::new(
+                    BestResponseEvader::new(game, fixed.as_ref())
+                        .with_context(|| format!("best-response against {}", fixed.name()))?,
+                ),
+            }
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -226,6 +264,20 @@ mod tests {
             let players = build(&game, p, e).unwrap();
             assert_eq!((players.pursuers.name(), players.pursuers.side()), (p.to_owned(), Side::Pursuers));
             assert_eq!((players.evader.name(), players.evader.side()), (e.to_owned(), Side::Evader));
+        }
+        for (side, name, against) in
+            [(Side::Pursuers, "greedy", None), (Side::Evader, "best-response", Some("optimal"))]
+        {
+            let player = build_side(&game, side, name, against).unwrap();
+            assert_eq!((player.name(), player.side()), (name.to_owned(), side));
+        }
+        for (name, against, says) in [
+            ("best-response", None, "needs the fixed player"),
+            ("greedy", Some("random"), "only best-response answers"),
+            ("best-response", Some("best-response"), "needs a fixed player"),
+        ] {
+            let err = format!("{:#}", build_side(&game, Side::Evader, name, against).err().unwrap());
+            assert!(err.contains(says), "{err}");
         }
         let err = build(&game, "best-response", "best-response").err().unwrap().to_string();
         assert!(err.contains("needs a fixed player"), "{err}");

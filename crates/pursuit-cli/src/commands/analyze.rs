@@ -1,12 +1,7 @@
 //! `pursuit analyze`: label, describe and cluster a folder of games.
 
-use anyhow::Context;
 use pursuit::scenario::Uses;
-use pursuit_analysis::analysis::analyze;
-use pursuit_analysis::outputs::write_report;
-use pursuit_env::records::read_folder;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// Arguments of `pursuit analyze`.
 #[derive(Debug, clap::Args)]
@@ -35,25 +30,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut inputs = vec![args.dir.clone()];
     inputs.extend(args.config.config.clone());
     let claim = super::claim(&out, "analyze", args.overwrite, &inputs)?;
-    let t0 = Instant::now();
-    let set = read_folder(&args.dir).context("reading the games")?;
-    let game = set.game.clone().validate()?;
-    pursuit_env::limits::check_memory(
-        format!("the analysis of {} games", set.games.len()),
-        scenario.analysis.memory_bytes(&game, set.games.len()),
-        "analyse fewer games, or set analysis.features = \"histogram\"",
-    )?;
-    let t_read = t0.elapsed().as_secs_f64();
-    let config = pursuit_env::Valid::new(scenario.analysis.clone())?;
-    let analysis = analyze(&game, &set.games, &config);
-    let t_analyze = t0.elapsed().as_secs_f64() - t_read;
-    let source = format!("{} ({} vs {})", args.dir.display(), set.run.pursuers, set.run.evader);
-    let head = claim
-        .write(|tmp| -> anyhow::Result<_> {
-            Ok(write_report(tmp, &game, &set.games, &analysis, &scenario.analysis, &source)?)
-        })
-        .with_context(|| format!("writing {}", out.display()))?;
-    let t_total = t0.elapsed().as_secs_f64();
+    let done = pursuit::analyze::analyze_folder(&args.dir, &scenario.analysis, claim)?;
+    let head = &done.headline;
     let clusters = match (head.k, &head.clustering_skipped) {
         (Some(k), _) => format!(
             "K = {k} (knee {}): {}",
@@ -64,10 +42,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         _ => String::new(),
     };
     crate::say(format!(
-        "{} games, {} captured, {} with a lazy pursuer; {clusters}\nread {t_read:.2} s, analysed {t_analyze:.2} s, total {t_total:.2} s -> {}",
+        "{} games, {} captured, {} with a lazy pursuer; {clusters}\nread {:.2} s, analysed {:.2} s, total {:.2} s -> {}",
         head.games,
         head.captured,
         head.lazy_games,
+        done.read_s,
+        done.analyze_s,
+        done.total_s,
         out.join("analysis.md").display()
     ))?;
     Ok(())

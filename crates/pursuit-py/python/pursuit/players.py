@@ -1,0 +1,58 @@
+"""The project's players, for a Python agent to meet: scripted, exact and learned.
+
+``load(name, side)`` takes any name ``pursuit simulate --pursuers/--evader`` takes:
+``random``, ``greedy``, ``optimal`` (the exact solver's), ``learned:RUN_DIR`` (the actors of a
+training run) and ``best-response`` (the exact best response to the fixed player ``against``
+of the other side). ``act`` is batched: observations ``(batch, n_agents, obs_dim)`` as
+``VectorEnv`` gives them give moves ``(batch, n_moves)``; one game's ``(n_agents, obs_dim)``
+gives ``(n_moves,)``; a ``ParallelEnv`` observation dict gives a dict of the side's agents'
+moves. The best responses plan to the game's end and need ``rounds`` (``env.rounds`` or
+``env.round``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from pursuit import _native
+from pursuit._settings import load_rules
+
+
+class Player:
+    """One side's player: ``act(observations, rounds=None)``."""
+
+    def __init__(self, native: _native.Player, agents: list[str], side: str):
+        self._native = native
+        self.side = side
+        self.name = native.name
+        all_agents = list(agents)
+        self.all_agents = all_agents
+        self.agents = all_agents[:-1] if side == "pursuers" else all_agents[-1:]
+
+    def act(self, observations: Any, rounds: Any = None):
+        if isinstance(observations, dict):
+            batch = np.stack([observations[a] for a in self.all_agents])[None]
+            moves = self._act(batch, rounds)[0]
+            return {a: int(m) for a, m in zip(self.agents, moves)}
+        obs = np.asarray(observations, dtype=np.float32)
+        if obs.ndim == 2:
+            return self._act(obs[None], rounds)[0]
+        return self._act(obs, rounds)
+
+    def _act(self, obs: np.ndarray, rounds: Any) -> np.ndarray:
+        if rounds is not None:
+            rounds = np.ascontiguousarray(np.broadcast_to(np.asarray(rounds, dtype=np.int64), (obs.shape[0],)))
+        return self._native.act(np.ascontiguousarray(obs, dtype=np.float32), rounds)
+
+    def __repr__(self) -> str:
+        return f"Player({self.name!r}, side={self.side!r})"
+
+
+def load(name: str, side: str, config: Any = None, against: str | None = None, seed: int = 0, **settings: Any) -> Player:
+    """The player ``name`` for ``side`` (``"pursuers"`` or ``"evader"``) of the game of
+    ``config`` and ``settings``; ``against`` is the fixed player a ``best-response`` answers;
+    ``seed`` seeds the ``random`` player."""
+    rules = load_rules(config, **settings)
+    return Player(_native.Player(rules, name, side, against, int(seed)), rules.agents, side)

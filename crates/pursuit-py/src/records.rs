@@ -1,0 +1,171 @@
+//! Sets of games from Python, written as the folders every command reads (`read_folder`
+//! checks them back whole), and folders checked before pandas reads their tables.
+
+use crate::moves::to_move;
+use crate::settings::Rules;
+use pursuit_env::output::OutputError;
+use pursuit_env::records::{FolderWriter, WriteOptions, read_folder};
+use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, RecordError, RunInfo};
+use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// A folder error as the Python exception a user expects: an existing output folder is a
+/// `FileExistsError`, a file that cannot be read an `OSError`, and a folder that breaks the
+/// format a `ValueError` naming the file and line.
+pub fn record_error(e: RecordError) -> PyErr {
+    let text = e.to_string();
+    match e {
+        RecordError::Output(OutputError::AlreadyExists(p)) => PyFileExistsError::new_err(format!(
+            "{} already exists (choose another folder, or pass overwrite=True to replace a folder pursuit wrote)",
+            p.display()
+        )),
+        RecordError::Io { .. } => PyOSError::new_err(text),
+        _ => PyValueError::new_err(text),
+    }
+}
+
+/// Games of one game variant, ready to be written as a folder.
+#[pyclass(module = "pursuit._native")]
+pub struct Games {
+    game: Game,
+    records: Vec<GameRecord>,
+}
+
+impl Games {
+    /// A set of `records` of `game`.
+    pub fn from_records(game: Game, records: Vec<GameRecord>) -> Self {
+        Self { game, records }
+    }
+}
+
+#[pymethods]
+impl Games {
+    /// An empty set of games of `rules`.
+    #[new]
+    fn new(rules: &Rules) -> Self {
+        Self { game: rules.game.clone(), records: Vec::new() }
+    }
+
+    fn __len__(&self) -> usize {
+        self.records.len()
+    }
+
+    /// Appends the games of `other`, which must be of the same game.
+    fn extend(&mut self, other: &Games) -> PyResult<()> {
+        if other.game.config() != self.game.config() {
+            let (field, a, b) = pursuit_env::load::first_difference(self.game.config(), other.game.config(), "game")
+                .unwrap_or_default();
+            return Err(PyValueError::new_err(format!(
+                "the games are of another game: {field} is {b}, this set's is {a}"
+            )));
+        }
+        self.records.extend(other.records.iter().cloned());
+        Ok(())
+    }
+
+    /// Appends one game played from `start` (`[[x, y], ...]`, pursuers then the evader) by
+    /// `moves` (one row of actions per round, agents in order), replayed under the rules:
+    /// the game must end (capture or escape) exactly at its last row. `seed` is recorded.
+    #[pyo3(signature = (start, moves, seed=0))]
+    fn append(&mut self, start: Vec<[i32; 2]>, moves: Vec<Vec<i64>>, seed: u64) -> PyResult<()> {
+        let g = &self.game;
+        let index = self.records.len();
+        let here = |what: String| PyValueError::new_err(format!("game {index}: {what}"));
+        let mut state =
+            g.state_at(start.iter().map(|&[x, y]| Pos::new(x, y)).collect()).map_err(|e| here(format!("start {e}")))?;
+        let n = g.n_agents();
+        let mut positions = state.positions.clone();
+        let mut joint = vec![Move::Stay; n];
+        let mut all_moves = Vec::with_capacity(moves.len() * n);
+        for (t, row) in moves.iter().enumerate() {
+            if state.status.is_done() {
+                return Err(here(format!(
+                    "it ended after {t} rounds ({}), but {} rows of moves are given",
+                    Outcome::of(g, &state).describe(g),
+                    moves.len()
+                )));
+            }
+            if row.len() != n {
+                return Err(here(format!("round {t} gives {} moves, the game has {n} agents", row.len())));
+            }
+            for (i, &a) in row.iter().enumerate() {
+                joint[i] = to_move(g, i, a, || format!("game {index}, round {t}"))?;
+            }
+            g.step(&mut state, &joint);
+            all_moves.extend_from_slice(&joint);
+            positions.extend_from_slice(&state.positions);
+        }
+        if !state.status.is_done() {
+            return Err(here(format!(
+                "it has not ended after its {} rounds (a folder holds finished games)",
+                moves.len()
+            )));
+        }
+        self.records.push(GameRecord {
+            seed,
+            n_agents: n,
+            positions,
+            moves: all_moves,
+            outcome: Outcome::of(g, &state),
+        });
+        Ok(())
+    }
+
+    /// Rounds played in each game.
+    #[getter]
+    fn steps(&self) -> Vec<u32> {
+        self.records.iter().map(|r| r.outcome.steps).collect()
+    }
+
+    /// Whether each game ended in a capture.
+    #[getter]
+    fn captured(&self) -> Vec<bool> {
+        self.records.iter().map(|r| r.outcome.captured).collect()
+    }
+
+    /// Each game's seed.
+    #[getter]
+    fn seeds(&self) -> Vec<u64> {
+        self.records.iter().map(|r| r.seed).collect()
+    }
+}
+
+/// Writes `games` as the folder `folder` (atomically: complete or not at all; an existing
+/// folder only with `overwrite`, and only one pursuit wrote). Returns `summary.json`'s text.
+#[pyfunction]
+#[pyo3(signature = (folder, games, pursuers, evader, seed, overwrite=false, parquet=true))]
+pub fn write_folder(
+    py: Python<'_>,
+    folder: PathBuf,
+    games: &Games,
+    pursuers: String,
+    evader: String,
+    seed: u64,
+    overwrite: bool,
+    parquet: bool,
+) -> PyResult<String> {
+    if games.records.is_empty() {
+        return Err(PyValueError::new_err("no games to write: a folder holds at least one game"));
+    }
+    let run = RunInfo { pursuers, evader, seed, games: games.records.len() };
+    let options = WriteOptions { overwrite, parquet, command: "python records.write".into(), inputs: Vec::new() };
+    let summary = py.detach(|| -> Result<_, RecordError> {
+        let mut writer = FolderWriter::create(&folder, run, games.game.config().clone(), options)?;
+        writer.push(&games.records)?;
+        writer.finish()
+    });
+    let summary = summary.map_err(record_error)?;
+    Ok(serde_json::to_string(&summary).expect("a summary serialises"))
+}
+
+/// Reads the folder `folder` and checks it whole, as every command does; returns its
+/// `[run]` and `[game]` tables as JSON.
+#[pyfunction]
+pub fn check_folder(py: Python<'_>, folder: PathBuf) -> PyResult<(String, String)> {
+    let set = py.detach(|| read_folder(&folder)).map_err(record_error)?;
+    Ok((
+        serde_json::to_string(&set.run).expect("run info serialises"),
+        serde_json::to_string(&set.game).expect("a game configuration serialises"),
+    ))
+}

@@ -1,0 +1,175 @@
+//! The game's settings from Python: a scenario file, a `GameConfig`-shaped dict and keyword
+//! overrides become the command line's `--set` overrides, read by the same loader, so every
+//! rule is checked once and every refusal has the command line's words.
+
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pursuit::scenario::{Scenario, Uses};
+use pursuit_env::{Boundary, Game};
+use std::path::PathBuf;
+
+/// An error of the library as a Python `ValueError`, on one line as the binary prints it.
+pub fn value_error(e: anyhow::Error) -> PyErr {
+    PyValueError::new_err(pursuit::error_line(&e))
+}
+
+/// A Python value as a TOML value, for a `--set` override.
+pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    // `bool` before `int`: in Python a bool is an int.
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() || v.hasattr("__index__")? && !v.is_instance_of::<PyFloat>() {
+        if let Ok(i) = v.extract::<i64>() {
+            return Ok(toml::Value::Integer(i));
+        }
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, item) in d.iter() {
+            let k: String = k.extract().map_err(|_| PyTypeError::new_err(format!("{key}: keys must be strings")))?;
+            let sub = format!("{key}.{k}");
+            table.insert(k, toml_value(&sub, &item)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() || v.hasattr("tolist")? {
+        let items: Vec<Bound<'_, PyAny>> = if v.hasattr("tolist")? {
+            v.call_method0("tolist")?.try_iter()?.collect::<PyResult<_>>()?
+        } else {
+            v.try_iter()?.collect::<PyResult<_>>()?
+        };
+        let values =
+            items.iter().enumerate().map(|(i, x)| toml_value(&format!("{key}[{i}]"), x)).collect::<PyResult<_>>()?;
+        return Ok(toml::Value::Array(values));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{key}: a setting is a number, a string, a bool, a list or a dict (got {})",
+        v.get_type().name()?
+    )))
+}
+
+/// `settings` (a dict of the fields of table `table`, and `seed`) as `--set` overrides.
+pub(crate) fn overrides(table: &str, settings: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
+    let mut out = Vec::new();
+    for (k, v) in settings.iter() {
+        let k: String = k.extract()?;
+        let path = if k == "seed" { k.clone() } else { format!("{table}.{k}") };
+        let value = toml_value(&path, &v)?;
+        out.push(format!("{path}={value}"));
+    }
+    Ok(out)
+}
+
+/// A validated game: its rules, the scenario's seed, and what the Python classes need to
+/// describe it (agents, observation bounds).
+#[pyclass(frozen, module = "pursuit._native")]
+pub struct Rules {
+    pub(crate) game: Game,
+    pub(crate) seed: u64,
+    pub(crate) name: String,
+}
+
+#[pymethods]
+impl Rules {
+    /// The scenario file `path` (or the defaults) with `settings` applied (game fields by
+    /// name, and `seed`), checked as `pursuit simulate --config PATH --set ...` checks them.
+    #[new]
+    #[pyo3(signature = (path=None, settings=None))]
+    fn new(path: Option<PathBuf>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let sets = match settings {
+            Some(s) => overrides("game", s)?,
+            None => Vec::new(),
+        };
+        let scenario = Scenario::read(path.as_deref(), &sets, Uses::game("python")).map_err(value_error)?;
+        let origin = path.as_ref().map_or("(the defaults with --set)".to_owned(), |p| p.display().to_string());
+        let game = scenario
+            .game
+            .clone()
+            .validate()
+            .map_err(|e| value_error(anyhow::Error::new(e).context(format!("invalid configuration {origin}"))))?;
+        Ok(Self { game, seed: scenario.seed, name: scenario.name })
+    }
+
+    /// The scenario's master seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The scenario's name (empty without a file).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The agents' ids in agent order: `pursuer_0`, ..., `evader`.
+    #[getter]
+    fn agents(&self) -> Vec<String> {
+        (0..self.game.n_agents()).map(|i| self.game.agent_id(i)).collect()
+    }
+
+    /// Number of pursuers.
+    #[getter]
+    fn n_pursuers(&self) -> usize {
+        self.game.n_pursuers()
+    }
+
+    /// Length of one agent's observation.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.game.obs_dim()
+    }
+
+    /// Length of the global state.
+    #[getter]
+    fn state_dim(&self) -> usize {
+        self.game.state_dim()
+    }
+
+    /// Rounds before the evader escapes.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.game.config().max_steps
+    }
+
+    /// The resolved `[game]` table as JSON (every field, defaults filled in).
+    fn config_json(&self) -> String {
+        serde_json::to_string(self.game.config()).expect("a game configuration serialises")
+    }
+
+    /// The bounds of agent `agent`'s observation, `(low, high)`: coordinates scaled as the
+    /// observation scales them, over every cell an agent can reach (the grid; beyond an open
+    /// side, as far as `max_steps` moves at the fastest speed go).
+    fn observation_bounds(&self, agent: usize) -> PyResult<(Vec<f32>, Vec<f32>)> {
+        let g = &self.game;
+        if agent >= g.n_agents() {
+            return Err(PyValueError::new_err(format!("agent {agent}: the game has {} agents", g.n_agents())));
+        }
+        let reach = i64::from(g.config().max_steps)
+            * i64::from(g.config().pursuer_speed.max(g.config().evader_speed));
+        let (w, h) = (i64::from(g.width()) - 1, i64::from(g.height()) - 1);
+        let (lo, hi_x, hi_y) = match g.config().boundary {
+            Boundary::Bounded => (0, w, h),
+            Boundary::Semi => (0, w + reach, h + reach),
+            Boundary::Free => (-reach, w + reach, h + reach),
+        };
+        // The same arithmetic as the observation's, so that every observation is inside.
+        let s = 1.0 / (g.width().max(g.height()) - 1) as f32;
+        let c = |v: i64| v as i32 as f32 * s;
+        let mut low = vec![c(lo), c(lo)];
+        let mut high = vec![c(hi_x), c(hi_y)];
+        for _ in 1..g.n_agents() {
+            low.extend([c(lo - hi_x), c(lo - hi_y)]);
+            high.extend([c(hi_x - lo), c(hi_y - lo)]);
+        }
+        Ok((low, high))
+    }
+}
