@@ -6,12 +6,13 @@ use crate::settings::Rules;
 use pursuit_env::output::OutputError;
 use pursuit_env::records::{FolderWriter, WriteOptions, read_folder};
 use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, RecordError, RunInfo};
-use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
 /// A folder error as the Python exception a user expects: an existing output folder is a
-/// `FileExistsError`, a file that cannot be read an `OSError`, and a folder that breaks the
+/// `FileExistsError`, a missing file a `FileNotFoundError`, a file that cannot be read an
+/// `OSError`, and a folder that breaks the
 /// format a `ValueError` naming the file and line.
 pub fn record_error(e: RecordError) -> PyErr {
     let text = e.to_string();
@@ -20,6 +21,7 @@ pub fn record_error(e: RecordError) -> PyErr {
             "{} already exists (choose another folder, or pass overwrite=True to replace a folder pursuit wrote)",
             p.display()
         )),
+        RecordError::Missing(_) => PyFileNotFoundError::new_err(text),
         RecordError::Io { .. } => PyOSError::new_err(text),
         _ => PyValueError::new_err(text),
     }

@@ -2,16 +2,29 @@
 //! overrides become the command line's `--set` overrides, read by the same loader, so every
 //! rule is checked once and every refusal has the command line's words.
 
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use pursuit::scenario::{Scenario, Uses};
 use pursuit_env::{Boundary, Game};
 use std::path::PathBuf;
 
-/// An error of the library as a Python `ValueError`, on one line as the binary prints it.
+/// An error of the library as a Python exception, on one line as the binary prints it: a
+/// missing file or folder anywhere in its causes is a `FileNotFoundError`, an existing output
+/// folder a `FileExistsError`, any other refusal a `ValueError`.
 pub fn value_error(e: anyhow::Error) -> PyErr {
-    PyValueError::new_err(pursuit::error_line(&e))
+    use pursuit_env::RecordError;
+    use pursuit_env::output::OutputError;
+    let text = pursuit::error_line(&e);
+    for cause in e.chain() {
+        if matches!(cause.downcast_ref::<RecordError>(), Some(RecordError::Missing(_))) {
+            return PyFileNotFoundError::new_err(text);
+        }
+        if matches!(cause.downcast_ref::<OutputError>(), Some(OutputError::AlreadyExists(_))) {
+            return PyFileExistsError::new_err(text);
+        }
+    }
+    PyValueError::new_err(text)
 }
 
 /// A Python value as a TOML value, for a `--set` override.

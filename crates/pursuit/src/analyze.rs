@@ -12,7 +12,7 @@ use std::time::Instant;
 /// What one analysis did: its headline and how long each part took.
 #[derive(Clone, Debug)]
 pub struct Analyzed {
-    /// The headline numbers (`headline.json`).
+    /// The headline numbers (`analysis.json`).
     pub headline: Headline,
     /// Seconds reading and checking the folder of games.
     pub read_s: f64,

@@ -16,7 +16,7 @@ from pursuit import _native
 @dataclass
 class Analysis:
     """What ``pursuit analyze`` writes, read back: the output folder, the headline numbers
-    (``headline.json``), every table (``labels``, ``actions``, ``behaviours``,
+    (``analysis.json``), every table (``labels``, ``actions``, ``behaviours``,
     ``strategies``, ``clusters``, ``lazy``, ...) as a DataFrame by file name, and the seconds
     the analysis took."""
 
