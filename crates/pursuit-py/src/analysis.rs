@@ -38,6 +38,8 @@ pub fn analyze(
         )),
         e => value_error(e.into()),
     })?;
-    let done = py.detach(|| pursuit::analyze::analyze_folder(&folder, &scenario.analysis, claim)).map_err(value_error)?;
+    let done = py
+        .detach(|| pursuit::analyze::analyze_folder(&folder, &scenario.analysis, claim))
+        .map_err(value_error)?;
     Ok((serde_json::to_string(&done.headline).expect("a headline serialises"), done.total_s))
 }

@@ -6,7 +6,7 @@ use crate::records::Games;
 use crate::settings::Rules;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pursuit_env::seed::{Stream, stream_rng};
-use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, State, StartConfig};
+use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, StartConfig, State};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -115,11 +115,16 @@ impl Core {
             return Err(PyRuntimeError::new_err("step() before reset(): call reset() first"));
         }
         if self.state.status.is_done() {
-            return Err(PyRuntimeError::new_err("step() after the game ended: call reset() to start a new game"));
+            return Err(PyRuntimeError::new_err(
+                "step() after the game ended: call reset() to start a new game",
+            ));
         }
         let n = self.game.n_agents();
         if actions.len() != n {
-            return Err(PyValueError::new_err(format!("{} actions given, the game has {n} agents", actions.len())));
+            return Err(PyValueError::new_err(format!(
+                "{} actions given, the game has {n} agents",
+                actions.len()
+            )));
         }
         for (i, &a) in actions.iter().enumerate() {
             self.joint[i] = to_move(&self.game, i, a, || "step".to_owned())?;
@@ -183,7 +188,8 @@ impl Core {
     fn rgb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let record = self.so_far();
         let title = format!("step {}: {}", record.steps(), self.outcome());
-        let ((h, w), pixels) = crate::render::rgb(&self.game, &record, &title).map_err(PyRuntimeError::new_err)?;
+        let ((h, w), pixels) =
+            crate::render::rgb(&self.game, &record, &title).map_err(PyRuntimeError::new_err)?;
         let array = PyArray3::<u8>::zeros(py, [h, w, 3], false);
         array.readwrite().as_slice_mut().expect("a new array is contiguous").copy_from_slice(&pixels);
         Ok(array)

@@ -35,10 +35,19 @@ impl Player {
     /// The player's randomness (the `random` player's) is stream `seed`.
     #[new]
     #[pyo3(signature = (rules, name, side, against=None, seed=0))]
-    fn new(py: Python<'_>, rules: &Rules, name: &str, side: &str, against: Option<&str>, seed: u64) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        rules: &Rules,
+        name: &str,
+        side: &str,
+        against: Option<&str>,
+        seed: u64,
+    ) -> PyResult<Self> {
         let side = side_of(side)?;
         let game = rules.game.clone();
-        let spec: PlayerSpec = name.parse().map_err(|e: pursuit::players::PlayerSpecError| PyValueError::new_err(e.to_string()))?;
+        let spec: PlayerSpec = name
+            .parse()
+            .map_err(|e: pursuit::players::PlayerSpecError| PyValueError::new_err(e.to_string()))?;
         let policy = py.detach(|| pursuit::players::build_side(&game, side, name, against));
         let policy = policy.map_err(value_error)?;
         Ok(Self {
@@ -83,7 +92,10 @@ impl Player {
         let batch = shape[0];
         let rounds = match &rounds {
             Some(r) if r.len() != batch => {
-                return Err(PyValueError::new_err(format!("rounds has {} entries for a batch of {batch}", r.len())));
+                return Err(PyValueError::new_err(format!(
+                    "rounds has {} entries for a batch of {batch}",
+                    r.len()
+                )));
             }
             Some(r) => Some(r.as_slice().map_err(|_| PyValueError::new_err("rounds must be contiguous"))?),
             None if self.needs_round => {
@@ -94,7 +106,9 @@ impl Player {
             }
             None => None,
         };
-        let obs = observations.as_slice().map_err(|_| PyValueError::new_err("observations must be C-contiguous"))?;
+        let obs = observations
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("observations must be C-contiguous"))?;
         let agents = self.side.agents(g);
         let k = agents.len();
         let out = PyArray2::<i64>::zeros(py, [batch, k], false);

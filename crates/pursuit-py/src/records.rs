@@ -56,8 +56,9 @@ impl Games {
     /// Appends the games of `other`, which must be of the same game.
     fn extend(&mut self, other: &Games) -> PyResult<()> {
         if other.game.config() != self.game.config() {
-            let (field, a, b) = pursuit_env::load::first_difference(self.game.config(), other.game.config(), "game")
-                .unwrap_or_default();
+            let (field, a, b) =
+                pursuit_env::load::first_difference(self.game.config(), other.game.config(), "game")
+                    .unwrap_or_default();
             return Err(PyValueError::new_err(format!(
                 "the games are of another game: {field} is {b}, this set's is {a}"
             )));
@@ -74,8 +75,9 @@ impl Games {
         let g = &self.game;
         let index = self.records.len();
         let here = |what: String| PyValueError::new_err(format!("game {index}: {what}"));
-        let mut state =
-            g.state_at(start.iter().map(|&[x, y]| Pos::new(x, y)).collect()).map_err(|e| here(format!("start {e}")))?;
+        let mut state = g
+            .state_at(start.iter().map(|&[x, y]| Pos::new(x, y)).collect())
+            .map_err(|e| here(format!("start {e}")))?;
         let n = g.n_agents();
         let mut positions = state.positions.clone();
         let mut joint = vec![Move::Stay; n];
@@ -137,6 +139,7 @@ impl Games {
 /// folder only with `overwrite`, and only one pursuit wrote). Returns `summary.json`'s text.
 #[pyfunction]
 #[pyo3(signature = (folder, games, pursuers, evader, seed, overwrite=false, parquet=true))]
+#[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
 pub fn write_folder(
     py: Python<'_>,
     folder: PathBuf,
@@ -151,7 +154,8 @@ pub fn write_folder(
         return Err(PyValueError::new_err("no games to write: a folder holds at least one game"));
     }
     let run = RunInfo { pursuers, evader, seed, games: games.records.len() };
-    let options = WriteOptions { overwrite, parquet, command: "python records.write".into(), inputs: Vec::new() };
+    let options =
+        WriteOptions { overwrite, parquet, command: "python records.write".into(), inputs: Vec::new() };
     let summary = py.detach(|| -> Result<_, RecordError> {
         let mut writer = FolderWriter::create(&folder, run, games.game.config().clone(), options)?;
         writer.push(&games.records)?;

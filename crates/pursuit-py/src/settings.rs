@@ -2,11 +2,11 @@
 //! overrides become the command line's `--set` overrides, read by the same loader, so every
 //! rule is checked once and every refusal has the command line's words.
 
+use pursuit::scenario::{Scenario, Uses};
+use pursuit_env::{Boundary, Game};
 use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use pursuit::scenario::{Scenario, Uses};
-use pursuit_env::{Boundary, Game};
 use std::path::PathBuf;
 
 /// An error of the library as a Python exception, on one line as the binary prints it: a
@@ -33,10 +33,11 @@ pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Valu
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
-    if v.is_instance_of::<PyInt>() || v.hasattr("__index__")? && !v.is_instance_of::<PyFloat>() {
-        if let Ok(i) = v.extract::<i64>() {
-            return Ok(toml::Value::Integer(i));
-        }
+    // Python ints, and integers of other kinds (numpy's) through `__index__`.
+    if (v.is_instance_of::<PyInt>() || v.hasattr("__index__")? && !v.is_instance_of::<PyFloat>())
+        && let Ok(i) = v.extract::<i64>()
+    {
+        return Ok(toml::Value::Integer(i));
     }
     if v.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(v.extract()?));
@@ -47,7 +48,8 @@ pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Valu
     if let Ok(d) = v.cast::<PyDict>() {
         let mut table = toml::Table::new();
         for (k, item) in d.iter() {
-            let k: String = k.extract().map_err(|_| PyTypeError::new_err(format!("{key}: keys must be strings")))?;
+            let k: String =
+                k.extract().map_err(|_| PyTypeError::new_err(format!("{key}: keys must be strings")))?;
             let sub = format!("{key}.{k}");
             table.insert(k, toml_value(&sub, &item)?);
         }
@@ -59,8 +61,11 @@ pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Valu
         } else {
             v.try_iter()?.collect::<PyResult<_>>()?
         };
-        let values =
-            items.iter().enumerate().map(|(i, x)| toml_value(&format!("{key}[{i}]"), x)).collect::<PyResult<_>>()?;
+        let values = items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| toml_value(&format!("{key}[{i}]"), x))
+            .collect::<PyResult<_>>()?;
         return Ok(toml::Value::Array(values));
     }
     Err(PyTypeError::new_err(format!(
@@ -102,12 +107,11 @@ impl Rules {
             None => Vec::new(),
         };
         let scenario = Scenario::read(path.as_deref(), &sets, Uses::game("python")).map_err(value_error)?;
-        let origin = path.as_ref().map_or("(the defaults with --set)".to_owned(), |p| p.display().to_string());
-        let game = scenario
-            .game
-            .clone()
-            .validate()
-            .map_err(|e| value_error(anyhow::Error::new(e).context(format!("invalid configuration {origin}"))))?;
+        let origin =
+            path.as_ref().map_or("(the defaults with --set)".to_owned(), |p| p.display().to_string());
+        let game = scenario.game.clone().validate().map_err(|e| {
+            value_error(anyhow::Error::new(e).context(format!("invalid configuration {origin}")))
+        })?;
         Ok(Self { game, seed: scenario.seed, name: scenario.name })
     }
 
@@ -164,7 +168,10 @@ impl Rules {
     fn observation_bounds(&self, agent: usize) -> PyResult<(Vec<f32>, Vec<f32>)> {
         let g = &self.game;
         if agent >= g.n_agents() {
-            return Err(PyValueError::new_err(format!("agent {agent}: the game has {} agents", g.n_agents())));
+            return Err(PyValueError::new_err(format!(
+                "agent {agent}: the game has {} agents",
+                g.n_agents()
+            )));
         }
         let reach = i64::from(g.config().max_steps)
             * i64::from(g.config().pursuer_speed.max(g.config().evader_speed));

@@ -41,6 +41,16 @@ struct Slot {
     done: Option<GameRecord>,
 }
 
+/// What every env's step shares: the rules, the master seed, the number of envs, whether
+/// games are recorded.
+#[derive(Clone, Copy)]
+struct Plan<'a> {
+    game: &'a Game,
+    master: u64,
+    n_envs: usize,
+    record: bool,
+}
+
 /// The buffers of one env, borrowed for one step.
 struct Rows<'a> {
     obs: &'a mut [f32],
@@ -69,11 +79,11 @@ pub struct VecCore {
 }
 
 impl VecCore {
-    fn start(game: &Game, master: u64, n_envs: usize, i: usize, slot: &mut Slot, record: bool) {
-        slot.seed = game_seed(master, slot.started * n_envs as u64 + i as u64);
+    fn start(plan: Plan<'_>, i: usize, slot: &mut Slot) {
+        slot.seed = game_seed(plan.master, slot.started * plan.n_envs as u64 + i as u64);
         slot.started += 1;
-        game.reset_into(&mut stream_rng(slot.seed, Stream::Start), &mut slot.state);
-        if record {
+        plan.game.reset_into(&mut stream_rng(slot.seed, Stream::Start), &mut slot.state);
+        if plan.record {
             slot.positions.clear();
             slot.positions.extend_from_slice(&slot.state.positions);
             slot.moves.clear();
@@ -83,7 +93,8 @@ impl VecCore {
     /// One env's round: moves from `actions`, step, rewards, observations, and the reset of
     /// an ended game.
     #[inline]
-    fn step_one(game: &Game, master: u64, n_envs: usize, record: bool, i: usize, slot: &mut Slot, joint: &[Move], rows: Rows<'_>) {
+    fn step_one(plan: Plan<'_>, i: usize, slot: &mut Slot, joint: &[Move], rows: Rows<'_>) {
+        let (game, record) = (plan.game, plan.record);
         let status = game.step(&mut slot.state, joint);
         game.rewards_into(&slot.state, rows.rewards);
         if record {
@@ -102,7 +113,7 @@ impl VecCore {
                     outcome: Outcome::of(game, &slot.state),
                 });
             }
-            Self::start(game, master, n_envs, i, slot, record);
+            Self::start(plan, i, slot);
         }
         *rows.round = slot.state.t as i32;
         game.observe_all(&slot.state.positions, rows.obs);
@@ -115,12 +126,19 @@ impl VecCore {
     /// every core); with `record`, finished games are kept for `take_games`.
     #[new]
     #[pyo3(signature = (rules, num_envs, threads=None, record=false))]
-    fn new(py: Python<'_>, rules: &Rules, num_envs: usize, threads: Option<usize>, record: bool) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        rules: &Rules,
+        num_envs: usize,
+        threads: Option<usize>,
+        record: bool,
+    ) -> PyResult<Self> {
         if !(1..=MAX_ENVS).contains(&num_envs) {
             return Err(PyValueError::new_err(format!("num_envs must be 1 to {MAX_ENVS}, got {num_envs}")));
         }
         if let Some(t) = threads {
-            pursuit_env::limits::check_threads(t).map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
+            pursuit_env::limits::check_threads(t)
+                .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
         }
         let game = rules.game.clone();
         let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -136,7 +154,14 @@ impl VecCore {
         };
         let (n, d) = (game.n_agents(), game.obs_dim());
         let slots = (0..num_envs)
-            .map(|_| Slot { state: State::default(), seed: 0, started: 0, positions: Vec::new(), moves: Vec::new(), done: None })
+            .map(|_| Slot {
+                state: State::default(),
+                seed: 0,
+                started: 0,
+                positions: Vec::new(),
+                moves: Vec::new(),
+                done: None,
+            })
             .collect();
         Ok(Self {
             observations: PyArray3::zeros(py, [num_envs, n, d], false).unbind(),
@@ -159,8 +184,8 @@ impl VecCore {
     /// `game_seed(seed, i)`. Games being played are dropped.
     fn reset(&mut self, py: Python<'_>, seed: u64) {
         self.master = seed;
-        let (game, n_envs, record) = (&self.game, self.n_envs, self.record);
-        let sd = game.state_dim();
+        let plan = Plan { game: &self.game, master: seed, n_envs: self.n_envs, record: self.record };
+        let (game, sd) = (&self.game, self.game.state_dim());
         let mut obs = self.observations.bind(py).readwrite();
         let mut term = self.terminations.bind(py).readwrite();
         let mut rounds = self.rounds.bind(py).readwrite();
@@ -169,7 +194,7 @@ impl VecCore {
         rounds.as_slice_mut().expect("contiguous").fill(0);
         for (i, (slot, o)) in self.slots.iter_mut().zip(obs.chunks_exact_mut(sd)).enumerate() {
             slot.started = 0;
-            Self::start(game, seed, n_envs, i, slot, record);
+            Self::start(plan, i, slot);
             game.observe_all(&slot.state.positions, o);
         }
     }
@@ -188,13 +213,17 @@ impl VecCore {
         if self.slots.first().is_some_and(|s| s.state.positions.is_empty()) {
             return Err(PyRuntimeError::new_err("step() before reset(): call reset() first"));
         }
-        let actions = actions.as_slice().map_err(|_| PyValueError::new_err("actions must be a C-contiguous array"))?;
+        let actions =
+            actions.as_slice().map_err(|_| PyValueError::new_err("actions must be a C-contiguous array"))?;
         // Moves first (a bad action refuses the whole step before any game moves).
         let mut joint = Vec::with_capacity(actions.len());
         for (k, &a) in actions.iter().enumerate() {
             joint.push(to_move(&self.game, k % n, a, || format!("actions[{}, {}]", k / n, k % n))?);
         }
-        let (game, master, n_envs, record) = (&self.game, self.master, self.n_envs, self.record);
+        let (record, plan) = (
+            self.record,
+            Plan { game: &self.game, master: self.master, n_envs: self.n_envs, record: self.record },
+        );
         let mut obs = self.observations.bind(py).readwrite();
         let mut last = self.final_observations.bind(py).readwrite();
         let mut rewards = self.rewards.bind(py).readwrite();
@@ -205,7 +234,8 @@ impl VecCore {
             last.as_slice_mut().expect("contiguous"),
             rewards.as_slice_mut().expect("contiguous"),
         );
-        let (term, rounds) = (term.as_slice_mut().expect("contiguous"), rounds.as_slice_mut().expect("contiguous"));
+        let (term, rounds) =
+            (term.as_slice_mut().expect("contiguous"), rounds.as_slice_mut().expect("contiguous"));
         let slots = &mut self.slots;
         let pool = &self.pool;
         let sd = n * d;
@@ -221,7 +251,7 @@ impl VecCore {
                     .enumerate()
                 {
                     let rows = Rows { obs: o, last: l, rewards: r, term: t, round: k };
-                    Self::step_one(game, master, n_envs, record, i, slot, j, rows);
+                    Self::step_one(plan, i, slot, j, rows);
                 }
             }
             Some(pool) => pool.install(|| {
@@ -236,7 +266,7 @@ impl VecCore {
                     .with_min_len(256)
                     .for_each(|(i, (((((slot, j), o), l), r), (t, k)))| {
                         let rows = Rows { obs: o, last: l, rewards: r, term: t, round: k };
-                        Self::step_one(game, master, n_envs, record, i, slot, j, rows);
+                        Self::step_one(plan, i, slot, j, rows);
                     });
             }),
         });
@@ -294,7 +324,11 @@ impl VecCore {
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let state = PyArray2::<f32>::zeros(py, [self.n_envs, self.game.state_dim()], false);
         let obs = self.observations.bind(py).readonly();
-        state.readwrite().as_slice_mut().expect("contiguous").copy_from_slice(obs.as_slice().expect("contiguous"));
+        state
+            .readwrite()
+            .as_slice_mut()
+            .expect("contiguous")
+            .copy_from_slice(obs.as_slice().expect("contiguous"));
         Ok(state)
     }
 

@@ -41,7 +41,9 @@ pub fn analyze_folder(dir: &Path, config: &AnalysisConfig, out: OutputDir) -> an
     let source = format!("{} ({} vs {})", dir.display(), set.run.pursuers, set.run.evader);
     let shown = out.shown().to_owned();
     let headline = out
-        .write(|tmp| -> anyhow::Result<_> { Ok(write_report(tmp, &game, &set.games, &analysis, config, &source)?) })
+        .write(|tmp| -> anyhow::Result<_> {
+            Ok(write_report(tmp, &game, &set.games, &analysis, config, &source)?)
+        })
         .with_context(|| format!("writing {}", shown.display()))?;
     Ok(Analyzed { headline, read_s, analyze_s, total_s: t0.elapsed().as_secs_f64() })
 }

@@ -199,7 +199,12 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
 /// Builds one side's player: `name` for `side`, and for `best-response` the best response to
 /// the fixed player `against` of the other side (for a caller that plays the other side
 /// itself, such as a Python agent).
-pub fn build_side(game: &Game, side: Side, name: &str, against: Option<&str>) -> anyhow::Result<Box<dyn Policy>> {
+pub fn build_side(
+    game: &Game,
+    side: Side,
+    name: &str,
+    against: Option<&str>,
+) -> anyhow::Result<Box<dyn Policy>> {
     let spec: PlayerSpec = name.parse()?;
     let builder = Builder::new(game);
     let other = match side {
@@ -217,7 +222,9 @@ pub fn build_side(game: &Game, side: Side, name: &str, against: Option<&str>) ->
         (PlayerSpec::BestResponse, Some(a)) => {
             let fixed = match a.parse::<PlayerSpec>()? {
                 PlayerSpec::Fixed(f) => f,
-                PlayerSpec::BestResponse => bail!("a best response needs a fixed player to answer, not best-response"),
+                PlayerSpec::BestResponse => {
+                    bail!("a best response needs a fixed player to answer, not best-response")
+                }
             };
             let fixed = builder.fixed(&fixed, other).with_context(|| format!("the {other} player {a}"))?;
             match side {
