@@ -39,6 +39,16 @@ impl Games {
     pub fn from_records(game: Game, records: Vec<GameRecord>) -> Self {
         Self { game, records }
     }
+
+    /// Refuses `other` unless its games are of this set's game.
+    fn same_game(&self, other: &Games) -> PyResult<()> {
+        match pursuit_env::load::first_difference(self.game.config(), other.game.config(), "game") {
+            None => Ok(()),
+            Some((field, a, b)) => {
+                Err(PyValueError::new_err(format!("the games are of another game: {field} is {b}, not {a}")))
+            }
+        }
+    }
 }
 
 #[pymethods]
@@ -135,30 +145,38 @@ impl Games {
     }
 }
 
-/// Writes `games` as the folder `folder` (atomically: complete or not at all; an existing
-/// folder only with `overwrite`, and only one pursuit wrote). Returns `summary.json`'s text.
+/// Writes the games of `games` (sets of one game) as the folder `folder` (atomically: complete
+/// or not at all; an existing folder only with `overwrite`, and only one pursuit wrote).
+/// Returns `summary.json`'s text.
 #[pyfunction]
 #[pyo3(signature = (folder, games, pursuers, evader, seed, overwrite=false, parquet=true))]
 #[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
 pub fn write_folder(
     py: Python<'_>,
     folder: PathBuf,
-    games: &Games,
+    games: Vec<PyRef<'_, Games>>,
     pursuers: String,
     evader: String,
     seed: u64,
     overwrite: bool,
     parquet: bool,
 ) -> PyResult<String> {
-    if games.records.is_empty() {
-        return Err(PyValueError::new_err("no games to write: a folder holds at least one game"));
+    let empty = || PyValueError::new_err("no games to write: a folder holds at least one game");
+    let first = games.first().ok_or_else(empty)?;
+    for other in &games[1..] {
+        first.same_game(other)?;
     }
-    let run = RunInfo { pursuers, evader, seed, games: games.records.len() };
+    let records: Vec<GameRecord> = games.iter().flat_map(|g| g.records.iter().cloned()).collect();
+    if records.is_empty() {
+        return Err(empty());
+    }
+    let config = first.game.config().clone();
+    let run = RunInfo { pursuers, evader, seed, games: records.len() };
     let options =
         WriteOptions { overwrite, parquet, command: "python records.write".into(), inputs: Vec::new() };
-    let summary = py.detach(|| -> Result<_, RecordError> {
-        let mut writer = FolderWriter::create(&folder, run, games.game.config().clone(), options)?;
-        writer.push(&games.records)?;
+    let summary = py.detach(move || -> Result<_, RecordError> {
+        let mut writer = FolderWriter::create(&folder, run, config, options)?;
+        writer.push(&records)?;
         writer.finish()
     });
     let summary = summary.map_err(record_error)?;

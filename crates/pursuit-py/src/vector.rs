@@ -21,7 +21,10 @@
 use crate::moves::to_move;
 use crate::records::Games;
 use crate::settings::Rules;
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadwriteArray,
+    PyUntypedArrayMethods,
+};
 use pursuit_env::seed::{Stream, game_seed, stream_rng};
 use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, State};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -30,6 +33,18 @@ use rayon::prelude::*;
 
 /// The most games one vector env steps.
 pub const MAX_ENVS: usize = 1 << 24;
+
+/// A buffer of the env borrowed for writing; refused (not a panic) if the user made it
+/// read-only.
+fn writable<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    array: &Bound<'py, PyArray<T, D>>,
+) -> PyResult<PyReadwriteArray<'py, T, D>> {
+    array.try_readwrite().map_err(|e| {
+        PyRuntimeError::new_err(format!(
+            "the vector env's buffers must stay writable (one was made read-only: {e})"
+        ))
+    })
+}
 
 /// One env's game: its state, seed, games started, and the game so far when recording.
 struct Slot {
@@ -182,13 +197,13 @@ impl VecCore {
 
     /// Starts every env afresh from master seed `seed`: env `i`'s first game has seed
     /// `game_seed(seed, i)`. Games being played are dropped.
-    fn reset(&mut self, py: Python<'_>, seed: u64) {
+    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
         self.master = seed;
         let plan = Plan { game: &self.game, master: seed, n_envs: self.n_envs, record: self.record };
         let (game, sd) = (&self.game, self.game.state_dim());
-        let mut obs = self.observations.bind(py).readwrite();
-        let mut term = self.terminations.bind(py).readwrite();
-        let mut rounds = self.rounds.bind(py).readwrite();
+        let mut obs = writable(self.observations.bind(py))?;
+        let mut term = writable(self.terminations.bind(py))?;
+        let mut rounds = writable(self.rounds.bind(py))?;
         let obs = obs.as_slice_mut().expect("contiguous");
         term.as_slice_mut().expect("contiguous").fill(false);
         rounds.as_slice_mut().expect("contiguous").fill(0);
@@ -197,6 +212,7 @@ impl VecCore {
             Self::start(plan, i, slot);
             game.observe_all(&slot.state.positions, o);
         }
+        Ok(())
     }
 
     /// Plays one round in every env with `actions` (`[num_envs, n_agents]` integers), writing
@@ -224,11 +240,11 @@ impl VecCore {
             self.record,
             Plan { game: &self.game, master: self.master, n_envs: self.n_envs, record: self.record },
         );
-        let mut obs = self.observations.bind(py).readwrite();
-        let mut last = self.final_observations.bind(py).readwrite();
-        let mut rewards = self.rewards.bind(py).readwrite();
-        let mut term = self.terminations.bind(py).readwrite();
-        let mut rounds = self.rounds.bind(py).readwrite();
+        let mut obs = writable(self.observations.bind(py))?;
+        let mut last = writable(self.final_observations.bind(py))?;
+        let mut rewards = writable(self.rewards.bind(py))?;
+        let mut term = writable(self.terminations.bind(py))?;
+        let mut rounds = writable(self.rounds.bind(py))?;
         let (obs, last, rewards) = (
             obs.as_slice_mut().expect("contiguous"),
             last.as_slice_mut().expect("contiguous"),

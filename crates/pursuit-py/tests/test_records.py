@@ -118,3 +118,23 @@ def test_a_broken_folder_is_refused_with_its_file_and_line(greedy_folder, fresh)
     assert "trajectories.csv line 7" in proc.stderr
     with pytest.raises(FileNotFoundError, match="nowhere"):
         records.load(fresh / "nowhere")
+
+
+def test_several_sets_make_one_folder_and_sets_of_another_game_are_refused(fresh):
+    venv = pursuit.VectorEnv(8, CONFIGS / "tiny.toml", threads=1, seed=2, record=True)
+    venv.reset()
+    sets = []
+    for _ in range(2):
+        for _ in range(40):
+            venv.step(np.zeros((8, 3), np.int64) + 4)
+        sets.append(venv.take_games())
+    sizes = [len(s) for s in sets]
+    summary = records.write(fresh / "both", sets)
+    assert summary["games"] == sum(sizes) and [len(s) for s in sets] == sizes, "the sets are left as they were"
+    other = pursuit.Games(pursuit.load_rules(CONFIGS / "tiny.toml", max_steps=19))
+    other.append([[2, 1], [0, 3], [2, 3]], [[1, 0, 0]])
+    with pytest.raises(ValueError, match="another game: game.max_steps is 19, not 20"):
+        records.write(fresh / "mixed", [sets[0], other])
+    with pytest.raises(ValueError, match="another game"):
+        sets[0].extend(other)
+    assert not (fresh / "mixed").exists()

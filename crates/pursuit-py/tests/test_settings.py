@@ -102,3 +102,11 @@ def test_bad_player_names_are_refused_with_the_known_players():
         greedy.act(np.zeros((2, 3, 5), np.float32))
     with pytest.raises(ValueError, match="observations\\[0\\]: pursuer_0 would be on \\(4, 0\\), not a cell"):
         greedy.act(np.array([[[1.0, 0, 0, 0, 0, 0]] * 3], np.float32))
+
+
+def test_a_buffer_made_read_only_is_refused_not_a_crash():
+    venv = pursuit.VectorEnv(2, CONFIGS / "tiny.toml", threads=1)
+    obs, _ = venv.reset(seed=0)
+    obs.flags.writeable = False
+    with pytest.raises(RuntimeError, match="must stay writable"):
+        venv.step(np.zeros((2, 3), np.int64))

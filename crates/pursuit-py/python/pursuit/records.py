@@ -171,14 +171,9 @@ def write(
     """
     if isinstance(games, pd.DataFrame):
         games = games_from_trajectories(games, config)
-    elif isinstance(games, (list, tuple)):
-        if not games:
-            raise ValueError("no games to write: a folder holds at least one game")
-        merged = games[0]
-        for more in games[1:]:
-            merged.extend(more)
-        games = merged
-    if not isinstance(games, _native.Games):
-        raise TypeError(f"games must come from take_games() or be a trajectories DataFrame, not {type(games).__name__}")
-    summary = _native.write_folder(os.fspath(folder), games, pursuers, evader, int(seed), overwrite, parquet)
+    sets = list(games) if isinstance(games, (list, tuple)) else [games]
+    for s in sets:
+        if not isinstance(s, _native.Games):
+            raise TypeError(f"games must come from take_games() or be a trajectories DataFrame, not {type(s).__name__}")
+    summary = _native.write_folder(os.fspath(folder), sets, pursuers, evader, int(seed), overwrite, parquet)
     return json.loads(summary)
