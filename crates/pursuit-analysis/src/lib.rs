@@ -4,7 +4,8 @@
 //! it to games, [`behaviours`] finds organised action sequences, [`features`] and [`cluster`]
 //! group games into clusters that [`strategies`] names, [`analysis`] runs it all,
 //! [`outputs`] writes it out and [`tables`] reads back what other stages need; [`figures`]
-//! draws the paper's figures with `pursuit-plot`.
+//! draws the paper's figures with `pursuit-plot`; [`uncertainty`] summarises numbers over seeds
+//! with confidence intervals (rliable's methods).
 
 pub mod analysis;
 pub mod behaviours;
@@ -16,3 +17,4 @@ pub mod outputs;
 pub mod strategies;
 pub mod tables;
 pub mod taxonomy;
+pub mod uncertainty;

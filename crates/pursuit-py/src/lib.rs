@@ -8,7 +8,8 @@
 //! - [`vector::VecCore`]: many games stepped at once into numpy buffers (`pursuit.VectorEnv`);
 //! - [`players::Player`]: the project's players acting on batches of observations;
 //! - [`records::Games`], [`records::write_folder`], [`records::check_folder`]: folders of games;
-//! - [`analysis::analyze`]: the behaviour analysis of a folder.
+//! - [`analysis::analyze`]: the behaviour analysis of a folder;
+//! - [`stats::interval`], [`stats::improvement`]: numbers over seeds with their intervals.
 //!
 //! Every rule, check and error message is the library's; a refusal is a `ValueError` with the
 //! command line's text.
@@ -20,6 +21,7 @@ mod players;
 mod records;
 mod render;
 mod settings;
+mod stats;
 mod vector;
 
 use pyo3::prelude::*;
@@ -42,6 +44,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(records::check_folder, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(game_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::interval, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::improvement, m)?)?;
     m.add("RULES_VERSION", pursuit_env::RULES_VERSION)?;
     m.add("MOVES", pursuit_env::Move::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())

@@ -10,12 +10,13 @@ multi-agent learning, over the Rust crates of the project.
   written as folders (``write``).
 - ``pursuit.players``: the project's scripted, exact and learned players (``load``).
 - ``pursuit.analyze(folder)``: the paper's behaviour analysis of a folder of games.
+- ``pursuit.stats``: numbers over seeds with bootstrap confidence intervals (rliable's methods).
 
 Settings everywhere are a scenario file (``configs/e1-default.toml``), a dict of ``[game]``
 fields, and keyword overrides, checked by the crate's own rules (``load_rules``).
 """
 
-from pursuit import players, records
+from pursuit import players, records, stats
 from pursuit._native import MOVES, RULES_VERSION, Games, Rules, game_seed
 from pursuit._settings import load_rules
 from pursuit.analysis import Analysis, analyze
@@ -37,6 +38,7 @@ __all__ = [
     "parallel_env",
     "players",
     "records",
+    "stats",
 ]
 
 
