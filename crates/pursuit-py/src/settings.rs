@@ -193,3 +193,12 @@ impl Rules {
         Ok((low, high))
     }
 }
+
+/// Checks the scenario file `path` with the `--set` overrides `sets` as `pursuit reproduce`
+/// would (every table, and the game); returns the experiment's name.
+#[pyfunction]
+pub fn check_scenario(path: PathBuf, sets: Vec<String>) -> PyResult<String> {
+    let uses = Uses { command: "reproduce", game: true, analysis: true, train: true };
+    let (scenario, _) = Scenario::load(&path, &sets, uses).map_err(value_error)?;
+    Ok(scenario.name)
+}
