@@ -42,6 +42,9 @@ pub enum Command {
     /// Reproduce the paper: every experiment of configs/ trained, tested, analysed and solved,
     /// then report.html and report.md.
     Reproduce(commands::reproduce::Args),
+    /// The headline of a sweep over seeds (`python -m pursuit.sweep`): every number with its
+    /// 95% confidence interval beside the paper's, figures with error bars.
+    Report(commands::report::Args),
     /// Measure a hot path.
     Bench(commands::bench::Args),
 }
@@ -73,6 +76,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Exploit(args) => commands::exploit::run(args),
         Command::Imitate(args) => commands::imitate::run(args),
         Command::Reproduce(args) => commands::reproduce::run(args),
+        Command::Report(args) => commands::report::run(args),
         Command::Bench(args) => commands::bench::run(args),
     }
 }

@@ -6,6 +6,7 @@
 //! all draw with it without depending on one another; the analysis figures (Figs. 6-13) live
 //! in `pursuit-analysis`, beside what they show.
 
+pub mod bars;
 pub mod colours;
 pub mod curves;
 pub mod exploit;

@@ -6,6 +6,7 @@ pub mod eval;
 pub mod exploit;
 pub mod imitate;
 pub mod render;
+pub mod report;
 pub mod reproduce;
 pub mod simulate;
 pub mod solve;

@@ -1,0 +1,125 @@
+//! `pursuit report` on a sweep folder: every number read from the jobs' own outputs, the
+//! statistics over seeds, the paper's values beside them, and the files a script reads.
+
+mod common;
+
+use common::{ok, p, pursuit, refused, root};
+use pursuit_analysis::uncertainty::{Aggregate, Bootstrap, Scores};
+use pursuit_cli::commands::report::{Quantity, SweepReport};
+use std::path::Path;
+
+/// A sweep folder of `seeds` finished jobs of one tiny experiment (with a `[paper]` table),
+/// each a `pursuit reproduce` folder at `jobs/e1-tiny/seed-S`.
+fn sweep(dir: &Path, seeds: &[u64]) {
+    let configs = dir.join("configs");
+    std::fs::create_dir_all(&configs).unwrap();
+    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml"))
+        .unwrap()
+        .replace("suite = false", "suite = true");
+    let e1 = tiny.replace("name = \"tiny\"", "name = \"e1-tiny\"")
+        + "\n[paper]\nexperiment = \"E1\"\nsuccess = 0.999\nk = 4\ncaptures = { boundary = 675, corner = 100, interior = 224 }\n";
+    std::fs::write(configs.join("e1-tiny.toml"), e1).unwrap();
+    for seed in seeds {
+        let out = dir.join(format!("jobs/e1-tiny/seed-{seed}"));
+        let set = format!("seed={seed}");
+        ok(&pursuit(&[
+            "reproduce",
+            "--configs",
+            p(&configs),
+            "--only",
+            "e1-tiny",
+            "--set",
+            &set,
+            "--episodes",
+            "600",
+            "--games",
+            "40",
+            "--out",
+            p(&out),
+        ]));
+    }
+}
+
+fn success_of(summary: &Path) -> f64 {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+    v["success_rate"].as_f64().unwrap()
+}
+
+#[test]
+fn the_report_gives_every_seeds_numbers_with_intervals_beside_the_papers() {
+    let dir = tempfile::tempdir().unwrap();
+    let seeds = [1, 2, 3];
+    sweep(dir.path(), &seeds);
+    // An unfinished job is left out and counted.
+    std::fs::create_dir_all(dir.path().join("jobs/e1-tiny/seed-9")).unwrap();
+    let configs = dir.path().join("configs");
+    let said = ok(&pursuit(&["report", p(dir.path()), "--configs", p(&configs), "--reps", "4000"]));
+    assert!(said.contains("3 jobs of 1 experiment"), "{said}");
+    let out = dir.path().join("report");
+    let report: SweepReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("seeds.json")).unwrap()).unwrap();
+    assert_eq!(report.unfinished.len(), 1);
+    let e = &report.experiments[0];
+    assert_eq!((e.experiment.as_str(), e.seeds.as_slice()), ("e1-tiny", &seeds[..]));
+    // The success of each seed is its test folder's, and the estimates are the library's.
+    let success: Vec<f64> = seeds
+        .iter()
+        .map(|s| success_of(&dir.path().join(format!("jobs/e1-tiny/seed-{s}/e1-tiny/test/summary.json"))))
+        .collect();
+    let x = &e.quantities[&Quantity::Success];
+    assert_eq!(x.values, success);
+    let b = Bootstrap { reps: 4000, ..Bootstrap::default() };
+    assert_eq!(x.mean, b.interval(&Scores::of_runs(&success).unwrap(), Aggregate::Mean));
+    let greedy: Vec<f64> = seeds
+        .iter()
+        .map(|s| {
+            success_of(&dir.path().join(format!("jobs/e1-tiny/seed-{s}/e1-tiny/test-greedy/summary.json")))
+        })
+        .collect();
+    assert_eq!(e.quantities[&Quantity::SuccessGreedy].values, greedy);
+    // Location shares of each reading sum to 1 on every seed.
+    for readings in [
+        [Quantity::Corner, Quantity::Boundary, Quantity::Interior],
+        [Quantity::NearCorner, Quantity::NearBoundary, Quantity::NearInterior],
+    ] {
+        for i in 0..seeds.len() {
+            let total: f64 = readings.iter().map(|q| e.quantities[q].values[i]).sum();
+            assert!((total - 1.0).abs() < 1e-9, "{readings:?} seed {i}: {total}");
+        }
+    }
+    // The paper's values come from the [paper] table: 675 / 100 / 224 of 999 captures.
+    assert_eq!(e.paper[&Quantity::Success], 0.999);
+    assert_eq!(e.paper[&Quantity::Corner], 100.0 / 999.0);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains(&format!(
+            "| success vs the co-trained evader | 0.999 | {} over 3 seeds |",
+            x.mean.show(3)
+        )),
+        "{md}"
+    );
+    assert!(md.contains("they fit \""), "the reading of the paper's locations is given: {md}");
+    // marl-eval's layout: environment, task, algorithm, run, metrics as lists.
+    let marl: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("marl-eval.json")).unwrap()).unwrap();
+    let run = &marl["pursuit"]["e1-tiny"]["maddpg"]["seed_2"];
+    assert_eq!(run["absolute_metrics"]["success"][0].as_f64().unwrap(), success[1]);
+    assert!(run["step_0"]["step_count"].as_u64().unwrap() >= 600, "the episodes trained");
+    for fig in ["success", "captures-on-cells", "captures-near-edge"] {
+        let svg = std::fs::read_to_string(out.join(format!("figures/{fig}.svg"))).unwrap();
+        assert!(svg.contains("e1-tiny"), "{fig}");
+    }
+    assert!(std::fs::read_to_string(out.join("report.html")).unwrap().contains("<img"));
+    // The report is not replaced without --overwrite, and is with it.
+    refused(&pursuit(&["report", p(dir.path()), "--configs", p(&configs)]), &["already exists"]);
+    ok(&pursuit(&["report", p(dir.path()), "--configs", p(&configs), "--reps", "100", "--overwrite"]));
+}
+
+#[test]
+fn a_folder_without_finished_jobs_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    refused(&pursuit(&["report", p(dir.path())]), &["jobs"]);
+    std::fs::create_dir_all(dir.path().join("jobs/e1/seed-1")).unwrap();
+    refused(&pursuit(&["report", p(dir.path()), "--out", p(&dir.path().join("r"))]), &["no finished job"]);
+    assert!(!dir.path().join("r").exists(), "nothing written");
+}
