@@ -123,6 +123,15 @@ def test_a_bad_sweep_is_refused_before_any_job_starts(tmp_path):
         with pytest.raises(ValueError, match=says.replace(".", r"\.")):
             sweep.run(path, dir / "out", binary=str(pursuit_binary()), quiet=True)
         assert not (dir / "out").exists(), "nothing written"
+    # A folder of the user's is not taken for a sweep's.
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    valid = tmp_path / "valid"
+    valid.mkdir()
+    with pytest.raises(ValueError, match="not a sweep folder"):
+        sweep.run(sweep_file(valid), mine, binary=str(pursuit_binary()), quiet=True)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
     dir = tmp_path / "seeds"
     dir.mkdir()
     path = sweep_file(dir)

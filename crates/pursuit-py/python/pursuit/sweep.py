@@ -218,8 +218,10 @@ def run(
     binary = binary or os.environ.get("PURSUIT_BIN") or shutil.which("pursuit")
     if not binary:
         raise ValueError("no pursuit binary: put it on PATH, set PURSUIT_BIN or pass --binary")
-    out.mkdir(parents=True, exist_ok=True)
     recorded = out / "sweep.toml"
+    if out.exists() and any(out.iterdir()) and not recorded.exists():
+        raise ValueError(f"{out} is not empty and holds no sweep.toml: not a sweep folder; choose another folder")
+    out.mkdir(parents=True, exist_ok=True)
     text = Path(path).read_text()
     if recorded.exists() and recorded.read_text() != text:
         raise ValueError(f"{out} holds another sweep ({recorded} differs from {path}): choose another folder")
