@@ -31,8 +31,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-/// The most games one vector env steps.
-pub const MAX_ENVS: usize = 1 << 24;
+/// The most games one vector env steps (its buffers stay within a few hundred MB).
+pub const MAX_ENVS: usize = 1 << 20;
 
 /// A buffer of the env borrowed for writing; refused (not a panic) if the user made it
 /// read-only.
