@@ -11,6 +11,11 @@ use std::path::Path;
 /// A sweep folder of `seeds` finished jobs of one tiny experiment (with a `[paper]` table),
 /// each a `pursuit reproduce` folder at `jobs/e1-tiny/seed-S`.
 fn sweep(dir: &Path, seeds: &[u64]) {
+    sweep_at(dir, seeds, None);
+}
+
+/// [`sweep`] at a point of a search: `jobs/e1-tiny/point-K/seed-S`, with `--set SETTING`.
+fn sweep_at(dir: &Path, seeds: &[u64], point: Option<(usize, &str)>) {
     let configs = dir.join("configs");
     std::fs::create_dir_all(&configs).unwrap();
     let tiny = std::fs::read_to_string(root().join("configs/tiny.toml"))
@@ -20,23 +25,18 @@ fn sweep(dir: &Path, seeds: &[u64]) {
         + "\n[paper]\nexperiment = \"E1\"\nsuccess = 0.999\nk = 4\ncaptures = { boundary = 675, corner = 100, interior = 224 }\n";
     std::fs::write(configs.join("e1-tiny.toml"), e1).unwrap();
     for seed in seeds {
-        let out = dir.join(format!("jobs/e1-tiny/seed-{seed}"));
+        let job = match point {
+            Some((k, _)) => format!("jobs/e1-tiny/point-{k}/seed-{seed}"),
+            None => format!("jobs/e1-tiny/seed-{seed}"),
+        };
+        let out = dir.join(job);
         let set = format!("seed={seed}");
-        ok(&pursuit(&[
-            "reproduce",
-            "--configs",
-            p(&configs),
-            "--only",
-            "e1-tiny",
-            "--set",
-            &set,
-            "--episodes",
-            "600",
-            "--games",
-            "40",
-            "--out",
-            p(&out),
-        ]));
+        let mut args = vec!["reproduce", "--configs", p(&configs), "--only", "e1-tiny", "--set", &set];
+        if let Some((_, setting)) = point {
+            args.extend(["--set", setting]);
+        }
+        args.extend(["--episodes", "600", "--games", "40", "--out", p(&out)]);
+        ok(&pursuit(&args));
     }
 }
 
@@ -113,6 +113,44 @@ fn the_report_gives_every_seeds_numbers_with_intervals_beside_the_papers() {
     // The report is not replaced without --overwrite, and is with it.
     refused(&pursuit(&["report", p(dir.path()), "--configs", p(&configs)]), &["already exists"]);
     ok(&pursuit(&["report", p(dir.path()), "--configs", p(&configs), "--reps", "100", "--overwrite"]));
+}
+
+#[test]
+fn a_search_scores_every_point_by_its_distance_to_the_paper() {
+    let dir = tempfile::tempdir().unwrap();
+    sweep_at(dir.path(), &[1, 2], Some((0, "train.hidden=16")));
+    sweep_at(dir.path(), &[1, 2], Some((1, "train.hidden=32")));
+    let configs = dir.path().join("configs");
+    ok(&pursuit(&["report", p(dir.path()), "--configs", p(&configs), "--reps", "1000"]));
+    let out = dir.path().join("report");
+    let report: SweepReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("seeds.json")).unwrap()).unwrap();
+    assert_eq!(
+        report.search.len(),
+        2,
+        "{:?}",
+        report.experiments.iter().map(|e| (&e.point, e.seeds.len())).collect::<Vec<_>>()
+    );
+    for (k, point) in report.search.iter().enumerate() {
+        let e = report.experiments.iter().find(|e| e.point.as_deref() == Some(&point.point)).unwrap();
+        assert_eq!(point.settings, vec![if k == 0 { "train.hidden=16" } else { "train.hidden=32" }]);
+        assert_eq!(e.paper_lazy, None, "this [paper] table says nothing of lazy pursuers");
+        // The distance of each seed from its own numbers, by the documented formula.
+        for s in 0..2 {
+            let v = |q: Quantity| e.quantities[&q].values[s];
+            let expected = (v(Quantity::Success) - 0.999).abs() / 0.01
+                + (v(Quantity::Boundary) - 675.0 / 999.0).abs() / 0.05
+                + (v(Quantity::Corner) - 100.0 / 999.0).abs() / 0.05
+                + e.quantities.get(&Quantity::K).map_or(0.0, |k| (k.values[s] - 4.0).abs());
+            assert!((point.distance.values[s] - expected).abs() < 1e-9, "{} seed {s}", point.point);
+        }
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("## Search: distance to the paper's outcomes") && md.contains("train.hidden=32"),
+        "{md}"
+    );
+    assert!(out.join("figures/search.svg").is_file());
 }
 
 #[test]

@@ -174,6 +174,13 @@ fn jobs(dir: &Path) -> anyhow::Result<(Vec<Job>, Vec<PathBuf>)> {
     Ok((found, unfinished))
 }
 
+/// The `--set` overrides of the job whose experiment folder is `dir`, other than the seed (its
+/// `suite.json`).
+fn suite_sets(dir: &Path) -> anyhow::Result<Vec<String>> {
+    let suite: super::reproduce::Suite = read_json(&dir.parent().unwrap_or(dir).join("suite.json"))?;
+    Ok(suite.set.into_iter().filter(|s| !s.starts_with("seed=")).collect())
+}
+
 /// Shares of `n` out of `total`, 0 when there is none.
 fn share(n: usize, total: usize) -> f64 {
     if total == 0 { 0.0 } else { n as f64 / total as f64 }
@@ -277,6 +284,10 @@ pub struct ExperimentOverSeeds {
     pub paper: BTreeMap<Quantity, f64>,
     /// Training episodes of each seed's run.
     pub episodes: Vec<u64>,
+    /// The settings of the sweep's point (the jobs' `--set` overrides other than the seed).
+    pub settings: Vec<String>,
+    /// What the paper finds about lazy pursuers: present (`Some(true)`), gone (`Some(false)`).
+    pub paper_lazy: Option<bool>,
 }
 
 /// `seeds.json`: the whole report's numbers.
@@ -286,8 +297,72 @@ pub struct SweepReport {
     pub bootstrap: Bootstrap,
     /// One entry per experiment and point.
     pub experiments: Vec<ExperimentOverSeeds>,
+    /// The search's objective at each point of the sweep (when it varied settings).
+    pub search: Vec<PointScore>,
     /// Job folders not finished (left out).
     pub unfinished: Vec<PathBuf>,
+}
+
+/// The search objective at one point of a sweep: the paper distance of each seed.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PointScore {
+    /// The point (`point-K`).
+    pub point: String,
+    /// Its settings.
+    pub settings: Vec<String>,
+    /// The distance over seeds (lower is nearer the paper).
+    pub distance: OverSeeds,
+}
+
+/// The paper distance of one seed of one experiment: how far its outcomes are from what the
+/// paper reports, each term scaled by what counts as a clear miss. Success: |ours - paper| /
+/// 0.01; boundary and corner shares of captures (on a cell): |ours - paper| / 0.05 each; K:
+/// |ours - paper|; lazy pursuers: 1 if the paper finds them and this seed has none, and the
+/// lazy rate / 0.01 if the paper finds they disappear. The objective of a search is the sum
+/// over its experiments (declared in `sweeps/self-play-search.toml` before it ran).
+pub fn paper_distance(e: &ExperimentOverSeeds, seed: usize) -> f64 {
+    let ours = |q: Quantity| e.quantities.get(&q).and_then(|x| x.values.get(seed)).copied();
+    let mut d = 0.0;
+    let mut term = |q: Quantity, scale: f64| {
+        if let (Some(o), Some(p)) = (ours(q), e.paper.get(&q)) {
+            d += (o - p).abs() / scale;
+        }
+    };
+    term(Quantity::Success, 0.01);
+    term(Quantity::Boundary, 0.05);
+    term(Quantity::Corner, 0.05);
+    term(Quantity::K, 1.0);
+    match (e.paper_lazy, ours(Quantity::Lazy)) {
+        (Some(true), Some(0.0)) => d += 1.0,
+        (Some(false), Some(rate)) => d += rate / 0.01,
+        _ => {}
+    }
+    d
+}
+
+/// The search objective at every point: per seed, the sum of the paper distances of the
+/// point's experiments (seeds matched by position), summarised over seeds.
+fn search(experiments: &[ExperimentOverSeeds], bootstrap: &Bootstrap) -> anyhow::Result<Vec<PointScore>> {
+    let mut points: BTreeMap<String, Vec<&ExperimentOverSeeds>> = BTreeMap::new();
+    for e in experiments {
+        if let Some(p) = &e.point {
+            points.entry(p.clone()).or_default().push(e);
+        }
+    }
+    let mut out = Vec::new();
+    for (point, exps) in points {
+        let seeds = exps.iter().map(|e| e.seeds.len()).min().unwrap_or(0);
+        if seeds == 0 {
+            continue;
+        }
+        let values: Vec<f64> = (0..seeds).map(|s| exps.iter().map(|e| paper_distance(e, s)).sum()).collect();
+        out.push(PointScore {
+            point,
+            settings: exps[0].settings.clone(),
+            distance: OverSeeds::of(&values, bootstrap)?,
+        });
+    }
+    Ok(out)
 }
 
 fn estimate(x: &OverSeeds, digits: usize) -> String {
@@ -333,7 +408,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 paper.insert(q, p);
             }
         }
+        let paper_lazy = scenario
+            .as_ref()
+            .and_then(|s| s.paper.as_ref()?.lazy.as_deref())
+            .map(|l| !l.contains("disappear"));
+        let settings = suite_sets(&rows[0].job.dir)?;
         experiments.push(ExperimentOverSeeds {
+            settings,
+            paper_lazy,
             experiment: experiment.clone(),
             point: point.clone(),
             seeds: rows.iter().map(|m| m.job.seed).collect(),
@@ -342,7 +424,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             episodes: rows.iter().map(|m| m.episodes).collect(),
         });
     }
-    let report = SweepReport { bootstrap, experiments, unfinished };
+    let search = search(&experiments, &bootstrap)?;
+    let report = SweepReport { bootstrap, experiments, search, unfinished };
     let shown = out.clone();
     claim.write(|tmp| write(tmp, &report)).with_context(|| format!("writing {}", shown.display()))?;
     crate::say(format!(
@@ -459,6 +542,9 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
             rows,
         ));
     }
+    if !report.search.is_empty() {
+        search_section(report, &figs, &mut b)?;
+    }
     b.push(Block::Heading(
         2,
         "Where captures happen: two readings of the paper".into(),
@@ -476,6 +562,50 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
         "report.html",
         doc.html(include_str!("../../assets/report.css"), "").context("building report.html")?,
     )?;
+    Ok(())
+}
+
+/// The search's section: the objective, every point's distance over seeds, and its figure.
+fn search_section(report: &SweepReport, figs: &Path, b: &mut Vec<Block>) -> anyhow::Result<()> {
+    b.push(Block::Heading(2, "Search: distance to the paper's outcomes".into(), "search".into()));
+    b.push(Block::Para("The objective, declared in the sweep file before the search ran: per seed, the sum over the point's experiments of |success - paper| / 0.01, |boundary share - paper| / 0.05, |corner share - paper| / 0.05, |K - paper|, and for lazy pursuers 1 if the paper finds them and the seed has none, or the lazy rate / 0.01 if the paper finds they disappear. Lower is nearer the paper.".into()));
+    let rows = report
+        .search
+        .iter()
+        .map(|p| {
+            vec![p.point.clone(), p.settings.join(" "), estimate(&p.distance, 2), p.distance.iqm.show(2)]
+        })
+        .collect();
+    b.push(Block::Table(
+        vec!["point".into(), "settings".into(), "distance, mean [95% CI]".into(), "IQM [95% CI]".into()],
+        rows,
+    ));
+    let categories: Vec<String> = report.search.iter().map(|p| p.point.clone()).collect();
+    let series = vec!["distance to the paper".to_owned()];
+    let bars: Vec<Vec<Option<Bar>>> = report
+        .search
+        .iter()
+        .map(|p| {
+            let m = &p.distance.mean;
+            vec![Some(Bar {
+                point: m.point,
+                low: m.low,
+                high: m.high,
+                seeds: p.distance.values.clone(),
+                paper: None,
+            })]
+        })
+        .collect();
+    let png = figs.join("search.png");
+    let fig = IntervalBars {
+        title: "the search (lower is nearer the paper)",
+        y_label: "distance",
+        categories: &categories,
+        series: &series,
+        bars: &bars,
+    };
+    fig.save(&png, &figs.join("search.svg"))?;
+    b.push(Block::Figure(png, "The objective at every point of the search, over seeds.".into()));
     Ok(())
 }
 
