@@ -149,3 +149,22 @@ def test_jobs_are_the_product_of_experiments_points_and_seeds(tmp_path):
     assert jobs[2].argv[jobs[2].argv.index("--only") + 1] == "e1-tiny"
     sets = [jobs[2].argv[i + 1] for i, a in enumerate(jobs[2].argv) if a == "--set"]
     assert sets == ["seed=1", "train.hidden=32", "train.batch=64"]
+
+
+def test_a_failed_job_is_listed_with_its_log_and_the_others_go_on(tmp_path, capsys):
+    path = sweep_file(tmp_path)
+    # A binary that fails every job of seed 2 (on a local Ray, started and stopped by the sweep).
+    wrapper = tmp_path / "pursuit-failing"
+    wrapper.write_text(
+        f'#!/bin/sh\ncase "$*" in *seed=2*) echo "broken on purpose" >&2; exit 3;; esac\nexec {pursuit_binary()} "$@"\n'
+    )
+    wrapper.chmod(0o755)
+    outcome = sweep.run(path, tmp_path / "out", binary=str(wrapper))
+    assert sorted(outcome.failed) == ["e1-tiny/seed-2", "e2-tiny/seed-2"]
+    assert sorted(outcome.done) == ["e1-tiny/seed-1", "e2-tiny/seed-1"]
+    err = capsys.readouterr().err
+    assert "failed: e1-tiny/seed-2" in err and "broken on purpose" in err
+    assert str(tmp_path / "out" / "logs" / "e1-tiny" / "seed-2.log") in err
+    # Run again with a working binary: only the failed jobs run.
+    again = sweep.run(path, tmp_path / "out", binary=str(pursuit_binary()), quiet=True)
+    assert sorted(again.done) == ["e1-tiny/seed-2", "e2-tiny/seed-2"] and len(again.skipped) == 2

@@ -277,6 +277,7 @@ def run(
                 print("\r" + line if tty else line, end="" if tty else "\n", flush=True)
         if not quiet and tty:
             print()
+        if not quiet:
             for jid in failed:
                 log = next(j.log for j in pending if j.id == jid)
                 tail = log.read_text().splitlines()[-3:] if log.exists() else []
