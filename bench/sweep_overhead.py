@@ -3,7 +3,7 @@
 run back to back, in one run on the same machine.
 
     cargo build --release && pip install ./crates/pursuit-py ray==2.61.0
-    python3 bench/sweep_overhead.py [--jobs 10] [--episodes 3000]
+    python3 bench/sweep_overhead.py [--jobs 10] [--episodes 8000]
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=10)
-    parser.add_argument("--episodes", type=int, default=3000)
+    parser.add_argument("--episodes", type=int, default=8000)
     parser.add_argument("--binary", default=str(ROOT / "target" / "release" / "pursuit"))
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
