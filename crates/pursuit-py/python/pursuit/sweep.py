@@ -20,8 +20,9 @@ seed=S [--set PATH=VALUE ...] [ARGS] --out OUT/jobs/ID``, with its own output fo
 log in ``OUT/logs/ID.log``. Every job's settings are checked by the crate's loader before any
 job starts. A finished job (its ``report.md`` written, last, by reproduce) is skipped; a job
 whose worker dies is retried by Ray (``--retries``), and its training resumes from its last
-checkpoint. ``--address`` joins a running Ray cluster; without it a local one is started,
-bound to 127.0.0.1 with usage statistics off, and stopped at the end.
+checkpoint. ``--address`` joins a running Ray cluster (every node needs this package and the
+binary at the same path, and sees the sweep folder, as on a shared file system); without it a
+local one is started, bound to 127.0.0.1 with usage statistics off, and stopped at the end.
 """
 
 from __future__ import annotations
@@ -236,6 +237,8 @@ def run(
         return Outcome([], skipped, [], 0.0)
 
     own = address is None
+    if own and cpus_per_job > (os.cpu_count() or 1):
+        raise ValueError(f"--cpus-per-job {cpus_per_job}: this machine has {os.cpu_count()} CPUs")
     host = "127.0.0.1" if own else address.split("://")[-1].rsplit(":", 1)[0]
     if host in ("127.0.0.1", "localhost"):
         # A cluster on this machine only: Ray's local mode takes 127.0.0.1 as this node's
