@@ -250,6 +250,46 @@ fn bench_env_reports_a_rate() {
 }
 
 #[test]
+fn bench_writes_its_figures_as_json_and_never_replaces_a_file() {
+    use pursuit_cli::commands::bench::BenchFile;
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("env.json");
+    let run = pursuit(&["bench", "env", "--rounds", "100000", "--repeats", "1", "--json", path(&json)]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    let file: BenchFile = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(file.bench, "env");
+    let names: Vec<&str> = file.figures.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["agent_steps_per_s", "round_ns"]);
+    // The file holds the printed figures.
+    let printed = common::figure(&text, "M agent-steps/s");
+    assert!((file.figures[0].value / 1e6 - printed).abs() < 0.051, "{} vs {printed}", file.figures[0].value);
+    let solve = dir.path().join("solve.json");
+    let run = pursuit(&[
+        "bench",
+        "solve",
+        "--set",
+        "game.width=5",
+        "--set",
+        "game.height=4",
+        "--repeats",
+        "1",
+        "--json",
+        path(&solve),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let file: BenchFile = serde_json::from_str(&fs::read_to_string(&solve).unwrap()).unwrap();
+    assert_eq!((file.bench.as_str(), file.figures[0].unit.as_str()), ("solve", "s"));
+    assert!(file.figures[0].value > 0.0);
+    // An existing file is refused before any work, and left as it was.
+    fs::write(&json, "mine").unwrap();
+    let run = pursuit(&["bench", "env", "--rounds", "1000", "--repeats", "1", "--json", path(&json)]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("the file exists"));
+    assert_eq!(fs::read_to_string(&json).unwrap(), "mine");
+}
+
+#[test]
 fn analyze_writes_the_report_with_every_section_and_figure() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sim");

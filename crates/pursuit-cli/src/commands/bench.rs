@@ -11,6 +11,36 @@ pub struct Args {
     /// What to measure.
     #[command(subcommand)]
     what: What,
+    /// Also write the figures to this JSON file, for a script to read (it must not exist:
+    /// a benchmark never replaces a file).
+    #[arg(long, global = true, value_name = "FILE")]
+    json: Option<std::path::PathBuf>,
+}
+
+/// One measured figure.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Measured {
+    /// What was measured, e.g. `update_ms`.
+    pub name: String,
+    /// The value.
+    pub value: f64,
+    /// Its unit, e.g. `ms`.
+    pub unit: String,
+}
+
+/// The JSON file of `pursuit bench --json FILE`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BenchFile {
+    /// The benchmark: `env`, `analyze`, `update` or `solve`.
+    pub bench: String,
+    /// Worker threads it ran on.
+    pub threads: usize,
+    /// The figures, in the order printed.
+    pub figures: Vec<Measured>,
+}
+
+fn figure(name: &str, value: f64, unit: &str) -> Measured {
+    Measured { name: name.to_owned(), value, unit: unit.to_owned() }
 }
 
 /// The benchmarks.
@@ -79,6 +109,32 @@ fn count(flag: &str, value: u64, limit: u64) -> anyhow::Result<()> {
 
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(path) = &args.json
+        && std::fs::symlink_metadata(path).is_ok()
+    {
+        anyhow::bail!(
+            "--json {}: the file exists (choose another; a benchmark never replaces a file)",
+            path.display()
+        );
+    }
+    let json = args.json.clone();
+    let bench = match &args.what {
+        What::Env { .. } => "env",
+        What::Analyze { .. } => "analyze",
+        What::Update { .. } => "update",
+        What::Solve { .. } => "solve",
+    };
+    let figures = measure(args)?;
+    if let Some(path) = json {
+        let file = BenchFile { bench: bench.to_owned(), threads: rayon::current_num_threads(), figures };
+        pursuit_env::files::write_file(&path, serde_json::to_string_pretty(&file)? + "\n")
+            .map_err(|e| anyhow::anyhow!("--json {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Runs the benchmark, prints its figures and returns them.
+fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
     match &args.what {
         What::Env { rounds, repeats, .. } => {
             count("--rounds", *rounds as u64, 10_000_000_000)?;
@@ -159,7 +215,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s",
                 rayon::current_num_threads()
             ))?;
-            Ok(())
+            Ok(vec![figure("analysis_s", t_analysis, "s"), figure("with_report_s", total, "s")])
         }
         What::Update { repeats, episodes } => {
             let game = pursuit_env::GameConfig::default().validate()?;
@@ -175,6 +231,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
             }
             times.sort_by(f64::total_cmp);
+            let mut figures = vec![figure("update_ms", times[times.len() / 2], "ms")];
             crate::say(format!(
                 "MADDPG update, 3 agents, batch {} ({} threads): {:.2} ms (median of {})",
                 trainer.config.batch,
@@ -206,10 +263,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     e.act(game, &state, &mut rng, &mut moves[np..]);
                 }
                 std::hint::black_box(&moves);
-                crate::say(format!(
-                    "three-actor inference, batch 1, one thread: {:.2} us per game step",
-                    t0.elapsed().as_secs_f64() / f64::from(calls) * 1e6
-                ))?;
+                let us = t0.elapsed().as_secs_f64() / f64::from(calls) * 1e6;
+                figures.push(figure("inference_us", us, "us"));
+                crate::say(format!("three-actor inference, batch 1, one thread: {us:.2} us per game step"))?;
             }
             if episodes > 0 {
                 let start = trainer.episodes;
@@ -218,6 +274,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     trainer.step();
                 }
                 let secs = t0.elapsed().as_secs_f64();
+                figures.push(figure("episodes_per_s", episodes as f64 / secs, "episodes/s"));
                 crate::say(format!(
                     "training throughput: {:.0} episodes/s ({} episodes in {secs:.1} s; 100,000 episodes would take {:.1} min)",
                     episodes as f64 / secs,
@@ -225,7 +282,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     100_000.0 / (episodes as f64 / secs) / 60.0
                 ))?;
             }
-            Ok(())
+            Ok(figures)
         }
         What::Solve { config, repeats } => {
             let game = config.read(GAME)?.game.validate()?;
@@ -251,7 +308,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 times[times.len() / 2],
                 times.len()
             ))?;
-            Ok(())
+            Ok(vec![figure("solve_s", times[times.len() / 2], "s")])
         }
         What::Env { config, rounds, repeats } => {
             let game = config.read(GAME)?.game.validate()?;
@@ -274,7 +331,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 agents as f64 / median * 1e9,
                 rates.len()
             ))?;
-            Ok(())
+            Ok(vec![
+                figure("agent_steps_per_s", median, "agent-steps/s"),
+                figure("round_ns", agents as f64 / median * 1e9, "ns"),
+            ])
         }
     }
 }
