@@ -2,8 +2,7 @@
 
 use crate::settings::value_error;
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_env::output::{OutputDir, OutputError};
-use pyo3::exceptions::PyFileExistsError;
+use pursuit_env::output::OutputDir;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -31,13 +30,8 @@ pub fn analyze(
     let scenario = Scenario::read(config.as_deref(), &overrides, USES).map_err(value_error)?;
     let mut inputs = vec![folder.clone()];
     inputs.extend(config);
-    let claim = OutputDir::create(&out, "python analyze", overwrite, &inputs).map_err(|e| match e {
-        OutputError::AlreadyExists(p) => PyFileExistsError::new_err(format!(
-            "{} already exists (choose another folder, or pass overwrite=True to replace a folder pursuit wrote)",
-            p.display()
-        )),
-        e => value_error(e.into()),
-    })?;
+    let claim = OutputDir::create(&out, "python analyze", overwrite, &inputs)
+        .map_err(crate::records::output_error)?;
     let done = py
         .detach(|| pursuit::analyze::analyze_folder(&folder, &scenario.analysis, claim))
         .map_err(value_error)?;

@@ -45,6 +45,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(game_seed, m)?)?;
     m.add_function(wrap_pyfunction!(settings::check_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(settings::set_argument, m)?)?;
     m.add_function(wrap_pyfunction!(stats::interval, m)?)?;
     m.add_function(wrap_pyfunction!(stats::improvement, m)?)?;
     m.add("RULES_VERSION", pursuit_env::RULES_VERSION)?;

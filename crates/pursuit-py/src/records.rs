@@ -17,13 +17,22 @@ use std::path::PathBuf;
 pub fn record_error(e: RecordError) -> PyErr {
     let text = e.to_string();
     match e {
-        RecordError::Output(OutputError::AlreadyExists(p)) => PyFileExistsError::new_err(format!(
-            "{} already exists (choose another folder, or pass overwrite=True to replace a folder pursuit wrote)",
-            p.display()
-        )),
+        RecordError::Output(e) => output_error(e),
         RecordError::Missing(_) => PyFileNotFoundError::new_err(text),
         RecordError::Io { .. } => PyOSError::new_err(text),
         _ => PyValueError::new_err(text),
+    }
+}
+
+/// An output folder refused: one that exists is a `FileExistsError` in the Python API's words
+/// (`overwrite=True`, not `--overwrite`); any other refusal a `ValueError` with its text.
+pub fn output_error(e: OutputError) -> PyErr {
+    match e {
+        OutputError::AlreadyExists(p) => PyFileExistsError::new_err(format!(
+            "{} already exists (choose another folder, or pass overwrite=True to replace a folder pursuit wrote)",
+            p.display()
+        )),
+        e => crate::settings::value_error(e.into()),
     }
 }
 

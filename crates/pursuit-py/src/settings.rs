@@ -74,14 +74,20 @@ pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Valu
     )))
 }
 
+/// `path=value` as a `--set` argument, the value written as a TOML literal (what the sweep's
+/// job command lines carry).
+#[pyfunction]
+pub fn set_argument(path: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    Ok(format!("{path}={}", toml_value(path, value)?))
+}
+
 /// `settings` (a dict of the fields of table `table`, and `seed`) as `--set` overrides.
 pub(crate) fn overrides(table: &str, settings: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
     let mut out = Vec::new();
     for (k, v) in settings.iter() {
         let k: String = k.extract()?;
         let path = if k == "seed" { k.clone() } else { format!("{table}.{k}") };
-        let value = toml_value(&path, &v)?;
-        out.push(format!("{path}={value}"));
+        out.push(set_argument(&path, &v)?);
     }
     Ok(out)
 }

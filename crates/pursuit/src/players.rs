@@ -165,6 +165,14 @@ impl<'a> Builder<'a> {
     }
 }
 
+/// The exact best response of `side` to the deterministic player `fixed` of the other side.
+fn best_response(game: &Game, side: Side, fixed: &dyn Policy) -> anyhow::Result<Box<dyn Policy>> {
+    Ok(match side {
+        Side::Pursuers => Box::new(BestResponsePursuers::new(game, fixed)?),
+        Side::Evader => Box::new(BestResponseEvader::new(game, fixed)?),
+    })
+}
+
 /// Builds the players `pursuers` and `evader` for `game`. `optimal` solves the game exactly
 /// (once, shared by both sides); `best-response` is built against the player of the other side.
 pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Players> {
@@ -178,15 +186,15 @@ pub fn build(game: &Game, pursuers: &str, evader: &str) -> anyhow::Result<Player
         ),
         (PlayerSpec::BestResponse, PlayerSpec::Fixed(e)) => {
             let evader = builder.fixed(&e, Side::Evader).with_context(|| format!("--evader {e}"))?;
-            let pursuers = BestResponsePursuers::new(game, evader.as_ref())
+            let pursuers = best_response(game, Side::Pursuers, evader.as_ref())
                 .with_context(|| format!("--pursuers best-response against --evader {}", evader.name()))?;
-            (Box::new(pursuers), evader)
+            (pursuers, evader)
         }
         (PlayerSpec::Fixed(p), PlayerSpec::BestResponse) => {
             let pursuers = builder.fixed(&p, Side::Pursuers).with_context(|| format!("--pursuers {p}"))?;
-            let evader = BestResponseEvader::new(game, pursuers.as_ref())
+            let evader = best_response(game, Side::Evader, pursuers.as_ref())
                 .with_context(|| format!("--evader best-response against --pursuers {}", pursuers.name()))?;
-            (pursuers, Box::new(evader))
+            (pursuers, evader)
         }
         (PlayerSpec::Fixed(p), PlayerSpec::Fixed(e)) => (
             builder.fixed(&p, Side::Pursuers).with_context(|| format!("--pursuers {p}"))?,
@@ -227,16 +235,8 @@ pub fn build_side(
                 }
             };
             let fixed = builder.fixed(&fixed, other).with_context(|| format!("the {other} player {a}"))?;
-            match side {
-                Side::Pursuers => Box::new(
-                    BestResponsePursuers::new(game, fixed.as_ref())
-                        .with_context(|| format!("best-response against {}", fixed.name()))?,
-                ),
-                Side::Evader => Box::new(
-                    BestResponseEvader::new(game, fixed.as_ref())
-                        .with_context(|| format!("best-response against {}", fixed.name()))?,
-                ),
-            }
+            best_response(game, side, fixed.as_ref())
+                .with_context(|| format!("best-response against {}", fixed.name()))?
         }
     })
 }

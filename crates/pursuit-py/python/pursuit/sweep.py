@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
 import os
 import shutil
 import subprocess
@@ -74,19 +73,6 @@ class Job:
 
     def finished(self) -> bool:
         return (self.out / "report.md").is_file()
-
-
-def _literal(value: Any) -> str:
-    """A TOML literal for a `--set` value."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)  # a JSON string is a TOML basic string
-    if isinstance(value, list):
-        return "[" + ", ".join(_literal(v) for v in value) + "]"
-    raise ValueError(f"a setting is a number, a string, a bool or a list, not {type(value).__name__}")
 
 
 def load(path: str | os.PathLike) -> Sweep:
@@ -143,7 +129,7 @@ def jobs(sweep: Sweep, out: Path, binary: str) -> list[Job]:
         for k, point in enumerate(sweep.points):
             for seed in sweep.seeds:
                 jid = f"{experiment}/seed-{seed}" if len(sweep.points) == 1 else f"{experiment}/point-{k}/seed-{seed}"
-                sets = [f"seed={seed}"] + [f"{key}={_literal(v)}" for key, v in point.items()]
+                sets = [f"seed={seed}"] + [_native.set_argument(key, v) for key, v in point.items()]
                 job_out = out / "jobs" / jid
                 argv = [binary, "reproduce", "--configs", str(sweep.configs), "--only", experiment]
                 for s in sets:
@@ -161,7 +147,7 @@ def check(sweep: Sweep) -> None:
         if not path.is_file():
             raise ValueError(f"experiment {experiment!r}: no scenario file {path}")
         for point in sweep.points:
-            sets = [f"seed={sweep.seeds[0]}"] + [f"{k}={_literal(v)}" for k, v in point.items()]
+            sets = [f"seed={sweep.seeds[0]}"] + [_native.set_argument(k, v) for k, v in point.items()]
             _native.check_scenario(str(path), sets)
 
 
