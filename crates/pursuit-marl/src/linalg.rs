@@ -1,5 +1,83 @@
 //! The one matrix product everything is built on: a bounds-checked, safe wrapper over the
-//! `gemm` crate.
+//! `gemm` crate; with the count of its floating-point operations and this processor's peak, so
+//! that `pursuit bench update` can say how near the update runs to the machine's limit.
+//!
+//! `gemm` is built with its AVX-512 kernels (the `x86-v4` feature) and chooses between them and
+//! its AVX2 + FMA ones at run time, on the first product: [`kernel`] reports the same choice.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Floating-point operations (`2 m n k` per product) of every [`matmul`] so far, all threads.
+static FLOPS: AtomicU64 = AtomicU64::new(0);
+
+/// Floating-point operations of every [`matmul`] since the program started (a multiply and an
+/// add count two). One relaxed atomic add per product: a few hundred per update.
+pub fn flops() -> u64 {
+    FLOPS.load(Ordering::Relaxed)
+}
+
+/// The instruction set `gemm` runs its kernels with on this processor: `"avx512f"`, `"fma"`
+/// (AVX2 + FMA) or `"scalar"`, by the same test `gemm` makes (gemm-common's `gemm_def!`).
+pub fn kernel() -> &'static str {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return "avx512f";
+        }
+        if std::arch::is_x86_feature_detected!("fma") {
+            return "fma";
+        }
+    }
+    "scalar"
+}
+
+/// This processor's single-precision peak, floating-point operations per second on `threads`
+/// threads, measured: each thread runs twelve independent chains of fused multiply-adds on the
+/// widest vectors the processor has (`pulp` picks AVX-512, AVX2 or scalar at run time, as `gemm`
+/// does), for about `seconds`. Twelve chains cover the FMA latency of two ports.
+pub fn peak_flops(threads: usize, seconds: f64) -> f64 {
+    struct Chains {
+        iters: u64,
+    }
+    impl pulp::WithSimd for Chains {
+        type Output = (f32, u64);
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> (f32, u64) {
+            let a = simd.splat_f32s(0.999_999);
+            let b = simd.splat_f32s(1e-7);
+            let mut acc = [simd.splat_f32s(1.0); 12];
+            for _ in 0..self.iters {
+                for x in acc.iter_mut() {
+                    *x = simd.mul_add_f32s(*x, a, b);
+                }
+            }
+            let lanes = (std::mem::size_of::<S::f32s>() / 4) as u64;
+            let total = acc.iter().fold(simd.splat_f32s(0.0), |s, &x| simd.add_f32s(s, x));
+            (simd.reduce_sum_f32s(total), self.iters * 12 * lanes * 2)
+        }
+    }
+    let arch = pulp::Arch::new();
+    let run = |iters: u64| -> (f64, u64) {
+        let t0 = std::time::Instant::now();
+        let ops: u64 = std::thread::scope(|scope| {
+            let jobs: Vec<_> = (0..threads.max(1))
+                .map(|_| scope.spawn(move || std::hint::black_box(arch.dispatch(Chains { iters }))))
+                .collect();
+            jobs.into_iter().map(|j| j.join().map_or(0, |r| r.1)).sum()
+        });
+        (t0.elapsed().as_secs_f64(), ops)
+    };
+    // Calibrate on a short run, then time one of about `seconds`.
+    let mut iters = 1 << 16;
+    let mut secs = run(iters).0;
+    while secs < 0.05 {
+        iters *= 4;
+        secs = run(iters).0;
+    }
+    let target = ((iters as f64) * seconds.max(0.05) / secs) as u64;
+    let (secs, ops) = run(target.max(iters));
+    ops as f64 / secs
+}
 
 /// A matrix view into a flat slice: element `(r, c)` is `data[r * row_stride + c * col_stride]`.
 #[derive(Clone, Copy, Debug)]
@@ -50,6 +128,7 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
     if m == 0 || n == 0 {
         return;
     }
+    FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
     if k == 0 {
         if !accumulate {
             out[..m * n].fill(0.0);

@@ -119,3 +119,72 @@ fn one_update_matches_pytorch() {
     close("target actor", &agent.target_actor.params, &floats(&r["target_actor"]), 1e-5);
     close("target critic", &agent.target_critic.params, &floats(&r["target_critic"]), 1e-5);
 }
+
+/// Set in a child run of this test binary: the kernel `gemm` must choose there.
+const CHILD: &str = "PURSUIT_EXPECT_KERNEL";
+
+#[test]
+fn the_kernel_is_the_one_this_processor_supports() {
+    match std::env::var(CHILD) {
+        Ok(expected) => assert_eq!(pursuit_marl::linalg::kernel(), expected),
+        Err(_) => {
+            let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+            let fma = std::arch::is_x86_feature_detected!("fma");
+            let expected = if avx512 {
+                "avx512f"
+            } else if fma {
+                "fma"
+            } else {
+                "scalar"
+            };
+            assert_eq!(pursuit_marl::linalg::kernel(), expected);
+        }
+    }
+}
+
+/// The same binary on processors without AVX-512 (and without AVX2): under `qemu-x86_64`
+/// emulating a Haswell (AVX2 + FMA) and a baseline x86-64, `gemm` must take its AVX2 and its
+/// scalar kernels, and the update must still match PyTorch to the same tolerance. (QEMU does not
+/// emulate AVX-512; on a processor that has it, the tests above run that path natively.)
+/// Skipped without `qemu-x86_64`, unless `PURSUIT_REQUIRE_QEMU` is set (as `.ci/run` does).
+#[test]
+fn the_update_matches_pytorch_on_every_kernel_path() {
+    if std::env::var_os(CHILD).is_some() {
+        return;
+    }
+    let qemu = std::env::var_os("PATH")
+        .into_iter()
+        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+        .map(|d| d.join("qemu-x86_64"))
+        .find(|p| p.is_file());
+    let Some(qemu) = qemu else {
+        assert!(
+            std::env::var_os("PURSUIT_REQUIRE_QEMU").is_none(),
+            "PURSUIT_REQUIRE_QEMU is set but qemu-x86_64 is not on PATH"
+        );
+        eprintln!("skipped: qemu-x86_64 is not installed (Debian's qemu-user)");
+        return;
+    };
+    let me = std::env::current_exe().unwrap();
+    for (cpu, kernel) in [("Haswell", "fma"), ("qemu64", "scalar")] {
+        let out = std::process::Command::new(&qemu)
+            .args(["-cpu", cpu])
+            .arg(&me)
+            .args(["--exact", "--test-threads", "1"])
+            .args([
+                "one_update_matches_pytorch",
+                "adam_matches_torch_optim_adam",
+                "the_kernel_is_the_one_this_processor_supports",
+            ])
+            .env(CHILD, kernel)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "on a {cpu} ({kernel}):\n{text}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(text.contains("3 passed"), "on a {cpu}: {text}");
+    }
+}

@@ -225,19 +225,37 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 trainer.step();
             }
             let mut times = Vec::new();
+            let flops_before = pursuit_marl::linalg::flops();
             for _ in 0..repeats.max(1) {
                 let t0 = Instant::now();
                 std::hint::black_box(trainer.update());
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
             }
+            // The products' operations per update, counted by `linalg::matmul` itself.
+            let gflop = (pursuit_marl::linalg::flops() - flops_before) as f64 / times.len() as f64 / 1e9;
             times.sort_by(f64::total_cmp);
-            let mut figures = vec![figure("update_ms", times[times.len() / 2], "ms")];
+            let median = times[times.len() / 2];
+            let threads = rayon::current_num_threads();
+            let peak = pursuit_marl::linalg::peak_flops(threads, 0.5) / 1e9;
+            let limit_ms = gflop / peak * 1e3;
+            let mut figures = vec![
+                figure("update_ms", median, "ms"),
+                figure("update_gflop", gflop, "GFLOP"),
+                figure("peak_gflops", peak, "GFLOP/s"),
+                figure("limit_ms", limit_ms, "ms"),
+                figure("ratio_to_limit", median / limit_ms, "x"),
+            ];
             crate::say(format!(
-                "MADDPG update, 3 agents, batch {} ({} threads): {:.2} ms (median of {})",
+                "MADDPG update, 3 agents, batch {} ({threads} threads, {} kernels): {median:.2} ms (median of {})",
                 trainer.config.batch,
-                rayon::current_num_threads(),
-                times[times.len() / 2],
+                pursuit_marl::linalg::kernel(),
                 times.len()
+            ))?;
+            crate::say(format!(
+                "  {gflop:.3} GFLOP in products, {:.0} GFLOP/s; peak (FMA chains, {threads} threads) {peak:.0} GFLOP/s, \
+                 so at least {limit_ms:.2} ms: the update takes {:.2}x that",
+                gflop / median * 1e3,
+                median / limit_ms
             ))?;
             // Batch-1 inference of the three actors for one game step (the test-time path).
             {
