@@ -3,30 +3,22 @@
 //! with its knee found by Kneedle, outlier removal, t-SNE for the scatter, a Gaussian mixture on
 //! PCA-reduced features for comparison, and the usual quality scores.
 //!
-//! K-means, the Gaussian mixture, PCA, t-SNE and the silhouette come from linfa. Davies-Bouldin,
+//! K-means ([`crate::kmeans`]) and t-SNE ([`crate::tsne`]) are written here, each file saying
+//! why; the Gaussian mixture, PCA and the silhouette come from linfa. Davies-Bouldin,
 //! Calinski-Harabasz and the adjusted Rand index are a few lines each and not in linfa, so they
 //! are written here (and tested on known cases).
 
 use linfa::DatasetBase;
 use linfa::prelude::*;
-use linfa_clustering::{GaussianMixtureModel, KMeans, KMeansInit};
+use linfa_clustering::GaussianMixtureModel;
 use linfa_reduction::Pca;
-use linfa_tsne::TSneParams;
 use ndarray::{Array1, Array2, ArrayView1, Axis};
 use rand_xoshiro::Xoshiro256Plus;
 use rand_xoshiro::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// How K-means picks its first centroids.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Init {
-    /// Random games as the initial centroids (the paper's choice).
-    Random,
-    /// k-means++.
-    KmeansPlusPlus,
-}
+pub use crate::kmeans::Init;
 
 /// A clustering step that failed.
 #[derive(Debug, Error)]
@@ -59,7 +51,8 @@ pub struct KMeansFit {
     pub sse: f64,
 }
 
-/// K-means with `k` clusters, the best of `restarts` seeded runs.
+/// K-means with `k` clusters, the best of `restarts` seeded runs ([`crate::kmeans`]), with
+/// scikit-learn's defaults: relative tolerance 1e-4, at most 300 steps.
 pub fn kmeans(
     data: &Array2<f64>,
     k: usize,
@@ -73,25 +66,9 @@ pub fn kmeans(
             data.nrows()
         )));
     }
-    let rng = Xoshiro256Plus::seed_from_u64(seed);
-    let init = match init {
-        Init::Random => KMeansInit::Random,
-        Init::KmeansPlusPlus => KMeansInit::KMeansPlusPlus,
-    };
-    let dataset = DatasetBase::from(data.clone());
-    let model = KMeans::params_with_rng(k, rng)
-        .init_method(init)
-        .n_runs(restarts.max(1))
-        // scikit-learn's defaults: relative tolerance 1e-4, at most 300 iterations.
-        .tolerance(1e-4)
-        .max_n_iterations(300)
-        .fit(&dataset)
-        .map_err(|e| e.to_string())
-        .map_err(linfa_err("K-means"))?;
-    let labels: Array1<usize> = model.predict(data);
-    let centroids = model.centroids().clone();
-    let sse = sse(data, &labels.to_vec(), &centroids);
-    Ok(KMeansFit { labels: labels.to_vec(), centroids, sse })
+    let params = crate::kmeans::Params { k, init, restarts, tolerance: 1e-4, max_iterations: 300, seed };
+    let fit = crate::kmeans::fit(data.view(), params);
+    Ok(KMeansFit { labels: fit.labels, centroids: fit.centroids, sse: fit.sse })
 }
 
 /// Squared Euclidean distance.
@@ -169,13 +146,8 @@ pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError>
     Ok(model.predict(data))
 }
 
-/// t-SNE to two dimensions, seeded, with the exact gradient.
-///
-/// Exact rather than Barnes-Hut: bhtsne's Barnes-Hut tree recursed without end (a stack
-/// overflow, which aborts the process) on the features of 150 ordinary games, while the exact
-/// gradient is always safe; it costs O(n^2) per iteration (about 2 s more for 1000 games, run
-/// alongside K-means). Games with identical feature vectors are embedded once and share their
-/// point (zero distances break the perplexity search).
+/// t-SNE to two dimensions, seeded ([`crate::tsne`]: Barnes-Hut, openTSNE's schedule). Games
+/// with identical feature vectors are embedded once and share their point.
 pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
     let mut unique: Vec<usize> = Vec::new();
     let mut index_of: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
@@ -183,7 +155,7 @@ pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64
         .outer_iter()
         .enumerate()
         .map(|(i, row)| {
-            let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+            let key: Vec<u64> = row.iter().map(|v| (v + 0.0).to_bits()).collect();
             *index_of.entry(key).or_insert_with(|| {
                 unique.push(i);
                 unique.len() - 1
@@ -194,28 +166,9 @@ pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64
     if n < 5 {
         return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 distinct games, got {n}")));
     }
-    // linfa-tsne requires n - 1 >= 3 * perplexity.
-    let perplexity = perplexity.min((n as f64 - 1.0) / 3.0 - 1e-9).max(1.0);
-    let rng = Xoshiro256Plus::seed_from_u64(seed);
-    let params = TSneParams::embedding_size_with_rng(2, rng)
-        .perplexity(perplexity)
-        .approx_threshold(0.0)
-        .max_iter(1000);
-    // bhtsne reads one row-major slice; it runs on its own thread with a generous stack.
-    let input = data.select(Axis(0), &unique).as_standard_layout().into_owned();
-    let embedded = std::thread::scope(|scope| {
-        std::thread::Builder::new()
-            .stack_size(64 << 20)
-            .spawn_scoped(scope, move || params.transform(input))
-            .map_err(|e| ClusterError::Linfa { method: "t-SNE", message: e.to_string() })?
-            .join()
-            .map_err(|_| ClusterError::Linfa {
-                method: "t-SNE",
-                message: "the t-SNE thread panicked".into(),
-            })?
-            .map_err(|e| e.to_string())
-            .map_err(linfa_err("t-SNE"))
-    })?;
+    let input = data.select(Axis(0), &unique);
+    let params = crate::tsne::Params { perplexity, seed, ..crate::tsne::Params::default() };
+    let embedded = crate::tsne::embed(input.view(), &params).points;
     if embedded.iter().any(|v| !v.is_finite()) {
         return Err(ClusterError::Linfa { method: "t-SNE", message: "the embedding is not finite".into() });
     }
