@@ -192,7 +192,12 @@ fn dist2(rows: &Array2<f64>, norms: &[f64], i: usize, j: usize) -> f64 {
     (norms[i] + norms[j] - 2.0 * rows.row(i).dot(&rows.row(j))).max(0.0)
 }
 
-/// Lloyd's steps from `centroids`: the label of every distinct row, the centroids, the SSE.
+/// Lloyd's steps from `centroids`, accelerated by Hamerly's bounds (2010): every row keeps an
+/// upper bound on the distance to its centroid and a lower bound on the distance to any other;
+/// when the bounds, moved by how far the centroids moved, still separate them, the row keeps its
+/// centroid without a distance computed. The assignments are Lloyd's own; only the work differs.
+/// The centroid sums are updated by the rows that change cluster. Returns the label of every
+/// distinct row, the centroids and the SSE.
 fn lloyd(
     d: &Distinct,
     norms: &[f64],
@@ -203,89 +208,278 @@ fn lloyd(
     let (n, dims) = d.rows.dim();
     let k = centroids.nrows();
     let mut labels = vec![0usize; n];
-    let mut nearest = vec![0.0f64; n];
-    for _ in 0..max_iterations.max(1) {
-        // Assign, block by block: [block, dims] x [dims, k].
+    let mut upper = vec![0.0f64; n];
+    let mut lower = vec![0.0f64; n];
+    // Every distance of every row, by block products: [block, dims] x [dims, k].
+    {
         let c_norms: Vec<f64> = centroids.outer_iter().map(|c| c.dot(&c)).collect();
         let ct = centroids.t();
-        let parts: Vec<(Array2<f64>, Vec<f64>)> = labels
+        labels
             .par_chunks_mut(BLOCK)
-            .zip(nearest.par_chunks_mut(BLOCK))
+            .zip(upper.par_chunks_mut(BLOCK))
+            .zip(lower.par_chunks_mut(BLOCK))
             .enumerate()
-            .map(|(b, (lab, near))| {
+            .for_each(|(b, ((lab, up), low))| {
                 let lo = b * BLOCK;
-                let rows = d.rows.slice(s![lo..lo + lab.len(), ..]);
-                let products = rows.dot(&ct); // [block, k]
-                let mut sums = Array2::<f64>::zeros((k, dims));
-                let mut counts = vec![0.0; k];
+                let products = d.rows.slice(s![lo..lo + lab.len(), ..]).dot(&ct);
                 for (r, prod) in products.outer_iter().enumerate() {
-                    let (mut best, mut best_d) = (0, f64::INFINITY);
-                    for c in 0..k {
-                        let dist = norms[lo + r] - 2.0 * prod[c] + c_norms[c];
-                        if dist < best_d {
-                            (best, best_d) = (c, dist);
-                        }
-                    }
-                    lab[r] = best;
-                    near[r] = best_d.max(0.0);
-                    let w = d.weights[lo + r];
-                    sums.row_mut(best).scaled_add(w, &rows.row(r));
-                    counts[best] += w;
+                    let dist = |c: usize| (norms[lo + r] - 2.0 * prod[c] + c_norms[c]).max(0.0).sqrt();
+                    let (best, first, second) = two_nearest(k, dist);
+                    (lab[r], up[r], low[r]) = (best, first, second);
                 }
-                (sums, counts)
+            });
+    }
+    let (mut sums, mut counts) = (Array2::<f64>::zeros((k, dims)), vec![0.0; k]);
+    for i in 0..n {
+        sums.row_mut(labels[i]).scaled_add(d.weights[i], &d.rows.row(i));
+        counts[labels[i]] += d.weights[i];
+    }
+    let mut converged = false;
+    for step in 0..=max_iterations.max(1) {
+        // The last pass only brings the labels up to date with the final centroids.
+        let last = converged || step == max_iterations.max(1);
+        if !last {
+            // New centroids; an empty cluster takes the row farthest from its centroid, and
+            // every bound is dropped (the next pass computes every distance).
+            let mut fresh = centroids.clone();
+            let mut reset = false;
+            for c in 0..k {
+                if counts[c] > 0.0 {
+                    fresh.row_mut(c).assign(&sums.row(c).mapv(|v| v / counts[c]));
+                } else {
+                    let far = (0..n)
+                        .filter(|&i| counts[labels[i]] > d.weights[i])
+                        .max_by(|&a, &b| upper[a].total_cmp(&upper[b]).then(b.cmp(&a)))
+                        .expect("k <= rows");
+                    let old = labels[far];
+                    sums.row_mut(old).scaled_add(-d.weights[far], &d.rows.row(far));
+                    counts[old] -= d.weights[far];
+                    sums.row_mut(c).assign(&d.rows.row(far).mapv(|v| v * d.weights[far]));
+                    counts[c] = d.weights[far];
+                    labels[far] = c;
+                    fresh.row_mut(c).assign(&d.rows.row(far));
+                    reset = true;
+                }
+            }
+            let moved: Vec<f64> = (0..k)
+                .map(|c| {
+                    fresh.row(c).iter().zip(centroids.row(c)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
+                })
+                .collect();
+            centroids = fresh;
+            converged = moved.iter().sum::<f64>() <= tol;
+            let moved: Vec<f64> = moved.iter().map(|v| v.sqrt()).collect();
+            // Move the bounds: the own centroid moved `moved[label]`, any other at most the
+            // largest move among the others.
+            let (top, top_at) = moved
+                .iter()
+                .enumerate()
+                .fold((0.0f64, 0usize), |m, (c, &v)| if v > m.0 { (v, c) } else { m });
+            let second =
+                moved.iter().enumerate().filter(|&(c, _)| c != top_at).fold(0.0f64, |m, (_, &v)| m.max(v));
+            for i in 0..n {
+                if reset {
+                    upper[i] = f64::INFINITY;
+                    lower[i] = 0.0;
+                } else {
+                    upper[i] += moved[labels[i]];
+                    lower[i] -= if labels[i] == top_at { second } else { top };
+                }
+            }
+        }
+        // Half the distance from each centroid to the nearest other: a row nearer than that to
+        // its centroid cannot be nearer another.
+        let c_norms: Vec<f64> = centroids.outer_iter().map(|c| c.dot(&c)).collect();
+        let half: Vec<f64> = (0..k)
+            .map(|c| {
+                (0..k)
+                    .filter(|&o| o != c)
+                    .map(|o| {
+                        centroids
+                            .row(c)
+                            .iter()
+                            .zip(centroids.row(o))
+                            .map(|(a, b)| (a - b) * (a - b))
+                            .sum::<f64>()
+                    })
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt()
+                    / 2.0
             })
             .collect();
-        let mut sums = Array2::<f64>::zeros((k, dims));
-        let mut counts = vec![0.0; k];
-        for (s, c) in parts {
-            sums += &s;
-            for (a, b) in counts.iter_mut().zip(c) {
-                *a += b;
-            }
+        // Rows whose bounds no longer separate: exact distances, and their moves.
+        let moves: Vec<Vec<(usize, usize, usize)>> = labels
+            .par_chunks_mut(BLOCK)
+            .zip(upper.par_chunks_mut(BLOCK))
+            .zip(lower.par_chunks_mut(BLOCK))
+            .enumerate()
+            .map(|(b, ((lab, up), low))| {
+                let lo = b * BLOCK;
+                let mut moves = Vec::new();
+                for r in 0..lab.len() {
+                    let i = lo + r;
+                    let bound = half[lab[r]].max(low[r]);
+                    if up[r] <= bound {
+                        continue;
+                    }
+                    let row = d.rows.row(i);
+                    let own = lab[r];
+                    up[r] = (norms[i] - 2.0 * row.dot(&centroids.row(own)) + c_norms[own]).max(0.0).sqrt();
+                    if up[r] <= bound {
+                        continue;
+                    }
+                    let prod = centroids.dot(&row);
+                    let dist = |c: usize| (norms[i] - 2.0 * prod[c] + c_norms[c]).max(0.0).sqrt();
+                    let (best, first, second) = two_nearest(k, dist);
+                    if best != own {
+                        moves.push((i, own, best));
+                        lab[r] = best;
+                    }
+                    (up[r], low[r]) = (first, second);
+                }
+                moves
+            })
+            .collect();
+        let mut changed = false;
+        for (i, from, to) in moves.into_iter().flatten() {
+            let (w, row) = (d.weights[i], d.rows.row(i));
+            sums.row_mut(from).scaled_add(-w, &row);
+            sums.row_mut(to).scaled_add(w, &row);
+            counts[from] -= w;
+            counts[to] += w;
+            changed = true;
         }
-        // New centroids; an empty cluster takes the row farthest from its centroid.
-        let mut taken = vec![false; n];
-        for c in 0..k {
-            if counts[c] > 0.0 {
-                let row = sums.row(c).mapv(|v| v / counts[c]);
-                sums.row_mut(c).assign(&row);
-            } else {
-                let far = (0..n)
-                    .filter(|&i| !taken[i])
-                    .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]).then(b.cmp(&a)))
-                    .expect("k <= rows");
-                taken[far] = true;
-                nearest[far] = 0.0;
-                sums.row_mut(c).assign(&d.rows.row(far));
-            }
-        }
-        let shift: f64 = (&sums - &centroids).iter().map(|v| v * v).sum();
-        centroids = sums;
-        if shift <= tol {
+        if last {
             break;
         }
+        // No row changed cluster: the next centroids are these, and Lloyd has converged.
+        if !changed && !converged {
+            converged = true;
+        }
     }
-    // Final labels and SSE against the final centroids (exact differences, not the expansion).
-    let sse_parts: Vec<f64> = labels
-        .par_chunks_mut(BLOCK)
-        .enumerate()
-        .map(|(b, lab)| {
-            let lo = b * BLOCK;
-            let mut sse = 0.0;
-            for (r, l) in lab.iter_mut().enumerate() {
-                let row = d.rows.row(lo + r);
-                let (mut best, mut best_d) = (0, f64::INFINITY);
-                for c in 0..k {
-                    let dist: f64 = row.iter().zip(centroids.row(c)).map(|(x, y)| (x - y) * (x - y)).sum();
-                    if dist < best_d {
-                        (best, best_d) = (c, dist);
-                    }
-                }
-                *l = best;
-                sse += d.weights[lo + r] * best_d;
-            }
-            sse
+    let sse: f64 = (0..n)
+        .into_par_iter()
+        .with_min_len(BLOCK)
+        .map(|i| {
+            let row = d.rows.row(i);
+            d.weights[i]
+                * row.iter().zip(centroids.row(labels[i])).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
         })
-        .collect();
-    (labels, centroids, sse_parts.iter().sum())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum();
+    (labels, centroids, sse)
+}
+
+/// The nearest of `k` centroids by `dist`, its distance and the second smallest distance
+/// (infinite for one centroid). Ties go to the lower index.
+fn two_nearest(k: usize, dist: impl Fn(usize) -> f64) -> (usize, f64, f64) {
+    let (mut best, mut first, mut second) = (0, f64::INFINITY, f64::INFINITY);
+    for c in 0..k {
+        let v = dist(c);
+        if v < first {
+            (best, second, first) = (c, first, v);
+        } else if v < second {
+            second = v;
+        }
+    }
+    (best, first, second)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lloyd's algorithm in plain loops, for comparison.
+    fn plain_lloyd(x: &Array2<f64>, mut c: Array2<f64>, tol: f64, max: usize) -> (Vec<usize>, Array2<f64>) {
+        let (n, k) = (x.nrows(), c.nrows());
+        let nearest = |c: &Array2<f64>, i: usize| {
+            (0..k)
+                .map(|j| (x.row(i).iter().zip(c.row(j)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>(), j))
+                .fold((f64::INFINITY, 0), |m, v| if v.0 < m.0 { v } else { m })
+                .1
+        };
+        for _ in 0..max {
+            let labels: Vec<usize> = (0..n).map(|i| nearest(&c, i)).collect();
+            let mut fresh = Array2::<f64>::zeros(c.dim());
+            let mut counts = vec![0.0; k];
+            for i in 0..n {
+                fresh.row_mut(labels[i]).scaled_add(1.0, &x.row(i));
+                counts[labels[i]] += 1.0;
+            }
+            for j in 0..k {
+                let mean = fresh.row(j).mapv(|v| v / counts[j]);
+                fresh.row_mut(j).assign(&mean);
+            }
+            let shift: f64 = (&fresh - &c).iter().map(|v| v * v).sum();
+            c = fresh;
+            if shift <= tol {
+                break;
+            }
+        }
+        ((0..n).map(|i| nearest(&c, i)).collect(), c)
+    }
+
+    /// Overlapping clouds, where many points change cluster over the steps.
+    fn clouds(n: usize, seed: u64) -> Array2<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut u = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        Array2::from_shape_fn((n, 6), |(i, _)| (i % 3) as f64 + 2.0 * u())
+    }
+
+    #[test]
+    fn hamerly_steps_give_lloyds_assignments() {
+        for (seed, k) in [(1u64, 2usize), (2, 5), (3, 9)] {
+            let x = clouds(400, seed);
+            let d = distinct(x.view());
+            let norms: Vec<f64> = d.rows.outer_iter().map(|r| r.dot(&r)).collect();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let start = initial(&d, &norms, k, Init::Random, &mut rng);
+            let (labels, centroids, sse) = lloyd(&d, &norms, start.clone(), 0.0, 300);
+            let (want, want_c) = plain_lloyd(&d.rows, start, 0.0, 300);
+            assert_eq!(labels, want, "k = {k}");
+            assert!((&centroids - &want_c).iter().all(|v| v.abs() < 1e-9));
+            let exact: f64 = (0..d.rows.nrows())
+                .map(|i| {
+                    d.rows.row(i).iter().zip(want_c.row(want[i])).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
+                })
+                .sum();
+            assert!((sse - exact).abs() < 1e-9 * exact.max(1.0));
+        }
+    }
+
+    #[test]
+    fn duplicates_count_as_weights_and_threads_do_not_matter() {
+        let base = clouds(300, 7);
+        let x = ndarray::concatenate(Axis(0), &[base.view(), base.slice(s![..100, ..])]).unwrap();
+        let params = Params {
+            k: 4,
+            init: Init::KmeansPlusPlus,
+            restarts: 3,
+            tolerance: 1e-4,
+            max_iterations: 300,
+            seed: 5,
+        };
+        let a = fit(x.view(), params);
+        for i in 0..100 {
+            assert_eq!(a.labels[300 + i], a.labels[i]);
+        }
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let b = one.install(|| fit(x.view(), params));
+        assert_eq!((a.labels, a.sse.to_bits()), (b.labels, b.sse.to_bits()));
+        assert_eq!(a.centroids, b.centroids);
+    }
+
+    #[test]
+    fn an_empty_cluster_takes_the_farthest_game() {
+        // Two centroids start on the same point: one cluster is empty after the first step.
+        let x = clouds(60, 3);
+        let d = distinct(x.view());
+        let norms: Vec<f64> = d.rows.outer_iter().map(|r| r.dot(&r)).collect();
+        let start = ndarray::stack(Axis(0), &[d.rows.row(0), d.rows.row(0), d.rows.row(1)]).unwrap();
+        let (labels, _, _) = lloyd(&d, &norms, start, 0.0, 300);
+        for c in 0..3 {
+            assert!(labels.contains(&c), "cluster {c} is empty: {labels:?}");
+        }
+    }
 }
