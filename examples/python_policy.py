@@ -59,9 +59,7 @@ def main() -> None:
     summary = pursuit.records.write(
         args.out / "games", games, pursuers="python:chase", evader="greedy", seed=args.seed, overwrite=True
     )
-    # t-SNE (Fig. 12) embeds an evenly spaced 1000 of the games: its exact gradient costs
-    # O(n^2) per iteration, and 1000 keep the whole example within a minute.
-    analysis = pursuit.analyze(args.out / "games", overwrite=True, tsne_max_games=1000)
+    analysis = pursuit.analyze(args.out / "games", overwrite=True)
     head = analysis.headline
     print(f"{summary['games']} games played in {played:.2f} s: success {summary['success_rate']:.1%}, "
           f"mean capture {summary['mean_capture_steps'] or float('nan'):.2f} steps")

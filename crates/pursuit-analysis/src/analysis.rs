@@ -39,8 +39,8 @@ pub struct AnalysisConfig {
     pub outlier_std: f64,
     /// t-SNE perplexity. Default 30.
     pub perplexity: f64,
-    /// At most this many games are embedded by t-SNE (an evenly spaced subset beyond it; the
-    /// exact t-SNE costs O(n^2) per iteration). Default 3000.
+    /// At most this many games are embedded by t-SNE (an evenly spaced subset beyond it; its
+    /// neighbour search is exact, `O(n^2)` distances). Default 10000.
     pub tsne_max_games: usize,
     /// PCA dimensions for the Gaussian mixture. Default 10.
     pub pca_dims: usize,
@@ -66,7 +66,7 @@ impl Default for AnalysisConfig {
             restarts: 10,
             outlier_std: 2.0,
             perplexity: 30.0,
-            tsne_max_games: 3000,
+            tsne_max_games: 10_000,
             pca_dims: 10,
             gmm_restarts: 3,
             panels_per_cluster: 4,
@@ -89,7 +89,8 @@ pub struct AnalysisConfigError {
 
 /// The largest accepted `k_max` and `k`.
 pub const MAX_K: usize = 100;
-/// The most games t-SNE embeds (`tsne_max_games`): the exact gradient holds an `n x n` matrix.
+/// The most games t-SNE embeds (`tsne_max_games`): its exact neighbour search takes `O(n^2)`
+/// distances.
 pub const MAX_TSNE_GAMES: usize = 20_000;
 
 impl AnalysisConfig {
@@ -152,8 +153,8 @@ impl AnalysisConfig {
 
 impl AnalysisConfig {
     /// An estimate (from above) of the bytes the analysis of `games` games of `game` takes: the
-    /// labels of every step, the feature matrix with its reduced copy, the K-means work and the
-    /// exact t-SNE's `n x n` matrices.
+    /// labels of every step, the feature matrix with its reduced copy, the K-means work and
+    /// t-SNE's neighbours, affinities and blocks of distances.
     pub fn memory_bytes(&self, game: &Game, games: usize) -> u64 {
         let (n, max) = (game.n_pursuers() as u64, u64::from(game.config().max_steps));
         let games = games as u64;
@@ -166,7 +167,11 @@ impl AnalysisConfig {
         let features = games.saturating_mul(dims).saturating_mul(8 * 3);
         let kmeans = games.saturating_mul(8 * 16);
         let t = games.min(self.tsne_max_games as u64);
-        let tsne = t.saturating_mul(t).saturating_mul(8 * 4);
+        // Per embedded game: 3 x perplexity neighbours, twice over in the symmetric affinities
+        // (16 bytes each), and the positions, gains and steps; plus one block of 4 Mi distances
+        // per thread.
+        let neighbours = (3.0 * self.perplexity.max(1.0)).ceil() as u64;
+        let tsne = t.saturating_mul(neighbours * 64 + 256).saturating_add(2 * (4 << 20) * 8);
         labels.saturating_add(features).saturating_add(kmeans).saturating_add(tsne)
     }
 }
@@ -426,7 +431,7 @@ fn cluster_games(
             }
             Ok(tsne)
         };
-        let reduced = Reduced { full: full.clone(), varying_columns: varying.len(), x: &x };
+        let reduced = Reduced { full, varying_columns: varying.len(), x: &x };
         fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, reduced, tsne)
     })
 }

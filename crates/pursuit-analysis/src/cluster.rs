@@ -4,9 +4,10 @@
 //! PCA-reduced features for comparison, and the usual quality scores.
 //!
 //! K-means ([`crate::kmeans`]) and t-SNE ([`crate::tsne`]) are written here, each file saying
-//! why; the Gaussian mixture, PCA and the silhouette come from linfa. Davies-Bouldin,
-//! Calinski-Harabasz and the adjusted Rand index are a few lines each and not in linfa, so they
-//! are written here (and tested on known cases).
+//! why; the Gaussian mixture and PCA come from linfa. Davies-Bouldin, Calinski-Harabasz and the
+//! adjusted Rand index are a few lines each and not in linfa, so they are written here (and
+//! tested on known cases); so is the silhouette, which linfa has but computes pair by pair (see
+//! [`silhouette`]; tested against linfa's).
 
 use linfa::DatasetBase;
 use linfa::prelude::*;
@@ -221,7 +222,65 @@ fn centroids_of(data: &Array2<f64>, labels: &[usize], k: usize) -> (Array2<f64>,
     (c, counts)
 }
 
-/// Silhouette (linfa), Davies-Bouldin and Calinski-Harabasz of a labelling. `NaN` where a score
+/// The mean silhouette (Rousseeuw 1987) of a labelling into `k` clusters: per game,
+/// `(b - a) / max(a, b)` with `a` its mean distance to the rest of its cluster and `b` the
+/// smallest mean distance to another cluster; 0 for a game alone in its cluster (scikit-learn's
+/// convention). The distances come a block of games at a time from one matrix product
+/// (`|x - y|^2 = |x|^2 - 2 x.y + |y|^2`); linfa's silhouette took them one pair at a time and
+/// was a quarter of the analysis's time.
+///
+/// Above [`SILHOUETTE_MAX_GAMES`] games the mean is taken over an evenly spaced subset of that
+/// many games (each still measured against every game), as scikit-learn's `sample_size`.
+pub fn silhouette(data: &Array2<f64>, labels: &[usize], k: usize) -> f64 {
+    silhouette_of_at_most(data, labels, k, SILHOUETTE_MAX_GAMES)
+}
+
+fn silhouette_of_at_most(data: &Array2<f64>, labels: &[usize], k: usize, most: usize) -> f64 {
+    use rayon::prelude::*;
+    const BLOCK: usize = 128;
+    let n = data.nrows();
+    let stride = n.div_ceil(most.max(1)).max(1);
+    let measured: Vec<usize> = (0..n).step_by(stride).collect();
+    let mut sizes = vec![0usize; k];
+    for &l in labels {
+        sizes[l] += 1;
+    }
+    let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
+    let per_block: Vec<Vec<f64>> = measured
+        .par_chunks(BLOCK)
+        .map(|block| {
+            let products = data.select(Axis(0), block).dot(&data.t());
+            block
+                .iter()
+                .enumerate()
+                .map(|(r, &i)| {
+                    let mut sums = vec![0.0; k];
+                    for (j, &p) in products.row(r).iter().enumerate() {
+                        if j != i {
+                            sums[labels[j]] += (norms[i] + norms[j] - 2.0 * p).max(0.0).sqrt();
+                        }
+                    }
+                    let own = labels[i];
+                    if sizes[own] < 2 {
+                        return 0.0;
+                    }
+                    let a = sums[own] / (sizes[own] - 1) as f64;
+                    let b = (0..k)
+                        .filter(|&c| c != own && sizes[c] > 0)
+                        .map(|c| sums[c] / sizes[c] as f64)
+                        .fold(f64::INFINITY, f64::min);
+                    if a.max(b) > 0.0 { (b - a) / a.max(b) } else { 0.0 }
+                })
+                .collect()
+        })
+        .collect();
+    per_block.iter().flatten().sum::<f64>() / measured.len() as f64
+}
+
+/// The most games whose silhouettes are averaged ([`silhouette`]).
+pub const SILHOUETTE_MAX_GAMES: usize = 10_000;
+
+/// Silhouette, Davies-Bouldin and Calinski-Harabasz of a labelling. `NaN` where a score
 /// is undefined (a single cluster).
 pub fn scores(data: &Array2<f64>, labels: &[usize]) -> Scores {
     let k = labels.iter().max().map_or(0, |m| m + 1);
@@ -230,8 +289,7 @@ pub fn scores(data: &Array2<f64>, labels: &[usize]) -> Scores {
     if used.len() < 2 {
         return Scores { silhouette: f64::NAN, davies_bouldin: f64::NAN, calinski_harabasz: f64::NAN };
     }
-    let dataset = DatasetBase::new(data.clone(), Array1::from(labels.to_vec()));
-    let silhouette = dataset.silhouette_score().unwrap_or(f64::NAN);
+    let silhouette = silhouette(data, labels, k);
     // Davies-Bouldin: mean over clusters of max_j (s_i + s_j) / d(c_i, c_j).
     let mut spread = vec![0.0; k];
     for (row, &l) in data.outer_iter().zip(labels) {
@@ -315,6 +373,26 @@ mod tests {
         let gmm_labels = gmm(&x, 3, 3, 1).unwrap();
         assert!(adjusted_rand(&gmm_labels, &truth) > 0.99);
         let s = scores(&x, &truth);
+        // The same silhouette as linfa's pairwise one, here and on a poor labelling.
+        for labels in [truth.clone(), (0..120).map(|i| i % 3).collect()] {
+            let linfa = DatasetBase::new(x.clone(), Array1::from(labels.clone())).silhouette_score().unwrap();
+            assert!((silhouette(&x, &labels, 3) - linfa).abs() < 1e-9, "{linfa}");
+        }
+        // Over an evenly spaced subset: the mean of those games' own silhouettes.
+        let one = |i: usize| {
+            let mean_to = |c: usize| {
+                let d: Vec<f64> = (0..120)
+                    .filter(|&j| j != i && truth[j] == c)
+                    .map(|j| dist2(x.row(i), x.row(j)).sqrt())
+                    .collect();
+                d.iter().sum::<f64>() / d.len() as f64
+            };
+            let a = mean_to(truth[i]);
+            let b = (0..3).filter(|&c| c != truth[i]).map(mean_to).fold(f64::INFINITY, f64::min);
+            (b - a) / a.max(b)
+        };
+        let want = (0..120).step_by(3).map(one).sum::<f64>() / 40.0;
+        assert!((silhouette_of_at_most(&x, &truth, 3, 40) - want).abs() < 1e-9);
         assert!(s.silhouette > 0.8 && s.davies_bouldin < 0.3 && s.calinski_harabasz > 100.0, "{s:?}");
     }
 

@@ -217,7 +217,8 @@ fn too_few_games_skip_the_clustering_with_a_reason() {
 }
 
 /// Regression: bhtsne's Barnes-Hut t-SNE recursed without end (a stack overflow, aborting the
-/// process) on the features of these 150 games; the exact t-SNE embeds them.
+/// process) on the features of these 150 games; the t-SNE of `pursuit_analysis::tsne` (an
+/// iterative, depth-capped quadtree) embeds them.
 #[test]
 fn tsne_of_150_greedy_games_does_not_overflow_the_stack() {
     let g = game();
