@@ -14,6 +14,7 @@ pub mod features;
 pub mod figures;
 pub mod kmeans;
 pub mod labels;
+pub mod neighbours;
 pub mod outputs;
 pub mod strategies;
 pub mod tables;

@@ -5,9 +5,9 @@
 //! building its Barnes-Hut tree on the features of ordinary games (a stack overflow aborts the
 //! process), and its exact fallback costs `O(n^2)` time and memory per iteration (60 s for 2000
 //! games). This one:
-//! - finds each game's `3 x perplexity` nearest neighbours exactly, by blocks of matrix products
-//!   (`|x - y|^2 = |x|^2 - 2 x.y + |y|^2`), and calibrates their affinities to the perplexity by
-//!   bisection, as every t-SNE does;
+//! - finds each game's `3 x perplexity` nearest neighbours ([`crate::neighbours`]: exact up to
+//!   20,000 games, from random-projection trees above, as openTSNE), and calibrates their
+//!   affinities to the perplexity by bisection, as every t-SNE does;
 //! - builds its quadtree iteratively into one array, never deeper than [`MAX_DEPTH`] levels:
 //!   points that still share a cell there stay together in one leaf, whose pairs are summed
 //!   exactly. Coincident points, the case that broke `bhtsne`, cost nothing special;
@@ -17,7 +17,7 @@
 //! - is deterministic: every point's repulsion is computed on its own (in parallel) and the sums
 //!   over points are taken in order, so the embedding does not depend on the number of threads.
 
-use ndarray::{Array2, ArrayView2, s};
+use ndarray::{Array2, ArrayView2};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
@@ -78,7 +78,7 @@ pub fn embed(data: ArrayView2<'_, f64>, params: &Params) -> Embedding {
     let n = data.nrows();
     assert!(n >= 2, "t-SNE needs at least two points");
     let perplexity = params.perplexity.min((n as f64 - 1.0) / 3.0).max(1.0);
-    let p = affinities(data, perplexity);
+    let p = affinities(data, perplexity, params.seed);
     let mut y = start(data, params.seed);
     let mut update = vec![[0.0f64; 2]; n];
     let mut gains = vec![[1.0f64; 2]; n];
@@ -111,46 +111,13 @@ pub fn embed(data: ArrayView2<'_, f64>, params: &Params) -> Embedding {
     Embedding { points, kl }
 }
 
-/// The `k` nearest neighbours of every row (excluding itself) and their squared distances, in
-/// increasing order (ties by index).
-fn neighbours(data: ArrayView2<'_, f64>, k: usize) -> Vec<Vec<(f64, u32)>> {
-    let n = data.nrows();
-    let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
-    // Rows per block: the block's products with every row take `rows * n` doubles.
-    let rows = (4 << 20) / n.max(1);
-    let rows = rows.clamp(1, 256);
-    let blocks: Vec<usize> = (0..n).step_by(rows).collect();
-    blocks
-        .par_iter()
-        .flat_map_iter(|&lo| {
-            let hi = (lo + rows).min(n);
-            let products = data.slice(s![lo..hi, ..]).dot(&data.t()); // [hi - lo, n]
-            let norms = &norms;
-            (lo..hi).map(move |i| {
-                let row = products.row(i - lo);
-                let mut all: Vec<(f64, u32)> = (0..n)
-                    .filter(|&j| j != i)
-                    .map(|j| ((norms[i] + norms[j] - 2.0 * row[j]).max(0.0), j as u32))
-                    .collect();
-                let cmp = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-                if all.len() > k {
-                    all.select_nth_unstable_by(k, cmp);
-                    all.truncate(k);
-                }
-                all.sort_by(cmp);
-                all
-            })
-        })
-        .collect()
-}
-
 /// The conditional affinities `p(j | i)` over each row's neighbours, calibrated to
 /// `perplexity` by bisection on the Gaussian's precision, then symmetrised:
 /// `P_ij = (p(j | i) + p(i | j)) / 2n`.
-fn affinities(data: ArrayView2<'_, f64>, perplexity: f64) -> Affinities {
+fn affinities(data: ArrayView2<'_, f64>, perplexity: f64, seed: u64) -> Affinities {
     let n = data.nrows();
     let k = ((3.0 * perplexity) as usize).clamp(1, n - 1);
-    let near = neighbours(data, k);
+    let near = crate::neighbours::nearest(data, k, crate::neighbours::default_trees(n), seed);
     let target = perplexity.ln();
     let conditional: Vec<Vec<f64>> = near
         .par_iter()
@@ -459,24 +426,8 @@ mod tests {
     }
 
     #[test]
-    fn neighbours_are_the_exact_nearest() {
-        let x = groups();
-        let near = neighbours(x.view(), 5);
-        for (i, row) in near.iter().enumerate() {
-            let mut all: Vec<(f64, u32)> = (0..x.nrows())
-                .filter(|&j| j != i)
-                .map(|j| ((&x.row(i) - &x.row(j)).mapv(|v| v * v).sum(), j as u32))
-                .collect();
-            all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for (a, b) in row.iter().zip(&all) {
-                assert!((a.0 - b.0).abs() < 1e-9, "row {i}: {row:?} vs {all:?}");
-            }
-        }
-    }
-
-    #[test]
     fn affinities_are_symmetric_and_sum_to_one() {
-        let p = affinities(groups().view(), 5.0);
+        let p = affinities(groups().view(), 5.0, 0);
         let total: f64 = p.value.iter().sum();
         assert!((total - 1.0).abs() < 1e-9, "{total}");
         let at = |i: usize, j: u32| {
@@ -530,7 +481,7 @@ mod tests {
         assert_eq!(a.points, embed(x.view(), &params).points);
         assert!(a.kl.is_finite() && a.kl >= 0.0, "{}", a.kl);
         let centre = |r: std::ops::Range<usize>| {
-            let m = a.points.slice(s![r, ..]).mean_axis(ndarray::Axis(0)).unwrap();
+            let m = a.points.slice(ndarray::s![r, ..]).mean_axis(ndarray::Axis(0)).unwrap();
             [m[0], m[1]]
         };
         let (c0, c1) = (centre(0..30), centre(30..60));

@@ -1,0 +1,261 @@
+//! The `k` nearest neighbours of every row of a feature matrix (squared Euclidean distances),
+//! for t-SNE's affinities: exact up to [`EXACT_MAX_ROWS`] rows, by random-projection trees
+//! above.
+//!
+//! Exact: blocks of rows against every row by one matrix product each
+//! (`|x - y|^2 = |x|^2 - 2 x.y + |y|^2`), `O(n^2 d)`.
+//!
+//! Approximate (Annoy's method, which openTSNE uses for the same purpose): a forest of trees,
+//! each splitting its rows by the hyperplane halfway between two of them drawn at random, down
+//! to leaves of at most [`LEAF_ROWS`] rows. A row's candidates are the rows that share a leaf
+//! with it in any tree; the `k` nearest candidates are kept. The game features are one-hot and
+//! mostly zeros, so a row's products with its candidates go through its nonzero entries only.
+//! The trees are seeded; the result does not depend on the number of threads.
+
+use ndarray::{ArrayView2, s};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{RngCore, SeedableRng};
+use rayon::prelude::*;
+
+/// Above this many rows the neighbours are approximate.
+pub const EXACT_MAX_ROWS: usize = 20_000;
+
+/// The most rows of a leaf of a random-projection tree (at least `k + 1` are kept).
+pub const LEAF_ROWS: usize = 128;
+
+/// A row's neighbours: `(squared distance, row)`, nearest first, ties by row.
+pub type Neighbours = Vec<(f64, u32)>;
+
+fn by_distance(a: &(f64, u32), b: &(f64, u32)) -> std::cmp::Ordering {
+    a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+}
+
+/// Keeps the `k` nearest of `all`, sorted.
+fn keep_nearest(mut all: Neighbours, k: usize) -> Neighbours {
+    if all.len() > k {
+        all.select_nth_unstable_by(k, by_distance);
+        all.truncate(k);
+    }
+    all.sort_by(by_distance);
+    all
+}
+
+/// The `k` nearest other rows of every row (`k < rows`): exact up to [`EXACT_MAX_ROWS`] rows,
+/// else from `trees` random-projection trees seeded by `seed`.
+pub fn nearest(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64) -> Vec<Neighbours> {
+    if data.nrows() <= EXACT_MAX_ROWS { exact(data, k) } else { approximate(data, k, trees, seed) }
+}
+
+/// The trees [`nearest`] grows for `rows` rows (openTSNE's count for Annoy:
+/// `5 + sqrt(rows) / 20`).
+pub fn default_trees(rows: usize) -> usize {
+    5 + ((rows as f64).sqrt() / 20.0).round() as usize
+}
+
+/// Exact neighbours by blocks of matrix products.
+pub fn exact(data: ArrayView2<'_, f64>, k: usize) -> Vec<Neighbours> {
+    let n = data.nrows();
+    let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
+    // Rows per block: the block's products with every row take `rows * n` doubles.
+    let rows = ((4 << 20) / n.max(1)).clamp(1, 256);
+    let blocks: Vec<usize> = (0..n).step_by(rows).collect();
+    blocks
+        .par_iter()
+        .flat_map_iter(|&lo| {
+            let hi = (lo + rows).min(n);
+            let products = data.slice(s![lo..hi, ..]).dot(&data.t()); // [hi - lo, n]
+            let norms = &norms;
+            (lo..hi).map(move |i| {
+                let row = products.row(i - lo);
+                let all = (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| ((norms[i] + norms[j] - 2.0 * row[j]).max(0.0), j as u32))
+                    .collect();
+                keep_nearest(all, k)
+            })
+        })
+        .collect()
+}
+
+/// A row's nonzero entries.
+struct Sparse {
+    index: Vec<u32>,
+    value: Vec<f64>,
+}
+
+/// Approximate neighbours from a forest of random-projection trees.
+pub fn approximate(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64) -> Vec<Neighbours> {
+    let n = data.nrows();
+    let data = data.as_standard_layout();
+    let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
+    let sparse: Vec<Sparse> = data
+        .outer_iter()
+        .map(|r| {
+            let (index, value) =
+                r.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(j, v)| (j as u32, *v)).unzip();
+            Sparse { index, value }
+        })
+        .collect();
+    let dot = |i: usize, j: usize| -> f64 {
+        let (a, row) = (&sparse[i], data.row(j));
+        let row = row.as_slice().expect("standard layout");
+        a.index.iter().zip(&a.value).map(|(&c, &v)| v * row[c as usize]).sum()
+    };
+    let leaf = LEAF_ROWS.max(k + 1);
+    // Every tree: the leaf of each row, as a permutation of the rows cut into leaves.
+    let forest: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> = (0..trees.max(1))
+        .into_par_iter()
+        .map(|t| {
+            let mut rng =
+                Xoshiro256PlusPlus::seed_from_u64(seed ^ (t as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            grow(n, leaf, &mut rng, &|i, a, b| {
+                // Which side of the hyperplane halfway between rows a and b: the sign of
+                // (x_a - x_b).x_i - (|x_a|^2 - |x_b|^2) / 2.
+                dot(i, a) - dot(i, b) - (norms[a] - norms[b]) / 2.0
+            })
+        })
+        .collect();
+    (0..n)
+        .into_par_iter()
+        .map_init(
+            || vec![u32::MAX; n],
+            |seen, i| {
+                let mut all: Neighbours = Vec::with_capacity(trees * leaf);
+                for (order, start, leaf_of) in &forest {
+                    let l = leaf_of[i] as usize;
+                    for &j in &order[start[l] as usize..start[l + 1] as usize] {
+                        if j as usize == i || seen[j as usize] == i as u32 {
+                            continue;
+                        }
+                        seen[j as usize] = i as u32;
+                        let d = (norms[i] + norms[j as usize] - 2.0 * dot(i, j as usize)).max(0.0);
+                        all.push((d, j));
+                    }
+                }
+                keep_nearest(all, k)
+            },
+        )
+        .collect()
+}
+
+/// One random-projection tree over `n` rows: the rows in leaf order, where each leaf starts,
+/// and the leaf of each row. `side(i, a, b)` is positive on `a`'s side of the split between
+/// rows `a` and `b`. A split that leaves one side empty (coincident rows) cuts the rows in half.
+fn grow(
+    n: usize,
+    leaf: usize,
+    rng: &mut impl RngCore,
+    side: &dyn Fn(usize, usize, usize) -> f64,
+) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut leaves: Vec<(usize, usize)> = Vec::new();
+    let mut stack = vec![(0usize, n)];
+    while let Some((lo, hi)) = stack.pop() {
+        if hi - lo <= leaf {
+            leaves.push((lo, hi));
+            continue;
+        }
+        let pick = |rng: &mut dyn RngCore| lo + (rng.next_u64() % (hi - lo) as u64) as usize;
+        let a = order[pick(rng)] as usize;
+        let mut b = order[pick(rng)] as usize;
+        for _ in 0..8 {
+            if b != a {
+                break;
+            }
+            b = order[pick(rng)] as usize;
+        }
+        let part = &mut order[lo..hi];
+        let sides: Vec<bool> = part.iter().map(|&i| side(i as usize, a, b) > 0.0).collect();
+        let mut left: Vec<u32> = Vec::with_capacity(part.len());
+        let mut right: Vec<u32> = Vec::with_capacity(part.len());
+        for (&i, &s) in part.iter().zip(&sides) {
+            if s { left.push(i) } else { right.push(i) }
+        }
+        let mid = if left.is_empty() || right.is_empty() {
+            part.len() / 2
+        } else {
+            let mid = left.len();
+            part[..mid].copy_from_slice(&left);
+            part[mid..].copy_from_slice(&right);
+            mid
+        };
+        stack.push((lo + mid, hi));
+        stack.push((lo, lo + mid));
+    }
+    leaves.sort_unstable();
+    let mut start = Vec::with_capacity(leaves.len() + 1);
+    let mut leaf_of = vec![0u32; n];
+    for (l, &(lo, hi)) in leaves.iter().enumerate() {
+        start.push(lo as u32);
+        for &i in &order[lo..hi] {
+            leaf_of[i as usize] = l as u32;
+        }
+    }
+    start.push(n as u32);
+    (order, start, leaf_of)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array2;
+
+    /// One-hot rows like the game features: 30 positions of 6 symbols, from a few templates
+    /// with random changes, so that there are near neighbours and exact duplicates.
+    fn one_hot(n: usize, seed: u64) -> Array2<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let templates: Vec<Vec<usize>> =
+            (0..8).map(|_| (0..30).map(|_| (rng.next_u64() % 6) as usize).collect()).collect();
+        let mut x = Array2::<f64>::zeros((n, 180));
+        for i in 0..n {
+            let t = &templates[(rng.next_u64() % 8) as usize];
+            for (p, &sym) in t.iter().enumerate() {
+                let sym = if rng.next_u64() % 5 == 0 { (rng.next_u64() % 6) as usize } else { sym };
+                x[[i, p * 6 + sym]] = 1.0;
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn the_forest_finds_most_exact_neighbours_and_is_seeded() {
+        let x = one_hot(3000, 1);
+        let k = 30;
+        let want = exact(x.view(), k);
+        let got = approximate(x.view(), k, default_trees(3000), 7);
+        assert_eq!(got, approximate(x.view(), k, default_trees(3000), 7));
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        assert_eq!(one.install(|| approximate(x.view(), k, default_trees(3000), 7)), got);
+        // Recall, counted by distance (ties make the row indices arbitrary): a found neighbour
+        // is right when it is no farther than the exact k-th.
+        let mut right = 0;
+        for (g, w) in got.iter().zip(&want) {
+            assert_eq!(g.len(), k);
+            let kth = w[k - 1].0;
+            right += g.iter().filter(|(d, _)| *d <= kth + 1e-9).count();
+        }
+        let recall = right as f64 / (3000 * k) as f64;
+        assert!(recall > 0.9, "recall {recall}");
+    }
+
+    #[test]
+    fn exact_neighbours_are_the_nearest_by_brute_force() {
+        let x = one_hot(200, 3);
+        let near = exact(x.view(), 5);
+        for (i, row) in near.iter().enumerate() {
+            let mut all: Neighbours = (0..200)
+                .filter(|&j| j != i)
+                .map(|j| ((&x.row(i) - &x.row(j)).mapv(|v| v * v).sum(), j as u32))
+                .collect();
+            all.sort_by(by_distance);
+            assert_eq!(row, &all[..5], "row {i}");
+        }
+    }
+
+    #[test]
+    fn coincident_rows_still_give_leaves_and_k_neighbours() {
+        let x = Array2::<f64>::ones((700, 5));
+        let got = approximate(x.view(), 10, 3, 1);
+        assert!(got.iter().all(|g| g.len() == 10 && g.iter().all(|(d, _)| *d == 0.0)));
+    }
+}
