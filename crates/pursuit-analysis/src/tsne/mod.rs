@@ -1,5 +1,6 @@
-//! t-SNE (van der Maaten and Hinton 2008) to two dimensions, with the Barnes-Hut gradient
-//! (van der Maaten 2014) and openTSNE's schedule.
+//! t-SNE (van der Maaten and Hinton 2008) to two dimensions, with the Barnes-Hut repulsion
+//! (van der Maaten 2014) below 10,000 points and the FFT-interpolated one (Linderman et al.
+//! 2019, FIt-SNE) from there, both as openTSNE, and openTSNE's schedule.
 //!
 //! Written here rather than taken from linfa-tsne: its `bhtsne` backend recursed without end
 //! building its Barnes-Hut tree on the features of ordinary games (a stack overflow aborts the
@@ -10,12 +11,18 @@
 //!   affinities to the perplexity by bisection, as every t-SNE does;
 //! - builds its quadtree iteratively into one array, never deeper than [`MAX_DEPTH`] levels:
 //!   points that still share a cell there stay together in one leaf, whose pairs are summed
-//!   exactly. Coincident points, the case that broke `bhtsne`, cost nothing special;
+//!   exactly. Coincident points, the case that broke `bhtsne`, cost nothing special
+//!   (`barnes_hut.rs`); from [`FFT_MIN_POINTS`] points the repulsion is interpolated on a grid
+//!   and convolved by FFT instead (`fft.rs`), with no tree at all;
 //! - starts from the first two principal components, scaled to a standard deviation of 1e-4,
 //!   and runs openTSNE's schedule: 250 iterations with exaggeration 12, then 500 without,
 //!   momentum 0.8, learning rate `n / exaggeration`, delta-bar-delta gains;
-//! - is deterministic: every point's repulsion is computed on its own (in parallel) and the sums
-//!   over points are taken in order, so the embedding does not depend on the number of threads.
+//! - is deterministic: every point's forces are computed on their own (in parallel), grids are
+//!   filled by fixed chunks of points added in order, and sums over points are taken in order,
+//!   so the embedding does not depend on the number of threads.
+
+mod barnes_hut;
+mod fft;
 
 use ndarray::{Array2, ArrayView2};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -63,8 +70,7 @@ pub struct Embedding {
     pub kl: f64,
 }
 
-/// The deepest level of the quadtree; below it coincident (or nearly so) points share a leaf.
-pub const MAX_DEPTH: usize = 48;
+pub use barnes_hut::MAX_DEPTH;
 
 /// A symmetric sparse affinity matrix in rows (CSR).
 struct Affinities {
@@ -227,156 +233,18 @@ fn start(data: ArrayView2<'_, f64>, seed: u64) -> Vec<[f64; 2]> {
     }
 }
 
-/// A cell of the quadtree: its square (centre, half side), its points' count and centre of
-/// mass, its children (`first..first + children` in the node array) or, for a leaf, its points
-/// (`order[lo..hi]`).
-#[derive(Clone, Copy, Debug)]
-struct Cell {
-    centre: [f64; 2],
-    half: f64,
-    mass_centre: [f64; 2],
-    count: f64,
-    first: u32,
-    children: u8,
-    lo: u32,
-    hi: u32,
-}
-
-struct QuadTree {
-    cells: Vec<Cell>,
-    order: Vec<u32>,
-}
-
-impl QuadTree {
-    /// Built top-down with an explicit stack, never deeper than [`MAX_DEPTH`].
-    fn new(y: &[[f64; 2]]) -> Self {
-        let n = y.len();
-        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in y {
-            for k in 0..2 {
-                min[k] = min[k].min(p[k]);
-                max[k] = max[k].max(p[k]);
-            }
-        }
-        let half = ((max[0] - min[0]).max(max[1] - min[1]) / 2.0).max(1e-12) * (1.0 + 1e-9);
-        let centre = [(min[0] + max[0]) / 2.0, (min[1] + max[1]) / 2.0];
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut cells = vec![cell_of(y, &order, 0, n, centre, half)];
-        let mut stack = vec![(0usize, 0usize)];
-        let mut scratch: Vec<u32> = Vec::with_capacity(n);
-        while let Some((c, depth)) = stack.pop() {
-            let Cell { centre, half, lo, hi, .. } = cells[c];
-            let (lo, hi) = (lo as usize, hi as usize);
-            if hi - lo <= 1 || depth >= MAX_DEPTH {
-                continue;
-            }
-            // Split into quadrants by a stable counting sort of order[lo..hi].
-            let quadrant = |i: u32| {
-                let p = y[i as usize];
-                usize::from(p[0] >= centre[0]) | (usize::from(p[1] >= centre[1]) << 1)
-            };
-            let mut counts = [0usize; 4];
-            for &i in &order[lo..hi] {
-                counts[quadrant(i)] += 1;
-            }
-            scratch.clear();
-            for q in 0..4 {
-                scratch.extend(order[lo..hi].iter().copied().filter(|&i| quadrant(i) == q));
-            }
-            order[lo..hi].copy_from_slice(&scratch);
-            let first = cells.len();
-            let mut at = lo;
-            for q in 0..4 {
-                if counts[q] == 0 {
-                    continue;
-                }
-                let h = half / 2.0;
-                let sub = [
-                    centre[0] + if q & 1 == 1 { h } else { -h },
-                    centre[1] + if q & 2 == 2 { h } else { -h },
-                ];
-                cells.push(cell_of(y, &order, at, at + counts[q], sub, h));
-                stack.push((cells.len() - 1, depth + 1));
-                at += counts[q];
-            }
-            cells[c].first = first as u32;
-            cells[c].children = (cells.len() - first) as u8;
-        }
-        Self { cells, order }
-    }
-
-    /// For the point at `p` (index `me`): `sum_j q_ij` and `sum_j q_ij^2 (p - y_j)` over every
-    /// other point, `q_ij = 1 / (1 + |p - y_j|^2)`, far cells taken as one point.
-    fn repulsion(
-        &self,
-        y: &[[f64; 2]],
-        me: u32,
-        p: [f64; 2],
-        theta2: f64,
-        stack: &mut Vec<u32>,
-    ) -> (f64, [f64; 2]) {
-        let (mut z, mut f) = (0.0, [0.0, 0.0]);
-        stack.clear();
-        stack.push(0);
-        while let Some(c) = stack.pop() {
-            let cell = &self.cells[c as usize];
-            let dx = [p[0] - cell.mass_centre[0], p[1] - cell.mass_centre[1]];
-            let d2 = dx[0] * dx[0] + dx[1] * dx[1];
-            let side = 2.0 * cell.half;
-            let contains_me =
-                cell.children == 0 && self.order[cell.lo as usize..cell.hi as usize].contains(&me);
-            if !contains_me && side * side < theta2 * d2 {
-                let q = 1.0 / (1.0 + d2);
-                z += cell.count * q;
-                f[0] += cell.count * q * q * dx[0];
-                f[1] += cell.count * q * q * dx[1];
-            } else if cell.children == 0 {
-                for &j in &self.order[cell.lo as usize..cell.hi as usize] {
-                    if j == me {
-                        continue;
-                    }
-                    let q = y[j as usize];
-                    let dx = [p[0] - q[0], p[1] - q[1]];
-                    let q = 1.0 / (1.0 + dx[0] * dx[0] + dx[1] * dx[1]);
-                    z += q;
-                    f[0] += q * q * dx[0];
-                    f[1] += q * q * dx[1];
-                }
-            } else {
-                stack.extend(cell.first..cell.first + u32::from(cell.children));
-            }
-        }
-        (z, f)
-    }
-}
-
-fn cell_of(y: &[[f64; 2]], order: &[u32], lo: usize, hi: usize, centre: [f64; 2], half: f64) -> Cell {
-    let mut m = [0.0, 0.0];
-    for &i in &order[lo..hi] {
-        m[0] += y[i as usize][0];
-        m[1] += y[i as usize][1];
-    }
-    let count = (hi - lo) as f64;
-    Cell {
-        centre,
-        half,
-        mass_centre: [m[0] / count, m[1] / count],
-        count,
-        first: 0,
-        children: 0,
-        lo: lo as u32,
-        hi: hi as u32,
-    }
-}
-
 /// The gradient of `KL(P || Q)` (without the constant factor 4, as openTSNE, whose learning
-/// rate assumes it) and the normalisation `Z = sum_{i != j} q_ij`.
+/// rate assumes it) and the normalisation `Z = sum_{i != j} q_ij`: the attraction over the
+/// affinities, the repulsion by Barnes-Hut below [`FFT_MIN_POINTS`] points and by FFT
+/// interpolation from there (openTSNE's `auto`).
 fn gradient(p: &Affinities, y: &[[f64; 2]], exaggeration: f64, theta: f64) -> (Vec<[f64; 2]>, f64) {
-    let tree = QuadTree::new(y);
-    let theta2 = theta * theta;
-    let parts: Vec<([f64; 2], f64, [f64; 2])> = (0..y.len())
+    let (repel, z) =
+        if y.len() < FFT_MIN_POINTS { barnes_hut::repulsion(y, theta) } else { fft::repulsion(y) };
+    let z = z.max(f64::MIN_POSITIVE);
+    let grad = (0..y.len())
         .into_par_iter()
-        .map_init(Vec::new, |stack, i| {
+        .with_min_len(1024)
+        .map(|i| {
             let yi = y[i];
             let mut attract = [0.0, 0.0];
             for e in p.start[i]..p.start[i + 1] {
@@ -386,17 +254,14 @@ fn gradient(p: &Affinities, y: &[[f64; 2]], exaggeration: f64, theta: f64) -> (V
                 attract[0] += w * dx[0];
                 attract[1] += w * dx[1];
             }
-            let (z, repel) = tree.repulsion(y, i as u32, yi, theta2, stack);
-            (attract, z, repel)
+            [exaggeration * attract[0] - repel[i][0] / z, exaggeration * attract[1] - repel[i][1] / z]
         })
-        .collect();
-    let z: f64 = parts.iter().map(|p| p.1).sum::<f64>().max(f64::MIN_POSITIVE);
-    let grad = parts
-        .iter()
-        .map(|(a, _, r)| [exaggeration * a[0] - r[0] / z, exaggeration * a[1] - r[1] / z])
         .collect();
     (grad, z)
 }
+
+/// From this many points the repulsion is computed by FFT interpolation (openTSNE's threshold).
+pub const FFT_MIN_POINTS: usize = 10_000;
 
 /// `KL(P || Q) = sum P_ij ln(P_ij / Q_ij)`, `Q_ij = q_ij / Z`.
 fn divergence(p: &Affinities, y: &[[f64; 2]], z: f64) -> f64 {
@@ -439,38 +304,6 @@ mod tests {
                 assert!((p.value[e] - at(j as usize, i as u32)).abs() < 1e-15);
             }
         }
-    }
-
-    #[test]
-    fn barnes_hut_with_theta_zero_is_the_exact_repulsion() {
-        let y: Vec<[f64; 2]> =
-            (0..50).map(|i| [(i as f64 * 0.7).sin() * 3.0, (i as f64 * 1.3).cos()]).collect();
-        let tree = QuadTree::new(&y);
-        let mut stack = Vec::new();
-        for i in 0..50 {
-            let (z, f) = tree.repulsion(&y, i as u32, y[i], 0.0, &mut stack);
-            let (mut ez, mut ef) = (0.0, [0.0, 0.0]);
-            for j in (0..50).filter(|&j| j != i) {
-                let dx = [y[i][0] - y[j][0], y[i][1] - y[j][1]];
-                let q = 1.0 / (1.0 + dx[0] * dx[0] + dx[1] * dx[1]);
-                ez += q;
-                ef[0] += q * q * dx[0];
-                ef[1] += q * q * dx[1];
-            }
-            assert!((z - ez).abs() < 1e-9 && (f[0] - ef[0]).abs() < 1e-9 && (f[1] - ef[1]).abs() < 1e-9);
-        }
-    }
-
-    #[test]
-    fn coincident_points_share_a_leaf_at_the_depth_limit() {
-        let mut y = vec![[1.0, 1.0]; 500];
-        y.push([2.0, 2.0]);
-        y.push([1.0 + 1e-300, 1.0]);
-        let tree = QuadTree::new(&y);
-        assert!(tree.cells.len() <= 4 * MAX_DEPTH + 8, "{} cells", tree.cells.len());
-        let (z, _) = tree.repulsion(&y, 0, y[0], 0.25, &mut Vec::new());
-        // 500 others at distance ~0 and one at sqrt(2).
-        assert!((z - (500.0 + 1.0 / 3.0)).abs() < 1e-6, "{z}");
     }
 
     #[test]

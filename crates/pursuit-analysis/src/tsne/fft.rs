@@ -1,0 +1,255 @@
+//! The repulsion by FFT-accelerated interpolation (Linderman et al. 2019, FIt-SNE; openTSNE's
+//! `fft` method), for many points.
+//!
+//! The embedding's bounding square is cut into boxes at most [`BOX_WIDTH`] wide (at least
+//! [`MIN_BOXES`] a side), each with [`NODES`] x [`NODES`] equispaced interpolation nodes. Every
+//! point spreads four charges `[1, y_x, y_y, |y|^2]` onto the nodes of its box with Lagrange
+//! weights; the squared Cauchy kernel `1 / (1 + d^2)^2` between all pairs of nodes (a uniform
+//! grid, so a convolution) is applied by 2-D FFT; the potentials are interpolated back to the
+//! points with the same weights. From the four potentials `phi`:
+//! - `sum_j q_ij^2 (y_i - y_j) = y_i phi_1 - (phi_x, phi_y)`, and
+//! - `sum_j q_ij = sum_j q_ij^2 (1 + |y_i - y_j|^2) = (1 + |y_i|^2) phi_1 - 2 y_i.(phi_x, phi_y) + phi_|y|^2`,
+//!
+//! the point itself adding 1 to the second (taken off in `Z`) and nothing to the first.
+//! The cost per iteration is `O(n)` plus the FFTs of a grid set by the embedding's extent.
+//!
+//! Deterministic: the grid is filled a column of boxes at a time (each column's rows belong to
+//! its own task, its points added in index order); every other step is per point or per FFT row.
+
+use rayon::prelude::*;
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+/// Interpolation nodes per box and dimension (openTSNE's `n_interpolation_points`).
+pub const NODES: usize = 3;
+/// The fewest boxes a side (openTSNE's `min_num_intervals`).
+pub const MIN_BOXES: usize = 50;
+/// The widest box, in embedding units (openTSNE's `1 / ints_in_interval`).
+pub const BOX_WIDTH: f64 = 1.0;
+
+/// Node offsets within a box, as fractions of its width.
+const OFFSETS: [f64; NODES] = [0.5 / NODES as f64, 1.5 / NODES as f64, 2.5 / NODES as f64];
+
+/// The first node (in one dimension) of the box of coordinate `x`, and the Lagrange weights of
+/// that box's nodes at `x`.
+fn weights(x: f64, lo: f64, width: f64, boxes: usize) -> (usize, [f64; NODES]) {
+    let u = (x - lo) / width;
+    let b = (u.max(0.0).floor() as usize).min(boxes - 1);
+    let t = u - b as f64;
+    let mut w = [0.0; NODES];
+    for k in 0..NODES {
+        let mut v = 1.0;
+        for j in 0..NODES {
+            if j != k {
+                v *= (t - OFFSETS[j]) / (OFFSETS[k] - OFFSETS[j]);
+            }
+        }
+        w[k] = v;
+    }
+    (b * NODES, w)
+}
+
+/// Rows, then a transpose, then rows: the transposed 2-D transform of a square `size x size`
+/// grid. Applying it to a transposed spectrum with the inverse plan gives the grid back in its
+/// own orientation, so convolutions never transpose back.
+fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>) {
+    let rows = |data: &mut [Complex<f64>]| {
+        data.par_chunks_mut(size).for_each_init(
+            || vec![Complex::new(0.0, 0.0); plan.get_inplace_scratch_len()],
+            |scratch, row| plan.process_with_scratch(row, scratch),
+        );
+    };
+    rows(data);
+    for r in 0..size {
+        for c in r + 1..size {
+            data.swap(r * size + c, c * size + r);
+        }
+    }
+    rows(data);
+}
+
+/// Every point's `sum_j q_ij^2 (y_i - y_j)` and `Z = sum_{i != j} q_ij`.
+pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
+    let n = y.len();
+    // Both sums are unchanged by a translation; about the centre of the bounding box, the
+    // charges `y` and `|y|^2` stay small, and so does the cancellation in `Z`'s formula.
+    let (min, max) = y.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+    });
+    let centre = [(min[0] + max[0]) / 2.0, (min[1] + max[1]) / 2.0];
+    let y: Vec<[f64; 2]> = y.iter().map(|p| [p[0] - centre[0], p[1] - centre[1]]).collect();
+    let y = &y[..];
+    let (lo, hi) = y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p[0]).min(p[1]), hi.max(p[0]).max(p[1]))
+    });
+    let span = (hi - lo).max(1e-9);
+    let boxes = MIN_BOXES.max((span / BOX_WIDTH).ceil() as usize);
+    let width = span / boxes as f64;
+    let m = boxes * NODES; // nodes a side
+    let h = width / NODES as f64; // node spacing
+    let coeffs: Vec<[(usize, [f64; NODES]); 2]> =
+        y.par_iter().map(|p| [weights(p[0], lo, width, boxes), weights(p[1], lo, width, boxes)]).collect();
+
+    // Spread the charges, a column of boxes per task: its NODES rows of the grid.
+    let mut by_column: Vec<Vec<u32>> = vec![Vec::new(); boxes];
+    for (i, c) in coeffs.iter().enumerate() {
+        by_column[c[0].0 / NODES].push(i as u32);
+    }
+    let mut charge = vec![[0.0f64; 4]; m * m];
+    charge.par_chunks_mut(NODES * m).zip(&by_column).for_each(|(rows, points)| {
+        for &i in points {
+            // The column's rows start at its first node, so the point's rows are 0..NODES.
+            let [(_, wx), (by, wy)] = coeffs[i as usize];
+            let p = y[i as usize];
+            let q = [1.0, p[0], p[1], p[0] * p[0] + p[1] * p[1]];
+            for a in 0..NODES {
+                for b in 0..NODES {
+                    let w = wx[a] * wy[b];
+                    let cell = &mut rows[a * m + by + b];
+                    for c in 0..4 {
+                        cell[c] += w * q[c];
+                    }
+                }
+            }
+        }
+    });
+
+    // The kernel between nodes, on the doubled grid (circular embedding of the Toeplitz matrix).
+    let size = 2 * m;
+    let mut planner = FftPlanner::<f64>::new();
+    let forward = planner.plan_fft_forward(size);
+    let inverse = planner.plan_fft_inverse(size);
+    let offset = |u: usize| if u < m { u as f64 } else { u as f64 - size as f64 };
+    let mut kernel: Vec<Complex<f64>> = (0..size * size)
+        .map(|e| {
+            let (dx, dy) = (offset(e / size) * h, offset(e % size) * h);
+            let k = 1.0 / (1.0 + dx * dx + dy * dy);
+            Complex::new(k * k, 0.0)
+        })
+        .collect();
+    fft2(&mut kernel, size, &forward);
+    // Two charges per complex grid (real and imaginary parts): the kernel is real, so the two
+    // convolutions do not mix.
+    let scale = 1.0 / (size * size) as f64;
+    let mut potential = vec![[0.0f64; 4]; m * m];
+    for pair in 0..2 {
+        let mut grid = vec![Complex::new(0.0, 0.0); size * size];
+        for r in 0..m {
+            for c in 0..m {
+                let q = charge[r * m + c];
+                grid[r * size + c] = Complex::new(q[2 * pair], q[2 * pair + 1]);
+            }
+        }
+        fft2(&mut grid, size, &forward);
+        grid.par_iter_mut().zip(&kernel).for_each(|(g, k)| *g *= k);
+        fft2(&mut grid, size, &inverse);
+        for r in 0..m {
+            for c in 0..m {
+                let v = grid[r * size + c] * scale;
+                potential[r * m + c][2 * pair] = v.re;
+                potential[r * m + c][2 * pair + 1] = v.im;
+            }
+        }
+    }
+
+    // Back to the points.
+    let parts: Vec<([f64; 2], f64)> = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let [(bx, wx), (by, wy)] = coeffs[i];
+            let mut phi = [0.0; 4];
+            for a in 0..NODES {
+                for b in 0..NODES {
+                    let w = wx[a] * wy[b];
+                    let cell = potential[(bx + a) * m + by + b];
+                    for c in 0..4 {
+                        phi[c] += w * cell[c];
+                    }
+                }
+            }
+            let p = y[i];
+            let z =
+                (1.0 + p[0] * p[0] + p[1] * p[1]) * phi[0] - 2.0 * (p[0] * phi[1] + p[1] * phi[2]) + phi[3];
+            ([p[0] * phi[0] - phi[1], p[1] * phi[0] - phi[2]], z)
+        })
+        .collect();
+    let z = parts.iter().map(|p| p.1).sum::<f64>() - n as f64;
+    (parts.into_iter().map(|p| p.0).collect(), z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exact sums over every pair.
+    fn exact(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
+        let mut z = 0.0;
+        let f = (0..y.len())
+            .map(|i| {
+                let mut f = [0.0, 0.0];
+                for j in (0..y.len()).filter(|&j| j != i) {
+                    let dx = [y[i][0] - y[j][0], y[i][1] - y[j][1]];
+                    let q = 1.0 / (1.0 + dx[0] * dx[0] + dx[1] * dx[1]);
+                    z += q;
+                    f[0] += q * q * dx[0];
+                    f[1] += q * q * dx[1];
+                }
+                f
+            })
+            .collect();
+        (f, z)
+    }
+
+    #[test]
+    fn interpolation_matches_the_exact_sums() {
+        // A compact cloud (the minimum 50 boxes) and a spread one (more boxes than that), with
+        // clusters and coincident points.
+        for spread in [2.0, 80.0] {
+            // Five Gaussian blobs (by Box-Muller on a fixed sequence), one point repeated.
+            let y: Vec<[f64; 2]> = (0..1500)
+                .map(|i| {
+                    if i % 97 == 0 {
+                        return [0.1 * spread, 0.1 * spread];
+                    }
+                    let c = (i % 5) as f64;
+                    let u = ((i as f64 * 0.618_034).fract() + 1e-9).min(1.0);
+                    let v = (i as f64 * 0.414_214).fract();
+                    let r = (-2.0 * u.ln()).sqrt() * spread / 20.0;
+                    let a = std::f64::consts::TAU * v;
+                    [spread * 0.2 * c + r * a.cos(), spread * 0.1 * (c - 2.0).powi(2) + r * a.sin()]
+                })
+                .collect();
+            let (f, z) = repulsion(&y);
+            let (ef, ez) = exact(&y);
+            let scale = ef.iter().map(|v| v[0].abs().max(v[1].abs())).fold(0.0, f64::max);
+            let worst = f
+                .iter()
+                .zip(&ef)
+                .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+                .fold(0.0, f64::max);
+            // openTSNE's grid (3 nodes a box, boxes at most 1 wide) is exact to about 1e-5 when
+            // the boxes are small, and to a few percent of the largest force, 1% of Z, when they
+            // are 1 wide and the points dense within a box (measured here: 3.9%, 0.4%).
+            let (tol_z, tol_f) = if spread < 10.0 { (1e-5, 1e-4) } else { (1e-2, 6e-2) };
+            assert!((z - ez).abs() < tol_z * ez, "spread {spread}: Z {z} vs {ez}");
+            assert!(worst < tol_f * scale, "spread {spread}: worst force error {}", worst / scale);
+        }
+    }
+
+    #[test]
+    fn the_grid_does_not_depend_on_the_threads() {
+        let y: Vec<[f64; 2]> =
+            (0..3000).map(|i| [(i as f64 * 0.37).sin() * 30.0, (i as f64 * 0.11).cos() * 20.0]).collect();
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let (a, za) = repulsion(&y);
+        let (b, zb) = one.install(|| repulsion(&y));
+        assert_eq!(za.to_bits(), zb.to_bits());
+        assert!(
+            a.iter()
+                .zip(&b)
+                .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits())
+        );
+    }
+}
