@@ -27,6 +27,9 @@ pub enum ClusterError {
     /// Too few games for the requested method.
     #[error("{0}")]
     TooFew(String),
+    /// A method's result is not finite (a diverged optimisation).
+    #[error("{0}: the result is not finite")]
+    NotFinite(&'static str),
     /// A linfa algorithm failed.
     #[error("{method}: {message}")]
     Linfa {
@@ -147,33 +150,21 @@ pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError>
     Ok(model.predict(data))
 }
 
-/// t-SNE to two dimensions, seeded ([`crate::tsne`]: Barnes-Hut, openTSNE's schedule). Games
-/// with identical feature vectors are embedded once and share their point.
+/// t-SNE to two dimensions, seeded ([`crate::tsne`]: Barnes-Hut or FFT interpolation,
+/// openTSNE's schedule). Every game is embedded, games with identical features too (as
+/// scikit-learn and openTSNE do; merging them would weigh a feature vector played by many games
+/// as one).
 pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
-    let mut unique: Vec<usize> = Vec::new();
-    let mut index_of: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
-    let slot: Vec<usize> = data
-        .outer_iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let key: Vec<u64> = row.iter().map(|v| (v + 0.0).to_bits()).collect();
-            *index_of.entry(key).or_insert_with(|| {
-                unique.push(i);
-                unique.len() - 1
-            })
-        })
-        .collect();
-    let n = unique.len();
+    let n = data.nrows();
     if n < 5 {
-        return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 distinct games, got {n}")));
+        return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 games, got {n}")));
     }
-    let input = data.select(Axis(0), &unique);
     let params = crate::tsne::Params { perplexity, seed, ..crate::tsne::Params::default() };
-    let embedded = crate::tsne::embed(input.view(), &params).points;
+    let embedded = crate::tsne::embed(data.view(), &params).points;
     if embedded.iter().any(|v| !v.is_finite()) {
-        return Err(ClusterError::Linfa { method: "t-SNE", message: "the embedding is not finite".into() });
+        return Err(ClusterError::NotFinite("t-SNE"));
     }
-    Ok(embedded.select(Axis(0), &slot))
+    Ok(embedded)
 }
 
 /// A Gaussian mixture with `k` components (full covariances, regularised), seeded; the

@@ -35,6 +35,8 @@ fn keep_nearest(mut all: Neighbours, k: usize) -> Neighbours {
     if all.len() > k {
         all.select_nth_unstable_by(k, by_distance);
         all.truncate(k);
+        // A row's candidates can be every row: keep only the k.
+        all.shrink_to_fit();
     }
     all.sort_by(by_distance);
     all

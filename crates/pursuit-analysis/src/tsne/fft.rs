@@ -69,6 +69,26 @@ fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>) {
     rows(data);
 }
 
+thread_local! {
+    /// FFT plans, made once per size and thread.
+    static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
+}
+
+/// The smallest `2^a 3^b 5^c` at least `n`.
+fn smooth_at_least(n: usize) -> usize {
+    (n..)
+        .find(|&v| {
+            let mut v = v;
+            for p in [2, 3, 5] {
+                while v % p == 0 {
+                    v /= p;
+                }
+            }
+            v == 1
+        })
+        .expect("a smooth number exists")
+}
+
 /// Every point's `sum_j q_ij^2 (y_i - y_j)` and `Z = sum_{i != j} q_ij`.
 pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
     let n = y.len();
@@ -115,17 +135,31 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
         }
     });
 
-    // The kernel between nodes, on the doubled grid (circular embedding of the Toeplitz matrix).
-    let size = 2 * m;
-    let mut planner = FftPlanner::<f64>::new();
-    let forward = planner.plan_fft_forward(size);
-    let inverse = planner.plan_fft_inverse(size);
-    let offset = |u: usize| if u < m { u as f64 } else { u as f64 - size as f64 };
+    // The kernel between nodes, on a grid at least twice as wide (the circular embedding of
+    // the Toeplitz matrix), rounded up to a size with factors 2, 3 and 5 only: other primes
+    // send rustfft to Rader's algorithm, several times slower.
+    let size = smooth_at_least(2 * m);
+    let (forward, inverse) = PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(size), p.plan_fft_inverse(size))
+    });
+    let offset = |u: usize| {
+        if u < m {
+            Some(u as f64)
+        } else if u > size - m {
+            Some(u as f64 - size as f64)
+        } else {
+            None
+        }
+    };
     let mut kernel: Vec<Complex<f64>> = (0..size * size)
-        .map(|e| {
-            let (dx, dy) = (offset(e / size) * h, offset(e % size) * h);
-            let k = 1.0 / (1.0 + dx * dx + dy * dy);
-            Complex::new(k * k, 0.0)
+        .map(|e| match (offset(e / size), offset(e % size)) {
+            (Some(dx), Some(dy)) => {
+                let (dx, dy) = (dx * h, dy * h);
+                let k = 1.0 / (1.0 + dx * dx + dy * dy);
+                Complex::new(k * k, 0.0)
+            }
+            _ => Complex::new(0.0, 0.0),
         })
         .collect();
     fft2(&mut kernel, size, &forward);

@@ -1,6 +1,6 @@
 //! t-SNE (van der Maaten and Hinton 2008) to two dimensions, with the Barnes-Hut repulsion
-//! (van der Maaten 2014) below 10,000 points and the FFT-interpolated one (Linderman et al.
-//! 2019, FIt-SNE) from there, both as openTSNE, and openTSNE's schedule.
+//! (van der Maaten 2014) below [`FFT_MIN_POINTS`] points and the FFT-interpolated one
+//! (Linderman et al. 2019, FIt-SNE; openTSNE's grid) from there, and openTSNE's schedule.
 //!
 //! Written here rather than taken from linfa-tsne: its `bhtsne` backend recursed without end
 //! building its Barnes-Hut tree on the features of ordinary games (a stack overflow aborts the
@@ -16,7 +16,8 @@
 //!   and convolved by FFT instead (`fft.rs`), with no tree at all;
 //! - starts from the first two principal components, scaled to a standard deviation of 1e-4,
 //!   and runs openTSNE's schedule: 250 iterations with exaggeration 12, then 500 without,
-//!   momentum 0.8, learning rate `n / exaggeration`, delta-bar-delta gains;
+//!   momentum 0.8, learning rate `n / exaggeration`, delta-bar-delta gains, steps of at most
+//!   [`MAX_STEP`];
 //! - is deterministic: every point's forces are computed on their own (in parallel), grids are
 //!   filled by fixed chunks of points added in order, and sums over points are taken in order,
 //!   so the embedding does not depend on the number of threads.
@@ -72,6 +73,20 @@ pub struct Embedding {
 
 pub use barnes_hut::MAX_DEPTH;
 
+/// The longest step of one point in one iteration (openTSNE's `max_step_norm`).
+pub const MAX_STEP: f64 = 5.0;
+
+/// -1, 0 or 1, as numpy's `sign`.
+fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
 /// A symmetric sparse affinity matrix in rows (CSR).
 struct Affinities {
     start: Vec<usize>,
@@ -95,15 +110,23 @@ pub fn embed(data: ArrayView2<'_, f64>, params: &Params) -> Embedding {
         let rate = (n as f64 / exaggeration).max(1.0);
         let (grad, sum_q) = gradient(&p, &y, exaggeration, params.theta);
         z = sum_q;
+        // openTSNE's step: delta-bar-delta gains (up 0.2 when the gradient's sign differs from
+        // the last step's, else times 0.8 plus 0.01), momentum 0.8, and no point moved more
+        // than MAX_STEP at once.
         for i in 0..n {
             for k in 0..2 {
                 let g = grad[i][k];
                 gains[i][k] =
-                    if (g > 0.0) != (update[i][k] > 0.0) { gains[i][k] + 0.2 } else { gains[i][k] * 0.8 };
-                gains[i][k] = gains[i][k].max(0.01);
+                    if sign(g) != sign(update[i][k]) { gains[i][k] + 0.2 } else { gains[i][k] * 0.8 + 0.01 };
                 update[i][k] = 0.8 * update[i][k] - rate * gains[i][k] * g;
-                y[i][k] += update[i][k];
             }
+            let norm = (update[i][0] * update[i][0] + update[i][1] * update[i][1]).sqrt();
+            if norm > MAX_STEP {
+                update[i][0] *= MAX_STEP / norm;
+                update[i][1] *= MAX_STEP / norm;
+            }
+            y[i][0] += update[i][0];
+            y[i][1] += update[i][1];
         }
         // Keep the embedding centred.
         let mean = y.iter().fold([0.0, 0.0], |m, p| [m[0] + p[0], m[1] + p[1]]);
@@ -260,8 +283,11 @@ fn gradient(p: &Affinities, y: &[[f64; 2]], exaggeration: f64, theta: f64) -> (V
     (grad, z)
 }
 
-/// From this many points the repulsion is computed by FFT interpolation (openTSNE's threshold).
-pub const FFT_MIN_POINTS: usize = 10_000;
+/// From this many points the repulsion is computed by FFT interpolation. openTSNE switches at
+/// 10,000; here Barnes-Hut is kept further, because on openTSNE's grid the interpolation is the
+/// less accurate of the two: on 12,000 greedy games (`bench/tsne_quality.py`) Barnes-Hut reached
+/// KL 0.740 and FFT 0.807 (openTSNE 0.770), in about the same time.
+pub const FFT_MIN_POINTS: usize = 50_000;
 
 /// `KL(P || Q) = sum P_ij ln(P_ij / Q_ij)`, `Q_ij = q_ij / Z`.
 fn divergence(p: &Affinities, y: &[[f64; 2]], z: f64) -> f64 {
