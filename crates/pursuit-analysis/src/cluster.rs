@@ -13,7 +13,7 @@ use linfa::DatasetBase;
 use linfa::prelude::*;
 use linfa_clustering::GaussianMixtureModel;
 use linfa_reduction::Pca;
-use ndarray::{Array1, Array2, ArrayView1, Axis};
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
 use rand_xoshiro::Xoshiro256Plus;
 use rand_xoshiro::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -81,7 +81,7 @@ pub(crate) fn dist2(a: ArrayView1<f64>, b: ArrayView1<f64>) -> f64 {
 }
 
 /// Sum of squared distances of each row to its cluster's centroid.
-pub fn sse(data: &Array2<f64>, labels: &[usize], centroids: &Array2<f64>) -> f64 {
+pub fn sse(data: ArrayView2<'_, f64>, labels: &[usize], centroids: &Array2<f64>) -> f64 {
     data.outer_iter().zip(labels).map(|(row, &c)| dist2(row, centroids.row(c))).sum()
 }
 

@@ -16,6 +16,7 @@
 //! Deterministic: rows are processed in fixed blocks whose partial sums are added in block
 //! order, so the result does not depend on the number of threads.
 
+use crate::cluster::dist2;
 use ndarray::{Array2, ArrayView2, Axis, s};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
@@ -133,11 +134,7 @@ pub fn fit(data: ArrayView2<'_, f64>, params: Params) -> Fit {
         centroids.append(Axis(0), extra.view()).expect("same width");
     }
     let labels: Vec<usize> = d.of_row.iter().map(|&u| labels[u]).collect();
-    let sse = data
-        .outer_iter()
-        .zip(&labels)
-        .map(|(row, &c)| row.iter().zip(centroids.row(c)).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
-        .sum();
+    let sse = crate::cluster::sse(data, &labels, &centroids);
     Fit { labels, centroids, sse }
 }
 
@@ -171,7 +168,7 @@ fn initial(d: &Distinct, norms: &[f64], k: usize, init: Init, rng: &mut impl Rng
         Init::KmeansPlusPlus => {
             let first = draw(&|_| 1.0, rng);
             chosen.push(first);
-            let mut nearest: Vec<f64> = (0..n).map(|i| dist2(&d.rows, norms, i, first)).collect();
+            let mut nearest: Vec<f64> = (0..n).map(|i| dist2_by_norms(&d.rows, norms, i, first)).collect();
             while chosen.len() < k {
                 let next = if nearest.iter().any(|&v| v > 0.0) {
                     draw(&|i| nearest[i], rng)
@@ -180,7 +177,7 @@ fn initial(d: &Distinct, norms: &[f64], k: usize, init: Init, rng: &mut impl Rng
                 };
                 chosen.push(next);
                 for i in 0..n {
-                    nearest[i] = nearest[i].min(dist2(&d.rows, norms, i, next));
+                    nearest[i] = nearest[i].min(dist2_by_norms(&d.rows, norms, i, next));
                 }
             }
         }
@@ -188,7 +185,8 @@ fn initial(d: &Distinct, norms: &[f64], k: usize, init: Init, rng: &mut impl Rng
     d.rows.select(Axis(0), &chosen)
 }
 
-fn dist2(rows: &Array2<f64>, norms: &[f64], i: usize, j: usize) -> f64 {
+/// `|x_i - x_j|^2` from the rows' squared norms and one product.
+fn dist2_by_norms(rows: &Array2<f64>, norms: &[f64], i: usize, j: usize) -> f64 {
     (norms[i] + norms[j] - 2.0 * rows.row(i).dot(&rows.row(j))).max(0.0)
 }
 
@@ -261,11 +259,7 @@ fn lloyd(
                     reset = true;
                 }
             }
-            let moved: Vec<f64> = (0..k)
-                .map(|c| {
-                    fresh.row(c).iter().zip(centroids.row(c)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
-                })
-                .collect();
+            let moved: Vec<f64> = (0..k).map(|c| dist2(fresh.row(c), centroids.row(c))).collect();
             centroids = fresh;
             converged = moved.iter().sum::<f64>() <= tol;
             let moved: Vec<f64> = moved.iter().map(|v| v.sqrt()).collect();
@@ -294,14 +288,7 @@ fn lloyd(
             .map(|c| {
                 (0..k)
                     .filter(|&o| o != c)
-                    .map(|o| {
-                        centroids
-                            .row(c)
-                            .iter()
-                            .zip(centroids.row(o))
-                            .map(|(a, b)| (a - b) * (a - b))
-                            .sum::<f64>()
-                    })
+                    .map(|o| dist2(centroids.row(c), centroids.row(o)))
                     .fold(f64::INFINITY, f64::min)
                     .sqrt()
                     / 2.0
@@ -360,11 +347,7 @@ fn lloyd(
     let sse: f64 = (0..n)
         .into_par_iter()
         .with_min_len(BLOCK)
-        .map(|i| {
-            let row = d.rows.row(i);
-            d.weights[i]
-                * row.iter().zip(centroids.row(labels[i])).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
-        })
+        .map(|i| d.weights[i] * dist2(d.rows.row(i), centroids.row(labels[i])))
         .collect::<Vec<f64>>()
         .iter()
         .sum();
@@ -395,7 +378,7 @@ mod tests {
         let (n, k) = (x.nrows(), c.nrows());
         let nearest = |c: &Array2<f64>, i: usize| {
             (0..k)
-                .map(|j| (x.row(i).iter().zip(c.row(j)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>(), j))
+                .map(|j| (dist2(x.row(i), c.row(j)), j))
                 .fold((f64::INFINITY, 0), |m, v| if v.0 < m.0 { v } else { m })
                 .1
         };
@@ -439,11 +422,7 @@ mod tests {
             let (want, want_c) = plain_lloyd(&d.rows, start, 0.0, 300);
             assert_eq!(labels, want, "k = {k}");
             assert!((&centroids - &want_c).iter().all(|v| v.abs() < 1e-9));
-            let exact: f64 = (0..d.rows.nrows())
-                .map(|i| {
-                    d.rows.row(i).iter().zip(want_c.row(want[i])).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
-                })
-                .sum();
+            let exact: f64 = (0..d.rows.nrows()).map(|i| dist2(d.rows.row(i), want_c.row(want[i]))).sum();
             assert!((sse - exact).abs() < 1e-9 * exact.max(1.0));
         }
     }

@@ -100,9 +100,10 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
     let centre = [(min[0] + max[0]) / 2.0, (min[1] + max[1]) / 2.0];
     let y: Vec<[f64; 2]> = y.iter().map(|p| [p[0] - centre[0], p[1] - centre[1]]).collect();
     let y = &y[..];
-    let (lo, hi) = y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p[0]).min(p[1]), hi.max(p[0]).max(p[1]))
-    });
+    // The bounding square of the centred points (subtracting a constant keeps the order, so
+    // these are their extremes exactly).
+    let lo = (min[0] - centre[0]).min(min[1] - centre[1]);
+    let hi = (max[0] - centre[0]).max(max[1] - centre[1]);
     let span = (hi - lo).max(1e-9);
     let boxes = MIN_BOXES.max((span / BOX_WIDTH).ceil() as usize);
     let width = span / boxes as f64;
