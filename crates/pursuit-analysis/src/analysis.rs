@@ -11,6 +11,7 @@ use ndarray::Array2;
 use pursuit_env::{Game, GameRecord};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
 
 /// Every setting of the analysis (the `[analysis]` table of a scenario file).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,8 +40,8 @@ pub struct AnalysisConfig {
     pub outlier_std: f64,
     /// t-SNE perplexity. Default 30.
     pub perplexity: f64,
-    /// At most this many games are embedded by t-SNE (an evenly spaced subset beyond it; its
-    /// neighbour search is exact, `O(n^2)` distances). Default 10000.
+    /// At most this many games are embedded by t-SNE (an evenly spaced subset beyond it).
+    /// Default 10000.
     pub tsne_max_games: usize,
     /// PCA dimensions for the Gaussian mixture. Default 10.
     pub pca_dims: usize,
@@ -89,9 +90,10 @@ pub struct AnalysisConfigError {
 
 /// The largest accepted `k_max` and `k`.
 pub const MAX_K: usize = 100;
-/// The most games t-SNE embeds (`tsne_max_games`): its exact neighbour search takes `O(n^2)`
-/// distances.
-pub const MAX_TSNE_GAMES: usize = 20_000;
+/// The most games t-SNE embeds (`tsne_max_games`): above 20,000 its neighbours come from
+/// random-projection trees and its repulsion from the FFT grid, `O(n)` memory and time per
+/// iteration.
+pub const MAX_TSNE_GAMES: usize = 1_000_000;
 
 impl AnalysisConfig {
     /// Checks every rule: counts within their ranges, finite thresholds, K at least 1.
@@ -109,7 +111,7 @@ impl AnalysisConfig {
         count("restarts", self.restarts, 1, 1000, "1 to 1000")?;
         count("gmm_restarts", self.gmm_restarts, 1, 1000, "1 to 1000")?;
         count("pca_dims", self.pca_dims, 1, 1000, "1 to 1000")?;
-        count("tsne_max_games", self.tsne_max_games, 5, MAX_TSNE_GAMES, "5 to 20000")?;
+        count("tsne_max_games", self.tsne_max_games, 5, MAX_TSNE_GAMES, "5 to 1000000")?;
         count("panels_per_cluster", self.panels_per_cluster, 1, 100, "1 to 100")?;
         let b = &self.behaviours;
         for (field, value) in [
@@ -270,6 +272,31 @@ pub struct Analysis {
     pub clustering: Option<Clustering>,
     /// Why there is no clustering, if there is none.
     pub clustering_skipped: Option<String>,
+    /// How long each stage took.
+    pub timings: Timings,
+}
+
+/// Wall-clock seconds of each stage of [`analyze`]. t-SNE runs on its own thread beside the
+/// K-means stages (they share the thread pool), so `tsne` overlaps them and the stages add up
+/// to more than the whole.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// The labels of every step and the behaviours of every game.
+    pub labels: f64,
+    /// The feature matrix of the clustered games, and its varying columns.
+    pub features: f64,
+    /// The elbow curve (K = 1..=k_max, every restart).
+    pub elbow: f64,
+    /// The fit at K, the outliers and the fit on the inliers.
+    pub fit: f64,
+    /// PCA and the Gaussian mixture, beside K-means with the other initialisation.
+    pub mixture: f64,
+    /// The scores (silhouette, Davies-Bouldin, Calinski-Harabasz) of both clusterings.
+    pub scores: f64,
+    /// The t-SNE embedding: neighbours, affinities and the optimisation.
+    pub tsne: f64,
+    /// The whole analysis.
+    pub total: f64,
 }
 
 impl pursuit_env::Rules for AnalysisConfig {
@@ -282,6 +309,8 @@ impl pursuit_env::Rules for AnalysisConfig {
 
 /// Runs the analysis with settings that passed their rules ([`pursuit_env::Valid::new`]).
 pub fn analyze(game: &Game, records: &[GameRecord], config: &pursuit_env::Valid<AnalysisConfig>) -> Analysis {
+    let start = Instant::now();
+    let mut timings = Timings::default();
     let n = game.n_pursuers();
     let labels: Vec<GameLabels> = records.par_iter().map(|r| label_game(game, r, &config.labels)).collect();
     let spans: Vec<Vec<Span>> = records
@@ -332,11 +361,24 @@ pub fn analyze(game: &Game, records: &[GameRecord], config: &pursuit_env::Valid<
     }
     let behaviours = behaviour_rows(game, &labels, &spans);
     let lazy_games = labels.iter().filter(|l| l.lazy.iter().any(|&x| x)).count();
-    let (clustering, clustering_skipped) = match cluster_games(game, records, &labels, &spans, config) {
-        Ok(c) => (Some(c), None),
-        Err(e) => (None, Some(e.to_string())),
-    };
-    Analysis { labels, spans, coop, action_counts, lazy_games, behaviours, clustering, clustering_skipped }
+    timings.labels = start.elapsed().as_secs_f64();
+    let (clustering, clustering_skipped) =
+        match cluster_games(game, records, &labels, &spans, config, &mut timings) {
+            Ok(c) => (Some(c), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+    timings.total = start.elapsed().as_secs_f64();
+    Analysis {
+        labels,
+        spans,
+        coop,
+        action_counts,
+        lazy_games,
+        behaviours,
+        clustering,
+        clustering_skipped,
+        timings,
+    }
 }
 
 fn behaviour_rows(game: &Game, labels: &[GameLabels], spans: &[Vec<Span>]) -> Vec<BehaviourRow> {
@@ -388,7 +430,9 @@ fn cluster_games(
     labels: &[GameLabels],
     spans: &[Vec<Span>],
     config: &AnalysisConfig,
+    timings: &mut Timings,
 ) -> Result<Clustering, ClusterError> {
+    let clock = Instant::now();
     let chosen: Vec<usize> =
         (0..records.len()).filter(|&g| !config.captured_only || records[g].outcome.captured).collect();
     let k_max = config.k_max.max(1);
@@ -413,17 +457,30 @@ fn cluster_games(
         .collect();
     let varying = if varying.is_empty() { vec![0] } else { varying };
     let x = full.select(ndarray::Axis(1), &varying);
+    timings.features = clock.elapsed().as_secs_f64();
     // t-SNE does not depend on K: it runs on its own thread while K-means uses the pool.
     let stride = x.nrows().div_ceil(config.tsne_max_games.max(5));
     let embedded: Vec<usize> = (0..x.nrows()).step_by(stride.max(1)).collect();
-    let sample = x.select(ndarray::Axis(0), &embedded);
+    // Every game embedded: no copy of the features.
+    let subset;
+    let sample = if embedded.len() == x.nrows() {
+        x.view()
+    } else {
+        subset = x.select(ndarray::Axis(0), &embedded);
+        subset.view()
+    };
     std::thread::scope(|scope| {
-        let tsne_job = scope.spawn(|| cluster::tsne(&sample, config.perplexity, config.seed));
+        let tsne_job = scope.spawn(|| {
+            let clock = Instant::now();
+            (cluster::tsne(sample, config.perplexity, config.seed), clock.elapsed().as_secs_f64())
+        });
         // The embedding of every clustered game (NaN for those left out), once the thread ends.
-        let tsne = || -> Result<Array2<f64>, ClusterError> {
-            let part = tsne_job
+        let tsne = |timings: &mut Timings| -> Result<Array2<f64>, ClusterError> {
+            let (part, seconds) = tsne_job
                 .join()
-                .unwrap_or_else(|_| Err(ClusterError::TooFew("the t-SNE thread panicked".into())))?;
+                .unwrap_or_else(|_| (Err(ClusterError::TooFew("the t-SNE thread panicked".into())), 0.0));
+            timings.tsne = seconds;
+            let part = part?;
             let mut tsne = Array2::<f64>::from_elem((x.nrows(), 2), f64::NAN);
             for (j, &i) in embedded.iter().enumerate() {
                 tsne[[i, 0]] = part[[j, 0]];
@@ -432,7 +489,7 @@ fn cluster_games(
             Ok(tsne)
         };
         let reduced = Reduced { full, varying_columns: varying.len(), x: &x };
-        fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, reduced, tsne)
+        fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, reduced, tsne, timings)
     })
 }
 
@@ -455,8 +512,11 @@ fn fit_clusters(
     config: &AnalysisConfig,
     k_max: usize,
     reduced: Reduced<'_>,
-    tsne: impl FnOnce() -> Result<Array2<f64>, ClusterError>,
+    tsne: impl FnOnce(&mut Timings) -> Result<Array2<f64>, ClusterError>,
+    timings: &mut Timings,
 ) -> Result<Clustering, ClusterError> {
+    let mut clock = Instant::now();
+    let mut lap = || std::mem::replace(&mut clock, Instant::now()).elapsed().as_secs_f64();
     let x = reduced.x;
     let chosen = chosen.to_vec();
     let ks: Vec<usize> = (1..=k_max).collect();
@@ -465,6 +525,7 @@ fn fit_clusters(
     let xs: Vec<f64> = ks.iter().map(|&k| k as f64).collect();
     let knee = cluster::kneedle(&xs, &sse).map(|i| ks[i]);
     let k = config.k.or(knee).unwrap_or(2).max(1);
+    timings.elbow = lap();
 
     // Fit, drop outliers, fit again on the inliers.
     let first = cluster::kmeans(x, k, config.init, config.restarts, seed ^ 0x5eed)?;
@@ -481,12 +542,14 @@ fn fit_clusters(
             .expect("k >= 1")
     };
     let labels_all: Vec<usize> = x.outer_iter().map(nearest).collect();
+    timings.fit = lap();
     let other_init = if config.init == Init::Random { Init::KmeansPlusPlus } else { Init::Random };
     let (gmm_labels, other) = rayon::join(
         || cluster::pca(&xi, config.pca_dims).and_then(|r| cluster::gmm(&r, k, config.gmm_restarts, seed)),
         || cluster::kmeans(&xi, k, other_init, config.restarts, seed ^ 0xa11),
     );
     let (gmm_inliers, other) = (gmm_labels?, other?);
+    timings.mixture = lap();
     let mut gmm_all = vec![None; x.nrows()];
     for (j, &i) in inliers.iter().enumerate() {
         gmm_all[i] = Some(gmm_inliers[j]);
@@ -495,6 +558,7 @@ fn fit_clusters(
     let gmm_scores = cluster::scores(&xi, &gmm_inliers);
     let ari_kmeans_gmm = cluster::adjusted_rand(&fit.labels, &gmm_inliers);
     let ari_inits = cluster::adjusted_rand(&fit.labels, &other.labels);
+    timings.scores = lap();
 
     // Strategies from the traits of each cluster's inliers.
     let facts: Vec<GameFacts> = recs
@@ -539,7 +603,7 @@ fn fit_clusters(
         k,
         labels: labels_all,
         outliers,
-        tsne: tsne()?,
+        tsne: tsne(timings)?,
         gmm_labels: gmm_all,
         kmeans_scores,
         gmm_scores,

@@ -154,13 +154,13 @@ pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError>
 /// openTSNE's schedule). Every game is embedded, games with identical features too (as
 /// scikit-learn and openTSNE do; merging them would weigh a feature vector played by many games
 /// as one).
-pub fn tsne(data: &Array2<f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
+pub fn tsne(data: ArrayView2<'_, f64>, perplexity: f64, seed: u64) -> Result<Array2<f64>, ClusterError> {
     let n = data.nrows();
     if n < 5 {
         return Err(ClusterError::TooFew(format!("t-SNE needs at least 5 games, got {n}")));
     }
     let params = crate::tsne::Params { perplexity, seed, ..crate::tsne::Params::default() };
-    let embedded = crate::tsne::embed(data.view(), &params).points;
+    let embedded = crate::tsne::embed(data, &params).points;
     if embedded.iter().any(|v| !v.is_finite()) {
         return Err(ClusterError::NotFinite("t-SNE"));
     }
@@ -220,18 +220,29 @@ fn centroids_of(data: &Array2<f64>, labels: &[usize], k: usize) -> (Array2<f64>,
 /// (`|x - y|^2 = |x|^2 - 2 x.y + |y|^2`); linfa's silhouette took them one pair at a time and
 /// was a quarter of the analysis's time.
 ///
-/// Above [`SILHOUETTE_MAX_GAMES`] games the mean is taken over an evenly spaced subset of that
-/// many games (each still measured against every game), as scikit-learn's `sample_size`.
+/// Above [`SILHOUETTE_MAX_GAMES`] games it is the silhouette of an evenly spaced subset of at
+/// most that many games, among themselves, as scikit-learn's `sample_size`: measuring a subset
+/// against every game would cost `O(subset x n)` distances, 10^9 at 100,000 games.
 pub fn silhouette(data: &Array2<f64>, labels: &[usize], k: usize) -> f64 {
     silhouette_of_at_most(data, labels, k, SILHOUETTE_MAX_GAMES)
 }
 
 fn silhouette_of_at_most(data: &Array2<f64>, labels: &[usize], k: usize, most: usize) -> f64 {
+    let n = data.nrows();
+    if n > most {
+        let stride = n.div_ceil(most.max(1)).max(1);
+        let subset: Vec<usize> = (0..n).step_by(stride).collect();
+        let labels: Vec<usize> = subset.iter().map(|&i| labels[i]).collect();
+        return silhouette_of_all(&data.select(Axis(0), &subset), &labels, k);
+    }
+    silhouette_of_all(data, labels, k)
+}
+
+fn silhouette_of_all(data: &Array2<f64>, labels: &[usize], k: usize) -> f64 {
     use rayon::prelude::*;
     const BLOCK: usize = 128;
     let n = data.nrows();
-    let stride = n.div_ceil(most.max(1)).max(1);
-    let measured: Vec<usize> = (0..n).step_by(stride).collect();
+    let measured: Vec<usize> = (0..n).collect();
     let mut sizes = vec![0usize; k];
     for &l in labels {
         sizes[l] += 1;
@@ -369,21 +380,16 @@ mod tests {
             let linfa = DatasetBase::new(x.clone(), Array1::from(labels.clone())).silhouette_score().unwrap();
             assert!((silhouette(&x, &labels, 3) - linfa).abs() < 1e-9, "{linfa}");
         }
-        // Over an evenly spaced subset: the mean of those games' own silhouettes.
-        let one = |i: usize| {
-            let mean_to = |c: usize| {
-                let d: Vec<f64> = (0..120)
-                    .filter(|&j| j != i && truth[j] == c)
-                    .map(|j| dist2(x.row(i), x.row(j)).sqrt())
-                    .collect();
-                d.iter().sum::<f64>() / d.len() as f64
-            };
-            let a = mean_to(truth[i]);
-            let b = (0..3).filter(|&c| c != truth[i]).map(mean_to).fold(f64::INFINITY, f64::min);
-            (b - a) / a.max(b)
-        };
-        let want = (0..120).step_by(3).map(one).sum::<f64>() / 40.0;
+        // Above the limit: the silhouette of an evenly spaced subset among themselves, as
+        // scikit-learn's `sample_size` (here linfa's on those games).
+        let subset: Vec<usize> = (0..120).step_by(3).collect();
+        let sub = DatasetBase::new(
+            x.select(Axis(0), &subset),
+            Array1::from(subset.iter().map(|&i| truth[i]).collect::<Vec<_>>()),
+        );
+        let want = sub.silhouette_score().unwrap();
         assert!((silhouette_of_at_most(&x, &truth, 3, 40) - want).abs() < 1e-9);
+        assert!((silhouette_of_at_most(&x, &truth, 3, 40) - silhouette(&x, &truth, 3)).abs() > 1e-12);
         assert!(s.silhouette > 0.8 && s.davies_bouldin < 0.3 && s.calinski_harabasz > 100.0, "{s:?}");
     }
 
@@ -428,8 +434,8 @@ mod tests {
     #[test]
     fn tsne_is_seeded() {
         let (x, _) = blobs();
-        let a = tsne(&x, 30.0, 4).unwrap();
-        let b = tsne(&x, 30.0, 4).unwrap();
+        let a = tsne(x.view(), 30.0, 4).unwrap();
+        let b = tsne(x.view(), 30.0, 4).unwrap();
         assert_eq!(a, b);
         assert_eq!(a.dim(), (120, 2));
     }

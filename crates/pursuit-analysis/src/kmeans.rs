@@ -9,6 +9,11 @@
 //! the centroids as sums over the same blocks. Games with identical features are clustered once,
 //! with their count as a weight, which changes no assignment and no sum.
 //!
+//! Rows that are mostly zeros (the paper's one-hot sequence features: about 30 ones in 600
+//! columns) are kept by their nonzero entries ([`Rows::Sparse`]): a row's products with the `k`
+//! centroids then cost `nonzeros x k` instead of `columns x k`, which is what lets the elbow's
+//! 550 fits run on 100,000 games.
+//!
 //! The stopping rule is scikit-learn's: the centroids moved by less than `tolerance` times the
 //! mean variance of the features (summed squared shift), or `max_iterations` steps. An empty
 //! cluster takes the point farthest from its centroid, as scikit-learn relocates it.
@@ -17,7 +22,7 @@
 //! order, so the result does not depend on the number of threads.
 
 use crate::cluster::dist2;
-use ndarray::{Array2, ArrayView2, Axis, s};
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut1, Axis, s};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
@@ -64,32 +69,214 @@ pub struct Fit {
 /// Rows per block of the distance products and the centroid sums.
 const BLOCK: usize = 256;
 
+/// Rows kept by their nonzero entries when fewer than one entry in this many is nonzero.
+const SPARSE_BELOW: usize = 8;
+
+/// The rows K-means works on: every entry, or only the nonzero ones (CSR).
+enum Rows {
+    Dense(Array2<f64>),
+    Sparse { columns: usize, start: Vec<usize>, index: Vec<u32>, value: Vec<f64> },
+}
+
+impl Rows {
+    fn nrows(&self) -> usize {
+        match self {
+            Rows::Dense(x) => x.nrows(),
+            Rows::Sparse { start, .. } => start.len() - 1,
+        }
+    }
+
+    fn ncols(&self) -> usize {
+        match self {
+            Rows::Dense(x) => x.ncols(),
+            Rows::Sparse { columns, .. } => *columns,
+        }
+    }
+
+    /// The nonzero entries of sparse row `i`.
+    fn entries(&self, i: usize) -> (&[u32], &[f64]) {
+        match self {
+            Rows::Sparse { start, index, value, .. } => {
+                (&index[start[i]..start[i + 1]], &value[start[i]..start[i + 1]])
+            }
+            Rows::Dense(_) => unreachable!("entries of a sparse row"),
+        }
+    }
+
+    /// `x_i . v`.
+    fn dot(&self, i: usize, v: ArrayView1<'_, f64>) -> f64 {
+        match self {
+            Rows::Dense(x) => x.row(i).dot(&v),
+            Rows::Sparse { .. } => {
+                let (index, value) = self.entries(i);
+                index.iter().zip(value).map(|(&j, &x)| x * v[j as usize]).sum()
+            }
+        }
+    }
+
+    /// `x_i . x_j`.
+    fn dot_rows(&self, i: usize, j: usize) -> f64 {
+        match self {
+            Rows::Dense(x) => x.row(i).dot(&x.row(j)),
+            Rows::Sparse { .. } => {
+                let ((a, va), (b, vb)) = (self.entries(i), self.entries(j));
+                let (mut p, mut q, mut sum) = (0, 0, 0.0);
+                while p < a.len() && q < b.len() {
+                    match a[p].cmp(&b[q]) {
+                        std::cmp::Ordering::Less => p += 1,
+                        std::cmp::Ordering::Greater => q += 1,
+                        std::cmp::Ordering::Equal => {
+                            sum += va[p] * vb[q];
+                            (p, q) = (p + 1, q + 1);
+                        }
+                    }
+                }
+                sum
+            }
+        }
+    }
+
+    /// `out += w x_i`.
+    fn add_to(&self, i: usize, w: f64, mut out: ArrayViewMut1<'_, f64>) {
+        match self {
+            Rows::Dense(x) => out.scaled_add(w, &x.row(i)),
+            Rows::Sparse { .. } => {
+                let (index, value) = self.entries(i);
+                for (&j, &x) in index.iter().zip(value) {
+                    out[j as usize] += w * x;
+                }
+            }
+        }
+    }
+
+    /// Row `i` with every entry.
+    fn dense(&self, i: usize) -> Array1<f64> {
+        let mut row = Array1::zeros(self.ncols());
+        self.add_to(i, 1.0, row.view_mut());
+        row
+    }
+
+    /// `|x_i - c|^2`, `c_norm = |c|^2`; for a sparse row
+    /// `|c|^2 + sum over its nonzeros of (x_j - c_j)^2 - c_j^2`.
+    fn dist2(&self, i: usize, c: ArrayView1<'_, f64>, c_norm: f64) -> f64 {
+        match self {
+            Rows::Dense(x) => dist2(x.row(i), c),
+            Rows::Sparse { .. } => {
+                let (index, value) = self.entries(i);
+                let own: f64 = index
+                    .iter()
+                    .zip(value)
+                    .map(|(&j, &x)| {
+                        let cj = c[j as usize];
+                        (x - cj) * (x - cj) - cj * cj
+                    })
+                    .sum();
+                (c_norm + own).max(0.0)
+            }
+        }
+    }
+
+    /// The products of rows `lo..hi` with every centroid, `[hi - lo, k]`; `ct` is the centroids
+    /// transposed, `[columns, k]` in standard layout (for sparse rows).
+    fn products(&self, lo: usize, hi: usize, centroids: &Array2<f64>, ct: &Array2<f64>) -> Array2<f64> {
+        match self {
+            Rows::Dense(x) => x.slice(s![lo..hi, ..]).dot(&centroids.t()),
+            Rows::Sparse { .. } => {
+                let k = centroids.nrows();
+                let mut out = Array2::<f64>::zeros((hi - lo, k));
+                for (r, mut prod) in out.outer_iter_mut().enumerate() {
+                    self.sparse_products(lo + r, ct, prod.as_slice_mut().expect("standard layout"));
+                }
+                out
+            }
+        }
+    }
+
+    /// The products of row `i` with every centroid.
+    fn products_of(&self, i: usize, centroids: &Array2<f64>, ct: &Array2<f64>) -> Array1<f64> {
+        match self {
+            Rows::Dense(x) => centroids.dot(&x.row(i)),
+            Rows::Sparse { .. } => {
+                let mut out = Array1::zeros(centroids.nrows());
+                self.sparse_products(i, ct, out.as_slice_mut().expect("standard layout"));
+                out
+            }
+        }
+    }
+
+    /// `out[c] = x_i . centroid c`, through the row's nonzeros: a row of `ct` per nonzero.
+    fn sparse_products(&self, i: usize, ct: &Array2<f64>, out: &mut [f64]) {
+        let (index, value) = self.entries(i);
+        let ct = ct.as_slice().expect("standard layout");
+        let k = out.len();
+        for (&j, &x) in index.iter().zip(value) {
+            let c = &ct[j as usize * k..(j as usize + 1) * k];
+            for (o, &cv) in out.iter_mut().zip(c) {
+                *o += x * cv;
+            }
+        }
+    }
+
+    /// The given rows as a dense `[rows, columns]` matrix.
+    fn select(&self, rows: &[usize]) -> Array2<f64> {
+        let mut out = Array2::zeros((rows.len(), self.ncols()));
+        for (mut o, &i) in out.outer_iter_mut().zip(rows) {
+            self.add_to(i, 1.0, o.view_mut());
+        }
+        out
+    }
+}
+
 /// The distinct rows of `data` and how often each occurs, and the distinct row of every row.
 struct Distinct {
-    rows: Array2<f64>,
+    rows: Rows,
     weights: Vec<f64>,
     of_row: Vec<usize>,
 }
 
 fn distinct(data: ArrayView2<'_, f64>) -> Distinct {
-    let mut index: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+    let (n, columns) = data.dim();
+    let nonzeros = data.iter().filter(|v| **v != 0.0).count();
+    let sparse = nonzeros.saturating_mul(SPARSE_BELOW) < n.saturating_mul(columns);
+    // A row's key: its nonzero entries (column and bits of the value), -0 counted as 0.
+    let mut index: std::collections::HashMap<Vec<(u32, u64)>, usize> = std::collections::HashMap::new();
     let mut first = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
+    let (mut start, mut columns_of, mut values) = (vec![0usize], Vec::new(), Vec::new());
     let of_row = data
         .outer_iter()
         .enumerate()
         .map(|(i, row)| {
-            let key: Vec<u64> = row.iter().map(|v| (v + 0.0).to_bits()).collect();
-            let slot = *index.entry(key).or_insert_with(|| {
-                first.push(i);
-                weights.push(0.0);
-                first.len() - 1
-            });
+            let key: Vec<(u32, u64)> = row
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| **v != 0.0)
+                .map(|(j, v)| (j as u32, v.to_bits()))
+                .collect();
+            let slot = match index.get(&key) {
+                Some(&slot) => slot,
+                None => {
+                    if sparse {
+                        columns_of.extend(key.iter().map(|e| e.0));
+                        values.extend(key.iter().map(|e| f64::from_bits(e.1)));
+                        start.push(columns_of.len());
+                    }
+                    first.push(i);
+                    weights.push(0.0);
+                    index.insert(key, first.len() - 1);
+                    first.len() - 1
+                }
+            };
             weights[slot] += 1.0;
             slot
         })
         .collect();
-    Distinct { rows: data.select(Axis(0), &first), weights, of_row }
+    let rows = if sparse {
+        Rows::Sparse { columns, start, index: columns_of, value: values }
+    } else {
+        Rows::Dense(data.select(Axis(0), &first))
+    };
+    Distinct { rows, weights, of_row }
 }
 
 /// K-means on the rows of `data` (at least `k` of them, `k >= 1`).
@@ -97,16 +284,16 @@ pub fn fit(data: ArrayView2<'_, f64>, params: Params) -> Fit {
     let k = params.k.max(1);
     let d = distinct(data);
     let n = d.rows.nrows();
-    let norms: Vec<f64> = d.rows.outer_iter().map(|r| r.dot(&r)).collect();
+    let norms: Vec<f64> = (0..n).map(|i| d.rows.dot_rows(i, i)).collect();
     // scikit-learn's tolerance: relative to the mean variance of the features.
     let total: f64 = d.weights.iter().sum();
-    let mean = d.rows.t().dot(&ndarray::ArrayView1::from(&d.weights)) / total;
-    let var: f64 = d
-        .rows
-        .outer_iter()
-        .zip(&d.weights)
-        .map(|(r, w)| w * r.iter().zip(&mean).map(|(x, m)| (x - m) * (x - m)).sum::<f64>())
-        .sum::<f64>()
+    let mut mean = Array1::<f64>::zeros(d.rows.ncols());
+    for (i, &w) in d.weights.iter().enumerate() {
+        d.rows.add_to(i, w, mean.view_mut());
+    }
+    mean /= total;
+    let mean_norm = mean.dot(&mean);
+    let var: f64 = (0..n).map(|i| d.weights[i] * d.rows.dist2(i, mean.view(), mean_norm)).sum::<f64>()
         / total
         / d.rows.ncols().max(1) as f64;
     let tol = params.tolerance * var;
@@ -182,12 +369,12 @@ fn initial(d: &Distinct, norms: &[f64], k: usize, init: Init, rng: &mut impl Rng
             }
         }
     }
-    d.rows.select(Axis(0), &chosen)
+    d.rows.select(&chosen)
 }
 
 /// `|x_i - x_j|^2` from the rows' squared norms and one product.
-fn dist2_by_norms(rows: &Array2<f64>, norms: &[f64], i: usize, j: usize) -> f64 {
-    (norms[i] + norms[j] - 2.0 * rows.row(i).dot(&rows.row(j))).max(0.0)
+fn dist2_by_norms(rows: &Rows, norms: &[f64], i: usize, j: usize) -> f64 {
+    (norms[i] + norms[j] - 2.0 * rows.dot_rows(i, j)).max(0.0)
 }
 
 /// Lloyd's steps from `centroids`, accelerated by Hamerly's bounds (2010): every row keeps an
@@ -203,7 +390,12 @@ fn lloyd(
     tol: f64,
     max_iterations: usize,
 ) -> (Vec<usize>, Array2<f64>, f64) {
-    let (n, dims) = d.rows.dim();
+    let (n, dims) = (d.rows.nrows(), d.rows.ncols());
+    // The centroids transposed, `[dims, k]`, for the products of sparse rows.
+    let transposed = |c: &Array2<f64>| match d.rows {
+        Rows::Sparse { .. } => c.t().as_standard_layout().into_owned(),
+        Rows::Dense(_) => Array2::zeros((0, 0)),
+    };
     let k = centroids.nrows();
     let mut labels = vec![0usize; n];
     let mut upper = vec![0.0f64; n];
@@ -211,7 +403,7 @@ fn lloyd(
     // Every distance of every row, by block products: [block, dims] x [dims, k].
     {
         let c_norms: Vec<f64> = centroids.outer_iter().map(|c| c.dot(&c)).collect();
-        let ct = centroids.t();
+        let ct = transposed(&centroids);
         labels
             .par_chunks_mut(BLOCK)
             .zip(upper.par_chunks_mut(BLOCK))
@@ -219,7 +411,7 @@ fn lloyd(
             .enumerate()
             .for_each(|(b, ((lab, up), low))| {
                 let lo = b * BLOCK;
-                let products = d.rows.slice(s![lo..lo + lab.len(), ..]).dot(&ct);
+                let products = d.rows.products(lo, lo + lab.len(), &centroids, &ct);
                 for (r, prod) in products.outer_iter().enumerate() {
                     let dist = |c: usize| (norms[lo + r] - 2.0 * prod[c] + c_norms[c]).max(0.0).sqrt();
                     let (best, first, second) = two_nearest(k, dist);
@@ -229,7 +421,7 @@ fn lloyd(
     }
     let (mut sums, mut counts) = (Array2::<f64>::zeros((k, dims)), vec![0.0; k]);
     for i in 0..n {
-        sums.row_mut(labels[i]).scaled_add(d.weights[i], &d.rows.row(i));
+        d.rows.add_to(i, d.weights[i], sums.row_mut(labels[i]));
         counts[labels[i]] += d.weights[i];
     }
     let mut converged = false;
@@ -250,12 +442,13 @@ fn lloyd(
                         .max_by(|&a, &b| upper[a].total_cmp(&upper[b]).then(b.cmp(&a)))
                         .expect("k <= rows");
                     let old = labels[far];
-                    sums.row_mut(old).scaled_add(-d.weights[far], &d.rows.row(far));
+                    let row = d.rows.dense(far);
+                    sums.row_mut(old).scaled_add(-d.weights[far], &row);
                     counts[old] -= d.weights[far];
-                    sums.row_mut(c).assign(&d.rows.row(far).mapv(|v| v * d.weights[far]));
+                    sums.row_mut(c).assign(&row.mapv(|v| v * d.weights[far]));
                     counts[c] = d.weights[far];
                     labels[far] = c;
-                    fresh.row_mut(c).assign(&d.rows.row(far));
+                    fresh.row_mut(c).assign(&row);
                     reset = true;
                 }
             }
@@ -284,6 +477,7 @@ fn lloyd(
         // Half the distance from each centroid to the nearest other: a row nearer than that to
         // its centroid cannot be nearer another.
         let c_norms: Vec<f64> = centroids.outer_iter().map(|c| c.dot(&c)).collect();
+        let ct = transposed(&centroids);
         let half: Vec<f64> = (0..k)
             .map(|c| {
                 (0..k)
@@ -309,13 +503,13 @@ fn lloyd(
                     if up[r] <= bound {
                         continue;
                     }
-                    let row = d.rows.row(i);
                     let own = lab[r];
-                    up[r] = (norms[i] - 2.0 * row.dot(&centroids.row(own)) + c_norms[own]).max(0.0).sqrt();
+                    up[r] =
+                        (norms[i] - 2.0 * d.rows.dot(i, centroids.row(own)) + c_norms[own]).max(0.0).sqrt();
                     if up[r] <= bound {
                         continue;
                     }
-                    let prod = centroids.dot(&row);
+                    let prod = d.rows.products_of(i, &centroids, &ct);
                     let dist = |c: usize| (norms[i] - 2.0 * prod[c] + c_norms[c]).max(0.0).sqrt();
                     let (best, first, second) = two_nearest(k, dist);
                     if best != own {
@@ -329,9 +523,9 @@ fn lloyd(
             .collect();
         let mut changed = false;
         for (i, from, to) in moves.into_iter().flatten() {
-            let (w, row) = (d.weights[i], d.rows.row(i));
-            sums.row_mut(from).scaled_add(-w, &row);
-            sums.row_mut(to).scaled_add(w, &row);
+            let w = d.weights[i];
+            d.rows.add_to(i, -w, sums.row_mut(from));
+            d.rows.add_to(i, w, sums.row_mut(to));
             counts[from] -= w;
             counts[to] += w;
             changed = true;
@@ -344,10 +538,11 @@ fn lloyd(
             converged = true;
         }
     }
+    let c_norms: Vec<f64> = centroids.outer_iter().map(|c| c.dot(&c)).collect();
     let sse: f64 = (0..n)
         .into_par_iter()
         .with_min_len(BLOCK)
-        .map(|i| d.weights[i] * dist2(d.rows.row(i), centroids.row(labels[i])))
+        .map(|i| d.weights[i] * d.rows.dist2(i, centroids.row(labels[i]), c_norms[labels[i]]))
         .collect::<Vec<f64>>()
         .iter()
         .sum();
@@ -410,19 +605,43 @@ mod tests {
         Array2::from_shape_fn((n, 6), |(i, _)| (i % 3) as f64 + 2.0 * u())
     }
 
+    /// Mostly zeros: each row has about 5% nonzero entries, uniform in 0..3, in clusters by
+    /// the columns they use, so that many rows change cluster.
+    fn sparse(n: usize, seed: u64) -> Array2<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut u = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        Array2::from_shape_fn((n, 200), |(i, j)| {
+            let near = (j / 50 == i % 4) as u8 as f64;
+            if u() < 0.02 + 0.1 * near { 3.0 * u() } else { 0.0 }
+        })
+    }
+
+    /// The distinct rows with every entry, and their squared norms.
+    fn dense_of(d: &Distinct) -> (Array2<f64>, Vec<f64>) {
+        let rows = d.rows.select(&(0..d.rows.nrows()).collect::<Vec<_>>());
+        let norms = rows.outer_iter().map(|r| r.dot(&r)).collect();
+        (rows, norms)
+    }
+
     #[test]
-    fn hamerly_steps_give_lloyds_assignments() {
-        for (seed, k) in [(1u64, 2usize), (2, 5), (3, 9)] {
-            let x = clouds(400, seed);
+    fn hamerly_steps_give_lloyds_assignments_on_dense_and_sparse_rows() {
+        for (seed, k, x) in [
+            (1u64, 2usize, clouds(400, 1)),
+            (2, 5, clouds(400, 2)),
+            (3, 9, clouds(400, 3)),
+            (4, 3, sparse(500, 4)),
+            (5, 8, sparse(500, 5)),
+        ] {
             let d = distinct(x.view());
-            let norms: Vec<f64> = d.rows.outer_iter().map(|r| r.dot(&r)).collect();
+            assert_eq!(matches!(d.rows, Rows::Sparse { .. }), seed >= 4, "the sparse rows are kept sparse");
+            let (rows, norms) = dense_of(&d);
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let start = initial(&d, &norms, k, Init::Random, &mut rng);
             let (labels, centroids, sse) = lloyd(&d, &norms, start.clone(), 0.0, 300);
-            let (want, want_c) = plain_lloyd(&d.rows, start, 0.0, 300);
+            let (want, want_c) = plain_lloyd(&rows, start, 0.0, 300);
             assert_eq!(labels, want, "k = {k}");
             assert!((&centroids - &want_c).iter().all(|v| v.abs() < 1e-9));
-            let exact: f64 = (0..d.rows.nrows()).map(|i| dist2(d.rows.row(i), want_c.row(want[i]))).sum();
+            let exact: f64 = (0..rows.nrows()).map(|i| dist2(rows.row(i), want_c.row(want[i]))).sum();
             assert!((sse - exact).abs() < 1e-9 * exact.max(1.0));
         }
     }
@@ -439,14 +658,18 @@ mod tests {
             max_iterations: 300,
             seed: 5,
         };
-        let a = fit(x.view(), params);
-        for i in 0..100 {
-            assert_eq!(a.labels[300 + i], a.labels[i]);
-        }
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let b = one.install(|| fit(x.view(), params));
-        assert_eq!((a.labels, a.sse.to_bits()), (b.labels, b.sse.to_bits()));
-        assert_eq!(a.centroids, b.centroids);
+        let rare = sparse(300, 8);
+        let y = ndarray::concatenate(Axis(0), &[rare.view(), rare.slice(s![..100, ..])]).unwrap();
+        for x in [x, y] {
+            let a = fit(x.view(), params);
+            for i in 0..100 {
+                assert_eq!(a.labels[300 + i], a.labels[i]);
+            }
+            let b = one.install(|| fit(x.view(), params));
+            assert_eq!((a.labels, a.sse.to_bits()), (b.labels, b.sse.to_bits()));
+            assert_eq!(a.centroids, b.centroids);
+        }
     }
 
     #[test]
@@ -454,8 +677,8 @@ mod tests {
         // Two centroids start on the same point: one cluster is empty after the first step.
         let x = clouds(60, 3);
         let d = distinct(x.view());
-        let norms: Vec<f64> = d.rows.outer_iter().map(|r| r.dot(&r)).collect();
-        let start = ndarray::stack(Axis(0), &[d.rows.row(0), d.rows.row(0), d.rows.row(1)]).unwrap();
+        let (rows, norms) = dense_of(&d);
+        let start = ndarray::stack(Axis(0), &[rows.row(0), rows.row(0), rows.row(1)]).unwrap();
         let (labels, _, _) = lloyd(&d, &norms, start, 0.0, 300);
         for c in 0..3 {
             assert!(labels.contains(&c), "cluster {c} is empty: {labels:?}");

@@ -11,6 +11,12 @@
 //! with it in any tree; the `k` nearest candidates are kept. The game features are one-hot and
 //! mostly zeros, so a row's products with its candidates go through its nonzero entries only.
 //! The trees are seeded; the result does not depend on the number of threads.
+//!
+//! Rows whose every entry is 0 or 1 (the paper's sequence features) are first packed into bits
+//! ([`Bits`]): their squared distance is the number of bits that differ, one `popcount` per 64
+//! columns instead of 64 products, and exact in integers. The distances are then small
+//! integers, so a row's `k` nearest come from a histogram of its distances instead of a sort.
+//! Both paths give the same neighbours (the distances are integers either way).
 
 use ndarray::{ArrayView2, s};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -45,7 +51,121 @@ fn keep_nearest(mut all: Neighbours, k: usize) -> Neighbours {
 /// The `k` nearest other rows of every row (`k < rows`): exact up to [`EXACT_MAX_ROWS`] rows,
 /// else from `trees` random-projection trees seeded by `seed`.
 pub fn nearest(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64) -> Vec<Neighbours> {
-    if data.nrows() <= EXACT_MAX_ROWS { exact(data, k) } else { approximate(data, k, trees, seed) }
+    let bits = Bits::of(data);
+    match (data.nrows() <= EXACT_MAX_ROWS, &bits) {
+        (true, Some(bits)) => exact_bits(bits, k),
+        (true, None) => exact(data, k),
+        (false, _) => approximate(data, k, trees, seed, bits.as_ref()),
+    }
+}
+
+/// Rows of zeros and ones, 64 columns to a word.
+pub struct Bits {
+    words: usize,
+    columns: usize,
+    bits: Vec<u64>,
+}
+
+impl Bits {
+    /// The rows as bits, or `None` if an entry is neither 0 nor 1.
+    pub fn of(data: ArrayView2<'_, f64>) -> Option<Bits> {
+        let (n, columns) = data.dim();
+        let words = columns.div_ceil(64).max(1);
+        let mut bits = vec![0u64; n * words];
+        for (row, out) in data.outer_iter().zip(bits.chunks_mut(words)) {
+            for (j, &v) in row.iter().enumerate() {
+                if v == 1.0 {
+                    out[j / 64] |= 1 << (j % 64);
+                } else if v != 0.0 {
+                    return None;
+                }
+            }
+        }
+        Some(Bits { words, columns, bits })
+    }
+
+    fn rows(&self) -> usize {
+        self.bits.len() / self.words
+    }
+
+    fn row(&self, i: usize) -> &[u64] {
+        &self.bits[i * self.words..(i + 1) * self.words]
+    }
+
+    /// `|x_i - x_j|^2`: the bits that differ.
+    fn distance(&self, i: usize, j: usize) -> u32 {
+        self.row(i).iter().zip(self.row(j)).map(|(a, b)| (a ^ b).count_ones()).sum()
+    }
+
+    /// `x_i . x_j`: the bits both have.
+    fn dot(&self, i: usize, j: usize) -> u32 {
+        self.row(i).iter().zip(self.row(j)).map(|(a, b)| (a & b).count_ones()).sum()
+    }
+
+    /// The distance from row `i` to every row, compiled for the widest instructions the
+    /// processor has (`pulp` picks them at run time, as in `pursuit_marl::linalg`): the
+    /// default x86-64 target has no `popcnt` and counts bits in a dozen instructions.
+    fn distances(&self, i: usize, out: &mut [u32]) {
+        struct Row<'a> {
+            bits: &'a Bits,
+            i: usize,
+            out: &'a mut [u32],
+        }
+        impl pulp::WithSimd for Row<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) {
+                let own = self.bits.row(self.i);
+                for (d, row) in self.out.iter_mut().zip(self.bits.bits.chunks_exact(self.bits.words)) {
+                    *d = own.iter().zip(row).map(|(a, b)| (a ^ b).count_ones()).sum();
+                }
+            }
+        }
+        pulp::Arch::new().dispatch(Row { bits: self, i, out });
+    }
+}
+
+/// Exact neighbours of rows of bits: every distance of a row, then its `k` nearest from the
+/// histogram of those distances (ties by row, as [`exact`]).
+fn exact_bits(bits: &Bits, k: usize) -> Vec<Neighbours> {
+    let n = bits.rows();
+    (0..n)
+        .into_par_iter()
+        .with_min_len(16)
+        .map_init(
+            || (vec![0u32; n], vec![0usize; bits.columns + 1]),
+            |(dist, counts), i| {
+                bits.distances(i, dist);
+                counts.iter_mut().for_each(|c| *c = 0);
+                for (j, &d) in dist.iter().enumerate() {
+                    if j != i {
+                        counts[d as usize] += 1;
+                    }
+                }
+                // The distance of the k-th nearest, and how many at it are kept.
+                let (mut below, mut at) = (0usize, 0usize);
+                while below + counts[at] < k {
+                    below += counts[at];
+                    at += 1;
+                }
+                let mut ties = k - below;
+                let mut out: Neighbours = Vec::with_capacity(k);
+                for (j, &d) in dist.iter().enumerate() {
+                    if j == i || d as usize > at {
+                        continue;
+                    }
+                    if (d as usize) < at {
+                        out.push((f64::from(d), j as u32));
+                    } else if ties > 0 {
+                        ties -= 1;
+                        out.push((f64::from(d), j as u32));
+                    }
+                }
+                out.sort_by(by_distance);
+                out
+            },
+        )
+        .collect()
 }
 
 /// The trees [`nearest`] grows for `rows` rows (openTSNE's count for Annoy:
@@ -85,23 +205,42 @@ struct Sparse {
     value: Vec<f64>,
 }
 
-/// Approximate neighbours from a forest of random-projection trees.
-pub fn approximate(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64) -> Vec<Neighbours> {
+/// Approximate neighbours from a forest of random-projection trees; `bits` is the rows as bits,
+/// if they are.
+pub fn approximate(
+    data: ArrayView2<'_, f64>,
+    k: usize,
+    trees: usize,
+    seed: u64,
+    bits: Option<&Bits>,
+) -> Vec<Neighbours> {
     let n = data.nrows();
     let data = data.as_standard_layout();
     let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
-    let sparse: Vec<Sparse> = data
-        .outer_iter()
-        .map(|r| {
-            let (index, value) =
-                r.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(j, v)| (j as u32, *v)).unzip();
-            Sparse { index, value }
-        })
-        .collect();
+    let sparse: Vec<Sparse> = match bits {
+        Some(_) => Vec::new(),
+        None => data
+            .outer_iter()
+            .map(|r| {
+                let (index, value) =
+                    r.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(j, v)| (j as u32, *v)).unzip();
+                Sparse { index, value }
+            })
+            .collect(),
+    };
     let dot = |i: usize, j: usize| -> f64 {
+        if let Some(bits) = bits {
+            return f64::from(bits.dot(i, j));
+        }
         let (a, row) = (&sparse[i], data.row(j));
         let row = row.as_slice().expect("standard layout");
         a.index.iter().zip(&a.value).map(|(&c, &v)| v * row[c as usize]).sum()
+    };
+    let distance = |i: usize, j: usize| -> f64 {
+        match bits {
+            Some(bits) => f64::from(bits.distance(i, j)),
+            None => (norms[i] + norms[j] - 2.0 * dot(i, j)).max(0.0),
+        }
     };
     let leaf = LEAF_ROWS.max(k + 1);
     // Every tree: the leaf of each row, as a permutation of the rows cut into leaves.
@@ -130,8 +269,7 @@ pub fn approximate(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64)
                             continue;
                         }
                         seen[j as usize] = i as u32;
-                        let d = (norms[i] + norms[j as usize] - 2.0 * dot(i, j as usize)).max(0.0);
-                        all.push((d, j));
+                        all.push((distance(i, j as usize), j));
                     }
                 }
                 keep_nearest(all, k)
@@ -224,10 +362,12 @@ mod tests {
         let x = one_hot(3000, 1);
         let k = 30;
         let want = exact(x.view(), k);
-        let got = approximate(x.view(), k, default_trees(3000), 7);
-        assert_eq!(got, approximate(x.view(), k, default_trees(3000), 7));
+        let bits = Bits::of(x.view()).expect("one-hot rows");
+        let got = approximate(x.view(), k, default_trees(3000), 7, Some(&bits));
+        // The bits change how distances are computed, not what they are.
+        assert_eq!(got, approximate(x.view(), k, default_trees(3000), 7, None));
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        assert_eq!(one.install(|| approximate(x.view(), k, default_trees(3000), 7)), got);
+        assert_eq!(one.install(|| approximate(x.view(), k, default_trees(3000), 7, Some(&bits))), got);
         // Recall, counted by distance (ties make the row indices arbitrary): a found neighbour
         // is right when it is no farther than the exact k-th.
         let mut right = 0;
@@ -255,9 +395,24 @@ mod tests {
     }
 
     #[test]
+    fn rows_of_bits_give_the_same_exact_neighbours() {
+        // 130 columns: three words, the last one partly used.
+        let x = one_hot(500, 4).slice(s![.., ..130]).to_owned();
+        let bits = Bits::of(x.view()).expect("zeros and ones");
+        for k in [1, 7, 40] {
+            assert_eq!(exact_bits(&bits, k), exact(x.view(), k), "k = {k}");
+        }
+        let mut y = x.clone();
+        y[[3, 5]] = 0.5;
+        assert!(Bits::of(y.view()).is_none(), "an entry of 0.5 is not a bit");
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        assert_eq!(one.install(|| exact_bits(&bits, 7)), exact_bits(&bits, 7));
+    }
+
+    #[test]
     fn coincident_rows_still_give_leaves_and_k_neighbours() {
         let x = Array2::<f64>::ones((700, 5));
-        let got = approximate(x.view(), 10, 3, 1);
+        let got = approximate(x.view(), 10, 3, 1, Bits::of(x.view()).as_ref());
         assert!(got.iter().all(|g| g.len() == 10 && g.iter().all(|(d, _)| *d == 0.0)));
     }
 }

@@ -369,7 +369,7 @@ fn tsne_keeps_known_blobs_apart() {
     // Five blobs in 20 dimensions: in the 2-D embedding a point's 5 nearest neighbours are of
     // its own blob (leave-one-out accuracy above 0.95).
     let (x, truth) = blobs(5, 60, 20, 1.0, 3);
-    let y = pursuit_analysis::cluster::tsne(&x, 30.0, 1).unwrap();
+    let y = pursuit_analysis::cluster::tsne(x.view(), 30.0, 1).unwrap();
     let n = truth.len();
     let mut right = 0;
     for i in 0..n {

@@ -53,20 +53,36 @@ fn weights(x: f64, lo: f64, width: f64, boxes: usize) -> (usize, [f64; NODES]) {
 /// Rows, then a transpose, then rows: the transposed 2-D transform of a square `size x size`
 /// grid. Applying it to a transposed spectrum with the inverse plan gives the grid back in its
 /// own orientation, so convolutions never transpose back.
-fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>) {
+///
+/// Only the first `from` rows of the input are transformed in the first pass (the rest must be
+/// zeros, whose transform is zeros: the zero padding of the charges), and only the first `to`
+/// rows of the output are computed (the rest are left unfinished: the padding of the
+/// potentials, which is never read).
+fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>, from: usize, to: usize) {
     let rows = |data: &mut [Complex<f64>]| {
         data.par_chunks_mut(size).for_each_init(
             || vec![Complex::new(0.0, 0.0); plan.get_inplace_scratch_len()],
             |scratch, row| plan.process_with_scratch(row, scratch),
         );
     };
-    rows(data);
-    for r in 0..size {
-        for c in r + 1..size {
-            data.swap(r * size + c, c * size + r);
+    rows(&mut data[..from * size]);
+    transpose(data, size);
+    rows(&mut data[..to * size]);
+}
+
+/// Transposes a square `size x size` grid in place, by tiles that stay in cache (a plain
+/// transpose reads one of the two grids a cache line per element).
+fn transpose(data: &mut [Complex<f64>], size: usize) {
+    const TILE: usize = 32;
+    for r0 in (0..size).step_by(TILE) {
+        for c0 in (r0..size).step_by(TILE) {
+            for r in r0..(r0 + TILE).min(size) {
+                for c in c0.max(r + 1)..(c0 + TILE).min(size) {
+                    data.swap(r * size + c, c * size + r);
+                }
+            }
         }
     }
-    rows(data);
 }
 
 thread_local! {
@@ -153,17 +169,18 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
             None
         }
     };
-    let mut kernel: Vec<Complex<f64>> = (0..size * size)
-        .map(|e| match (offset(e / size), offset(e % size)) {
-            (Some(dx), Some(dy)) => {
+    let mut kernel = vec![Complex::new(0.0, 0.0); size * size];
+    kernel.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
+        let Some(dx) = offset(r) else { return };
+        for (c, v) in row.iter_mut().enumerate() {
+            if let Some(dy) = offset(c) {
                 let (dx, dy) = (dx * h, dy * h);
                 let k = 1.0 / (1.0 + dx * dx + dy * dy);
-                Complex::new(k * k, 0.0)
+                *v = Complex::new(k * k, 0.0);
             }
-            _ => Complex::new(0.0, 0.0),
-        })
-        .collect();
-    fft2(&mut kernel, size, &forward);
+        }
+    });
+    fft2(&mut kernel, size, &forward, size, size);
     // Two charges per complex grid (real and imaginary parts): the kernel is real, so the two
     // convolutions do not mix.
     let scale = 1.0 / (size * size) as f64;
@@ -176,9 +193,9 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
                 grid[r * size + c] = Complex::new(q[2 * pair], q[2 * pair + 1]);
             }
         }
-        fft2(&mut grid, size, &forward);
+        fft2(&mut grid, size, &forward, m, size);
         grid.par_iter_mut().zip(&kernel).for_each(|(g, k)| *g *= k);
-        fft2(&mut grid, size, &inverse);
+        fft2(&mut grid, size, &inverse, size, m);
         for r in 0..m {
             for c in 0..m {
                 let v = grid[r * size + c] * scale;

@@ -211,11 +211,31 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 None => write(tempfile::tempdir()?.path())?,
             }
             let total = t0.elapsed().as_secs_f64();
+            let t = analysis.timings;
             crate::say(format!(
-                "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s",
-                rayon::current_num_threads()
+                "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s\n  \
+                 stages: labels {:.2} s, features {:.2} s, elbow {:.2} s, fit {:.2} s, mixture {:.2} s, \
+                 scores {:.2} s; t-SNE {:.2} s beside them",
+                rayon::current_num_threads(),
+                t.labels,
+                t.features,
+                t.elbow,
+                t.fit,
+                t.mixture,
+                t.scores,
+                t.tsne,
             ))?;
-            Ok(vec![figure("analysis_s", t_analysis, "s"), figure("with_report_s", total, "s")])
+            Ok(vec![
+                figure("analysis_s", t_analysis, "s"),
+                figure("with_report_s", total, "s"),
+                figure("labels_s", t.labels, "s"),
+                figure("features_s", t.features, "s"),
+                figure("elbow_s", t.elbow, "s"),
+                figure("fit_s", t.fit, "s"),
+                figure("mixture_s", t.mixture, "s"),
+                figure("scores_s", t.scores, "s"),
+                figure("tsne_s", t.tsne, "s"),
+            ])
         }
         What::Update { repeats, episodes } => {
             let game = pursuit_env::GameConfig::default().validate()?;
