@@ -7,9 +7,10 @@ Reads DIR/features.csv and DIR/clusters.csv (written by `pursuit analyze` or
 (`tsne_x`, `tsne_y`). Embeds the same games with openTSNE (its defaults: perplexity 30,
 exaggeration 12 for 250 iterations then 500, PCA start; Barnes-Hut below 10,000 points and FFT
 above) on `--threads` threads, and scores both embeddings the same way:
-- KL(P || Q), P the perplexity-30 affinities of openTSNE's exact nearest neighbours (one P for
-  both), Q the exact Student-t affinities of the embedding (the normalisation summed over every
-  pair, by blocks);
+- KL(P || Q), P the perplexity-30 affinities of openTSNE's nearest neighbours (one P for
+  both: exact neighbours up to 20,000 games, Annoy's above, where the exact ones would take
+  O(n^2) distances), Q the exact Student-t affinities of the embedding (the normalisation
+  summed over every pair, by blocks);
 - trustworthiness (scikit-learn, 10 neighbours), on at most `--trust-sample` games.
 
 Usage: python3 bench/tsne_quality.py DIR [--threads 2] [--ours-seconds S] [--json FILE]
@@ -39,7 +40,7 @@ def load(folder):
     return x, y
 
 
-def kl_divergence(p, y, block=2048):
+def kl_divergence(p, y, block=256):
     """KL(P || Q) for a sparse symmetric P summing to 1 and the embedding y."""
     n = y.shape[0]
     z = 0.0
@@ -73,10 +74,11 @@ def main():
     t0 = time.perf_counter()
     theirs = np.asarray(TSNE(perplexity=30, n_jobs=args.threads, random_state=0).fit(x))
     t_open = time.perf_counter() - t0
-    p = affinity.PerplexityBasedNN(x, perplexity=30, method="exact", n_jobs=args.threads, random_state=0).P
+    method = "exact" if n <= 20000 else "annoy"
+    p = affinity.PerplexityBasedNN(x, perplexity=30, method=method, n_jobs=args.threads, random_state=0).P
     rng = np.random.default_rng(0)
     sample = rng.choice(n, size=min(n, args.trust_sample), replace=False)
-    figures = {"games": n, "opentsne_s": t_open}
+    figures = {"games": n, "opentsne_s": t_open, "p_neighbours": method}
     for name, y in (("pursuit", ours), ("opentsne", theirs)):
         figures[f"{name}_kl"] = kl_divergence(p, y)
         figures[f"{name}_trustworthiness"] = float(trustworthiness(x[sample], y[sample], n_neighbors=10))

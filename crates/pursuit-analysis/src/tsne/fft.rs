@@ -13,6 +13,11 @@
 //! the point itself adding 1 to the second (taken off in `Z`) and nothing to the first.
 //! The cost per iteration is `O(n)` plus the FFTs of a grid set by the embedding's extent.
 //!
+//! Once the embedding is wider than [`MIN_BOXES`] boxes, the boxes are exactly [`BOX_WIDTH`]
+//! wide, so the kernel between nodes depends only on the grid's size: its transform is kept in
+//! the [`Workspace`] and reused until the size changes, as are the grids themselves (allocating
+//! them each iteration cost a tenth of the time in page faults at 100,000 points).
+//!
 //! Deterministic: the grid is filled a column of boxes at a time (each column's rows belong to
 //! its own task, its points added in index order); every other step is per point or per FFT row.
 
@@ -50,15 +55,33 @@ fn weights(x: f64, lo: f64, width: f64, boxes: usize) -> (usize, [f64; NODES]) {
     (b * NODES, w)
 }
 
+/// The grids of [`repulsion`], kept from one iteration to the next, and the transform of the
+/// kernel with the grid size and node spacing it was made for.
+#[derive(Default)]
+pub(super) struct Workspace {
+    kernel: Vec<Complex<f64>>,
+    kernel_for: Option<(usize, u64)>,
+    grid: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
 /// Rows, then a transpose, then rows: the transposed 2-D transform of a square `size x size`
-/// grid. Applying it to a transposed spectrum with the inverse plan gives the grid back in its
-/// own orientation, so convolutions never transpose back.
+/// grid, left in `data` (`scratch` is the transpose's other grid). Applying it to a transposed
+/// spectrum with the inverse plan gives the grid back in its own orientation, so convolutions
+/// never transpose back.
 ///
 /// Only the first `from` rows of the input are transformed in the first pass (the rest must be
 /// zeros, whose transform is zeros: the zero padding of the charges), and only the first `to`
 /// rows of the output are computed (the rest are left unfinished: the padding of the
 /// potentials, which is never read).
-fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>, from: usize, to: usize) {
+fn fft2(
+    data: &mut Vec<Complex<f64>>,
+    scratch: &mut Vec<Complex<f64>>,
+    size: usize,
+    plan: &Arc<dyn Fft<f64>>,
+    from: usize,
+    to: usize,
+) {
     let rows = |data: &mut [Complex<f64>]| {
         data.par_chunks_mut(size).for_each_init(
             || vec![Complex::new(0.0, 0.0); plan.get_inplace_scratch_len()],
@@ -66,23 +89,28 @@ fn fft2(data: &mut [Complex<f64>], size: usize, plan: &Arc<dyn Fft<f64>>, from: 
         );
     };
     rows(&mut data[..from * size]);
-    transpose(data, size);
+    transpose(data, scratch, size);
+    std::mem::swap(data, scratch);
     rows(&mut data[..to * size]);
 }
 
-/// Transposes a square `size x size` grid in place, by tiles that stay in cache (a plain
-/// transpose reads one of the two grids a cache line per element).
-fn transpose(data: &mut [Complex<f64>], size: usize) {
+/// `to = from^T` for square `size x size` grids, a band of rows of `to` per task, read by tiles
+/// that stay in cache (a plain transpose reads one of the grids a cache line per element).
+fn transpose(from: &[Complex<f64>], to: &mut Vec<Complex<f64>>, size: usize) {
     const TILE: usize = 32;
-    for r0 in (0..size).step_by(TILE) {
-        for c0 in (r0..size).step_by(TILE) {
-            for r in r0..(r0 + TILE).min(size) {
-                for c in c0.max(r + 1)..(c0 + TILE).min(size) {
-                    data.swap(r * size + c, c * size + r);
+    to.resize(size * size, Complex::new(0.0, 0.0));
+    to.par_chunks_mut(TILE * size).enumerate().for_each(|(band, rows)| {
+        let r0 = band * TILE;
+        let height = rows.len() / size;
+        for c0 in (0..size).step_by(TILE) {
+            for c in c0..(c0 + TILE).min(size) {
+                let column = &from[c * size + r0..c * size + r0 + height];
+                for (r, &v) in column.iter().enumerate() {
+                    rows[r * size + c] = v;
                 }
             }
         }
-    }
+    });
 }
 
 thread_local! {
@@ -106,7 +134,7 @@ fn smooth_at_least(n: usize) -> usize {
 }
 
 /// Every point's `sum_j q_ij^2 (y_i - y_j)` and `Z = sum_{i != j} q_ij`.
-pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
+pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>, f64) {
     let n = y.len();
     // Both sums are unchanged by a translation; about the centre of the bounding box, the
     // charges `y` and `|y|^2` stay small, and so does the cancellation in `Z`'s formula.
@@ -121,8 +149,14 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
     let lo = (min[0] - centre[0]).min(min[1] - centre[1]);
     let hi = (max[0] - centre[0]).max(max[1] - centre[1]);
     let span = (hi - lo).max(1e-9);
-    let boxes = MIN_BOXES.max((span / BOX_WIDTH).ceil() as usize);
-    let width = span / boxes as f64;
+    // At least MIN_BOXES boxes, and as wide as possible up to BOX_WIDTH: a narrow embedding is
+    // cut into MIN_BOXES, a wide one into boxes exactly BOX_WIDTH wide (the last one may reach
+    // past the points).
+    let (boxes, width) = if span <= MIN_BOXES as f64 * BOX_WIDTH {
+        (MIN_BOXES, span / MIN_BOXES as f64)
+    } else {
+        ((span / BOX_WIDTH).ceil() as usize, BOX_WIDTH)
+    };
     let m = boxes * NODES; // nodes a side
     let h = width / NODES as f64; // node spacing
     let coeffs: Vec<[(usize, [f64; NODES]); 2]> =
@@ -160,42 +194,44 @@ pub(super) fn repulsion(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
         let mut p = p.borrow_mut();
         (p.plan_fft_forward(size), p.plan_fft_inverse(size))
     });
-    let offset = |u: usize| {
-        if u < m {
-            Some(u as f64)
-        } else if u > size - m {
-            Some(u as f64 - size as f64)
-        } else {
-            None
-        }
-    };
-    let mut kernel = vec![Complex::new(0.0, 0.0); size * size];
-    kernel.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
-        let Some(dx) = offset(r) else { return };
-        for (c, v) in row.iter_mut().enumerate() {
-            if let Some(dy) = offset(c) {
-                let (dx, dy) = (dx * h, dy * h);
+    // The kernel at every offset of the circular grid (`u` and `u - size` are the same offset).
+    // The potentials read (rows and columns below m) only meet offsets below m, so the kernel
+    // depends on the size and the spacing alone, not on m.
+    if work.kernel_for != Some((size, h.to_bits())) {
+        let offset = |u: usize| if u <= size / 2 { u as f64 } else { u as f64 - size as f64 };
+        let mut kernel = std::mem::take(&mut work.kernel);
+        kernel.clear();
+        kernel.resize(size * size, Complex::new(0.0, 0.0));
+        kernel.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
+            let dx = offset(r) * h;
+            for (c, v) in row.iter_mut().enumerate() {
+                let dy = offset(c) * h;
                 let k = 1.0 / (1.0 + dx * dx + dy * dy);
                 *v = Complex::new(k * k, 0.0);
             }
-        }
-    });
-    fft2(&mut kernel, size, &forward, size, size);
+        });
+        fft2(&mut kernel, &mut work.scratch, size, &forward, size, size);
+        work.kernel = kernel;
+        work.kernel_for = Some((size, h.to_bits()));
+    }
+    let kernel = &work.kernel;
     // Two charges per complex grid (real and imaginary parts): the kernel is real, so the two
     // convolutions do not mix.
     let scale = 1.0 / (size * size) as f64;
     let mut potential = vec![[0.0f64; 4]; m * m];
     for pair in 0..2 {
-        let mut grid = vec![Complex::new(0.0, 0.0); size * size];
+        let grid = &mut work.grid;
+        grid.clear();
+        grid.resize(size * size, Complex::new(0.0, 0.0));
         for r in 0..m {
             for c in 0..m {
                 let q = charge[r * m + c];
                 grid[r * size + c] = Complex::new(q[2 * pair], q[2 * pair + 1]);
             }
         }
-        fft2(&mut grid, size, &forward, m, size);
-        grid.par_iter_mut().zip(&kernel).for_each(|(g, k)| *g *= k);
-        fft2(&mut grid, size, &inverse, size, m);
+        fft2(grid, &mut work.scratch, size, &forward, m, size);
+        grid.par_iter_mut().zip(kernel).for_each(|(g, k)| *g *= k);
+        fft2(grid, &mut work.scratch, size, &inverse, size, m);
         for r in 0..m {
             for c in 0..m {
                 let v = grid[r * size + c] * scale;
@@ -273,7 +309,7 @@ mod tests {
                     [spread * 0.2 * c + r * a.cos(), spread * 0.1 * (c - 2.0).powi(2) + r * a.sin()]
                 })
                 .collect();
-            let (f, z) = repulsion(&y);
+            let (f, z) = repulsion(&y, &mut Workspace::default());
             let (ef, ez) = exact(&y);
             let scale = ef.iter().map(|v| v[0].abs().max(v[1].abs())).fold(0.0, f64::max);
             let worst = f
@@ -295,8 +331,12 @@ mod tests {
         let y: Vec<[f64; 2]> =
             (0..3000).map(|i| [(i as f64 * 0.37).sin() * 30.0, (i as f64 * 0.11).cos() * 20.0]).collect();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let (a, za) = repulsion(&y);
-        let (b, zb) = one.install(|| repulsion(&y));
+        let mut work = Workspace::default();
+        let (a, za) = repulsion(&y, &mut work);
+        // A second call reuses the kernel's transform and the grids: the same result.
+        let (again, _) = repulsion(&y, &mut work);
+        assert_eq!(a, again);
+        let (b, zb) = one.install(|| repulsion(&y, &mut Workspace::default()));
         assert_eq!(za.to_bits(), zb.to_bits());
         assert!(
             a.iter()

@@ -105,10 +105,11 @@ pub fn embed(data: ArrayView2<'_, f64>, params: &Params) -> Embedding {
     let mut gains = vec![[1.0f64; 2]; n];
     let total = params.early_iterations + params.iterations;
     let mut z = 1.0;
+    let mut work = fft::Workspace::default();
     for it in 0..total {
         let exaggeration = if it < params.early_iterations { params.exaggeration } else { 1.0 };
         let rate = (n as f64 / exaggeration).max(1.0);
-        let (grad, sum_q) = gradient(&p, &y, exaggeration, params.theta);
+        let (grad, sum_q) = gradient(&p, &y, exaggeration, params.theta, &mut work);
         z = sum_q;
         // openTSNE's step: delta-bar-delta gains (up 0.2 when the gradient's sign differs from
         // the last step's, else times 0.8 plus 0.01), momentum 0.8, and no point moved more
@@ -260,9 +261,15 @@ fn start(data: ArrayView2<'_, f64>, seed: u64) -> Vec<[f64; 2]> {
 /// rate assumes it) and the normalisation `Z = sum_{i != j} q_ij`: the attraction over the
 /// affinities, the repulsion by Barnes-Hut below [`FFT_MIN_POINTS`] points and by FFT
 /// interpolation from there (openTSNE's `auto`).
-fn gradient(p: &Affinities, y: &[[f64; 2]], exaggeration: f64, theta: f64) -> (Vec<[f64; 2]>, f64) {
+fn gradient(
+    p: &Affinities,
+    y: &[[f64; 2]],
+    exaggeration: f64,
+    theta: f64,
+    work: &mut fft::Workspace,
+) -> (Vec<[f64; 2]>, f64) {
     let (repel, z) =
-        if y.len() < FFT_MIN_POINTS { barnes_hut::repulsion(y, theta) } else { fft::repulsion(y) };
+        if y.len() < FFT_MIN_POINTS { barnes_hut::repulsion(y, theta) } else { fft::repulsion(y, work) };
     let z = z.max(f64::MIN_POSITIVE);
     let grad = (0..y.len())
         .into_par_iter()
