@@ -242,41 +242,58 @@ fn silhouette_of_all(data: &Array2<f64>, labels: &[usize], k: usize) -> f64 {
     use rayon::prelude::*;
     const BLOCK: usize = 128;
     let n = data.nrows();
-    let measured: Vec<usize> = (0..n).collect();
     let mut sizes = vec![0usize; k];
     for &l in labels {
         sizes[l] += 1;
     }
-    let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
-    let per_block: Vec<Vec<f64>> = measured
-        .par_chunks(BLOCK)
-        .map(|block| {
-            let products = data.select(Axis(0), block).dot(&data.t());
-            block
-                .iter()
-                .enumerate()
-                .map(|(r, &i)| {
-                    let mut sums = vec![0.0; k];
-                    for (j, &p) in products.row(r).iter().enumerate() {
-                        if j != i {
-                            sums[labels[j]] += (norms[i] + norms[j] - 2.0 * p).max(0.0).sqrt();
-                        }
-                    }
-                    let own = labels[i];
-                    if sizes[own] < 2 {
-                        return 0.0;
-                    }
-                    let a = sums[own] / (sizes[own] - 1) as f64;
-                    let b = (0..k)
-                        .filter(|&c| c != own && sizes[c] > 0)
-                        .map(|c| sums[c] / sizes[c] as f64)
-                        .fold(f64::INFINITY, f64::min);
-                    if a.max(b) > 0.0 { (b - a) / a.max(b) } else { 0.0 }
+    // One game's silhouette from its distance to every game.
+    let of = |i: usize, distance: &mut dyn FnMut(usize) -> f64| {
+        let mut sums = vec![0.0; k];
+        for j in (0..n).filter(|&j| j != i) {
+            sums[labels[j]] += distance(j);
+        }
+        let own = labels[i];
+        if sizes[own] < 2 {
+            return 0.0;
+        }
+        let a = sums[own] / (sizes[own] - 1) as f64;
+        let b = (0..k)
+            .filter(|&c| c != own && sizes[c] > 0)
+            .map(|c| sums[c] / sizes[c] as f64)
+            .fold(f64::INFINITY, f64::min);
+        if a.max(b) > 0.0 { (b - a) / a.max(b) } else { 0.0 }
+    };
+    let per_game: Vec<f64> = match crate::neighbours::Bits::of(data.view()) {
+        // Zeros and ones (the sequence features): the squared distances are counts of
+        // differing bits, the same integers the products give, 64 columns a word.
+        Some(bits) => (0..n)
+            .into_par_iter()
+            .with_min_len(16)
+            .map_init(
+                || vec![0u32; n],
+                |d, i| {
+                    bits.distances(i, d);
+                    of(i, &mut |j| f64::from(d[j]).sqrt())
+                },
+            )
+            .collect(),
+        None => {
+            let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
+            let rows: Vec<usize> = (0..n).collect();
+            rows.par_chunks(BLOCK)
+                .flat_map_iter(|block| {
+                    let products = data.select(Axis(0), block).dot(&data.t());
+                    let norms = &norms;
+                    let of = &of;
+                    block.iter().enumerate().map(move |(r, &i)| {
+                        let row = products.row(r);
+                        of(i, &mut |j| (norms[i] + norms[j] - 2.0 * row[j]).max(0.0).sqrt())
+                    })
                 })
                 .collect()
-        })
-        .collect();
-    per_block.iter().flatten().sum::<f64>() / measured.len() as f64
+        }
+    };
+    per_game.iter().sum::<f64>() / n.max(1) as f64
 }
 
 /// The most games whose silhouettes are averaged ([`silhouette`]).
@@ -390,6 +407,13 @@ mod tests {
         let want = sub.silhouette_score().unwrap();
         assert!((silhouette_of_at_most(&x, &truth, 3, 40) - want).abs() < 1e-9);
         assert!((silhouette_of_at_most(&x, &truth, 3, 40) - silhouette(&x, &truth, 3)).abs() > 1e-12);
+        // Rows of zeros and ones take the bit-count path: still linfa's silhouette.
+        let bits =
+            Array2::from_shape_fn((90, 70), |(i, j)| f64::from(u8::from((i * 7 + j * (i % 3 + 1)) % 5 < 2)));
+        let bit_labels: Vec<usize> = (0..90).map(|i| (i % 3 + i / 45) % 3).collect();
+        let linfa =
+            DatasetBase::new(bits.clone(), Array1::from(bit_labels.clone())).silhouette_score().unwrap();
+        assert!((silhouette(&bits, &bit_labels, 3) - linfa).abs() < 1e-9, "{linfa}");
         assert!(s.silhouette > 0.8 && s.davies_bouldin < 0.3 && s.calinski_harabasz > 100.0, "{s:?}");
     }
 

@@ -105,7 +105,7 @@ impl Bits {
     /// The distance from row `i` to every row, compiled for the widest instructions the
     /// processor has (`pulp` picks them at run time, as in `pursuit_marl::linalg`): the
     /// default x86-64 target has no `popcnt` and counts bits in a dozen instructions.
-    fn distances(&self, i: usize, out: &mut [u32]) {
+    pub(crate) fn distances(&self, i: usize, out: &mut [u32]) {
         struct Row<'a> {
             bits: &'a Bits,
             i: usize,
