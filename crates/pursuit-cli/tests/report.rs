@@ -145,9 +145,31 @@ fn a_search_scores_every_point_by_its_distance_to_the_paper() {
             assert!((point.distance.values[s] - expected).abs() < 1e-9, "{} seed {s}", point.point);
         }
     }
+    // The probability of improvement over the first point: the share of (first, this) seed
+    // pairs where this point is nearer, ties half.
+    let (first, second) = (&report.search[0].distance.values, &report.search[1].distance.values);
+    let wins: f64 = first
+        .iter()
+        .flat_map(|a| {
+            second.iter().map(move |b| {
+                if a > b {
+                    1.0
+                } else if a == b {
+                    0.5
+                } else {
+                    0.0
+                }
+            })
+        })
+        .sum();
+    assert_eq!(report.search[0].nearer_than_first, None);
+    let got = report.search[1].nearer_than_first.expect("the second point is compared");
+    assert!((got - wins / (first.len() * second.len()) as f64).abs() < 1e-12, "{got}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
-        md.contains("## Search: distance to the paper's outcomes") && md.contains("train.hidden=32"),
+        md.contains("## Search: distance to the paper's outcomes")
+            && md.contains("train.hidden=32")
+            && md.contains("P(nearer than point-0)"),
         "{md}"
     );
     assert!(out.join("figures/search.svg").is_file());

@@ -10,7 +10,7 @@ use crate::doc::{Block, Doc};
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
 use pursuit_analysis::outputs::Headline;
-use pursuit_analysis::uncertainty::{Bootstrap, OverSeeds};
+use pursuit_analysis::uncertainty::{Bootstrap, OverSeeds, Scores, probability_of_improvement};
 use pursuit_env::files::read_json;
 use pursuit_env::{Game, GameRecord, Summary};
 use pursuit_marl::logs::TrainSummary;
@@ -312,6 +312,10 @@ pub struct PointScore {
     pub settings: Vec<String>,
     /// The distance over seeds (lower is nearer the paper).
     pub distance: OverSeeds,
+    /// The probability that this point is nearer the paper than the first point (`point-0`,
+    /// the defaults in our sweep files) on a seed drawn from each: rliable's probability of
+    /// improvement, `P(first's distance > this one's)`, ties counting half. `None` for the first.
+    pub nearer_than_first: Option<f64>,
 }
 
 /// The paper distance of one seed of one experiment: how far its outcomes are from what the
@@ -360,7 +364,15 @@ fn search(experiments: &[ExperimentOverSeeds], bootstrap: &Bootstrap) -> anyhow:
             point,
             settings: exps[0].settings.clone(),
             distance: OverSeeds::of(&values, bootstrap)?,
+            nearer_than_first: None,
         });
+    }
+    if let Some((first, rest)) = out.split_first_mut() {
+        let first = Scores::of_runs(&first.distance.values)?;
+        for p in rest {
+            let this = Scores::of_runs(&p.distance.values)?;
+            p.nearer_than_first = Some(probability_of_improvement(&first, &this)?);
+        }
     }
     Ok(out)
 }
@@ -573,11 +585,24 @@ fn search_section(report: &SweepReport, figs: &Path, b: &mut Vec<Block>) -> anyh
         .search
         .iter()
         .map(|p| {
-            vec![p.point.clone(), p.settings.join(" "), estimate(&p.distance, 2), p.distance.iqm.show(2)]
+            vec![
+                p.point.clone(),
+                p.settings.join(" "),
+                estimate(&p.distance, 2),
+                p.distance.iqm.show(2),
+                p.nearer_than_first.map_or("-".to_owned(), |v| format!("{v:.2}")),
+            ]
         })
         .collect();
+    let first = report.search.first().map_or("the first point", |p| p.point.as_str());
     b.push(Block::Table(
-        vec!["point".into(), "settings".into(), "distance, mean [95% CI]".into(), "IQM [95% CI]".into()],
+        vec![
+            "point".into(),
+            "settings".into(),
+            "distance, mean [95% CI]".into(),
+            "IQM [95% CI]".into(),
+            format!("P(nearer than {first})"),
+        ],
         rows,
     ));
     let categories: Vec<String> = report.search.iter().map(|p| p.point.clone()).collect();
