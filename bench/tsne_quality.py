@@ -13,7 +13,10 @@ above) on `--threads` threads, and scores both embeddings the same way:
   summed over every pair, by blocks);
 - trustworthiness (scikit-learn, 10 neighbours), on at most `--trust-sample` games.
 
-Usage: python3 bench/tsne_quality.py DIR [--threads 2] [--ours-seconds S] [--json FILE]
+With `--ours-only`, openTSNE is not run and only our embedding is scored (the same P: openTSNE's
+neighbours are seeded), to score a new embedding beside an earlier run's openTSNE figures.
+
+Usage: python3 bench/tsne_quality.py DIR [--threads 2] [--ours-seconds S] [--ours-only] [--json FILE]
 """
 import argparse
 import json
@@ -40,14 +43,31 @@ def load(folder):
     return x, y
 
 
-def kl_divergence(p, y, block=256):
-    """KL(P || Q) for a sparse symmetric P summing to 1 and the embedding y."""
+def normalisation(y, threads, block=512):
+    """Z = sum over pairs i != j of 1 / (1 + |y_i - y_j|^2), exactly, by blocks (with PyTorch's
+    threads when it is installed: at 100,000 points that is 10^10 pairs)."""
     n = y.shape[0]
+    try:
+        import torch
+    except ImportError:
+        torch = None
     z = 0.0
+    if torch is not None:
+        torch.set_num_threads(threads)
+        t = torch.from_numpy(np.ascontiguousarray(y, dtype=np.float64))
+        for lo in range(0, n, block):
+            d2 = torch.cdist(t[lo:lo + block], t).square_()
+            z += float(d2.add_(1.0).reciprocal_().sum()) - min(block, n - lo)
+        return z
     for lo in range(0, n, block):
         d2 = ((y[lo:lo + block, None, :] - y[None, :, :]) ** 2).sum(-1)
-        q = 1.0 / (1.0 + d2)
-        z += q.sum() - min(block, n - lo)  # without the diagonal
+        z += (1.0 / (1.0 + d2)).sum() - min(block, n - lo)  # without the diagonal
+    return z
+
+
+def kl_divergence(p, y, threads):
+    """KL(P || Q) for a sparse symmetric P summing to 1 and the embedding y."""
+    z = normalisation(y, threads)
     p = p.tocoo()
     d2 = ((y[p.row] - y[p.col]) ** 2).sum(-1)
     q = 1.0 / (1.0 + d2) / z
@@ -61,6 +81,7 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--trust-sample", type=int, default=5000)
     ap.add_argument("--ours-seconds", type=float, help="our t-SNE time, printed beside openTSNE's")
+    ap.add_argument("--ours-only", action="store_true", help="score our embedding only")
     ap.add_argument("--json", help="write the figures to this new file")
     args = ap.parse_args()
     if args.json and os.path.exists(args.json):
@@ -71,22 +92,27 @@ def main():
     x, ours = load(args.folder)
     n = x.shape[0]
     print(f"features: {n} games x {x.shape[1]} varying dimensions")
-    t0 = time.perf_counter()
-    theirs = np.asarray(TSNE(perplexity=30, n_jobs=args.threads, random_state=0).fit(x))
-    t_open = time.perf_counter() - t0
+    embeddings = [("pursuit", ours)]
+    t_open = None
+    if not args.ours_only:
+        t0 = time.perf_counter()
+        theirs = np.asarray(TSNE(perplexity=30, n_jobs=args.threads, random_state=0).fit(x))
+        t_open = time.perf_counter() - t0
+        embeddings.append(("opentsne", theirs))
     method = "exact" if n <= 20000 else "annoy"
     p = affinity.PerplexityBasedNN(x, perplexity=30, method=method, n_jobs=args.threads, random_state=0).P
     rng = np.random.default_rng(0)
     sample = rng.choice(n, size=min(n, args.trust_sample), replace=False)
     figures = {"games": n, "opentsne_s": t_open, "p_neighbours": method}
-    for name, y in (("pursuit", ours), ("opentsne", theirs)):
-        figures[f"{name}_kl"] = kl_divergence(p, y)
+    for name, y in embeddings:
+        figures[f"{name}_kl"] = kl_divergence(p, y, args.threads)
         figures[f"{name}_trustworthiness"] = float(trustworthiness(x[sample], y[sample], n_neighbors=10))
     if args.ours_seconds is not None:
         figures["pursuit_s"] = args.ours_seconds
-    print(f"openTSNE ({args.threads} threads): {t_open:.2f} s"
-          + (f"; pursuit: {args.ours_seconds:.2f} s" if args.ours_seconds is not None else ""))
-    for name in ("pursuit", "opentsne"):
+    if t_open is not None:
+        print(f"openTSNE ({args.threads} threads): {t_open:.2f} s"
+              + (f"; pursuit: {args.ours_seconds:.2f} s" if args.ours_seconds is not None else ""))
+    for name, _ in embeddings:
         print(f"{name}: KL {figures[name + '_kl']:.4f}, trustworthiness {figures[name + '_trustworthiness']:.4f}")
     if args.json:
         with open(args.json, "x") as f:
