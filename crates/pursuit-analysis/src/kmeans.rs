@@ -22,6 +22,7 @@
 //! order, so the result does not depend on the number of threads.
 
 use crate::cluster::dist2;
+use crate::sparse::Csr;
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut1, Axis, s};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
@@ -72,34 +73,24 @@ const BLOCK: usize = 256;
 /// Rows kept by their nonzero entries when fewer than one entry in this many is nonzero.
 const SPARSE_BELOW: usize = 8;
 
-/// The rows K-means works on: every entry, or only the nonzero ones (CSR).
+/// The rows K-means works on: every entry, or only the nonzero ones.
 enum Rows {
     Dense(Array2<f64>),
-    Sparse { columns: usize, start: Vec<usize>, index: Vec<u32>, value: Vec<f64> },
+    Sparse(Csr),
 }
 
 impl Rows {
     fn nrows(&self) -> usize {
         match self {
             Rows::Dense(x) => x.nrows(),
-            Rows::Sparse { start, .. } => start.len() - 1,
+            Rows::Sparse(x) => x.rows(),
         }
     }
 
     fn ncols(&self) -> usize {
         match self {
             Rows::Dense(x) => x.ncols(),
-            Rows::Sparse { columns, .. } => *columns,
-        }
-    }
-
-    /// The nonzero entries of sparse row `i`.
-    fn entries(&self, i: usize) -> (&[u32], &[f64]) {
-        match self {
-            Rows::Sparse { start, index, value, .. } => {
-                (&index[start[i]..start[i + 1]], &value[start[i]..start[i + 1]])
-            }
-            Rows::Dense(_) => unreachable!("entries of a sparse row"),
+            Rows::Sparse(x) => x.columns(),
         }
     }
 
@@ -107,10 +98,7 @@ impl Rows {
     fn dot(&self, i: usize, v: ArrayView1<'_, f64>) -> f64 {
         match self {
             Rows::Dense(x) => x.row(i).dot(&v),
-            Rows::Sparse { .. } => {
-                let (index, value) = self.entries(i);
-                index.iter().zip(value).map(|(&j, &x)| x * v[j as usize]).sum()
-            }
+            Rows::Sparse(x) => x.dot_dense(i, v),
         }
     }
 
@@ -118,8 +106,8 @@ impl Rows {
     fn dot_rows(&self, i: usize, j: usize) -> f64 {
         match self {
             Rows::Dense(x) => x.row(i).dot(&x.row(j)),
-            Rows::Sparse { .. } => {
-                let ((a, va), (b, vb)) = (self.entries(i), self.entries(j));
+            Rows::Sparse(x) => {
+                let ((a, va), (b, vb)) = (x.row(i), x.row(j));
                 let (mut p, mut q, mut sum) = (0, 0, 0.0);
                 while p < a.len() && q < b.len() {
                     match a[p].cmp(&b[q]) {
@@ -140,8 +128,8 @@ impl Rows {
     fn add_to(&self, i: usize, w: f64, mut out: ArrayViewMut1<'_, f64>) {
         match self {
             Rows::Dense(x) => out.scaled_add(w, &x.row(i)),
-            Rows::Sparse { .. } => {
-                let (index, value) = self.entries(i);
+            Rows::Sparse(x) => {
+                let (index, value) = x.row(i);
                 for (&j, &x) in index.iter().zip(value) {
                     out[j as usize] += w * x;
                 }
@@ -161,8 +149,8 @@ impl Rows {
     fn dist2(&self, i: usize, c: ArrayView1<'_, f64>, c_norm: f64) -> f64 {
         match self {
             Rows::Dense(x) => dist2(x.row(i), c),
-            Rows::Sparse { .. } => {
-                let (index, value) = self.entries(i);
+            Rows::Sparse(x) => {
+                let (index, value) = x.row(i);
                 let own: f64 = index
                     .iter()
                     .zip(value)
@@ -181,11 +169,11 @@ impl Rows {
     fn products(&self, lo: usize, hi: usize, centroids: &Array2<f64>, ct: &Array2<f64>) -> Array2<f64> {
         match self {
             Rows::Dense(x) => x.slice(s![lo..hi, ..]).dot(&centroids.t()),
-            Rows::Sparse { .. } => {
+            Rows::Sparse(x) => {
                 let k = centroids.nrows();
                 let mut out = Array2::<f64>::zeros((hi - lo, k));
                 for (r, mut prod) in out.outer_iter_mut().enumerate() {
-                    self.sparse_products(lo + r, ct, prod.as_slice_mut().expect("standard layout"));
+                    Self::sparse_products(x, lo + r, ct, prod.as_slice_mut().expect("standard layout"));
                 }
                 out
             }
@@ -196,17 +184,17 @@ impl Rows {
     fn products_of(&self, i: usize, centroids: &Array2<f64>, ct: &Array2<f64>) -> Array1<f64> {
         match self {
             Rows::Dense(x) => centroids.dot(&x.row(i)),
-            Rows::Sparse { .. } => {
+            Rows::Sparse(x) => {
                 let mut out = Array1::zeros(centroids.nrows());
-                self.sparse_products(i, ct, out.as_slice_mut().expect("standard layout"));
+                Self::sparse_products(x, i, ct, out.as_slice_mut().expect("standard layout"));
                 out
             }
         }
     }
 
     /// `out[c] = x_i . centroid c`, through the row's nonzeros: a row of `ct` per nonzero.
-    fn sparse_products(&self, i: usize, ct: &Array2<f64>, out: &mut [f64]) {
-        let (index, value) = self.entries(i);
+    fn sparse_products(x: &Csr, i: usize, ct: &Array2<f64>, out: &mut [f64]) {
+        let (index, value) = x.row(i);
         let ct = ct.as_slice().expect("standard layout");
         let k = out.len();
         for (&j, &x) in index.iter().zip(value) {
@@ -242,7 +230,7 @@ fn distinct(data: ArrayView2<'_, f64>) -> Distinct {
     let mut index: std::collections::HashMap<Vec<(u32, u64)>, usize> = std::collections::HashMap::new();
     let mut first = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
-    let (mut start, mut columns_of, mut values) = (vec![0usize], Vec::new(), Vec::new());
+    let mut rows = Csr::new(columns);
     let of_row = data
         .outer_iter()
         .enumerate()
@@ -257,9 +245,7 @@ fn distinct(data: ArrayView2<'_, f64>) -> Distinct {
                 Some(&slot) => slot,
                 None => {
                     if sparse {
-                        columns_of.extend(key.iter().map(|e| e.0));
-                        values.extend(key.iter().map(|e| f64::from_bits(e.1)));
-                        start.push(columns_of.len());
+                        rows.push(key.iter().map(|&(j, v)| (j, f64::from_bits(v))));
                     }
                     first.push(i);
                     weights.push(0.0);
@@ -271,11 +257,7 @@ fn distinct(data: ArrayView2<'_, f64>) -> Distinct {
             slot
         })
         .collect();
-    let rows = if sparse {
-        Rows::Sparse { columns, start, index: columns_of, value: values }
-    } else {
-        Rows::Dense(data.select(Axis(0), &first))
-    };
+    let rows = if sparse { Rows::Sparse(rows) } else { Rows::Dense(data.select(Axis(0), &first)) };
     Distinct { rows, weights, of_row }
 }
 
@@ -393,7 +375,7 @@ fn lloyd(
     let (n, dims) = (d.rows.nrows(), d.rows.ncols());
     // The centroids transposed, `[dims, k]`, for the products of sparse rows.
     let transposed = |c: &Array2<f64>| match d.rows {
-        Rows::Sparse { .. } => c.t().as_standard_layout().into_owned(),
+        Rows::Sparse(_) => c.t().as_standard_layout().into_owned(),
         Rows::Dense(_) => Array2::zeros((0, 0)),
     };
     let k = centroids.nrows();
@@ -633,7 +615,7 @@ mod tests {
             (5, 8, sparse(500, 5)),
         ] {
             let d = distinct(x.view());
-            assert_eq!(matches!(d.rows, Rows::Sparse { .. }), seed >= 4, "the sparse rows are kept sparse");
+            assert_eq!(matches!(d.rows, Rows::Sparse(_)), seed >= 4, "the sparse rows are kept sparse");
             let (rows, norms) = dense_of(&d);
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let start = initial(&d, &norms, k, Init::Random, &mut rng);

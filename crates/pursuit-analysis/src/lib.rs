@@ -16,6 +16,7 @@ pub mod kmeans;
 pub mod labels;
 pub mod neighbours;
 pub mod outputs;
+mod sparse;
 pub mod strategies;
 pub mod tables;
 pub mod taxonomy;

@@ -18,6 +18,7 @@
 //! integers, so a row's `k` nearest come from a histogram of its distances instead of a sort.
 //! Both paths give the same neighbours (the distances are integers either way).
 
+use crate::sparse::Csr;
 use ndarray::{ArrayView2, s};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
@@ -94,7 +95,7 @@ impl Bits {
 
     /// `|x_i - x_j|^2`: the bits that differ.
     fn distance(&self, i: usize, j: usize) -> u32 {
-        self.row(i).iter().zip(self.row(j)).map(|(a, b)| (a ^ b).count_ones()).sum()
+        differing(self.row(i), self.row(j))
     }
 
     /// `x_i . x_j`: the bits both have.
@@ -117,12 +118,19 @@ impl Bits {
             fn with_simd<S: pulp::Simd>(self, _: S) {
                 let own = self.bits.row(self.i);
                 for (d, row) in self.out.iter_mut().zip(self.bits.bits.chunks_exact(self.bits.words)) {
-                    *d = own.iter().zip(row).map(|(a, b)| (a ^ b).count_ones()).sum();
+                    *d = differing(own, row);
                 }
             }
         }
         pulp::Arch::new().dispatch(Row { bits: self, i, out });
     }
+}
+
+/// The bits that differ between two rows of bits; inlined, so that it takes the instructions of
+/// its caller ([`Bits::distances`] runs with `popcnt`).
+#[inline(always)]
+fn differing(a: &[u64], b: &[u64]) -> u32 {
+    a.iter().zip(b).map(|(a, b)| (a ^ b).count_ones()).sum()
 }
 
 /// Exact neighbours of rows of bits: every distance of a row, then its `k` nearest from the
@@ -199,12 +207,6 @@ pub fn exact(data: ArrayView2<'_, f64>, k: usize) -> Vec<Neighbours> {
         .collect()
 }
 
-/// A row's nonzero entries.
-struct Sparse {
-    index: Vec<u32>,
-    value: Vec<f64>,
-}
-
 /// Approximate neighbours from a forest of random-projection trees; `bits` is the rows as bits,
 /// if they are.
 pub fn approximate(
@@ -217,24 +219,12 @@ pub fn approximate(
     let n = data.nrows();
     let data = data.as_standard_layout();
     let norms: Vec<f64> = data.outer_iter().map(|r| r.dot(&r)).collect();
-    let sparse: Vec<Sparse> = match bits {
-        Some(_) => Vec::new(),
-        None => data
-            .outer_iter()
-            .map(|r| {
-                let (index, value) =
-                    r.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(j, v)| (j as u32, *v)).unzip();
-                Sparse { index, value }
-            })
-            .collect(),
-    };
+    let sparse = if bits.is_some() { Csr::new(data.ncols()) } else { Csr::of(data.view()) };
     let dot = |i: usize, j: usize| -> f64 {
-        if let Some(bits) = bits {
-            return f64::from(bits.dot(i, j));
+        match bits {
+            Some(bits) => f64::from(bits.dot(i, j)),
+            None => sparse.dot_dense(i, data.row(j)),
         }
-        let (a, row) = (&sparse[i], data.row(j));
-        let row = row.as_slice().expect("standard layout");
-        a.index.iter().zip(&a.value).map(|(&c, &v)| v * row[c as usize]).sum()
     };
     let distance = |i: usize, j: usize| -> f64 {
         match bits {
