@@ -90,9 +90,9 @@ pub struct AnalysisConfigError {
 
 /// The largest accepted `k_max` and `k`.
 pub const MAX_K: usize = 100;
-/// The most games t-SNE embeds (`tsne_max_games`): above 20,000 its neighbours come from
-/// random-projection trees and its repulsion from the FFT grid, `O(n)` memory and time per
-/// iteration.
+/// The most games t-SNE embeds (`tsne_max_games`): above 20,000 distinct games its neighbours
+/// come from random-projection trees, and from 50,000 games its repulsion from the FFT grid,
+/// `O(n)` memory and time per iteration.
 pub const MAX_TSNE_GAMES: usize = 1_000_000;
 
 impl AnalysisConfig {

@@ -1,6 +1,6 @@
 //! The `k` nearest neighbours of every row of a feature matrix (squared Euclidean distances),
-//! for t-SNE's affinities: exact up to [`EXACT_MAX_ROWS`] rows, by random-projection trees
-//! above.
+//! for t-SNE's affinities: exact up to [`EXACT_MAX_ROWS`] rows (distinct rows, for rows of
+//! bits), by random-projection trees above.
 //!
 //! Exact: blocks of rows against every row by one matrix product each
 //! (`|x - y|^2 = |x|^2 - 2 x.y + |y|^2`), `O(n^2 d)`.
@@ -16,7 +16,10 @@
 //! ([`Bits`]): their squared distance is the number of bits that differ, one `popcount` per 64
 //! columns instead of 64 products, and exact in integers. The distances are then small
 //! integers, so a row's `k` nearest come from a histogram of its distances instead of a sort.
-//! Both paths give the same neighbours (the distances are integers either way).
+//! Both paths give the same neighbours (the distances are integers either way). Such rows
+//! also repeat (games that went the same way): their neighbours are exact whenever at most
+//! [`EXACT_MAX_ROWS`] of them are distinct, however many rows there are, since only the
+//! distinct rows are compared (100,000 greedy games have 12,758).
 
 use crate::sparse::Csr;
 use ndarray::{ArrayView2, s};
@@ -24,7 +27,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
 
-/// Above this many rows the neighbours are approximate.
+/// Above this many rows (distinct rows, for rows of bits) the neighbours are approximate.
 pub const EXACT_MAX_ROWS: usize = 20_000;
 
 /// The most rows of a leaf of a random-projection tree (at least `k + 1` are kept).
@@ -50,13 +53,20 @@ fn keep_nearest(mut all: Neighbours, k: usize) -> Neighbours {
 }
 
 /// The `k` nearest other rows of every row (`k < rows`): exact up to [`EXACT_MAX_ROWS`] rows,
-/// else from `trees` random-projection trees seeded by `seed`.
+/// or distinct rows when every entry is 0 or 1; else from `trees` random-projection trees
+/// seeded by `seed`.
 pub fn nearest(data: ArrayView2<'_, f64>, k: usize, trees: usize, seed: u64) -> Vec<Neighbours> {
-    let bits = Bits::of(data);
-    match (data.nrows() <= EXACT_MAX_ROWS, &bits) {
-        (true, Some(bits)) => exact_bits(bits, k),
-        (true, None) => exact(data, k),
-        (false, _) => approximate(data, k, trees, seed, bits.as_ref()),
+    match Bits::of(data) {
+        Some(bits) => {
+            let distinct = Distinct::of(&bits);
+            if distinct.len() <= EXACT_MAX_ROWS {
+                exact_bits(&distinct, k)
+            } else {
+                approximate(data, k, trees, seed, Some(&bits))
+            }
+        }
+        None if data.nrows() <= EXACT_MAX_ROWS => exact(data, k),
+        None => approximate(data, k, trees, seed, None),
     }
 }
 
@@ -133,46 +143,93 @@ fn differing(a: &[u64], b: &[u64]) -> u32 {
     a.iter().zip(b).map(|(a, b)| (a ^ b).count_ones()).sum()
 }
 
-/// Exact neighbours of rows of bits: every distance of a row, then its `k` nearest from the
-/// histogram of those distances (ties by row, as [`exact`]).
-fn exact_bits(bits: &Bits, k: usize) -> Vec<Neighbours> {
-    let n = bits.rows();
-    (0..n)
+/// Rows of bits, each distinct one once, and the rows equal to each.
+struct Distinct {
+    /// The distinct rows, in the order they first occur.
+    rows: Bits,
+    /// The rows equal to each distinct row, ascending.
+    members: Vec<Vec<u32>>,
+}
+
+impl Distinct {
+    /// Groups the equal rows of `bits`.
+    fn of(bits: &Bits) -> Distinct {
+        let mut index: std::collections::HashMap<&[u64], u32> = std::collections::HashMap::new();
+        let mut words = Vec::new();
+        let mut members: Vec<Vec<u32>> = Vec::new();
+        for i in 0..bits.rows() {
+            let row = bits.row(i);
+            let group = *index.entry(row).or_insert_with(|| {
+                words.extend_from_slice(row);
+                members.push(Vec::new());
+                (members.len() - 1) as u32
+            });
+            members[group as usize].push(i as u32);
+        }
+        Distinct { rows: Bits { words: bits.words, columns: bits.columns, bits: words }, members }
+    }
+
+    /// How many distinct rows there are.
+    fn len(&self) -> usize {
+        self.members.len()
+    }
+}
+
+/// Exact neighbours of rows of bits, through their distinct rows (the game features repeat:
+/// 100,000 greedy games have 12,758 distinct rows). For each distinct row: its distance to
+/// every distinct row, a histogram of them counting each row as often as it occurs, and from
+/// it the `k + 1` nearest rows, itself included, ties by row. A row's `k` nearest others are
+/// the first `k` of its distinct row's list without itself: the same as [`exact`] on every row.
+fn exact_bits(distinct: &Distinct, k: usize) -> Vec<Neighbours> {
+    let Distinct { rows, members } = distinct;
+    let d = members.len();
+    let n: usize = members.iter().map(Vec::len).sum();
+    let want = (k + 1).min(n);
+    let lists: Vec<Neighbours> = (0..d)
         .into_par_iter()
         .with_min_len(16)
         .map_init(
-            || (vec![0u32; n], vec![0usize; bits.columns + 1]),
-            |(dist, counts), i| {
-                bits.distances(i, dist);
+            || (vec![0u32; d], vec![0usize; rows.columns + 1]),
+            |(dist, counts), g| {
+                rows.distances(g, dist);
                 counts.iter_mut().for_each(|c| *c = 0);
-                for (j, &d) in dist.iter().enumerate() {
-                    if j != i {
-                        counts[d as usize] += 1;
-                    }
+                for (h, &e) in dist.iter().enumerate() {
+                    counts[e as usize] += members[h].len();
                 }
-                // The distance of the k-th nearest, and how many at it are kept.
+                // The distance of the want-th nearest, and how many at it are kept.
                 let (mut below, mut at) = (0usize, 0usize);
-                while below + counts[at] < k {
+                while below + counts[at] < want {
                     below += counts[at];
                     at += 1;
                 }
-                let mut ties = k - below;
-                let mut out: Neighbours = Vec::with_capacity(k);
-                for (j, &d) in dist.iter().enumerate() {
-                    if j == i || d as usize > at {
-                        continue;
-                    }
-                    if (d as usize) < at {
-                        out.push((f64::from(d), j as u32));
-                    } else if ties > 0 {
-                        ties -= 1;
-                        out.push((f64::from(d), j as u32));
+                let mut out: Neighbours = Vec::with_capacity(want);
+                let mut tied: Vec<u32> = Vec::new();
+                for (h, &e) in dist.iter().enumerate() {
+                    let e = e as usize;
+                    if e < at {
+                        out.extend(members[h].iter().map(|&j| (e as f64, j)));
+                    } else if e == at {
+                        tied.extend_from_slice(&members[h]);
                     }
                 }
+                tied.sort_unstable();
+                out.extend(tied[..want - below].iter().map(|&j| (at as f64, j)));
                 out.sort_by(by_distance);
                 out
             },
         )
+        .collect();
+    let mut group = vec![0u32; n];
+    for (g, rows) in members.iter().enumerate() {
+        for &i in rows {
+            group[i as usize] = g as u32;
+        }
+    }
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            lists[group[i] as usize].iter().filter(|&&(_, j)| j as usize != i).take(k).copied().collect()
+        })
         .collect()
 }
 
@@ -388,7 +445,7 @@ mod tests {
     fn rows_of_bits_give_the_same_exact_neighbours() {
         // 130 columns: three words, the last one partly used.
         let x = one_hot(500, 4).slice(s![.., ..130]).to_owned();
-        let bits = Bits::of(x.view()).expect("zeros and ones");
+        let bits = Distinct::of(&Bits::of(x.view()).expect("zeros and ones"));
         for k in [1, 7, 40] {
             assert_eq!(exact_bits(&bits, k), exact(x.view(), k), "k = {k}");
         }
@@ -397,6 +454,38 @@ mod tests {
         assert!(Bits::of(y.view()).is_none(), "an entry of 0.5 is not a bit");
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         assert_eq!(one.install(|| exact_bits(&bits, 7)), exact_bits(&bits, 7));
+    }
+
+    /// Rows that repeat more often than `k + 1` times, and fewer times: the list of the
+    /// distinct row is shared, and ties at the last distance are broken by row either way.
+    #[test]
+    fn repeated_rows_give_the_exact_neighbours() {
+        // 12 distinct rows, about 50 copies of each, in a shuffled order.
+        let templates = one_hot(12, 5);
+        let x = Array2::from_shape_fn((600, 180), |(i, j)| templates[[(i * 7 + i / 13) % 12, j]]);
+        let distinct = Distinct::of(&Bits::of(x.view()).unwrap());
+        assert_eq!(distinct.len(), 12);
+        for k in [3, 49, 60, 130] {
+            assert_eq!(exact_bits(&distinct, k), exact(x.view(), k), "k = {k}");
+        }
+    }
+
+    /// Above [`EXACT_MAX_ROWS`] rows, rows of bits with few distinct ones still get exact
+    /// neighbours (checked by brute force on every 97th row).
+    #[test]
+    fn many_rows_with_few_distinct_ones_get_exact_neighbours() {
+        let n = EXACT_MAX_ROWS + 5000;
+        let templates = one_hot(3000, 8);
+        let x = Array2::from_shape_fn((n, 180), |(i, j)| templates[[(i * 31) % 3000, j]]);
+        let k = 40;
+        let near = nearest(x.view(), k, 1, 0);
+        let bits = Bits::of(x.view()).unwrap();
+        for i in (0..n).step_by(97) {
+            let mut all: Neighbours =
+                (0..n).filter(|&j| j != i).map(|j| (f64::from(bits.distance(i, j)), j as u32)).collect();
+            all.sort_by(by_distance);
+            assert_eq!(near[i], all[..k], "row {i}");
+        }
     }
 
     #[test]

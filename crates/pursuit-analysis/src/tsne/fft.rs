@@ -3,26 +3,38 @@
 //!
 //! The embedding's bounding square is cut into boxes at most [`BOX_WIDTH`] wide (at least
 //! [`MIN_BOXES`] a side), each with [`NODES`] x [`NODES`] equispaced interpolation nodes. Every
-//! point spreads four charges `[1, y_x, y_y, |y|^2]` onto the nodes of its box with Lagrange
-//! weights; the squared Cauchy kernel `1 / (1 + d^2)^2` between all pairs of nodes (a uniform
-//! grid, so a convolution) is applied by 2-D FFT; the potentials are interpolated back to the
-//! points with the same weights. From the four potentials `phi`:
-//! - `sum_j q_ij^2 (y_i - y_j) = y_i phi_1 - (phi_x, phi_y)`, and
-//! - `sum_j q_ij = sum_j q_ij^2 (1 + |y_i - y_j|^2) = (1 + |y_i|^2) phi_1 - 2 y_i.(phi_x, phi_y) + phi_|y|^2`,
+//! point spreads three charges `[1, y_x, y_y]` onto the nodes of its box with Lagrange
+//! weights; a kernel between all pairs of nodes (a uniform grid, so a convolution) is applied
+//! by 2-D FFT; the potentials are interpolated back to the points with the same weights.
+//! - The repulsion, as FIt-SNE: with the squared Cauchy kernel `q^2 = 1 / (1 + d^2)^2`, the
+//!   potentials `phi` give `sum_j q_ij^2 (y_i - y_j) = y_i phi_1 - (phi_x, phi_y)`.
+//! - The normalisation `Z = sum_{i != j} q_ij`, unlike FIt-SNE, with the Cauchy kernel `q`
+//!   itself: `Z` is the charge 1's energy in it, `sum_nodes c (q * c)`, read off the
+//!   charge's spectrum by Parseval's identity, so it needs no transform back. FIt-SNE's
+//!   `sum_j q_ij^2 (1 + |y_i - y_j|^2)` from four potentials cancels large terms (`|y_i|^2
+//!   phi_1` against `phi_|y|^2`), and `q` is smoother than `q^2`: this `Z` is two to three
+//!   times nearer the exact one (the tests), and one charge fewer.
 //!
-//! the point itself adding 1 to the second (taken off in `Z`) and nothing to the first.
-//! The cost per iteration is `O(n)` plus the FFTs of a grid set by the embedding's extent.
+//! The grid is transformed in single precision: the charges and potentials are real, their
+//! rows go to half spectra and back (`realfft`), and only the columns of frequencies up to
+//! half the grid are transformed (the others mirror them). At 100,000 points this took the
+//! repulsion from 44 s to 17 s of t-SNE's time; the error it adds is far below the
+//! interpolation's (the tests: the worst force is off by the same 3.6% and 10.4% as with the
+//! double-precision grid). The cost per iteration is `O(n)` plus the FFTs of a grid set by the
+//! embedding's extent.
 //!
 //! Once the embedding is wider than [`MIN_BOXES`] boxes, the boxes are exactly [`BOX_WIDTH`]
-//! wide, so the kernel between nodes depends only on the grid's size: its transform is kept in
-//! the [`Workspace`] and reused until the size changes, as are the grids themselves (allocating
-//! them each iteration cost a tenth of the time in page faults at 100,000 points).
+//! wide, so the kernels between nodes depend only on the grid's size: their transforms are
+//! kept in the [`Workspace`] and reused until the size changes, as are the grids themselves
+//! (allocating them each iteration cost a tenth of the time in page faults at 100,000 points).
 //!
 //! Deterministic: the grid is filled a column of boxes at a time (each column's rows belong to
-//! its own task, its points added in index order); every other step is per point or per FFT row.
+//! its own task, its points added in index order); every other step is per point or per FFT row,
+//! and `Z`'s parts are added in the order of the columns.
 
 use rayon::prelude::*;
-use rustfft::num_complex::Complex;
+use realfft::num_complex::Complex;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
@@ -55,72 +67,66 @@ fn weights(x: f64, lo: f64, width: f64, boxes: usize) -> (usize, [f64; NODES]) {
     (b * NODES, w)
 }
 
-/// The grids of [`repulsion`], kept from one iteration to the next, and the transform of the
-/// kernel with the grid size and node spacing it was made for.
+/// Charges a node carries: `1`, `y_x` and `y_y`.
+const CHARGES: usize = 3;
+
+type C32 = Complex<f32>;
+
+/// The transforms of one grid size, and the kernels' spectra at its node spacing.
+struct Plans {
+    size: usize,
+    spacing: u64,
+    r2c: Arc<dyn RealToComplex<f32>>,
+    c2r: Arc<dyn ComplexToReal<f32>>,
+    forward: Arc<dyn Fft<f32>>,
+    inverse: Arc<dyn Fft<f32>>,
+    /// `[size / 2 + 1, size]`: the spectrum of the squared Cauchy kernel `q^2` (real: the
+    /// kernel is even), divided by `size^2` so that a forward and an inverse transform need no
+    /// other scaling; rows are the column frequency, columns the row frequency.
+    squared: Vec<f32>,
+    /// The same for the Cauchy kernel `q`, whose product with the charge `1` gives `Z`.
+    cauchy: Vec<f32>,
+}
+
+/// The grids of [`repulsion`], kept from one iteration to the next (allocating them each
+/// iteration cost a tenth of the time in page faults at 100,000 points), and the transforms of
+/// the grid size last used.
 #[derive(Default)]
 pub(super) struct Workspace {
-    kernel: Vec<Complex<f64>>,
-    kernel_for: Option<(usize, u64)>,
-    grid: Vec<Complex<f64>>,
-    scratch: Vec<Complex<f64>>,
+    plans: Option<Plans>,
+    /// `[m, m]` charges.
+    charge: Vec<[f32; CHARGES]>,
+    /// `CHARGES` planes of `[m, size / 2 + 1]`: the rows' half spectra.
+    rows: Vec<C32>,
+    /// `CHARGES` planes of `[size / 2 + 1, m]`: the same, transposed.
+    columns: Vec<C32>,
+    /// `[m, m]` potentials.
+    potential: Vec<[f32; CHARGES]>,
 }
 
-/// Rows, then a transpose, then rows: the transposed 2-D transform of a square `size x size`
-/// grid, left in `data` (`scratch` is the transpose's other grid). Applying it to a transposed
-/// spectrum with the inverse plan gives the grid back in its own orientation, so convolutions
-/// never transpose back.
-///
-/// Only the first `from` rows of the input are transformed in the first pass (the rest must be
-/// zeros, whose transform is zeros: the zero padding of the charges), and only the first `to`
-/// rows of the output are computed (the rest are left unfinished: the padding of the
-/// potentials, which is never read).
-fn fft2(
-    data: &mut Vec<Complex<f64>>,
-    scratch: &mut Vec<Complex<f64>>,
-    size: usize,
-    plan: &Arc<dyn Fft<f64>>,
-    from: usize,
-    to: usize,
-) {
-    let rows = |data: &mut [Complex<f64>]| {
-        data.par_chunks_mut(size).for_each_init(
-            || vec![Complex::new(0.0, 0.0); plan.get_inplace_scratch_len()],
-            |scratch, row| plan.process_with_scratch(row, scratch),
-        );
-    };
-    rows(&mut data[..from * size]);
-    transpose(data, scratch, size);
-    std::mem::swap(data, scratch);
-    rows(&mut data[..to * size]);
-}
-
-/// `to = from^T` for square `size x size` grids, a band of rows of `to` per task, read by tiles
-/// that stay in cache (a plain transpose reads one of the grids a cache line per element).
-fn transpose(from: &[Complex<f64>], to: &mut Vec<Complex<f64>>, size: usize) {
+/// `to = from^T` for a `rows x cols` matrix, a band of `to`'s rows per task, read by tiles that
+/// stay in cache (a plain transpose reads one of the two a cache line per element).
+fn transpose<T: Copy + Send + Sync>(from: &[T], to: &mut [T], rows: usize, cols: usize) {
     const TILE: usize = 32;
-    to.resize(size * size, Complex::new(0.0, 0.0));
-    to.par_chunks_mut(TILE * size).enumerate().for_each(|(band, rows)| {
-        let r0 = band * TILE;
-        let height = rows.len() / size;
-        for c0 in (0..size).step_by(TILE) {
-            for c in c0..(c0 + TILE).min(size) {
-                let column = &from[c * size + r0..c * size + r0 + height];
-                for (r, &v) in column.iter().enumerate() {
-                    rows[r * size + c] = v;
+    debug_assert_eq!(from.len(), rows * cols);
+    debug_assert_eq!(to.len(), rows * cols);
+    to.par_chunks_mut(TILE * rows).enumerate().for_each(|(band, out)| {
+        let c0 = band * TILE;
+        let height = out.len() / rows;
+        for r0 in (0..rows).step_by(TILE) {
+            for r in r0..(r0 + TILE).min(rows) {
+                for (k, &v) in from[r * cols + c0..r * cols + c0 + height].iter().enumerate() {
+                    out[k * rows + r] = v;
                 }
             }
         }
     });
 }
 
-thread_local! {
-    /// FFT plans, made once per size and thread.
-    static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
-}
-
-/// The smallest `2^a 3^b 5^c` at least `n`.
-fn smooth_at_least(n: usize) -> usize {
-    (n..)
+/// The smallest even `2^a 3^b 5^c` at least `n`: real transforms of even length cost half a
+/// complex one, and other primes send rustfft to Rader's algorithm, several times slower.
+fn even_smooth_at_least(n: usize) -> usize {
+    (n.div_ceil(2)..)
         .find(|&v| {
             let mut v = v;
             for p in [2, 3, 5] {
@@ -131,13 +137,65 @@ fn smooth_at_least(n: usize) -> usize {
             v == 1
         })
         .expect("a smooth number exists")
+        * 2
+}
+
+impl Plans {
+    /// The transforms of `size` and the kernels between nodes `h` apart. The kernels are
+    /// tabulated at every offset of the circular grid (`u` and `u - size` are the same offset;
+    /// the potentials read only meet offsets below `m`, so `m` itself does not matter) and
+    /// transformed in double precision, both at once as the real and imaginary parts of one
+    /// grid (their spectra are real, so they do not mix).
+    fn new(size: usize, h: f64) -> Self {
+        let half = size / 2 + 1;
+        let offset = |u: usize| if u <= size / 2 { u as f64 } else { u as f64 - size as f64 };
+        let mut grid = vec![Complex::<f64>::new(0.0, 0.0); size * size];
+        grid.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
+            let dx = offset(r) * h;
+            for (c, v) in row.iter_mut().enumerate() {
+                let dy = offset(c) * h;
+                let q = 1.0 / (1.0 + dx * dx + dy * dy);
+                *v = Complex::new(q, q * q);
+            }
+        });
+        let mut planner = FftPlanner::<f64>::new();
+        let fft = planner.plan_fft_forward(size);
+        let rows = |data: &mut [Complex<f64>]| {
+            data.par_chunks_mut(size).for_each_init(
+                || vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()],
+                |scratch, row| fft.process_with_scratch(row, scratch),
+            );
+        };
+        rows(&mut grid);
+        let mut columns = vec![Complex::<f64>::new(0.0, 0.0); size * size];
+        transpose(&grid, &mut columns, size, size);
+        drop(grid);
+        // Only the column frequencies up to size / 2 are read (the rest mirror them).
+        columns.truncate(half * size);
+        rows(&mut columns);
+        let scale = 1.0 / (size * size) as f64;
+        let cauchy = columns.par_iter().map(|v| (v.re * scale) as f32).collect();
+        let squared = columns.par_iter().map(|v| (v.im * scale) as f32).collect();
+        let mut real = RealFftPlanner::<f32>::new();
+        let mut complex = FftPlanner::<f32>::new();
+        Self {
+            size,
+            spacing: h.to_bits(),
+            r2c: real.plan_fft_forward(size),
+            c2r: real.plan_fft_inverse(size),
+            forward: complex.plan_fft_forward(size),
+            inverse: complex.plan_fft_inverse(size),
+            squared,
+            cauchy,
+        }
+    }
 }
 
 /// Every point's `sum_j q_ij^2 (y_i - y_j)` and `Z = sum_{i != j} q_ij`.
 pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>, f64) {
     let n = y.len();
-    // Both sums are unchanged by a translation; about the centre of the bounding box, the
-    // charges `y` and `|y|^2` stay small, and so does the cancellation in `Z`'s formula.
+    // Both sums are unchanged by a translation; about the centre of the bounding box the
+    // charges `y` stay small, and so does the cancellation in `y_i phi_1 - phi_y`.
     let (min, max) = y.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
         ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
     });
@@ -167,104 +225,152 @@ pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>,
     for (i, c) in coeffs.iter().enumerate() {
         by_column[c[0].0 / NODES].push(i as u32);
     }
-    let mut charge = vec![[0.0f64; 4]; m * m];
+    let charge = &mut work.charge;
+    charge.clear();
+    charge.resize(m * m, [0.0; CHARGES]);
     charge.par_chunks_mut(NODES * m).zip(&by_column).for_each(|(rows, points)| {
         for &i in points {
             // The column's rows start at its first node, so the point's rows are 0..NODES.
             let [(_, wx), (by, wy)] = coeffs[i as usize];
             let p = y[i as usize];
-            let q = [1.0, p[0], p[1], p[0] * p[0] + p[1] * p[1]];
+            let q = [1.0, p[0], p[1]];
             for a in 0..NODES {
                 for b in 0..NODES {
                     let w = wx[a] * wy[b];
                     let cell = &mut rows[a * m + by + b];
-                    for c in 0..4 {
-                        cell[c] += w * q[c];
+                    for c in 0..CHARGES {
+                        cell[c] += (w * q[c]) as f32;
                     }
                 }
             }
         }
     });
 
-    // The kernel between nodes, on a grid at least twice as wide (the circular embedding of
-    // the Toeplitz matrix), rounded up to a size with factors 2, 3 and 5 only: other primes
-    // send rustfft to Rader's algorithm, several times slower.
-    let size = smooth_at_least(2 * m);
-    let (forward, inverse) = PLANNER.with(|p| {
-        let mut p = p.borrow_mut();
-        (p.plan_fft_forward(size), p.plan_fft_inverse(size))
-    });
-    // The kernel at every offset of the circular grid (`u` and `u - size` are the same offset).
-    // The potentials read (rows and columns below m) only meet offsets below m, so the kernel
-    // depends on the size and the spacing alone, not on m.
-    if work.kernel_for != Some((size, h.to_bits())) {
-        let offset = |u: usize| if u <= size / 2 { u as f64 } else { u as f64 - size as f64 };
-        let mut kernel = std::mem::take(&mut work.kernel);
-        kernel.clear();
-        kernel.resize(size * size, Complex::new(0.0, 0.0));
-        kernel.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
-            let dx = offset(r) * h;
-            for (c, v) in row.iter_mut().enumerate() {
-                let dy = offset(c) * h;
-                let k = 1.0 / (1.0 + dx * dx + dy * dy);
-                *v = Complex::new(k * k, 0.0);
-            }
-        });
-        fft2(&mut kernel, &mut work.scratch, size, &forward, size, size);
-        work.kernel = kernel;
-        work.kernel_for = Some((size, h.to_bits()));
+    // The kernels between nodes act on a grid at least twice as wide, zero-padded: the
+    // circular embedding of their Toeplitz matrices, so that a circular convolution is the
+    // sum over nodes. The grid is transformed in single precision (FIt-SNE's own choice is
+    // double; here single halves the time and the memory, and the unit tests bound the
+    // error); the charges and the potentials are real, so their rows are transformed to half
+    // spectra and back, and a column is transformed only up to the frequency `size / 2`.
+    let size = even_smooth_at_least(2 * m - 1);
+    let half = size / 2 + 1;
+    if work.plans.as_ref().is_none_or(|p| p.size != size || p.spacing != h.to_bits()) {
+        work.plans = Some(Plans::new(size, h));
     }
-    let kernel = &work.kernel;
-    // Two charges per complex grid (real and imaginary parts): the kernel is real, so the two
-    // convolutions do not mix.
-    let scale = 1.0 / (size * size) as f64;
-    let mut potential = vec![[0.0f64; 4]; m * m];
-    for pair in 0..2 {
-        let grid = &mut work.grid;
-        grid.clear();
-        grid.resize(size * size, Complex::new(0.0, 0.0));
-        for r in 0..m {
-            for c in 0..m {
-                let q = charge[r * m + c];
-                grid[r * size + c] = Complex::new(q[2 * pair], q[2 * pair + 1]);
+    let plans = work.plans.as_ref().expect("made above");
+    let zero = C32::new(0.0, 0.0);
+    // The rows: every charge's row of nodes, zero-padded, to its half spectrum.
+    let rows = &mut work.rows;
+    rows.resize(CHARGES * m * half, zero);
+    let charge = &work.charge;
+    rows.par_chunks_mut(half).enumerate().for_each_init(
+        || (vec![0.0f32; size], vec![zero; plans.r2c.get_scratch_len()]),
+        |(input, scratch), (index, out)| {
+            let (c, r) = (index / m, index % m);
+            for (v, cell) in input.iter_mut().zip(&charge[r * m..(r + 1) * m]) {
+                *v = cell[c];
             }
-        }
-        fft2(grid, &mut work.scratch, size, &forward, m, size);
-        grid.par_iter_mut().zip(kernel).for_each(|(g, k)| *g *= k);
-        fft2(grid, &mut work.scratch, size, &inverse, size, m);
-        for r in 0..m {
-            for c in 0..m {
-                let v = grid[r * size + c] * scale;
-                potential[r * m + c][2 * pair] = v.re;
-                potential[r * m + c][2 * pair + 1] = v.im;
-            }
-        }
+            input[m..].fill(0.0);
+            plans.r2c.process_with_scratch(input, out, scratch).expect("the lengths of the plan");
+        },
+    );
+    let columns = &mut work.columns;
+    columns.resize(CHARGES * half * m, zero);
+    for c in 0..CHARGES {
+        transpose(
+            &rows[c * m * half..(c + 1) * m * half],
+            &mut columns[c * half * m..(c + 1) * half * m],
+            m,
+            half,
+        );
     }
+    // The columns: each zero-padded to its spectrum, multiplied by the kernel's, and back,
+    // keeping the m nodes that exist. `Z` is the charge 1's energy in the Cauchy kernel,
+    // `sum_nodes c (q * c) = sum_k |C_k|^2 K_k` by Parseval (the half spectrum's columns
+    // between 0 and size / 2 stand for their mirror images too); the point itself, `q = 1`,
+    // is taken off below.
+    let parts: Vec<f64> = columns
+        .par_chunks_mut(m)
+        .enumerate()
+        .map_init(
+            || (vec![zero; size], vec![zero; plans.forward.get_inplace_scratch_len()]),
+            |(line, scratch), (index, column)| {
+                let (c, k) = (index / half, index % half);
+                line[..m].copy_from_slice(column);
+                line[m..].fill(zero);
+                plans.forward.process_with_scratch(line, scratch);
+                let mut z = 0.0;
+                if c == 0 {
+                    let mirrored = if k == 0 || 2 * k == size { 1.0 } else { 2.0 };
+                    let cauchy = &plans.cauchy[k * size..(k + 1) * size];
+                    let energy: f64 = line
+                        .iter()
+                        .zip(cauchy)
+                        .map(|(v, &q)| f64::from(q) * (f64::from(v.re).powi(2) + f64::from(v.im).powi(2)))
+                        .sum();
+                    z = mirrored * energy;
+                }
+                for (v, &q2) in line.iter_mut().zip(&plans.squared[k * size..(k + 1) * size]) {
+                    *v *= q2;
+                }
+                plans.inverse.process_with_scratch(line, scratch);
+                column.copy_from_slice(&line[..m]);
+                z
+            },
+        )
+        .collect();
+    let z = parts.iter().sum::<f64>() - n as f64;
+    for c in 0..CHARGES {
+        transpose(
+            &columns[c * half * m..(c + 1) * half * m],
+            &mut rows[c * m * half..(c + 1) * m * half],
+            half,
+            m,
+        );
+    }
+    // The rows back from their half spectra: the potentials of the m x m nodes.
+    let potential = &mut work.potential;
+    potential.resize(m * m, [0.0; CHARGES]);
+    let rows = &work.rows;
+    potential.par_chunks_mut(m).enumerate().for_each_init(
+        || (vec![zero; half], vec![0.0f32; size], vec![zero; plans.c2r.get_scratch_len()]),
+        |(input, output, scratch), (r, out)| {
+            for c in 0..CHARGES {
+                input.copy_from_slice(&rows[(c * m + r) * half..(c * m + r + 1) * half]);
+                // A real signal's spectrum is real at frequencies 0 and size / 2; single
+                // precision leaves a rounding error there, which is not part of it.
+                input[0].im = 0.0;
+                input[half - 1].im = 0.0;
+                plans.c2r.process_with_scratch(input, output, scratch).expect("the lengths of the plan");
+                for (cell, &v) in out.iter_mut().zip(output.iter()) {
+                    cell[c] = v;
+                }
+            }
+        },
+    );
+    let potential = &work.potential;
 
-    // Back to the points.
-    let parts: Vec<([f64; 2], f64)> = (0..n)
+    // Back to the points: `sum_j q_ij^2 (y_i - y_j) = y_i phi_1 - (phi_x, phi_y)`.
+    let repel = (0..n)
         .into_par_iter()
         .with_min_len(1024)
         .map(|i| {
             let [(bx, wx), (by, wy)] = coeffs[i];
-            let mut phi = [0.0; 4];
+            let mut phi = [0.0; CHARGES];
             for a in 0..NODES {
                 for b in 0..NODES {
                     let w = wx[a] * wy[b];
                     let cell = potential[(bx + a) * m + by + b];
-                    for c in 0..4 {
-                        phi[c] += w * cell[c];
+                    for c in 0..CHARGES {
+                        phi[c] += w * f64::from(cell[c]);
                     }
                 }
             }
             let p = y[i];
-            let z =
-                (1.0 + p[0] * p[0] + p[1] * p[1]) * phi[0] - 2.0 * (p[0] * phi[1] + p[1] * phi[2]) + phi[3];
-            ([p[0] * phi[0] - phi[1], p[1] * phi[0] - phi[2]], z)
+            [p[0] * phi[0] - phi[1], p[1] * phi[0] - phi[2]]
         })
         .collect();
-    let z = parts.iter().map(|p| p.1).sum::<f64>() - n as f64;
-    (parts.into_iter().map(|p| p.0).collect(), z)
+    (repel, z)
 }
 
 #[cfg(test)]
@@ -292,9 +398,9 @@ mod tests {
 
     #[test]
     fn interpolation_matches_the_exact_sums() {
-        // A compact cloud (the minimum 50 boxes) and a spread one (more boxes than that), with
-        // clusters and coincident points.
-        for spread in [2.0, 80.0] {
+        // A compact cloud (the minimum 50 boxes) and spread ones (more boxes than that; 300 is
+        // as wide as 100,000 games' embedding), with clusters and coincident points.
+        for spread in [2.0, 80.0, 300.0] {
             // Five Gaussian blobs (by Box-Muller on a fixed sequence), one point repeated.
             let y: Vec<[f64; 2]> = (0..1500)
                 .map(|i| {
@@ -320,7 +426,17 @@ mod tests {
             // openTSNE's grid (3 nodes a box, boxes at most 1 wide) is exact to about 1e-5 when
             // the boxes are small, and to a few percent of the largest force, 1% of Z, when they
             // are 1 wide and the points dense within a box (measured here: 3.9%, 0.4%).
-            let (tol_z, tol_f) = if spread < 10.0 { (1e-5, 1e-4) } else { (1e-2, 6e-2) };
+            // openTSNE's grid (3 nodes a box, boxes at most 1 wide) is exact to about 1e-5 when
+            // the boxes are small, which also bounds what single precision adds; when they are 1
+            // wide and the points dense within a box, the largest force is off by a few percent
+            // (measured here: 3.6% at a spread of 80, 10.4% at 300, the same as with the
+            // double-precision grid and openTSNE's formula for Z) and Z by under 1% (0.19%,
+            // 0.95%; 0.51% and 2.5% by openTSNE's formula).
+            let (tol_z, tol_f) = match spread {
+                s if s < 10.0 => (1e-6, 2e-5),
+                s if s < 100.0 => (4e-3, 5e-2),
+                _ => (2e-2, 0.12),
+            };
             assert!((z - ez).abs() < tol_z * ez, "spread {spread}: Z {z} vs {ez}");
             assert!(worst < tol_f * scale, "spread {spread}: worst force error {}", worst / scale);
         }

@@ -7,7 +7,7 @@
 //! process), and its exact fallback costs `O(n^2)` time and memory per iteration (60 s for 2000
 //! games). This one:
 //! - finds each game's `3 x perplexity` nearest neighbours ([`crate::neighbours`]: exact up to
-//!   20,000 games, from random-projection trees above, as openTSNE), and calibrates their
+//!   20,000 distinct games, from random-projection trees above, as openTSNE), and calibrates their
 //!   affinities to the perplexity by bisection, as every t-SNE does;
 //! - builds its quadtree iteratively into one array, never deeper than [`MAX_DEPTH`] levels:
 //!   points that still share a cell there stay together in one leaf, whose pairs are summed
