@@ -35,7 +35,8 @@ def load(folder):
         rows = [line.strip().split(",") for line in f if line.strip()]
     g = header.index("game")
     tx, ty = header.index("tsne_x"), header.index("tsne_y")
-    ours = {int(r[g]): (float(r[tx]), float(r[ty])) for r in rows}
+    # Games that were not embedded (above `tsne_max_games`) have empty coordinates.
+    ours = {int(r[g]): (float(r[tx]), float(r[ty])) for r in rows if r[tx] and r[ty]}
     keep = [i for i, game in enumerate(games) if game in ours and np.isfinite(ours[game][0])]
     x = x[keep]
     y = np.array([ours[games[i]] for i in keep])

@@ -292,8 +292,11 @@ fn gradient(
 
 /// From this many points the repulsion is computed by FFT interpolation. openTSNE switches at
 /// 10,000; here Barnes-Hut is kept further, because on openTSNE's grid the interpolation is the
-/// less accurate of the two: on 12,000 greedy games (`bench/tsne_quality.py`) Barnes-Hut reached
-/// KL 0.740 and FFT 0.807 (openTSNE 0.770), in about the same time.
+/// less accurate of the two (`bench/tsne_quality.py`, greedy games): on 10,000 of them the FFT
+/// took t-SNE from 20.4 s to 13.9 s but its KL from 0.734 to 0.827, and on 12,000 from 0.740
+/// to 0.831 (openTSNE on the same 12,000: 0.709 by Barnes-Hut, 0.770 by FFT, its default).
+/// At 100,000 points Barnes-Hut is out of reach, and the FFT's KL is below openTSNE's (1.124
+/// against 1.126).
 pub const FFT_MIN_POINTS: usize = 50_000;
 
 /// `KL(P || Q) = sum P_ij ln(P_ij / Q_ij)`, `Q_ij = q_ij / Z`.
