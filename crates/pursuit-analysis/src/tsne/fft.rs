@@ -195,7 +195,7 @@ impl Plans {
 pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>, f64) {
     let n = y.len();
     // Both sums are unchanged by a translation; about the centre of the bounding box the
-    // charges `y` stay small, and so does the cancellation in `y_i phi_1 - phi_y`.
+    // charges `y` stay small, and so does the cancellation in `y_i phi_1 - (phi_x, phi_y)`.
     let (min, max) = y.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
         ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
     });
