@@ -294,7 +294,9 @@ fn gradient(
 /// 10,000; here Barnes-Hut is kept further, because on openTSNE's grid the interpolation is the
 /// less accurate of the two (`bench/tsne_quality.py`, greedy games): on 10,000 of them the FFT
 /// took t-SNE from 20.4 s to 13.9 s but its KL from 0.734 to 0.827, and on 12,000 from 0.740
-/// to 0.831 (openTSNE on the same 12,000: 0.709 by Barnes-Hut, 0.770 by FFT, its default).
+/// to 0.831. openTSNE on the same 12,000 games reached 0.709 by Barnes-Hut and 0.770 by FFT
+/// (its default) from its Annoy neighbours, and 0.744 by Barnes-Hut from the exact neighbours
+/// this one uses.
 /// At 100,000 points Barnes-Hut is out of reach, and the FFT's KL is below openTSNE's (1.124
 /// against 1.126).
 pub const FFT_MIN_POINTS: usize = 50_000;
