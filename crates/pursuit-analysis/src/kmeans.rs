@@ -226,38 +226,27 @@ fn distinct(data: ArrayView2<'_, f64>) -> Distinct {
     let (n, columns) = data.dim();
     let nonzeros = data.iter().filter(|v| **v != 0.0).count();
     let sparse = nonzeros.saturating_mul(SPARSE_BELOW) < n.saturating_mul(columns);
-    // A row's key: its nonzero entries (column and bits of the value), -0 counted as 0.
-    let mut index: std::collections::HashMap<Vec<(u32, u64)>, usize> = std::collections::HashMap::new();
-    let mut first = Vec::new();
-    let mut weights: Vec<f64> = Vec::new();
-    let mut rows = Csr::new(columns);
-    let of_row = data
-        .outer_iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let key: Vec<(u32, u64)> = row
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| **v != 0.0)
-                .map(|(j, v)| (j as u32, v.to_bits()))
-                .collect();
-            let slot = match index.get(&key) {
-                Some(&slot) => slot,
-                None => {
-                    if sparse {
-                        rows.push(key.iter().map(|&(j, v)| (j, f64::from_bits(v))));
-                    }
-                    first.push(i);
-                    weights.push(0.0);
-                    index.insert(key, first.len() - 1);
-                    first.len() - 1
-                }
-            };
-            weights[slot] += 1.0;
-            slot
-        })
-        .collect();
-    let rows = if sparse { Rows::Sparse(rows) } else { Rows::Dense(data.select(Axis(0), &first)) };
+    // A row's nonzero entries (column and value), -0 counted as 0.
+    let entries = |i: usize| {
+        data.row(i).into_iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(j, v)| (j as u32, *v))
+    };
+    // Its key: the same, with the value's bits.
+    let (first, of_row) = crate::distinct::group_equal(
+        (0..n).map(|i| entries(i).map(|(j, v)| (j, v.to_bits())).collect::<Vec<_>>()),
+    );
+    let mut weights = vec![0.0; first.len()];
+    for &g in &of_row {
+        weights[g] += 1.0;
+    }
+    let rows = if sparse {
+        let mut rows = Csr::new(columns);
+        for &i in &first {
+            rows.push(entries(i));
+        }
+        Rows::Sparse(rows)
+    } else {
+        Rows::Dense(data.select(Axis(0), &first))
+    };
     Distinct { rows, weights, of_row }
 }
 

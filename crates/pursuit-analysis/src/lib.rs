@@ -10,6 +10,7 @@
 pub mod analysis;
 pub mod behaviours;
 pub mod cluster;
+mod distinct;
 pub mod features;
 pub mod figures;
 pub mod kmeans;

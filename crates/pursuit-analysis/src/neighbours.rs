@@ -149,24 +149,20 @@ struct Distinct {
     rows: Bits,
     /// The rows equal to each distinct row, ascending.
     members: Vec<Vec<u32>>,
+    /// The distinct row of every row.
+    of_row: Vec<usize>,
 }
 
 impl Distinct {
     /// Groups the equal rows of `bits`.
     fn of(bits: &Bits) -> Distinct {
-        let mut index: std::collections::HashMap<&[u64], u32> = std::collections::HashMap::new();
-        let mut words = Vec::new();
-        let mut members: Vec<Vec<u32>> = Vec::new();
-        for i in 0..bits.rows() {
-            let row = bits.row(i);
-            let group = *index.entry(row).or_insert_with(|| {
-                words.extend_from_slice(row);
-                members.push(Vec::new());
-                (members.len() - 1) as u32
-            });
-            members[group as usize].push(i as u32);
+        let (first, of_row) = crate::distinct::group_equal((0..bits.rows()).map(|i| bits.row(i)));
+        let words = first.iter().flat_map(|&i| bits.row(i)).copied().collect();
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); first.len()];
+        for (i, &g) in of_row.iter().enumerate() {
+            members[g].push(i as u32);
         }
-        Distinct { rows: Bits { words: bits.words, columns: bits.columns, bits: words }, members }
+        Distinct { rows: Bits { words: bits.words, columns: bits.columns, bits: words }, members, of_row }
     }
 
     /// How many distinct rows there are.
@@ -181,9 +177,8 @@ impl Distinct {
 /// it the `k + 1` nearest rows, itself included, ties by row. A row's `k` nearest others are
 /// the first `k` of its distinct row's list without itself: the same as [`exact`] on every row.
 fn exact_bits(distinct: &Distinct, k: usize) -> Vec<Neighbours> {
-    let Distinct { rows, members } = distinct;
-    let d = members.len();
-    let n: usize = members.iter().map(Vec::len).sum();
+    let Distinct { rows, members, of_row } = distinct;
+    let (d, n) = (members.len(), of_row.len());
     let want = (k + 1).min(n);
     let lists: Vec<Neighbours> = (0..d)
         .into_par_iter()
@@ -219,17 +214,9 @@ fn exact_bits(distinct: &Distinct, k: usize) -> Vec<Neighbours> {
             },
         )
         .collect();
-    let mut group = vec![0u32; n];
-    for (g, rows) in members.iter().enumerate() {
-        for &i in rows {
-            group[i as usize] = g as u32;
-        }
-    }
     (0..n)
         .into_par_iter()
-        .map(|i| {
-            lists[group[i] as usize].iter().filter(|&&(_, j)| j as usize != i).take(k).copied().collect()
-        })
+        .map(|i| lists[of_row[i]].iter().filter(|&&(_, j)| j as usize != i).take(k).copied().collect())
         .collect()
 }
 
