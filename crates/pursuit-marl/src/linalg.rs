@@ -1,5 +1,5 @@
 //! The one matrix product everything is built on: a bounds-checked, safe wrapper over the
-//! `gemm` crate; with the count of its floating-point operations and this processor's peak, so
+//! `gemm` project's single-precision crate (`gemm-f32`); with the count of its floating-point operations and this processor's peak, so
 //! that `pursuit bench update` can say how near the update runs to the machine's limit.
 //!
 //! `gemm` is built with its AVX-512 kernels (the `x86-v4` feature) and chooses between them and
@@ -105,6 +105,17 @@ impl<'a> View<'a> {
         Self { data, rows, cols, row_stride: 1, col_stride: rows }
     }
 
+    /// The transpose, without copying.
+    fn t(self) -> Self {
+        Self {
+            rows: self.cols,
+            cols: self.rows,
+            row_stride: self.col_stride,
+            col_stride: self.row_stride,
+            ..self
+        }
+    }
+
     fn fits(&self) -> bool {
         self.rows == 0
             || self.cols == 0
@@ -173,33 +184,40 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
         }
         return;
     }
+    // `gemm`'s kernels prefer a column-major output, so for a row-major one (every product
+    // here but a column, `n == 1`) this computes `out^T = b^T a^T` instead: the swap that
+    // `gemm::gemm` makes before calling the same single-precision function (gemm 0.19's
+    // `gemm.rs`; that facade is not a dependency, see Cargo.toml). Its other normalisations,
+    // of negative strides, never apply here.
+    let (m, n, dst_cs, dst_rs, lhs, rhs) =
+        if 1 < n { (n, m, n, 1, b.t(), a.t()) } else { (m, n, 1, n, a, b) };
     // SAFETY: every element `gemm` reads or writes lies inside its slice: the output is
     // `m x n` row-major within `out.len() >= m * n`; `a` and `b` reach at most
-    // `(rows - 1) * row_stride + (cols - 1) * col_stride < len`, checked by `fits` above. The
-    // slices do not overlap (`out` is borrowed mutably). Strides fit `isize` because they index
-    // allocated slices.
+    // `(rows - 1) * row_stride + (cols - 1) * col_stride < len`, checked by `fits` above (and
+    // the transpose reads the same elements). The slices do not overlap (`out` is borrowed
+    // mutably). Strides fit `isize` because they index allocated slices.
     #[allow(unsafe_code)]
     unsafe {
-        gemm::gemm(
+        gemm_f32::gemm::f32::get_gemm_fn()(
             m,
             n,
             k,
             out.as_mut_ptr(),
-            1,
-            n as isize,
+            dst_cs as isize,
+            dst_rs as isize,
             accumulate,
-            a.data.as_ptr(),
-            a.col_stride as isize,
-            a.row_stride as isize,
-            b.data.as_ptr(),
-            b.col_stride as isize,
-            b.row_stride as isize,
+            lhs.data.as_ptr(),
+            lhs.col_stride as isize,
+            lhs.row_stride as isize,
+            rhs.data.as_ptr(),
+            rhs.col_stride as isize,
+            rhs.row_stride as isize,
             1.0,
             1.0,
             false,
             false,
             false,
-            gemm::Parallelism::None,
+            gemm_common::Parallelism::None,
         );
     }
 }
