@@ -1,6 +1,7 @@
 //! The one matrix product everything is built on: a bounds-checked, safe wrapper over the
-//! `gemm` project's single-precision crate (`gemm-f32`); with the count of its floating-point operations and this processor's peak, so
-//! that `pursuit bench update` can say how near the update runs to the machine's limit.
+//! `gemm` project's single-precision crate (`gemm-f32`); with the count of its floating-point
+//! operations and this processor's peak, so that `pursuit bench update` can say how near the
+//! update runs to the machine's limit.
 //!
 //! `gemm` is built with its AVX-512 kernels (the `x86-v4` feature) and chooses between them and
 //! its AVX2 + FMA ones at run time, on the first product: [`kernel`] reports the same choice.
@@ -189,18 +190,19 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
     // `gemm::gemm` makes before calling the same single-precision function (gemm 0.19's
     // `gemm.rs`; that facade is not a dependency, see Cargo.toml). Its other normalisations,
     // of negative strides, never apply here.
-    let (m, n, dst_cs, dst_rs, lhs, rhs) =
+    let (rows, cols, dst_cs, dst_rs, lhs, rhs) =
         if 1 < n { (n, m, n, 1, b.t(), a.t()) } else { (m, n, 1, n, a, b) };
     // SAFETY: every element `gemm` reads or writes lies inside its slice: the output is
-    // `m x n` row-major within `out.len() >= m * n`; `a` and `b` reach at most
-    // `(rows - 1) * row_stride + (cols - 1) * col_stride < len`, checked by `fits` above (and
-    // the transpose reads the same elements). The slices do not overlap (`out` is borrowed
+    // `m x n` row-major (`rows x cols` with strides `dst_rs`, `dst_cs`, the same elements)
+    // within `out.len() >= m * n`; a view `v` of `a` and `b` reaches at most
+    // `(v.rows - 1) * v.row_stride + (v.cols - 1) * v.col_stride < len`, checked by `fits`, and
+    // their transposes read the same elements. The slices do not overlap (`out` is borrowed
     // mutably). Strides fit `isize` because they index allocated slices.
     #[allow(unsafe_code)]
     unsafe {
         gemm_f32::gemm::f32::get_gemm_fn()(
-            m,
-            n,
+            rows,
+            cols,
             k,
             out.as_mut_ptr(),
             dst_cs as isize,
