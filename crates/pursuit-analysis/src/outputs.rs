@@ -26,6 +26,7 @@ use crate::analysis::{Analysis, AnalysisConfig, PairTable};
 use crate::figures::{AnnotatedGame, ClusterPanels, CoopHeatmap, Elbow, TsneScatter};
 use crate::taxonomy::{Action, COOP};
 use pursuit_env::{Game, GameRecord};
+use pursuit_io::output::Kind;
 use pursuit_plot::figure::{RenderError, save};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -157,6 +158,9 @@ pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
         clustering_skipped: a.clustering_skipped.clone(),
     }
 }
+
+/// An analysis folder, whether `pursuit analyze` or Python's `pursuit.analyze` wrote it.
+pub const ANALYSIS: Kind = Kind::whole("analysis");
 
 /// Writes every table, figure and `analysis.md` of `a` into `dir` (which must exist).
 pub fn write_report(

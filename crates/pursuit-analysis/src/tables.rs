@@ -20,7 +20,7 @@ use std::path::Path;
 
 /// A table of the analysis folder that could not be read: the file and the line, and what is
 /// wrong.
-pub use pursuit_env::files::FileError as TableError;
+pub use pursuit_io::files::FileError as TableError;
 
 /// The columns of `strategies.csv` before the behaviours' shares.
 pub const STRATEGY_COLUMNS: [&str; 12] = [
@@ -222,7 +222,7 @@ pub fn read_lazy(dir: &Path) -> Result<Vec<LazyRow>, TableError> {
 impl Headline {
     /// Reads `analysis.json` of analysis folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        pursuit_env::files::read_json(&dir.join("analysis.json"))
+        pursuit_io::files::read_json(&dir.join("analysis.json"))
     }
 }
 

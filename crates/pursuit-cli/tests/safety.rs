@@ -722,7 +722,7 @@ fn overwrite_replaces_only_an_earlier_output_of_the_same_command_and_never_a_pla
             p(&run),
             "--overwrite",
         ]),
-        &["was written by `pursuit train`, not by `pursuit simulate`"],
+        &["is a `run` folder (written by `pursuit train`), not a `games` folder"],
     );
     assert_eq!(tree(dir.path()), before);
 

@@ -116,15 +116,13 @@
 
 pub mod bench;
 pub mod config;
-pub mod files;
 pub mod game;
 pub mod geometry;
-pub mod limits;
 pub mod load;
-pub mod output;
 pub mod play;
 pub mod players;
 pub mod record;
+#[cfg(feature = "records")]
 pub mod records;
 pub mod seed;
 pub mod valid;
@@ -135,6 +133,7 @@ pub use geometry::{Boundary, Move, Pos};
 pub use play::{play, play_from, simulate, simulate_range};
 pub use players::{Policy, Side};
 pub use record::{GameRecord, Outcome};
+#[cfg(feature = "records")]
 pub use records::{RecordError, RecordSet, RunInfo, Summary};
 pub use valid::{Rules, Valid};
 

@@ -51,7 +51,7 @@ pub enum LoadError {
 /// (`--set game.boundary=semi`).
 pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), LoadError> {
     let err =
-        |reason: &str| LoadError::Override { arg: crate::records::short(arg), reason: reason.to_owned() };
+        |reason: &str| LoadError::Override { arg: pursuit_io::files::short(arg), reason: reason.to_owned() };
     let (path, raw) = arg.split_once('=').ok_or_else(|| err("expected path.to.field=value"))?;
     let path = path.trim();
     if path.is_empty() || path.split('.').any(|k| k.trim().is_empty()) {
@@ -64,7 +64,7 @@ pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), LoadErro
         Err(e) if raw.trim().starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '+') => {
             return Err(err(&format!(
                 "'{}' is not a valid value: {}",
-                crate::records::short(raw.trim()),
+                pursuit_io::files::short(raw.trim()),
                 e.message()
             )));
         }
@@ -96,7 +96,7 @@ pub fn from_table<T: DeserializeOwned>(table: toml::Table, source: &str) -> Resu
             Some(at) if message.ends_with('`') => message[..at].to_owned(),
             _ => message,
         };
-        let message = crate::records::short(message.trim());
+        let message = pursuit_io::files::short(message.trim());
         LoadError::Field { origin: source.to_owned(), field, message }
     })
 }
@@ -110,7 +110,8 @@ fn one_line(text: &str) -> String {
 /// floating-point number (line 4)`.
 pub fn toml_message(text: &str, e: &toml::de::Error) -> String {
     let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    crate::records::short(&one_line(e.message())) + &line.map(|l| format!(" (line {l})")).unwrap_or_default()
+    pursuit_io::files::short(&one_line(e.message()))
+        + &line.map(|l| format!(" (line {l})")).unwrap_or_default()
 }
 
 /// Parses TOML `text` (named `source` in errors), applies `overrides`, and deserialises.
@@ -130,10 +131,10 @@ pub fn parse<T: DeserializeOwned>(text: &str, source: &Path, overrides: &[String
     from_table(table, &name)
 }
 
-/// Reads the TOML file `path` (at most [`crate::files::CONFIG_LIMIT`] bytes), applies
+/// Reads the TOML file `path` (at most [`pursuit_io::files::CONFIG_LIMIT`] bytes), applies
 /// `overrides`, and deserialises.
 pub fn load<T: DeserializeOwned>(path: &Path, overrides: &[String]) -> Result<T, LoadError> {
-    let text = crate::files::read_text(path, crate::files::CONFIG_LIMIT)
+    let text = pursuit_io::files::read_text(path, pursuit_io::files::CONFIG_LIMIT)
         .map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
     parse(&text, path, overrides)
 }
@@ -177,7 +178,7 @@ pub fn diff_values(
 }
 
 fn show(v: &serde_json::Value) -> String {
-    crate::records::short(&v.to_string())
+    pursuit_io::files::short(&v.to_string())
 }
 
 /// A 64-bit FNV-1a hash of `bytes`, as 16 hex digits: a stable fingerprint of a configuration

@@ -1,12 +1,12 @@
 //! Game records as folders: round trips, Parquet, determinism across thread counts, golden
 //! files, and a reader that refuses truncated or inconsistent folders.
 
-use pursuit_env::output::OutputError;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::records::{
     WriteOptions, read_folder, read_games_parquet, read_trajectories_parquet, write_folder,
 };
 use pursuit_env::{GameConfig, Policy, RecordError, RecordSet, Rect, RunInfo, Side, simulate};
+use pursuit_io::output::OutputError;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -47,7 +47,7 @@ fn folder_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| !p.ends_with(pursuit_env::output::MARKER))
+        .filter(|p| !p.ends_with(pursuit_io::output::MARKER))
         .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), fs::read(&p).unwrap()))
         .collect();
     files.sort();

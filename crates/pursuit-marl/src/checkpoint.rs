@@ -100,7 +100,7 @@ impl Writer {
             CheckpointError::Corrupt { path: path.display().to_string(), reason: e.to_string() }
         })?;
         // A temporary name of this process's own (`.NAME.tmp-PID`), renamed into place.
-        pursuit_env::files::write_file(path, buf).map_err(io)
+        pursuit_io::files::write_file(path, buf).map_err(io)
     }
 }
 
@@ -114,7 +114,7 @@ pub struct Reader {
 impl Reader {
     /// Reads `path` and checks that it is safetensors with our format tag.
     pub fn open(path: &Path) -> Result<Self, CheckpointError> {
-        let buf = pursuit_env::files::read_bytes(path, FILE_LIMIT)
+        let buf = pursuit_io::files::read_bytes(path, FILE_LIMIT)
             .map_err(|source| CheckpointError::Io { path: path.display().to_string(), source })?;
         let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
         let (_, metadata) = SafeTensors::read_metadata(&buf).map_err(|e| corrupt(e.to_string()))?;

@@ -232,7 +232,7 @@ pub enum TrainConfigError {
     NeedsSolver(String),
     /// The whole training state would not fit in memory.
     #[error(transparent)]
-    Memory(#[from] pursuit_env::limits::TooLarge),
+    Memory(#[from] pursuit_io::limits::MemoryError),
 }
 
 /// The largest accepted `train.hidden`.
@@ -344,7 +344,7 @@ impl TrainConfig {
     }
 
     /// Checks every rule, and that the whole training state for `game` fits the machine's
-    /// memory budget ([`pursuit_env::limits`]).
+    /// memory budget ([`pursuit_io::limits`]).
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
         let l = &self.league;
@@ -364,7 +364,7 @@ impl TrainConfig {
             "training with train.buffer = {}, train.hidden = {}, train.batch = {} on this game",
             self.buffer, self.hidden, self.batch
         );
-        pursuit_env::limits::check_memory(what, needs, "lower train.buffer, train.hidden or train.batch")?;
+        pursuit_io::limits::check_memory(what, needs, "lower train.buffer, train.hidden or train.batch")?;
         Ok(())
     }
 

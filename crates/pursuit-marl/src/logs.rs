@@ -19,7 +19,7 @@ use std::path::Path;
 pub const LOSS_EVERY: u64 = 10;
 
 /// A log that could not be read: the file and the line, and what is wrong.
-pub use pursuit_env::files::FileError as LogError;
+pub use pursuit_io::files::FileError as LogError;
 
 /// One finished episode (`metrics.csv`).
 #[derive(Clone, Debug, PartialEq)]
@@ -234,7 +234,7 @@ impl TrainSummary {
 
     /// Reads the summary of run folder `dir`.
     pub fn read(dir: &Path) -> Result<Self, LogError> {
-        pursuit_env::files::read_json(&Self::path(dir))
+        pursuit_io::files::read_json(&Self::path(dir))
     }
 }
 

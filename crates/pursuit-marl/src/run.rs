@@ -29,12 +29,31 @@ use crate::mlp::Mlp;
 use crate::trainer::Round;
 use crate::trainer::{Episode, Trainer};
 use pursuit_env::{Game, GameConfig};
+use pursuit_io::output::Kind;
 use serde_json::{Value, json};
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Read, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+/// A training run's folder: every file it may hold, listed by its marker from the start (the
+/// table in the [module docs](self); `pursuit train` writes `config.json`, `summary.json` and
+/// the curves).
+pub const RUN: Kind = Kind::in_place(
+    "run",
+    &[
+        "config.json",
+        "checkpoint.safetensors",
+        "weights.safetensors",
+        "metrics.csv",
+        "losses.csv",
+        "exploitability.csv",
+        "summary.json",
+        "curves.png",
+        "curves.svg",
+    ],
+);
 
 /// The seed of the starts exploitability is measured on during training (the test games' seed
 /// of `pursuit reproduce`, so the first starts of its test games).
@@ -77,7 +96,7 @@ pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError>
             serde_json::from_value(v.clone())
                 .map_err(|e| r.corrupt(format!("its game is malformed: {e}")))?,
         ),
-        None => pursuit_env::files::read_text(&dir.join("config.json"), pursuit_env::files::CONFIG_LIMIT)
+        None => pursuit_io::files::read_text(&dir.join("config.json"), pursuit_io::files::CONFIG_LIMIT)
             .ok()
             .and_then(|t| serde_json::from_str::<Value>(&t).ok())
             .and_then(|v| serde_json::from_value(v.get("game")?.clone()).ok()),

@@ -2,7 +2,7 @@
 
 use crate::settings::value_error;
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_env::output::OutputDir;
+use pursuit_io::output::OutputDir;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -30,8 +30,9 @@ pub fn analyze(
     let scenario = Scenario::read(config.as_deref(), &overrides, USES).map_err(value_error)?;
     let mut inputs = vec![folder.clone()];
     inputs.extend(config);
-    let claim = OutputDir::create(&out, "python analyze", overwrite, &inputs)
-        .map_err(crate::records::output_error)?;
+    let claim =
+        OutputDir::create(&out, &pursuit_analysis::outputs::ANALYSIS, "python analyze", overwrite, &inputs)
+            .map_err(crate::records::output_error)?;
     let done = py
         .detach(|| pursuit::analyze::analyze_folder(&folder, &scenario.analysis, claim))
         .map_err(value_error)?;

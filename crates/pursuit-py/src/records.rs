@@ -3,9 +3,9 @@
 
 use crate::moves::to_move;
 use crate::settings::Rules;
-use pursuit_env::output::OutputError;
 use pursuit_env::records::{FolderWriter, WriteOptions, read_folder};
 use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, RecordError, RunInfo};
+use pursuit_io::output::OutputError;
 use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;

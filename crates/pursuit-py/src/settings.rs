@@ -14,7 +14,7 @@ use std::path::PathBuf;
 /// folder a `FileExistsError`, any other refusal a `ValueError`.
 pub fn value_error(e: anyhow::Error) -> PyErr {
     use pursuit_env::RecordError;
-    use pursuit_env::output::OutputError;
+    use pursuit_io::output::OutputError;
     let text = pursuit::error_line(&e);
     for cause in e.chain() {
         if matches!(cause.downcast_ref::<RecordError>(), Some(RecordError::Missing(_))) {

@@ -152,7 +152,7 @@ impl VecCore {
             return Err(PyValueError::new_err(format!("num_envs must be 1 to {MAX_ENVS}, got {num_envs}")));
         }
         if let Some(t) = threads {
-            pursuit_env::limits::check_threads(t)
+            pursuit_io::limits::check_threads(t)
                 .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
         }
         let game = rules.game.clone();

@@ -59,7 +59,7 @@ impl Ordered {
             return Err(SolveError::TableTooLarge { states, rounds, limit: MAX_BEST_RESPONSE_TABLE as u64 });
         }
         // The table (one byte per state and round), the fixed side's moves and capture flags.
-        pursuit_env::limits::check_memory(
+        pursuit_io::limits::check_memory(
             format!("the best response of this game ({states} ordered states x {rounds} rounds)"),
             states * (rounds + extra),
             "lower game.max_steps or the grid size",

@@ -82,7 +82,7 @@ pub enum SolveError {
     },
     /// The tables would not fit in memory.
     #[error(transparent)]
-    Memory(#[from] pursuit_env::limits::TooLarge),
+    Memory(#[from] pursuit_io::limits::MemoryError),
     /// A policy that is not a function of the state was given where one is needed.
     #[error("the best response needs a deterministic pursuer policy; '{0}' is not one")]
     NotDeterministic(String),

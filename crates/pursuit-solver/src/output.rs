@@ -12,7 +12,11 @@
 
 use crate::{Solution, UNREACHABLE};
 use pursuit_env::Game;
+use pursuit_io::output::Kind;
 use serde::{Deserialize, Serialize};
+
+/// A folder of `pursuit solve`: the values and their summary.
+pub const SOLUTION: Kind = Kind::whole("solution");
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;

@@ -65,7 +65,7 @@ impl Space {
             // Cells are indexed by u16, with u16::MAX marking blocked cells.
             return Err(SolveError::TooManyCells { cells: f, limit: usize::from(u16::MAX) - 1 });
         }
-        pursuit_env::limits::check_memory(
+        pursuit_io::limits::check_memory(
             format!("solving this game exactly ({n} pursuers on {f} free cells: {placements} placements)"),
             Self::memory_bytes(placements, f, n),
             "solve a smaller grid or fewer pursuers",

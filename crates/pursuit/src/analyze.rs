@@ -4,8 +4,8 @@
 use anyhow::Context;
 use pursuit_analysis::analysis::{AnalysisConfig, analyze};
 use pursuit_analysis::outputs::{Headline, write_report};
-use pursuit_env::output::OutputDir;
 use pursuit_env::records::read_folder;
+use pursuit_io::output::OutputDir;
 use std::path::Path;
 use std::time::Instant;
 
@@ -29,7 +29,7 @@ pub fn analyze_folder(dir: &Path, config: &AnalysisConfig, out: OutputDir) -> an
     let t0 = Instant::now();
     let set = read_folder(dir).context("reading the games")?;
     let game = set.game.clone().validate()?;
-    pursuit_env::limits::check_memory(
+    pursuit_io::limits::check_memory(
         format!("the analysis of {} games", set.games.len()),
         config.memory_bytes(&game, set.games.len()),
         "analyse fewer games, or set analysis.features = \"histogram\"",

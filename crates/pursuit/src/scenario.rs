@@ -196,7 +196,7 @@ impl Uses {
             if !self.takes(arg) {
                 bail!(
                     "--set {}: `pursuit {}` does not use the {} settings (it uses {})",
-                    pursuit_env::records::short(arg),
+                    pursuit_io::files::short(arg),
                     self.command,
                     if top == "seed" { "seed".to_owned() } else { format!("[{top}]") },
                     if used.is_empty() { "none".to_owned() } else { used.join(" and ") }

@@ -29,7 +29,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("analysis"));
     let mut inputs = vec![args.dir.clone()];
     inputs.extend(args.config.config.clone());
-    let claim = super::claim(&out, "analyze", args.overwrite, &inputs)?;
+    let claim = super::claim(&out, &pursuit_analysis::outputs::ANALYSIS, "analyze", args.overwrite, &inputs)?;
     let done = pursuit::analyze::analyze_folder(&args.dir, &scenario.analysis, claim)?;
     let head = &done.headline;
     let clusters = match (head.k, &head.clustering_skipped) {

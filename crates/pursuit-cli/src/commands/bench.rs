@@ -5,6 +5,9 @@ use pursuit::scenario::Uses;
 use pursuit_env::bench::EnvBench;
 use std::time::Instant;
 
+/// A folder of `pursuit bench --out`.
+pub const BENCH: pursuit_io::output::Kind = pursuit_io::output::Kind::whole("bench");
+
 /// Arguments of `pursuit bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -127,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let figures = measure(args)?;
     if let Some(path) = json {
         let file = BenchFile { bench: bench.to_owned(), threads: rayon::current_num_threads(), figures };
-        pursuit_env::files::write_file(&path, serde_json::to_string_pretty(&file)? + "\n")
+        pursuit_io::files::write_file(&path, serde_json::to_string_pretty(&file)? + "\n")
             .map_err(|e| anyhow::anyhow!("--json {}: {e}", path.display()))?;
     }
     Ok(())
@@ -155,7 +158,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 config.read(Uses { command: "bench analyze", game: true, analysis: true, train: false })?;
             super::check_games(games)?;
             let game = scenario.game.clone().validate()?;
-            pursuit_env::limits::check_memory(
+            pursuit_io::limits::check_memory(
                 format!("the analysis of {games} games"),
                 // The games themselves (a position and a move per agent and round), then the
                 // analysis of them.
@@ -167,7 +170,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             )?;
             // The output is claimed before any work; without --out, a fresh temporary folder.
             let claim = match &out {
-                Some(dir) => Some(super::claim(dir, "bench", overwrite, &[])?),
+                Some(dir) => Some(super::claim(dir, &BENCH, "bench", overwrite, &[])?),
                 None => None,
             };
             let game = scenario.game.clone().validate()?;

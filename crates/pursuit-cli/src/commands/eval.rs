@@ -39,7 +39,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config_path = args.run.join("config.json");
     let text =
-        pursuit_env::files::read_text(&config_path, pursuit_env::files::CONFIG_LIMIT).with_context(|| {
+        pursuit_io::files::read_text(&config_path, pursuit_io::files::CONFIG_LIMIT).with_context(|| {
             format!("reading {} (is --run a folder written by pursuit train?)", config_path.display())
         })?;
     let scenario: Scenario = serde_json::from_str(&text)

@@ -6,10 +6,14 @@ use super::ConfigArgs;
 use crate::progress;
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
+use pursuit_io::output::Kind;
 use pursuit_marl::imitate::{self, ImitateConfig};
 use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
+
+/// A folder of `pursuit imitate`: the imitated actors (a learned player) and their history.
+pub const IMITATION: Kind = Kind::whole("imitation");
 
 /// Arguments of `pursuit imitate`.
 #[derive(Debug, clap::Args)]
@@ -88,13 +92,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let n = game.n_agents() as u64;
     let per_state = 24 + 8 * n + 16 + n * game.obs_dim() as u64 * 4 + 18 + 4;
     let states = (game.free_cells().len() as u64).saturating_pow(n as u32);
-    pursuit_env::limits::check_memory(
+    pursuit_io::limits::check_memory(
         "the capacity check's table of every state",
         states.saturating_mul(per_state),
         "use a smaller grid",
     )?;
-    let claim =
-        super::claim(&args.out, "imitate", args.overwrite, std::slice::from_ref(&args.config.config))?;
+    let claim = super::claim(
+        &args.out,
+        &IMITATION,
+        "imitate",
+        args.overwrite,
+        std::slice::from_ref(&args.config.config),
+    )?;
     let solution = Arc::new(pursuit_solver::solve(&game).context("the teacher needs the exact solution")?);
     let states = imitate::states(&game);
     let data = imitate::dataset(&game, &solution, &states);
@@ -117,13 +126,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let mut saved = scenario.clone();
         saved.paper = None;
         saved.train.hidden = config.hidden;
-        pursuit_env::files::write_file(
+        pursuit_io::files::write_file(
             &tmp.join("config.json"),
             serde_json::to_string_pretty(&saved)? + "\n",
         )?;
         let file =
             ImitationFile { config: config.clone(), states: states.len(), seconds, epochs: history.clone() };
-        pursuit_env::files::write_file(
+        pursuit_io::files::write_file(
             &tmp.join("imitation.json"),
             serde_json::to_string_pretty(&file)? + "\n",
         )?;

@@ -61,7 +61,7 @@ pub fn check_games(games: usize) -> anyhow::Result<()> {
 pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
     match threads {
         Some(n) => {
-            pursuit_env::limits::check_threads(n).map_err(anyhow::Error::msg)?;
+            pursuit_io::limits::check_threads(n).map_err(anyhow::Error::msg)?;
             Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(work))
         }
         None => Ok(work()),
@@ -74,22 +74,23 @@ pub fn learned_inputs<'a>(specs: impl IntoIterator<Item = &'a str>) -> Vec<PathB
     specs.into_iter().filter_map(|s| s.strip_prefix("learned:")).map(PathBuf::from).collect()
 }
 
-/// Claims the output folder `out` of `command` (see [`pursuit_env::output`]): it must not exist,
+/// Claims the output folder `out` of `command` (see [`pursuit_io::output`]): it must not exist,
 /// or with `--overwrite` be a folder pursuit wrote that holds none of `inputs`. Every command
 /// that writes a folder claims it before doing any work.
 pub fn claim(
     out: &std::path::Path,
+    kind: &pursuit_io::output::Kind,
     command: &str,
     overwrite: bool,
     inputs: &[PathBuf],
-) -> anyhow::Result<pursuit_env::output::OutputDir> {
-    pursuit_env::output::OutputDir::create(out, command, overwrite, inputs).map_err(out_error)
+) -> anyhow::Result<pursuit_io::output::OutputDir> {
+    pursuit_io::output::OutputDir::create(out, kind, command, overwrite, inputs).map_err(out_error)
 }
 
 /// An output-folder error in the command line's words.
-pub fn out_error(e: pursuit_env::output::OutputError) -> anyhow::Error {
+pub fn out_error(e: pursuit_io::output::OutputError) -> anyhow::Error {
     match e {
-        pursuit_env::output::OutputError::AlreadyExists(p) => {
+        pursuit_io::output::OutputError::AlreadyExists(p) => {
             anyhow::anyhow!(
                 "--out {} already exists (choose another folder or pass --overwrite)",
                 p.display()

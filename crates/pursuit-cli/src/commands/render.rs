@@ -1,11 +1,14 @@
 //! `pursuit render`: one game of a folder as PNG and SVG, or as ASCII frames.
 
 use anyhow::{Context, bail};
-use pursuit_env::output::Marker;
 use pursuit_env::records::read_folder;
+use pursuit_io::output::{Kind, Marker};
 use pursuit_plot::render::render_game;
 use std::path::PathBuf;
 use std::time::Duration;
+
+/// `DIR/figures`, the games render drew of a folder.
+pub const FIGURES: Kind = Kind::whole("figures");
 
 /// Arguments of `pursuit render`.
 #[derive(Debug, clap::Args)]
@@ -74,7 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // DIR/figures is render's own folder: its marker lists what it drew there.
         Some(dir) => {
             let marker = Marker::read(dir).or_else(|| legacy_figures(dir));
-            if dir.exists() && marker.as_ref().is_none_or(|m| m.command != "render") {
+            if dir.exists() && marker.as_ref().is_none_or(|m| m.kind() != FIGURES.name) {
                 bail!(
                     "{} exists but pursuit render did not make it; give --out to draw elsewhere",
                     dir.display()
@@ -88,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
             files.sort();
-            Marker::new("render", files)
+            Marker::new(&FIGURES, "render", files)
                 .write(dir)
                 .with_context(|| format!("writing into {}", dir.display()))?;
         }
@@ -130,5 +133,5 @@ fn legacy_figures(dir: &std::path::Path) -> Option<Marker> {
         }
         files.push(name);
     }
-    Some(Marker::new("render", files))
+    Some(Marker::new(&FIGURES, "render", files))
 }

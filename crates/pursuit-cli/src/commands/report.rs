@@ -11,14 +11,18 @@ use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
 use pursuit_analysis::outputs::Headline;
 use pursuit_analysis::uncertainty::{Bootstrap, OverSeeds, Scores, probability_of_improvement};
-use pursuit_env::files::read_json;
 use pursuit_env::{Game, GameRecord, Summary};
+use pursuit_io::files::read_json;
+use pursuit_io::output::Kind;
 use pursuit_marl::logs::TrainSummary;
 use pursuit_plot::bars::{Bar, IntervalBars};
 use pursuit_solver::exploit::ExploitFile;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// A folder of `pursuit report`: a sweep's headline over seeds.
+pub const REPORT: Kind = Kind::whole("sweep report");
 
 /// Arguments of `pursuit report`.
 #[derive(Debug, clap::Args)]
@@ -394,7 +398,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--reps 0: give at least 1 bootstrap replicate");
     }
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
-    let claim = super::claim(&out, "report", args.overwrite, &[args.dir.join("jobs"), args.configs.clone()])?;
+    let claim = super::claim(
+        &out,
+        &REPORT,
+        "report",
+        args.overwrite,
+        &[args.dir.join("jobs"), args.configs.clone()],
+    )?;
     let (jobs, unfinished) = jobs(&args.dir)?;
     let bootstrap = Bootstrap { reps: args.reps, ..Bootstrap::default() };
     let mut groups: BTreeMap<(String, Option<String>), Vec<Measured<'_>>> = BTreeMap::new();

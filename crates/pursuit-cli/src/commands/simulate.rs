@@ -47,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (scenario, game) = Scenario::load(&args.config.config, &args.config.set, Uses::game("simulate"))?;
     super::check_games(args.games)?;
     if let Some(n) = args.threads {
-        pursuit_env::limits::check_threads(n).map_err(anyhow::Error::msg)?;
+        pursuit_io::limits::check_threads(n).map_err(anyhow::Error::msg)?;
     }
     let seed = args.seed.unwrap_or(scenario.seed);
     let options = WriteOptions {

@@ -25,7 +25,13 @@ pub struct Args {
 /// Runs `pursuit solve`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (_, game) = Scenario::load(&args.config.config, &args.config.set, Uses::game("solve"))?;
-    let claim = super::claim(&args.out, "solve", args.overwrite, std::slice::from_ref(&args.config.config))?;
+    let claim = super::claim(
+        &args.out,
+        &output::SOLUTION,
+        "solve",
+        args.overwrite,
+        std::slice::from_ref(&args.config.config),
+    )?;
     let solution = pursuit_solver::solve(&game)?;
     let summary: SolveSummary = output::summarize(&game, &solution);
     claim

@@ -4,9 +4,9 @@
 use crate::progress;
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_env::files::write_file;
 use pursuit_env::load::first_difference;
-use pursuit_env::output::OutputDir;
+use pursuit_io::files::write_file;
+use pursuit_io::output::OutputDir;
 use pursuit_marl::exploitability::Measurement;
 use pursuit_marl::logs::{EpisodeRow, LossRow, TrainSummary};
 use pursuit_marl::run::{self, Ended};
@@ -46,18 +46,6 @@ pub struct Args {
     overwrite: bool,
 }
 
-/// The files of a run folder (its marker lists them).
-pub const RUN_FILES: [&str; 8] = [
-    "config.json",
-    "checkpoint.safetensors",
-    "weights.safetensors",
-    "metrics.csv",
-    "losses.csv",
-    "summary.json",
-    "curves.png",
-    "curves.svg",
-];
-
 /// The settings `pursuit train` uses: the game, the seed and `[train]`.
 pub const USES: Uses = Uses { command: "train", game: true, analysis: false, train: true };
 
@@ -76,7 +64,7 @@ fn new_scenario(args: &Args, file: &Path) -> anyhow::Result<Scenario> {
 /// Reads a run's `config.json`.
 fn saved_scenario(out: &Path) -> anyhow::Result<Scenario> {
     let path = out.join("config.json");
-    let text = pursuit_env::files::read_text(&path, pursuit_env::files::CONFIG_LIMIT)
+    let text = pursuit_io::files::read_text(&path, pursuit_io::files::CONFIG_LIMIT)
         .with_context(|| format!("--resume: {} is not a run folder", out.display()))?;
     serde_json::from_str(&text).with_context(|| format!("--resume: {} is malformed", path.display()))
 }
@@ -95,7 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if !out.is_dir() {
             bail!("--resume: {} is not a run folder (it does not exist)", out.display());
         }
-        let claim = OutputDir::open(&out, "train", false, &RUN_FILES, |d| {
+        let claim = OutputDir::open(&out, &run::RUN, "train", false, |d| {
             // A run folder written before folders had markers.
             d.join("config.json").is_file() && run::checkpoint_path(d).is_file()
         })
@@ -142,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let file = args.config.as_deref().expect("clap requires --config");
         let scenario = new_scenario(&args, file)?;
         let game = scenario.game.clone().validate().context("invalid game")?;
-        let mut claim = super::claim(&out, "train", args.overwrite, &[file.to_owned()])?;
+        let mut claim = super::claim(&out, &run::RUN, "train", args.overwrite, &[file.to_owned()])?;
         // Everything that can fail at the start fails here, before a file is written.
         let trainer = Trainer::new(game, scenario.train.clone(), scenario.seed)?;
         // The run starts in a temporary sibling: its configuration, its logs and a first
@@ -157,7 +145,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             tmp
         } else {
             claim.commit(&tmp).map_err(super::out_error)?;
-            claim.set_files(&RUN_FILES).map_err(super::out_error)?;
+            claim.mark_in_place().map_err(super::out_error)?;
             claim.path().to_owned()
         };
         (claim, scenario, trainer, dir, replacing)

@@ -4,6 +4,7 @@ use super::RecordError;
 use crate::game::{CaptureLocation, Game};
 use crate::geometry::{Move, Pos};
 use crate::record::{GameRecord, Outcome};
+use pursuit_io::files::short;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -24,26 +25,6 @@ fn csv_err(path: &Path, e: csv::Error) -> RecordError {
         _ => format!("is not valid CSV ({})", short(&text)),
     };
     RecordError::invalid(path, line, message)
-}
-
-/// `text` cut to at most 100 characters and kept on one line, for messages that quote what a
-/// file or an argument holds (a 50 MB field is not echoed back, a quoted field spanning lines
-/// does not break the message).
-pub fn short(text: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in text.chars().enumerate() {
-        if i == 100 {
-            out.push_str("...");
-            break;
-        }
-        match c {
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => out.push('?'),
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 /// Streams `games.csv` and `trajectories.csv` as games arrive.

@@ -5,17 +5,21 @@ use super::parquet_tables::{self, ParquetWriter};
 use super::summary::{Summary, SummaryBuilder};
 use super::{FolderConfig, RecordError, RecordSet, RunInfo};
 use crate::config::GameConfig;
-use crate::files::{CONFIG_LIMIT, read_text};
 use crate::game::{Game, State, Status};
-use crate::output::OutputDir;
 use crate::record::{GameRecord, Outcome};
+use pursuit_io::files::{CONFIG_LIMIT, read_text};
+use pursuit_io::output::{Kind, OutputDir};
 use std::fs;
 use std::path::{Path, PathBuf};
+
+/// A folder of games, whichever command wrote it (`simulate`, `eval`, `exploit`'s games,
+/// Python's `records.write`).
+pub const GAMES: Kind = Kind::whole("games");
 
 /// How [`write_folder`] treats an existing folder, and which files it writes.
 #[derive(Clone, Debug)]
 pub struct WriteOptions {
-    /// Replace an existing folder, if it is one pursuit wrote (see [`crate::output`]); the old
+    /// Replace an existing folder, if it is one pursuit wrote (see [`pursuit_io::output`]); the old
     /// one is removed only after the new one is in place.
     pub overwrite: bool,
     /// Also write the Parquet tables.
@@ -57,7 +61,7 @@ pub struct FolderWriter {
 }
 
 impl FolderWriter {
-    /// Claims `dir` (see [`crate::output::OutputDir::create`]) and starts the tables in a
+    /// Claims `dir` (see [`pursuit_io::output::OutputDir::create`]) and starts the tables in a
     /// temporary sibling. `run.games` is set to the number of games pushed when finished.
     pub fn create(
         dir: &Path,
@@ -69,7 +73,7 @@ impl FolderWriter {
             .clone()
             .validate()
             .map_err(|e| RecordError::invalid(&dir.join("config.toml"), None, e.to_string()))?;
-        let out = OutputDir::create(dir, &options.command, options.overwrite, &options.inputs)?;
+        let out = OutputDir::create(dir, &GAMES, &options.command, options.overwrite, &options.inputs)?;
         let tmp = out.begin()?;
         let mut w = Self {
             out: Some(out),
@@ -170,7 +174,7 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         text.parse().map_err(|e| RecordError::invalid(&path, None, crate::load::toml_message(&text, &e)))?;
     let config: FolderConfig =
         toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
-            RecordError::invalid(&path, None, crate::records::short(e.message()))
+            RecordError::invalid(&path, None, pursuit_io::files::short(e.message()))
         })?;
     // A folder records every rule of its game (only `start` may be absent): a setting missing
     // from a damaged or hand-edited file would silently take its default.
@@ -191,7 +195,7 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
     // of 40 bytes. Estimated from the files' sizes before anything is read.
     let traj_path = dir.join("trajectories.csv");
     let size = |p: &Path| fs::metadata(p).map(|m| m.len()).unwrap_or(0);
-    crate::limits::check_memory(
+    pursuit_io::limits::check_memory(
         format!("reading the games of {}", dir.display()),
         size(&traj_path) / 2 + size(&dir.join("games.csv")) * 2,
         "read a smaller folder",
@@ -222,8 +226,9 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RecordError::Missing(path)),
         r => r.map_err(RecordError::io(&path))?,
     };
-    let stored: Summary = serde_json::from_str(&text)
-        .map_err(|e| RecordError::invalid(&path, Some(e.line() as u64), csv_tables::short(&e.to_string())))?;
+    let stored: Summary = serde_json::from_str(&text).map_err(|e| {
+        RecordError::invalid(&path, Some(e.line() as u64), pursuit_io::files::short(&e.to_string()))
+    })?;
     let actual = Summary::of(&config.game, &games);
     if stored != actual {
         return Err(RecordError::invalid(

@@ -13,7 +13,7 @@
 //! [`write_folder`] (or [`FolderWriter`], which streams games of a set of any size) writes into
 //! a temporary sibling folder and renames it into place when every file is complete, so a killed
 //! run leaves no half-written folder; an existing folder is replaced only if pursuit wrote it
-//! ([`crate::output`]). [`read_folder`] loads a
+//! ([`pursuit_io::output`]). [`read_folder`] loads a
 //! folder back and checks it whole: every row in place, every position reachable from the one
 //! before by the recorded moves under the game's rules, every outcome as the rules judge it, and
 //! the summary equal to the one the games give, and the Parquet tables, when present, equal to
@@ -24,8 +24,7 @@ mod folder;
 mod parquet_tables;
 mod summary;
 
-pub use csv_tables::short;
-pub use folder::{FolderWriter, WriteOptions, read_folder, write_folder};
+pub use folder::{FolderWriter, GAMES, WriteOptions, read_folder, write_folder};
 pub use parquet_tables::{read_games_parquet, read_trajectories_parquet};
 pub use summary::{LocationCounts, Summary};
 
@@ -81,7 +80,7 @@ pub enum RecordError {
     },
     /// The output folder cannot be written (it exists, is not pursuit's, is locked, ...).
     #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
+    Output(#[from] pursuit_io::output::OutputError),
     /// A file of the folder is missing.
     #[error("{0} is missing: not a complete folder of games")]
     Missing(PathBuf),

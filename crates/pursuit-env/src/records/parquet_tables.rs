@@ -6,7 +6,6 @@
 //! crate's dependencies small.
 
 use super::RecordError;
-use super::csv_tables::short;
 use crate::game::Game;
 use crate::record::GameRecord;
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, Int32Type, Int64Type};
@@ -15,6 +14,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::parser::parse_message_type;
+use pursuit_io::files::short;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

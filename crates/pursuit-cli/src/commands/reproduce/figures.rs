@@ -6,7 +6,7 @@
 use super::results::Results;
 use super::stats::LazyComparison;
 use anyhow::Context;
-use pursuit_env::output::{MARKER, Marker};
+use pursuit_io::output::{MARKER, Marker};
 use std::path::{Path, PathBuf};
 
 /// The example games of an experiment: the first captured and the first escaped test game.
@@ -75,5 +75,7 @@ fn mark(dir: &Path) -> anyhow::Result<()> {
         .filter(|n| !n.starts_with('.'))
         .collect();
     files.sort();
-    Marker::new("reproduce", files).write(dir).with_context(|| format!("writing into {}", dir.display()))
+    Marker::new(&super::SUITE_FIGURES, "reproduce", files)
+        .write(dir)
+        .with_context(|| format!("writing into {}", dir.display()))
 }

@@ -35,9 +35,9 @@ mod stats;
 use crate::progress;
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_env::files::write_file;
-use pursuit_env::output::OutputDir;
 use pursuit_env::{Boundary, Game};
+use pursuit_io::files::write_file;
+use pursuit_io::output::{Kind, OutputDir};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -241,13 +241,17 @@ impl Suite {
     }
 }
 
-/// The files `reproduce` writes at the top of its folder (each experiment's folder has its own
+/// A suite folder of `pursuit reproduce`: the files it writes at the top (each experiment's folder has its own
 /// marker).
-const SUITE_FILES: [&str; 5] = ["suite.json", "timings.json", "report.md", "report.html", "fig14/"];
+pub const SUITE: Kind =
+    Kind::in_place("suite", &["suite.json", "timings.json", "report.md", "report.html", "fig14/"]);
 
-/// The files `reproduce` writes itself in an experiment's folder (the steps' outputs are
-/// folders with markers of their own).
-const EXPERIMENT_FILES: [&str; 1] = ["examples/"];
+/// An experiment's folder in a suite: the files `reproduce` writes there itself (the steps'
+/// outputs are folders with markers of their own).
+pub const EXPERIMENT: Kind = Kind::in_place("suite experiment", &["examples/"]);
+
+/// A folder of the suite's own figures (an experiment's example games, Fig. 14).
+pub const SUITE_FIGURES: Kind = Kind::whole("suite figures");
 
 fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.configs)
@@ -483,18 +487,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     super::check_games(games)?;
     let exps = experiments(&args)?;
     let settings = Suite::of(&args, episodes, games, &exps);
-    let claim = OutputDir::open(&args.out, "reproduce", true, &SUITE_FILES, |d| {
+    let claim = OutputDir::open(&args.out, &SUITE, "reproduce", true, |d| {
         d.join("suite.json").is_file() // a suite folder of an older version
     })
     .map_err(super::out_error)?;
     let suite = args.out.join("suite.json");
-    match pursuit_env::files::read_text(&suite, pursuit_env::files::CONFIG_LIMIT) {
+    match pursuit_io::files::read_text(&suite, pursuit_io::files::CONFIG_LIMIT) {
         Ok(text) => {
             let before: Suite = serde_json::from_str(&text).map_err(|e| {
                 anyhow::anyhow!(
                     "--out {}: its suite.json was written by another version of pursuit or damaged ({}); choose another folder",
                     args.out.display(),
-                    pursuit_env::records::short(&e.to_string())
+                    pursuit_io::files::short(&e.to_string())
                 )
             })?;
             if let Some((field, a, b)) = pursuit_env::load::first_difference(&before, &settings, "") {
@@ -511,10 +515,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     for e in &exps {
         std::fs::create_dir_all(&e.dir).with_context(|| format!("creating {}", e.dir.display()))?;
-        if pursuit_env::output::Marker::read(&e.dir).is_none() {
-            pursuit_env::output::Marker::new(
+        if pursuit_io::output::Marker::read(&e.dir).is_none() {
+            pursuit_io::output::Marker::new(
+                &EXPERIMENT,
                 "reproduce",
-                EXPERIMENT_FILES.iter().map(|f| (*f).to_owned()).collect(),
+                EXPERIMENT.files.iter().map(|f| (*f).to_owned()).collect(),
             )
             .write(&e.dir)
             .with_context(|| format!("writing into {}", e.dir.display()))?;
@@ -524,7 +529,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // The time of every step run so far (a first start has none); a damaged file is an error
     // naming it, like every other output the suite reads back.
     let mut timings: BTreeMap<String, f64> =
-        if timings_path.is_file() { pursuit_env::files::read_json(&timings_path)? } else { BTreeMap::new() };
+        if timings_path.is_file() { pursuit_io::files::read_json(&timings_path)? } else { BTreeMap::new() };
     let steps = plan(&exps, &args, episodes, games);
     let total: f64 = steps.iter().map(|st| st.cost).sum();
     let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");

@@ -1,23 +1,67 @@
 //! Reading and writing single files safely: a file is replaced atomically (written to a
 //! temporary sibling and renamed), and a file is read only up to a size limit, so that a path
 //! such as `/dev/zero` or a huge file given by mistake ends in a clear error, not in memory
-//! running out. Folders are [`crate::output`]'s.
+//! running out. A file written is synced to the disk before it is renamed into place, and the
+//! rename after, so "the old content or the new, never a part" holds after a power cut too, not
+//! only after a kill. Folders are [`crate::output`]'s.
 
 use std::fs;
-use std::io::{self, Read};
+use std::io::{self, Read, Write};
 use std::path::Path;
 
 /// The largest configuration file read (TOML or JSON settings): 16 MiB.
 pub const CONFIG_LIMIT: u64 = 16 << 20;
 
-/// Writes `bytes` to `path` through a temporary sibling file and a rename, so `path` holds
-/// either its old content or the new, never a part.
+/// Writes `bytes` to `path` through a temporary sibling file, synced, and a rename, so `path`
+/// holds either its old content or the new, never a part.
 pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> io::Result<()> {
+    write_with(path, |file| file.write_all(bytes.as_ref()))
+}
+
+/// Writes `path` as [`write_file`] does, its content written by `fill` into the temporary file.
+pub fn write_with(
+    path: &Path,
+    fill: impl FnOnce(&mut io::BufWriter<fs::File>) -> io::Result<()>,
+) -> io::Result<()> {
     let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    if let Err(e) = fs::write(&tmp, bytes).and_then(|()| fs::rename(&tmp, path)) {
+    let written = (|| {
+        let mut out = io::BufWriter::new(fs::File::create(&tmp)?);
+        fill(&mut out)?;
+        out.into_inner().map_err(io::IntoInnerError::into_error)?.sync_all()?;
+        fs::rename(&tmp, path)?;
+        sync_dir(path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")))
+    })();
+    if written.is_err() {
         let _ = fs::remove_file(&tmp);
-        return Err(e);
+    }
+    written
+}
+
+/// Syncs the folder `dir` itself (its entries: a file renamed into it, or out of it).
+pub fn sync_dir(dir: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    fs::File::open(dir)?.sync_all()?;
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
+}
+
+/// Syncs every file and folder under `dir`, `dir` included, before the folder is renamed into
+/// place: a rename is only as durable as what it names.
+pub fn sync_tree(dir: &Path) -> io::Result<()> {
+    let mut stack = vec![dir.to_owned()];
+    while let Some(here) = stack.pop() {
+        for entry in fs::read_dir(&here)? {
+            let entry = entry?;
+            let kind = entry.file_type()?;
+            if kind.is_dir() {
+                stack.push(entry.path());
+            } else if kind.is_file() {
+                fs::File::open(entry.path())?.sync_all()?;
+            }
+        }
+        sync_dir(&here)?;
     }
     Ok(())
 }
@@ -91,6 +135,26 @@ impl FileError {
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, FileError> {
     let text = read_text(path, CONFIG_LIMIT).map_err(|source| FileError::io(path, source))?;
     serde_json::from_str(&text).map_err(|e| FileError::invalid(path, e.line(), e.to_string()))
+}
+
+/// `text` cut to at most 100 characters and kept on one line, for messages that quote what a
+/// file or an argument holds (a 50 MB field is not echoed back, a quoted field spanning lines
+/// does not break the message).
+pub fn short(text: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == 100 {
+            out.push_str("...");
+            break;
+        }
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            c if c.is_control() => out.push('?'),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// A byte count in words: `16 MiB`.
