@@ -12,7 +12,7 @@ fn update(c: &mut Criterion) {
     let config = TrainConfig { warmup: 1024, buffer: 100_000, ..TrainConfig::default() };
     let mut trainer = Trainer::new(game, config, 1).unwrap();
     while trainer.updates == 0 {
-        trainer.step();
+        trainer.step().expect("a self-play round");
     }
     let mut group = c.benchmark_group("maddpg");
     group.sample_size(30);

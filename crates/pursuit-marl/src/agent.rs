@@ -37,8 +37,28 @@ pub struct Batch {
     pub next_actions: Vec<f32>,
     /// `[size]`: 1 where the game ended.
     pub done: Vec<f32>,
-    /// The exact solver's teaching for these rows, when it teaches (`train.league.teacher`).
-    pub teacher: Option<crate::teacher::TeacherBatch>,
+}
+
+/// A term added to every actor's loss besides Eq. 16: the trainer's hook for an extra actor
+/// loss (the exact solver's teaching in league training, [`crate::teacher::TeacherBatch`]).
+/// It is taken on the batch's rows (3b of [`Agent::update_with_noise`]) and on rows of its own
+/// with no critic (3c).
+pub trait ActorTerm: Sync {
+    /// The term's weight in the actor's loss.
+    fn weight(&self) -> f32;
+    /// Adds agent `agent`'s gradient of the term at row `row` (its current `logits`) into
+    /// `d_logits`, scaled by `weight / size`; returns the row's loss. Rows `0..batch.size` are
+    /// the batch's, the ones after them the term's own, in order.
+    fn add_gradient(
+        &self,
+        agent: usize,
+        row: usize,
+        logits: &[f32],
+        size: usize,
+        d_logits: &mut [f32],
+    ) -> f32;
+    /// The observations of agent `agent` at the term's own rows, `[m, obs_dim]` (empty: none).
+    fn own_rows(&self, agent: usize) -> &[f32];
 }
 
 /// Losses of one update of one agent.
@@ -46,8 +66,11 @@ pub struct Batch {
 pub struct UpdateStats {
     /// Mean squared TD error of the critic (Eq. 18).
     pub critic_loss: f32,
-    /// `-mean Q` plus the logit regulariser.
+    /// `-mean Q` plus the logit regulariser (Eq. 16).
     pub actor_loss: f32,
+    /// The extra actor term's loss, weighted ([`ActorTerm`]; the exact solver's teaching), if
+    /// there is one.
+    pub term_loss: Option<f32>,
 }
 
 /// The scratch of one block of rows: activations, gradients and this block's share of a loss.
@@ -68,6 +91,7 @@ struct Block {
     d_logits: Vec<f32>,
     dq: Vec<f32>,
     loss: f32,
+    term_loss: f32,
 }
 
 /// One agent's networks, optimisers and scratch buffers.
@@ -206,12 +230,19 @@ impl Agent {
     }
 
     /// The MADDPG update of agent `i` (Algorithm 1, inner loop), with the Gumbel noise of its
-    /// actor's action drawn from the agent's own stream.
-    pub fn update(&mut self, i: usize, batch: &Batch, obs_dim: usize, config: &TrainConfig) -> UpdateStats {
+    /// actor's action drawn from the agent's own stream, and `term` added to its actor's loss.
+    pub fn update(
+        &mut self,
+        i: usize,
+        batch: &Batch,
+        term: Option<&dyn ActorTerm>,
+        obs_dim: usize,
+        config: &TrainConfig,
+    ) -> UpdateStats {
         let mut noise = std::mem::take(&mut self.noise);
         noise.resize(batch.size * ACTIONS, 0.0);
         gumbel::gumbel_noise(&mut self.rng, &mut noise);
-        let stats = self.update_with_noise(i, batch, obs_dim, config, &noise);
+        let stats = self.update_with_noise(i, batch, term, obs_dim, config, &noise);
         self.noise = noise;
         stats
     }
@@ -222,6 +253,7 @@ impl Agent {
         &mut self,
         i: usize,
         batch: &Batch,
+        term: Option<&dyn ActorTerm>,
         obs_dim: usize,
         config: &TrainConfig,
         noise: &[f32],
@@ -290,7 +322,7 @@ impl Agent {
             let qa = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
             let l2: f32 = blk.logits.iter().map(|l| l * l).sum();
             blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * ACTIONS) as f32;
-            let mut taught = 0.0;
+            blk.term_loss = 0.0;
             blk.dq.clear();
             blk.dq.resize(c, -1.0 / bf);
             blk.d_action.resize(c * ACTIONS, 0.0);
@@ -308,25 +340,28 @@ impl Agent {
                 for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s.clone()]) {
                     *d += reg * 2.0 * l / (b * ACTIONS) as f32;
                 }
-                // 3b. With the exact solver teaching: its imitation term (crate::teacher).
-                if let Some(t) = &batch.teacher {
+                // 3b. With an extra term (the exact solver teaching, crate::teacher): its
+                //     gradient on this row.
+                if let Some(t) = term {
                     let r = rows.start + j;
-                    taught +=
-                        t.add_gradient(i, r, &blk.logits[s.clone()], b, &mut blk.d_logits[s]) * t.weight / bf;
+                    blk.term_loss += t.add_gradient(i, r, &blk.logits[s.clone()], b, &mut blk.d_logits[s])
+                        * t.weight()
+                        / bf;
                 }
             }
-            blk.loss += taught;
             blk.g_actor.fill(0.0);
             actor.backward(&blk.d_logits, c, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
         });
-        let mut actor_loss: f32 = self.blocks.iter().map(|blk| blk.loss).sum();
+        let actor_loss: f32 = self.blocks.iter().map(|blk| blk.loss).sum();
+        let mut term_loss = term.map(|_| self.blocks.iter().map(|blk| blk.term_loss).sum::<f32>());
         sum_into(&mut self.g_actor, self.blocks.iter().map(|blk| &blk.g_actor));
-        // 3c. With the exact solver teaching on states of the whole game too: the imitation
-        //     term alone on those (no critic), its gradient added to the actor's.
-        if let Some(t) = batch.teacher.as_ref().filter(|t| t.extra() > 0) {
-            let m = t.extra();
+        // 3c. With an extra term on rows of its own too (the teacher's states of the whole
+        //     game): the term alone on those (no critic), its gradient added to the actor's.
+        if let Some(t) = term.filter(|t| !t.own_rows(i).is_empty()) {
+            let own = t.own_rows(i);
+            let m = own.len() / obs_dim;
             let blk = &mut self.blocks[0];
-            let logits = self.actor.forward(&t.extra_obs[i], m, &mut blk.ws_actor); // [m, 5]
+            let logits = self.actor.forward(own, m, &mut blk.ws_actor); // [m, 5]
             blk.d_logits.clear();
             blk.d_logits.resize(m * ACTIONS, 0.0);
             let mut taught = 0.0;
@@ -334,7 +369,7 @@ impl Agent {
                 let s = r * ACTIONS..(r + 1) * ACTIONS;
                 taught += t.add_gradient(i, b + r, &logits[s.clone()], m, &mut blk.d_logits[s]);
             }
-            actor_loss += taught * t.weight / m as f32;
+            term_loss = term_loss.map(|l| l + taught * t.weight() / m as f32);
             blk.g_actor.fill(0.0);
             self.actor.backward(&blk.d_logits, m, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
             for (g, &x) in self.g_actor.iter_mut().zip(&blk.g_actor) {
@@ -347,6 +382,6 @@ impl Agent {
         // 4. Soft target updates (Eq. 19).
         soft_update(&mut self.target_actor.params, &self.actor.params, config.tau);
         soft_update(&mut self.target_critic.params, &self.critic.params, config.tau);
-        UpdateStats { critic_loss, actor_loss }
+        UpdateStats { critic_loss, actor_loss, term_loss }
     }
 }

@@ -94,6 +94,15 @@ impl Default for OpponentWeights {
     }
 }
 
+impl LeagueConfig {
+    /// Whether the league needs the exact solver: an optimal or best-response opponent with a
+    /// weight, or the teacher.
+    pub fn needs_solver(&self) -> bool {
+        let exact = |w: &OpponentWeights| w.optimal > 0.0 || w.best_response > 0.0;
+        self.teacher > 0.0 || exact(&self.evaders) || exact(&self.pursuers)
+    }
+}
+
 impl OpponentWeights {
     /// The weights in a fixed order: learner, snapshot, random, greedy, optimal, best response.
     pub fn as_array(&self) -> [f64; 6] {
@@ -221,6 +230,18 @@ pub enum TrainConfigError {
         /// The value given.
         value: usize,
     },
+    /// A count outside its range.
+    #[error("train.{field} must be {low} to {high} (got {value})")]
+    Between {
+        /// The field.
+        field: &'static str,
+        /// The least value.
+        low: usize,
+        /// The largest value.
+        high: usize,
+        /// The value given.
+        value: usize,
+    },
     /// Opponent weights that are negative, not finite or all zero.
     #[error("train.league.{0}: every weight must be a finite number of at least 0, and one above 0")]
     BadWeights(&'static str),
@@ -230,6 +251,14 @@ pub enum TrainConfigError {
         "train.league needs the exact solver (its optimal and best-response opponents, its teacher), and {0}; give those weights and train.league.teacher 0 for this game"
     )]
     NeedsSolver(String),
+    /// Exploitability is to be measured on a game the solver cannot tabulate.
+    #[error(
+        "train.exploit_every measures exploitability with the exact solver, and {0}; set train.exploit_every = 0 for this game"
+    )]
+    ExploitNeedsSolver(String),
+    /// The league could not build an opponent it needs (the exact solver failed).
+    #[error("{0}")]
+    League(String),
     /// The whole training state would not fit in memory.
     #[error(transparent)]
     Memory(#[from] pursuit_io::limits::MemoryError),
@@ -288,14 +317,17 @@ impl TrainConfig {
             return Err(TrainConfigError::WarmupBeyondBuffer { warmup: self.warmup, buffer: self.buffer });
         }
         if self.exploit_starts == 0 || self.exploit_starts > 100_000 {
-            return Err(TrainConfigError::TooLarge {
+            return Err(TrainConfigError::Between {
                 field: "exploit_starts",
-                limit: 100_000,
+                low: 1,
+                high: 100_000,
                 value: self.exploit_starts,
             });
         }
+        // The league's settings are checked whether or not it is enabled: a value that breaks
+        // its rule is a mistake either way.
         let l = &self.league;
-        if l.enabled {
+        {
             for (side, w) in [("evaders", &l.evaders), ("pursuers", &l.pursuers)] {
                 if w.as_array().iter().any(|&x| !(x.is_finite() && x >= 0.0))
                     || w.as_array().iter().sum::<f64>() <= 0.0
@@ -332,10 +364,11 @@ impl TrainConfig {
                     value: l.teacher_states,
                 });
             }
-            if l.snapshots == 0 || l.snapshots > 256 {
-                return Err(TrainConfigError::TooLarge {
+            if l.snapshots == 0 || l.snapshots > crate::league::MAX_SNAPSHOTS {
+                return Err(TrainConfigError::Between {
                     field: "league.snapshots",
-                    limit: 256,
+                    low: 1,
+                    high: crate::league::MAX_SNAPSHOTS,
                     value: l.snapshots,
                 });
             }
@@ -343,13 +376,17 @@ impl TrainConfig {
         Ok(())
     }
 
-    /// Checks every rule, and that the whole training state for `game` fits the machine's
-    /// memory budget ([`pursuit_io::limits`]).
+    /// Checks every rule, that the exact solver can serve what asks for it (the league's
+    /// exact opponents and teacher, the exploitability measured during training), and that
+    /// everything training holds at once for `game` fits the memory budget
+    /// ([`pursuit_io::limits`]): the trainer, and with the solver its solution, the teacher's
+    /// tables and batch, the league's two best responses and the two the measurement
+    /// tabulates beside them.
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
         let l = &self.league;
-        let exact = |w: &OpponentWeights| w.optimal > 0.0 || w.best_response > 0.0;
-        if l.enabled && (l.teacher > 0.0 || exact(&l.evaders) || exact(&l.pursuers)) {
+        let league_solves = l.enabled && l.needs_solver();
+        if league_solves {
             pursuit_solver::best_response::BestResponseEvader::check_size(game)
                 .map_err(|e| TrainConfigError::NeedsSolver(e.to_string()))?;
             if l.teacher > 0.0 && game.n_pursuers() > 3 {
@@ -359,13 +396,63 @@ impl TrainConfig {
                 )));
             }
         }
-        let needs = self.memory_bytes(game);
+        if self.exploit_every > 0 {
+            pursuit_solver::best_response::BestResponseEvader::check_size(game)
+                .map_err(|e| TrainConfigError::ExploitNeedsSolver(e.to_string()))?;
+        }
         let what = format!(
             "training with train.buffer = {}, train.hidden = {}, train.batch = {} on this game",
             self.buffer, self.hidden, self.batch
         );
-        pursuit_io::limits::check_memory(what, needs, "lower train.buffer, train.hidden or train.batch")?;
+        let hint = if league_solves || self.exploit_every > 0 {
+            "lower train.buffer, train.hidden, train.batch or train.league.teacher_states, or train a smaller game"
+        } else {
+            "lower train.buffer, train.hidden or train.batch"
+        };
+        pursuit_io::limits::check_memory_parts(&what, &self.memory_parts(game), hint)?;
         Ok(())
+    }
+
+    /// What training holds at once for `game`, estimated from above, part by part.
+    pub fn memory_parts(&self, game: &pursuit_env::Game) -> Vec<pursuit_io::limits::Part> {
+        use pursuit_io::limits::Part;
+        use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+        let mut parts = vec![Part::new("the trainer", self.memory_bytes(game))];
+        let l = &self.league;
+        let league_solves = l.enabled && l.needs_solver();
+        if league_solves || self.exploit_every > 0 {
+            let solution = pursuit_solver::Space::estimate_bytes(game);
+            parts.push(Part::new("the exact solution", solution));
+            // Each best response of each side: the league keeps two, and a measurement of
+            // exploitability tabulates two more beside them.
+            let brs = BestResponseEvader::estimate_bytes(game)
+                .saturating_add(BestResponsePursuers::estimate_bytes(game));
+            let sets = u64::from(league_solves) + u64::from(self.exploit_every > 0);
+            parts.push(Part::new("the best responses", brs.saturating_mul(sets)));
+        }
+        if l.enabled && l.teacher > 0.0 {
+            parts.push(Part::new("the teacher's tables", crate::teacher::memory_bytes(game)));
+            parts.push(Part::new(
+                "the teacher's batch (train.league.teacher_states)",
+                self.teacher_batch_bytes(game),
+            ));
+        }
+        parts
+    }
+
+    /// The teacher's part of one update, from above: every row's sets, every agent's
+    /// probabilities and observations, and the forward pass of every actor over the batch and
+    /// the teacher's states.
+    fn teacher_batch_bytes(&self, game: &pursuit_env::Game) -> u64 {
+        let (n, od) = (game.n_agents() as u64, game.obs_dim() as u64);
+        let rows = (self.batch as u64).saturating_add(self.league.teacher_states as u64);
+        let actions = crate::ACTIONS as u64;
+        let h = self.hidden as u64;
+        // Sets (u128 + u16), probabilities [rows, n, 5] f32, observations [extra, n, od] f32 and
+        // the per-agent input copy, and each actor's activations (two hidden layers and its
+        // logits, f32) on all rows.
+        let per_row = 18 + 4 * n * actions + 8 * n * od + 4 * n * (2 * h + 2 * actions);
+        rows.saturating_mul(per_row)
     }
 
     /// An estimate (from above) of the bytes the training state takes for `game`: the replay
@@ -389,18 +476,7 @@ impl TrainConfig {
         let work = n.saturating_mul(b.saturating_mul(layers * 2 * 4 * 4));
         let batch = b.saturating_mul(4 * (2 * sd + 2 * actions * n + n + 1));
         let envs = (self.n_envs as u64).saturating_mul(4 * (sd + 4 * n) + 64);
-        // The teacher's optimal move sets: a u128 and a u16 for every ordered state.
-        let teacher = if self.league.enabled && self.league.teacher > 0.0 {
-            (game.free_cells().len() as u64).saturating_pow(n as u32).saturating_mul(18)
-        } else {
-            0
-        };
-        replay
-            .saturating_add(params)
-            .saturating_add(work)
-            .saturating_add(batch)
-            .saturating_add(envs)
-            .saturating_add(teacher)
+        replay.saturating_add(params).saturating_add(work).saturating_add(batch).saturating_add(envs)
     }
 }
 

@@ -12,10 +12,12 @@
 
 use crate::adam::Adam;
 use crate::mlp::{Mlp, Workspace};
+use crate::set_loss::{set_loss, softmax};
 use crate::{ACTIONS, streams};
 use pursuit_env::seed::stream_rng_id;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
+use pursuit_solver::ordered::OrderedStates;
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
 use rand::seq::SliceRandom;
 use rayon::prelude::*;
@@ -72,28 +74,16 @@ pub struct Dataset {
     /// (bit `m` for `Move::ALL[m]`). The evader learns both: any of the first, one of the
     /// second if it can.
     pub evader: Vec<u16>,
-    /// `cell[y * width + x]`: the index of a free cell in [`Game::free_cells`].
-    cell: Vec<u32>,
-    /// `index[code]`: the state with cell indices `code` (agent 0's digit the most
-    /// significant), or `u32::MAX` for a captured state.
+    /// The game's ordered states and their codes ([`pursuit_solver::ordered`]).
+    codes: Option<OrderedStates>,
+    /// `index[code]`: the state with that code, or `u32::MAX` for a captured state.
     index: Vec<u32>,
 }
 
 impl Dataset {
     /// The state with these positions (pursuers, then the evader), if it is one of the data's.
-    pub fn find(&self, game: &Game, positions: &[Pos]) -> Option<usize> {
-        let f = game.free_cells().len();
-        let mut code = 0usize;
-        for p in positions {
-            if !game.in_grid(*p) {
-                return None;
-            }
-            let c = *self.cell.get((p.y * game.width() + p.x) as usize)?;
-            if c == u32::MAX {
-                return None;
-            }
-            code = code * f + c as usize;
-        }
+    pub fn find(&self, positions: &[Pos]) -> Option<usize> {
+        let code = self.codes.as_ref()?.code(positions)?;
         self.index.get(code).copied().filter(|&i| i != u32::MAX).map(|i| i as usize)
     }
 }
@@ -161,73 +151,19 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
             o
         })
         .collect();
-    let cells = game.free_cells();
-    let mut cell = vec![u32::MAX; (game.width() * game.height()) as usize];
-    for (i, p) in cells.iter().enumerate() {
-        cell[(p.y * game.width() + p.x) as usize] = i as u32;
+    let codes = OrderedStates::new(game).expect("a game the solver solved has countable states");
+    let mut index = vec![u32::MAX; codes.states()];
+    for (i, s) in states.iter().enumerate() {
+        index[codes.code(s).expect("a state of the game")] = i as u32;
     }
-    let mut data = Dataset {
+    Dataset {
         len: states.len(),
         obs,
         pursuers: sets.iter().map(|s| s.0).collect(),
         evader: sets.iter().map(|s| s.1).collect(),
-        cell,
-        index: vec![u32::MAX; cells.len().pow(n as u32)],
-    };
-    for (i, s) in states.iter().enumerate() {
-        let code = s
-            .iter()
-            .fold(0usize, |c, p| c * cells.len() + data.cell[(p.y * game.width() + p.x) as usize] as usize);
-        data.index[code] = i as u32;
+        codes: Some(codes),
+        index,
     }
-    data
-}
-
-/// Softmax of one row of logits into `p`.
-fn softmax(logits: &[f32], p: &mut [f32]) {
-    let top = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut sum = 0.0;
-    for (q, &l) in p.iter_mut().zip(logits) {
-        *q = (l - top).exp();
-        sum += *q;
-    }
-    for q in p.iter_mut() {
-        *q /= sum;
-    }
-}
-
-/// The set loss of one state for agents whose move probabilities are `probs` (`[k][5]`):
-/// `-log P`, `P = sum over the joint codes in `set` of the product of the agents' probabilities`,
-/// and its gradient with respect to each agent's logits added into `d` (`[k][5]`, scaled by
-/// `scale`).
-fn set_loss(probs: &[[f32; ACTIONS]], set: u128, scale: f32, d: &mut [&mut [f32]]) -> f64 {
-    let k = probs.len();
-    let joint = ACTIONS.pow(k as u32);
-    // q[a][m]: the mass of the optimal joint moves in which agent a plays m.
-    let mut q = vec![[0.0f64; ACTIONS]; k];
-    let mut total = 0.0f64;
-    for code in (0..joint).filter(|&j| set >> j & 1 == 1) {
-        let mut c = code;
-        let mut moves = [0usize; 3];
-        let mut mass = 1.0f64;
-        for (a, slot) in moves.iter_mut().enumerate().take(k) {
-            *slot = c % ACTIONS;
-            c /= ACTIONS;
-            mass *= f64::from(probs[a][*slot]);
-        }
-        total += mass;
-        for a in 0..k {
-            q[a][moves[a]] += mass;
-        }
-    }
-    let total = total.max(1e-30);
-    // d(-log P)/d z_a[m] = p_a[m] - q_a[m] / P.
-    for a in 0..k {
-        for m in 0..5 {
-            d[a][m] += scale * (probs[a][m] - (q[a][m] / total) as f32);
-        }
-    }
-    -total.ln()
 }
 
 /// Trains one actor per agent on `data` (see the [module docs](self)); `on_epoch` sees the
@@ -326,14 +262,14 @@ fn pass(
         let mut probs = vec![[0.0f32; ACTIONS]; k];
         for (r, &s) in chunk.iter().enumerate() {
             for a in 0..k {
-                softmax(&logits[a][r * ACTIONS..(r + 1) * ACTIONS], &mut probs[a]);
+                probs[a] = softmax(&logits[a][r * ACTIONS..(r + 1) * ACTIONS]);
             }
-            let mut rows: Vec<&mut [f32]> =
-                d.iter_mut().map(|g| &mut g[r * ACTIONS..(r + 1) * ACTIONS]).collect();
-            for row in rows.iter_mut() {
+            let mut rows: Vec<(usize, &mut [f32])> =
+                d.iter_mut().map(|g| &mut g[r * ACTIONS..(r + 1) * ACTIONS]).enumerate().collect();
+            for (_, row) in rows.iter_mut() {
                 row.fill(0.0);
             }
-            for set in sets(s).into_iter().filter(|&set| set != 0) {
+            for set in sets(s) {
                 total += set_loss(&probs, set, 1.0 / b as f32, &mut rows);
             }
         }

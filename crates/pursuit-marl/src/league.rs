@@ -15,6 +15,11 @@
 //! Everything is a function of the run's seed (the league's own random stream), and the whole
 //! league is saved in a checkpoint: snapshots, the actors the best responses answer (the tables
 //! are recomputed from them), every game's matchup and decided moves.
+//!
+//! The league is the trainer's first hook ([`Opponents`]): who plays each game's sides. Plain
+//! self-play, the paper's, is [`SelfPlay`]: both learners in every game. An opponent the league
+//! cannot build (the exact solver failed, a best response could not be tabulated) is an error,
+//! never a game in which the learner silently plays both sides.
 
 use crate::config::LeagueConfig;
 use crate::mlp::Mlp;
@@ -22,11 +27,85 @@ use crate::player::LearnedPlayer;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::seed::GameRng;
 use pursuit_env::{Game, Move, Policy, Side, State};
-use pursuit_solver::Solution;
 use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use pursuit_solver::{Solution, SolveError};
 use rand::Rng;
 use std::sync::Arc;
+use thiserror::Error;
+
+/// The most snapshots a league keeps: a snapshot's opponent code is one byte,
+/// `16 + k` ([`Opponent::code`]).
+pub const MAX_SNAPSHOTS: usize = u8::MAX as usize - 15;
+
+/// Why the league could not build an opponent it needs.
+#[derive(Debug, Error)]
+pub enum LeagueError {
+    /// The exact solver, or a best response, failed.
+    #[error("the league's {what}: {source}")]
+    Solver {
+        /// What was being built.
+        what: &'static str,
+        /// Why it failed.
+        source: SolveError,
+    },
+}
+
+/// The trainer's first hook: who plays each game's sides. The trainer (Algorithm 1) asks it,
+/// for every game and round, which moves the learners' actors play and which a fixed opponent
+/// plays instead; [`SelfPlay`] (the paper's) lets both learners play every game, [`League`]
+/// draws an opponent for one side per episode.
+pub trait Opponents {
+    /// Who plays game `env`'s current episode.
+    fn matchup(&self, env: usize) -> Matchup;
+    /// The learner's move in game `env`: from its actor's `logits`, or the move `sampled`
+    /// from them (Gumbel-max, Algorithm 1's exploration).
+    fn learner_move(&mut self, env: usize, logits: &[f32], sampled: u8) -> u8;
+    /// Puts the moves of game `env`'s fixed side in `state` into `moves` (one entry per agent;
+    /// those of its agents are replaced).
+    fn fixed_moves(&mut self, game: &Game, env: usize, state: &State, moves: &mut [u8]);
+    /// After a round of game `env` that did not end: the fixed side's moves for the next round,
+    /// decided now for the critics' targets, into `next` (one entry per agent; the learners'
+    /// stay [`crate::replay::NEXT_LEARNER`]).
+    fn decide_next(&mut self, game: &Game, env: usize, state: &State, next: &mut [u8]);
+    /// Game `env` ended: who plays its next episode.
+    fn new_episode(&mut self, env: usize);
+    /// After every round, with the episodes trained so far and the learners' current actors.
+    fn after_round(
+        &mut self,
+        game: &Game,
+        episodes: u64,
+        actors: &dyn Fn() -> Vec<Mlp>,
+    ) -> Result<(), LeagueError>;
+}
+
+/// Plain self-play (the paper's): both learners in every game, each sampling its policy.
+pub struct SelfPlay;
+
+impl Opponents for SelfPlay {
+    fn matchup(&self, _env: usize) -> Matchup {
+        Matchup::LEARNERS
+    }
+
+    fn learner_move(&mut self, _env: usize, _logits: &[f32], sampled: u8) -> u8 {
+        sampled
+    }
+
+    fn fixed_moves(&mut self, _game: &Game, _env: usize, _state: &State, _moves: &mut [u8]) {}
+
+    fn decide_next(&mut self, _game: &Game, _env: usize, _state: &State, _next: &mut [u8]) {}
+
+    fn new_episode(&mut self, _env: usize) {}
+
+    fn after_round(
+        &mut self,
+        _game: &Game,
+        _episodes: u64,
+        _actors: &dyn Fn() -> Vec<Mlp>,
+    ) -> Result<(), LeagueError> {
+        Ok(())
+    }
+}
 
 /// A kind of opponent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,7 +126,8 @@ pub enum Opponent {
 
 impl Opponent {
     /// A one-byte code (for checkpoints): 0 learner, 1 random, 2 greedy, 3 optimal, 4 best
-    /// response, 16 + k snapshot `k`.
+    /// response, 16 + k snapshot `k` (`k` below [`MAX_SNAPSHOTS`], as `train.league.snapshots`
+    /// is checked to be).
     pub fn code(self) -> u8 {
         match self {
             Opponent::Learner => 0,
@@ -55,7 +135,7 @@ impl Opponent {
             Opponent::Greedy => 2,
             Opponent::Optimal => 3,
             Opponent::BestResponse => 4,
-            Opponent::Snapshot(k) => 16 + k as u8,
+            Opponent::Snapshot(k) => u8::try_from(16 + k).expect("a snapshot index below MAX_SNAPSHOTS"),
         }
     }
 
@@ -132,24 +212,24 @@ pub struct League {
     pub next_snapshot: u64,
     /// The episode count at which the best responses are next recomputed.
     pub next_best_response: u64,
-    /// The exact solver as a teacher, when `config.teacher` is above 0 and the game is solved.
-    pub teacher: Option<crate::teacher::Teacher>,
 }
 
 impl League {
-    /// A league for `n_envs` games of `game` (solved here when it is bounded and small enough,
-    /// for the optimal players and the best responses), every game between the learners
-    /// until the first draws.
-    pub fn new(game: &Game, config: LeagueConfig, n_envs: usize, rng: GameRng) -> Self {
-        let solution = pursuit_solver::solve(game).ok().map(Arc::new);
+    /// A league for `n_envs` games of `game`, every game between the learners until the first
+    /// draws. A game that needs the exact solver (an optimal or best-response opponent with a
+    /// weight, or the teacher) is solved here, and a failure is an error; one that does not is
+    /// solved when it can be, for nothing.
+    pub fn new(game: &Game, config: LeagueConfig, n_envs: usize, rng: GameRng) -> Result<Self, LeagueError> {
+        let solution = if config.needs_solver() {
+            let s = pursuit_solver::solve(game)
+                .map_err(|source| LeagueError::Solver { what: "exact solution", source })?;
+            Some(Arc::new(s))
+        } else {
+            None
+        };
         let optimal_pursuers = solution.as_ref().map(|s| OptimalPursuers::new(Arc::clone(s)));
         let optimal_evader = solution.as_ref().map(|s| OptimalEvader::new(game, Arc::clone(s)));
-        let teacher = solution
-            .as_ref()
-            .filter(|_| config.teacher > 0.0 && game.n_pursuers() <= 3)
-            .map(|s| crate::teacher::Teacher::new(game, s));
-        Self {
-            teacher,
+        Ok(Self {
             next_snapshot: config.snapshot_every,
             next_best_response: 0,
             config,
@@ -164,7 +244,7 @@ impl League {
             matchups: vec![Matchup::LEARNERS; n_envs],
             pending: vec![None; n_envs],
             players: (0..n_envs).map(|_| None).collect(),
-        }
+        })
     }
 
     /// The exact solution, when the game has one.
@@ -174,7 +254,12 @@ impl League {
 
     /// Takes a snapshot and recomputes the best responses when their episode counts are
     /// reached; `actors` gives the learners' current actors.
-    pub fn maintain(&mut self, game: &Game, episodes: u64, actors: impl Fn() -> Vec<Mlp>) {
+    pub fn maintain(
+        &mut self,
+        game: &Game,
+        episodes: u64,
+        actors: impl Fn() -> Vec<Mlp>,
+    ) -> Result<(), LeagueError> {
         if episodes >= self.next_snapshot {
             let copy = Arc::new(actors());
             if self.snapshots.len() < self.config.snapshots {
@@ -188,22 +273,26 @@ impl League {
             self.refresh_players(game);
         }
         if episodes >= self.next_best_response {
-            self.set_best_responses(game, Arc::new(actors()));
+            self.set_best_responses(game, Arc::new(actors()))?;
             self.next_best_response =
                 (episodes / self.config.best_response_every + 1) * self.config.best_response_every;
         }
+        Ok(())
     }
 
-    /// Recomputes the best responses to the greedy policies of `actors`.
-    pub fn set_best_responses(&mut self, game: &Game, actors: Arc<Vec<Mlp>>) {
+    /// Recomputes the best responses to the greedy policies of `actors` (when the league has
+    /// the exact solution; a best response that fails is an error).
+    pub fn set_best_responses(&mut self, game: &Game, actors: Arc<Vec<Mlp>>) -> Result<(), LeagueError> {
         if self.solution.is_some() {
             let p = LearnedPlayer::new("learner".into(), Side::Pursuers, Arc::clone(&actors));
             let e = LearnedPlayer::new("learner".into(), Side::Evader, Arc::clone(&actors));
-            self.br_evader = BestResponseEvader::new(game, &p).ok();
-            self.br_pursuers = BestResponsePursuers::new(game, &e).ok();
+            let failed = |source| LeagueError::Solver { what: "best response", source };
+            self.br_evader = Some(BestResponseEvader::new(game, &p).map_err(failed)?);
+            self.br_pursuers = Some(BestResponsePursuers::new(game, &e).map_err(failed)?);
         }
         self.best_response_of = Some(actors);
         self.refresh_players(game);
+        Ok(())
     }
 
     /// Rebuilds every game's fixed player from its matchup (after the pool changed).
@@ -233,10 +322,16 @@ impl League {
             weights.as_array().iter().zip(available).map(|(&w, ok)| if ok { w } else { 0.0 }).collect();
         let total: f64 = w.iter().sum();
         let mut pick = self.rng.random::<f64>() * total;
+        // The kinds with a weight, in order; with none available yet (only snapshots weighted,
+        // before the first), the other side's learner.
+        let weighted: Vec<usize> = (0..w.len()).filter(|&k| w[k] > 0.0).collect();
         let mut kind = 0;
-        while kind + 1 < w.len() && pick >= w[kind] {
-            pick -= w[kind];
-            kind += 1;
+        for (at, &k) in weighted.iter().enumerate() {
+            kind = k;
+            if pick < w[k] || at + 1 == weighted.len() {
+                break;
+            }
+            pick -= w[k];
         }
         let opponent = match kind {
             0 => Opponent::Learner,
@@ -274,30 +369,14 @@ impl League {
         })
     }
 
-    /// The fixed side of game `e`, and its moves in `state`: the ones decided when the last
-    /// transition was stored, or decided now.
-    pub fn fixed_moves(&mut self, game: &Game, e: usize, state: &State) -> Option<(Side, Vec<Move>)> {
-        let side = self.matchups[e].fixed?;
-        if let Some(m) = self.pending[e].take() {
-            return Some((side, m));
-        }
-        let moves = self.decide(game, e, state)?;
-        Some((side, moves))
-    }
-
-    /// Decides the fixed side's moves in `state` (its next round) and keeps them for it.
-    pub fn decide_next(&mut self, game: &Game, e: usize, state: &State) -> Option<&[Move]> {
-        let moves = self.decide(game, e, state)?;
-        self.pending[e] = Some(moves);
-        self.pending[e].as_deref()
-    }
-
-    fn decide(&mut self, game: &Game, e: usize, state: &State) -> Option<Vec<Move>> {
-        let side = self.matchups[e].fixed?;
-        let player = self.players[e].as_mut()?;
+    /// The fixed side's moves in `state` of game `e` (one with a fixed side; its player was
+    /// built when the matchup was drawn).
+    fn decide(&mut self, game: &Game, e: usize, state: &State) -> Vec<Move> {
+        let side = self.matchups[e].fixed.expect("a game with a fixed side");
+        let player = self.players[e].as_mut().expect("a drawn opponent is built (its kind was available)");
         let mut moves = vec![Move::Stay; side.agents(game).len()];
         player.act(game, state, &mut self.rng, &mut moves);
-        Some(moves)
+        moves
     }
 
     /// A learner's move against a league opponent: the argmax of its `logits`, or with
@@ -312,10 +391,58 @@ impl League {
 
     /// Restores the players after a checkpoint's matchups and pool were loaded (the best
     /// responses from the actors they answer).
-    pub fn restore(&mut self, game: &Game) {
+    pub fn restore(&mut self, game: &Game) -> Result<(), LeagueError> {
         if let Some(actors) = self.best_response_of.clone() {
-            self.set_best_responses(game, actors);
+            self.set_best_responses(game, actors)?;
         }
         self.refresh_players(game);
+        Ok(())
+    }
+}
+
+impl Opponents for League {
+    fn matchup(&self, env: usize) -> Matchup {
+        self.matchups[env]
+    }
+
+    /// Against a league opponent the learner plays its greedy policy (the one the best
+    /// responses answer, and the one tested), a random move with probability epsilon; between
+    /// the learners both sample, as in plain self-play.
+    fn learner_move(&mut self, env: usize, logits: &[f32], sampled: u8) -> u8 {
+        if self.matchups[env].fixed.is_some() { self.greedy_move(logits) } else { sampled }
+    }
+
+    /// The moves decided when the last transition was stored, or decided now.
+    fn fixed_moves(&mut self, game: &Game, env: usize, state: &State, moves: &mut [u8]) {
+        let Some(side) = self.matchups[env].fixed else { return };
+        let fixed = match self.pending[env].take() {
+            Some(m) => m,
+            None => self.decide(game, env, state),
+        };
+        for (agent, m) in side.agents(game).zip(fixed) {
+            moves[agent] = m.index() as u8;
+        }
+    }
+
+    fn decide_next(&mut self, game: &Game, env: usize, state: &State, next: &mut [u8]) {
+        let Some(side) = self.matchups[env].fixed else { return };
+        let moves = self.decide(game, env, state);
+        for (agent, m) in side.agents(game).zip(&moves) {
+            next[agent] = m.index() as u8;
+        }
+        self.pending[env] = Some(moves);
+    }
+
+    fn new_episode(&mut self, env: usize) {
+        self.draw(env);
+    }
+
+    fn after_round(
+        &mut self,
+        game: &Game,
+        episodes: u64,
+        actors: &dyn Fn() -> Vec<Mlp>,
+    ) -> Result<(), LeagueError> {
+        self.maintain(game, episodes, actors)
     }
 }

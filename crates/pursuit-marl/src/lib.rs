@@ -29,6 +29,7 @@ pub mod mlp;
 pub mod player;
 pub mod replay;
 pub mod run;
+pub mod set_loss;
 pub mod state;
 pub mod streams;
 pub mod teacher;

@@ -6,7 +6,7 @@
 //! | file | row |
 //! |---|---|
 //! | `metrics.csv` | [`EpisodeRow`]: `episode,steps,captured,return_<agent>...[,opponent]` |
-//! | `losses.csv` | [`LossRow`]: `update,agent,critic_loss,actor_loss`, every [`LOSS_EVERY`]th update |
+//! | `losses.csv` | [`LossRow`]: `update,agent,critic_loss,actor_loss[,teacher_loss]`, every [`LOSS_EVERY`]th update |
 //! | `exploitability.csv` | [`Measurement`] every `train.exploit_every` episodes |
 //! | `summary.json` | [`TrainSummary`], written last: its presence marks a finished run |
 
@@ -111,42 +111,71 @@ pub struct LossRow {
     pub update: u64,
     /// The agent's id, e.g. `pursuer_0`.
     pub agent: String,
-    /// Its critic's loss (Eq. 19).
+    /// Its critic's loss (Eq. 18).
     pub critic_loss: f32,
-    /// Its actor's loss (Eq. 20, with the teacher's term in league training).
+    /// Its actor's loss (Eq. 16 with the logit regulariser).
     pub actor_loss: f32,
+    /// With the exact solver teaching (`train.league.teacher`): the teacher's term of its
+    /// actor's loss, weighted; `None` otherwise, and in runs written before the term had a
+    /// column of its own (there `actor_loss` included it).
+    pub teacher_loss: Option<f32>,
 }
 
 impl LossRow {
-    /// The header line of `losses.csv`.
+    /// The header line of `losses.csv` without a teacher.
     pub const HEADER: &'static str = "update,agent,critic_loss,actor_loss";
+
+    /// The header line of `losses.csv` with the teacher's column when `teacher`.
+    pub fn header(teacher: bool) -> &'static str {
+        if teacher { "update,agent,critic_loss,actor_loss,teacher_loss" } else { Self::HEADER }
+    }
 
     /// The row as a line of `losses.csv` (no newline).
     pub fn line(&self) -> String {
-        format!("{},{},{},{}", self.update, self.agent, self.critic_loss, self.actor_loss)
+        let mut line = format!("{},{},{},{}", self.update, self.agent, self.critic_loss, self.actor_loss);
+        if let Some(t) = self.teacher_loss {
+            line.push_str(&format!(",{t}"));
+        }
+        line
     }
 
-    /// Reads `losses.csv`.
+    /// Whether the `losses.csv` at `path` has the teacher's column (read from its header; a
+    /// run resumed keeps its file's layout).
+    pub fn has_teacher_column(path: &Path) -> Result<bool, LogError> {
+        let text = read(path)?;
+        Ok(text.lines().next() == Some(Self::header(true)))
+    }
+
+    /// Reads `losses.csv`, with or without the teacher's column.
     pub fn read(path: &Path) -> Result<Vec<Self>, LogError> {
         let text = read(path)?;
         let mut lines = text.lines();
-        if lines.next() != Some(Self::HEADER) {
-            return Err(LogError::invalid(path, 1, format!("the header should be '{}'", Self::HEADER)));
-        }
+        let head = lines.next();
+        let teacher = match head {
+            Some(h) if h == Self::header(true) => true,
+            Some(h) if h == Self::HEADER => false,
+            _ => return Err(LogError::invalid(path, 1, format!("the header should be '{}'", Self::HEADER))),
+        };
+        let header = Self::header(teacher);
         lines
             .enumerate()
             .map(|(k, line)| {
                 let f: Vec<&str> = line.split(',').collect();
                 let row = (|| {
-                    let [update, agent, critic, actor] = f[..] else { return None };
+                    let (update, agent, critic, actor, taught) = match f[..] {
+                        [u, a, c, x] if !teacher => (u, a, c, x, None),
+                        [u, a, c, x, t] if teacher => (u, a, c, x, Some(t.parse().ok()?)),
+                        _ => return None,
+                    };
                     Some(LossRow {
                         update: update.parse().ok()?,
                         agent: agent.to_owned(),
                         critic_loss: critic.parse().ok()?,
                         actor_loss: actor.parse().ok()?,
+                        teacher_loss: taught,
                     })
                 })();
-                row.ok_or_else(|| LogError::invalid(path, k + 2, format!("not a row of {}", Self::HEADER)))
+                row.ok_or_else(|| LogError::invalid(path, k + 2, format!("not a row of {header}")))
             })
             .collect()
     }
@@ -268,7 +297,13 @@ mod tests {
         let err = EpisodeRow::read(&path, &ids).unwrap_err().to_string();
         assert!(err.contains("line 1") && err.contains("header"), "{err}");
 
-        let loss = LossRow { update: 10, agent: "evader".into(), critic_loss: 0.5, actor_loss: -1.25 };
+        let loss = LossRow {
+            update: 10,
+            agent: "evader".into(),
+            critic_loss: 0.5,
+            actor_loss: -1.25,
+            teacher_loss: None,
+        };
         let path = dir.path().join("losses.csv");
         std::fs::write(&path, format!("{}\n{}\n", LossRow::HEADER, loss.line())).unwrap();
         assert_eq!(LossRow::read(&path).unwrap(), vec![loss]);

@@ -6,7 +6,7 @@
 //! | `checkpoint.safetensors` | the complete trainer state ([`crate::state`]), written at episode 0, every `train.checkpoint_every` episodes and at the end; its header also holds the game, the caller's settings (`user`, with their fingerprint) and the lengths and fingerprints of the two CSVs |
 //! | `weights.safetensors` | `actor.{i}` and `critic.{i}` of every agent ([`crate::checkpoint`]), written at the end, with the game they were trained on (and its fingerprint) in the header |
 //! | `metrics.csv` | one row per finished episode: `episode,steps,captured,return_<agent>...` |
-//! | `losses.csv` | every [`LOSS_EVERY`]th update: `update,agent,critic_loss,actor_loss` |
+//! | `losses.csv` | every [`LOSS_EVERY`]th update: `update,agent,critic_loss,actor_loss`, and `teacher_loss` when the exact solver teaches |
 //! | `exploitability.csv` | when `train.exploit_every` is set: both sides' exploitability every so many episodes ([`crate::exploitability`]) |
 //!
 //! In league training `metrics.csv` has a last column, `opponent`: `learner` (both learners
@@ -129,6 +129,17 @@ pub enum RunError {
     /// A checkpoint could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// The league could not build an opponent it needs.
+    #[error(transparent)]
+    League(#[from] crate::league::LeagueError),
+    /// Exploitability could not be measured.
+    #[error("measuring exploitability at episode {episode}: {source}")]
+    Exploitability {
+        /// Episodes trained.
+        episode: u64,
+        /// Why.
+        source: pursuit_solver::SolveError,
+    },
     /// A loss or a weight became NaN or infinite.
     #[error(
         "training diverged at update {update}: {agent} has a non-finite loss or weight (critic loss {critic_loss}, actor loss {actor_loss}); {kept}"
@@ -168,7 +179,7 @@ pub fn start(dir: &Path, trainer: &Trainer, user: &Value) -> Result<(), RunError
     let ids: Vec<String> = (0..trainer.game.n_agents()).map(|a| trainer.game.agent_id(a)).collect();
     let header = EpisodeRow::header(&ids, trainer.league.is_some()) + "\n";
     let exploit = format!("{}\n", crate::exploitability::HEADER);
-    let losses = format!("{}\n", LossRow::HEADER);
+    let losses = format!("{}\n", LossRow::header(trainer.teacher.is_some()));
     for (name, text) in [
         ("metrics.csv", header.as_str()),
         ("losses.csv", losses.as_str()),
@@ -320,7 +331,13 @@ pub fn train(
                 EXPLOIT_SEED,
             )
         })
-        .flatten();
+        .transpose()
+        .map_err(|source| RunError::Exploitability { episode: trainer.episodes, source })?;
+    // A run resumed keeps its losses.csv's layout.
+    let teacher_column = LossRow::has_teacher_column(&dir.join("losses.csv")).map_err(|e| RunError::Io {
+        path: dir.join("losses.csv").display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
     let mut next_eval = trainer.episodes.checked_div(every).map_or(u64::MAX, |k| (k + 1) * every);
     let mut last_checkpoint = Some(trainer.episodes); // `start` checkpoints episode 0
     let mut next_checkpoint = (trainer.episodes / checkpoint_every + 1) * checkpoint_every;
@@ -337,7 +354,7 @@ pub fn train(
     };
     while trainer.episodes < episodes {
         let first = trainer.episodes;
-        let Round { episodes: done, update: stats } = trainer.step();
+        let Round { episodes: done, update: stats } = trainer.step()?;
         for (k, ep) in done.iter().enumerate() {
             let row = EpisodeRow {
                 episode: first + k as u64 + 1,
@@ -350,7 +367,12 @@ pub fn train(
         }
         if let Some(stats) = &stats {
             for (i, s) in stats.iter().enumerate() {
-                if !s.critic_loss.is_finite() || !s.actor_loss.is_finite() || !trainer.agents[i].is_finite() {
+                let term_finite = s.term_loss.is_none_or(f32::is_finite);
+                if !s.critic_loss.is_finite()
+                    || !s.actor_loss.is_finite()
+                    || !term_finite
+                    || !trainer.agents[i].is_finite()
+                {
                     let kept = match last_checkpoint {
                         Some(e) => format!(
                             "the last good checkpoint (episode {e}) is kept in {}",
@@ -372,6 +394,7 @@ pub fn train(
                         agent: ids[i].clone(),
                         critic_loss: s.critic_loss,
                         actor_loss: s.actor_loss,
+                        teacher_loss: s.term_loss.filter(|_| teacher_column),
                     };
                     writeln!(losses, "{}", row.line()).map_err(io(&dir.join("losses.csv")))?;
                 }
@@ -381,7 +404,9 @@ pub fn train(
             if let (Some(ev), Some(x)) = (&evaluator, &mut exploit) {
                 let t0 = std::time::Instant::now();
                 let actors = std::sync::Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect());
-                let m = ev.measure(&trainer.game, &actors, trainer.episodes);
+                let m = ev
+                    .measure(&trainer.game, &actors, trainer.episodes)
+                    .map_err(|source| RunError::Exploitability { episode: trainer.episodes, source })?;
                 trainer.timing.exploitability += t0.elapsed().as_secs_f64();
                 writeln!(x, "{}", m.row()).map_err(io(&dir.join("exploitability.csv")))?;
             }

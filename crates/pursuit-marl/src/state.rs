@@ -311,23 +311,24 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
     }
     let pending = r.u8s("league.pending", g * n)?;
     for e in 0..g {
-        league.pending[e] = league.matchups[e].fixed.map(|side| {
-            side.agents(&t.game)
-                .map(|a| {
-                    pursuit_env::Move::from_index(usize::from(pending[e * n + a]))
-                        .unwrap_or(pursuit_env::Move::Stay)
-                })
-                .collect()
-        });
-        if league.matchups[e].fixed.is_some()
-            && pending[e * n..(e + 1) * n].iter().all(|&p| p == crate::replay::NEXT_LEARNER)
-        {
-            league.pending[e] = None;
-        }
+        let row = &pending[e * n..(e + 1) * n];
+        league.pending[e] = match league.matchups[e].fixed {
+            Some(_) if row.iter().all(|&p| p == crate::replay::NEXT_LEARNER) => None,
+            Some(side) => Some(
+                side.agents(&t.game)
+                    .map(|a| {
+                        pursuit_env::Move::from_index(usize::from(row[a])).ok_or_else(|| {
+                            r.corrupt(format!("league.pending holds {} for game {e}, not a move", row[a]))
+                        })
+                    })
+                    .collect::<Result<_, _>>()?,
+            ),
+            None => None,
+        };
     }
     league.rng = rng_from(r, &lj["rng"], "league")?;
     league.next_snapshot = count(r, lj, "next_snapshot")?;
     league.next_best_response = count(r, lj, "next_best_response")?;
-    league.restore(&t.game);
+    league.restore(&t.game).map_err(|e| r.mismatch(e.to_string()))?;
     Ok(())
 }

@@ -14,8 +14,13 @@
 //! learners are taught hardest where they are exploited (DAgger's idea).
 
 use crate::ACTIONS;
+use crate::agent::{Agent, Batch};
+use crate::replay::Replay;
+use crate::set_loss::{set_loss, softmax};
+use pursuit_env::seed::GameRng;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
+use pursuit_solver::ordered::OrderedStates;
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -25,28 +30,14 @@ pub const UNKNOWN: u32 = u32::MAX;
 
 /// The optimal move sets of every state of a bounded game.
 pub struct Teacher {
-    /// Free cells.
-    f: usize,
-    width: i32,
-    /// `cell[y * width + x]`: the index of a free cell, `u32::MAX` for a blocked one.
-    cell: Vec<u32>,
+    /// The states and their codes ([`pursuit_solver::ordered`]).
+    states: OrderedStates,
     /// `pursuers[code]`: the optimal joint pursuer moves (bit `j` for joint code `j`).
     pub pursuers: Vec<u128>,
     /// `evader[code]`: two sets of evader moves packed in 10 bits (see [`evader_sets`]): those
     /// that keep `V-` (bits 0-4), and among them those that survive longest against the
     /// optimal pursuers (bits 5-9).
     pub evader: Vec<u16>,
-}
-
-/// The positions of the `n` agents with state code `code` (agent 0's cell the most
-/// significant digit in base `cells.len()`).
-fn decode(cells: &[Pos], n: usize, mut code: usize) -> Vec<Pos> {
-    let mut positions = vec![Pos::default(); n];
-    for k in (0..n).rev() {
-        positions[k] = cells[code % cells.len()];
-        code /= cells.len();
-    }
-    positions
 }
 
 /// The teacher's sets at `state`: the optimal joint pursuer moves, and the evader's two sets
@@ -68,23 +59,22 @@ pub fn evader_sets(packed: u16) -> (u8, u8) {
     ((packed & set) as u8, (packed >> ACTIONS & set) as u8)
 }
 
+/// The bytes the teacher's tables take for `game`: a `u128` and a `u16` for every ordered state.
+pub fn memory_bytes(game: &Game) -> u64 {
+    (game.free_cells().len() as u64).saturating_pow(game.n_agents() as u32).saturating_mul(18)
+}
+
 impl Teacher {
     /// The sets of every ordered state of `game` (up to 3 pursuers), from its solution.
     pub fn new(game: &Game, solution: &Arc<Solution>) -> Self {
-        let cells = game.free_cells();
-        let f = cells.len();
+        let states = OrderedStates::new(game).expect("a game the solver solved has countable states");
         let n = game.n_agents();
-        let mut cell = vec![u32::MAX; (game.width() * game.height()) as usize];
-        for (i, p) in cells.iter().enumerate() {
-            cell[(p.y * game.width() + p.x) as usize] = i as u32;
-        }
         let pursuers_player = OptimalPursuers::new(Arc::clone(solution));
         let evader_player = OptimalEvader::new(game, Arc::clone(solution));
-        let states = f.pow(n as u32);
-        let sets: Vec<(u128, u16)> = (0..states)
+        let sets: Vec<(u128, u16)> = (0..states.states())
             .into_par_iter()
             .map(|code| {
-                let positions = decode(cells, n, code);
+                let positions = states.decode(code);
                 let e = positions[n - 1];
                 if positions[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
                     return (0, 0);
@@ -94,9 +84,7 @@ impl Teacher {
             })
             .collect();
         Self {
-            f,
-            width: game.width(),
-            cell,
+            states,
             pursuers: sets.iter().map(|s| s.0).collect(),
             evader: sets.iter().map(|s| s.1).collect(),
         }
@@ -104,29 +92,83 @@ impl Teacher {
 
     /// A state drawn uniformly among those with a teacher (not captured): its code and
     /// positions.
-    pub fn draw<R: rand::Rng + ?Sized>(&self, game: &Game, rng: &mut R) -> (u32, Vec<Pos>) {
-        let cells = game.free_cells();
-        let n = game.n_agents();
+    pub fn draw<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> (u32, Vec<Pos>) {
         loop {
             let code = rng.random_range(0..self.pursuers.len());
             if self.pursuers[code] == 0 {
                 continue;
             }
-            return (code as u32, decode(cells, n, code));
+            return (code as u32, self.states.decode(code));
         }
     }
 
-    /// The code of a state (agent 0's cell the most significant digit), or [`UNKNOWN`].
+    /// The code of a state ([`pursuit_solver::ordered`]), or [`UNKNOWN`].
     pub fn code(&self, positions: &[Pos]) -> u32 {
-        let mut code = 0usize;
-        for p in positions {
-            let c = match usize::try_from(p.y * self.width + p.x).ok().and_then(|i| self.cell.get(i)) {
-                Some(&c) if c != u32::MAX && p.x >= 0 && p.x < self.width => c,
-                _ => return UNKNOWN,
-            };
-            code = code * self.f + c as usize;
+        self.states.code(positions).and_then(|c| u32::try_from(c).ok()).unwrap_or(UNKNOWN)
+    }
+
+    /// The teacher's part of one update ([`TeacherBatch`]), reusing `out`'s buffers: the sets
+    /// of the batch's replay rows `idx` (whose observations `batch` holds), `extra` states of
+    /// the whole game drawn from `rng` besides them, and every agent's move probabilities on
+    /// all of them before the update.
+    #[allow(clippy::too_many_arguments)]
+    pub fn batch(
+        &self,
+        game: &Game,
+        weight: f32,
+        replay: &Replay,
+        idx: &[usize],
+        batch: &Batch,
+        extra: usize,
+        rng: &mut GameRng,
+        agents: &mut [Agent],
+        out: &mut TeacherBatch,
+    ) {
+        let (n, od, sd, b) = (game.n_agents(), game.obs_dim(), game.state_dim(), batch.size);
+        out.weight = weight;
+        out.n_pursuers = game.n_pursuers();
+        out.pursuers.clear();
+        out.evader.clear();
+        for &k in idx {
+            let code = replay.codes[k];
+            let known = code != UNKNOWN;
+            out.pursuers.push(if known { self.pursuers[code as usize] } else { 0 });
+            out.evader.push(if known { self.evader[code as usize] } else { 0 });
         }
-        u32::try_from(code).unwrap_or(UNKNOWN)
+        // States of the whole game besides the replay's.
+        out.extra_obs = vec![Vec::with_capacity(extra * od); n];
+        let mut one = vec![0.0; od];
+        for _ in 0..extra {
+            let (code, positions) = self.draw(rng);
+            out.pursuers.push(self.pursuers[code as usize]);
+            out.evader.push(self.evader[code as usize]);
+            for (i, obs) in out.extra_obs.iter_mut().enumerate() {
+                game.observe(&positions, i, &mut one);
+                obs.extend_from_slice(&one); // [extra, obs_dim]
+            }
+        }
+        let rows = b + extra;
+        out.probs.resize(rows * n * ACTIONS, 0.0);
+        let states = &batch.states;
+        let extra_obs = &out.extra_obs;
+        let probs: Vec<Vec<f32>> = agents
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, a)| {
+                let mut obs: Vec<f32> = (0..b)
+                    .flat_map(|r| states[r * sd + i * od..r * sd + (i + 1) * od].iter().copied())
+                    .collect(); // [b, obs_dim]
+                obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
+                let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, 5]
+                logits.chunks_exact(ACTIONS).flat_map(softmax).collect()
+            })
+            .collect();
+        for (i, p) in probs.iter().enumerate() {
+            for r in 0..rows {
+                out.probs[(r * n + i) * ACTIONS..(r * n + i + 1) * ACTIONS]
+                    .copy_from_slice(&p[r * ACTIONS..(r + 1) * ACTIONS]);
+            }
+        }
     }
 }
 
@@ -159,27 +201,12 @@ impl TeacherBatch {
     fn obs_dim(&self) -> usize {
         2 * (self.n_pursuers + 1)
     }
-}
 
-/// The softmax of one row of logits.
-pub fn softmax(logits: &[f32]) -> [f32; ACTIONS] {
-    let top = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut p = [0.0f32; ACTIONS];
-    let mut sum = 0.0;
-    for (q, &l) in p.iter_mut().zip(logits) {
-        *q = (l - top).exp();
-        sum += *q;
-    }
-    for q in &mut p {
-        *q /= sum;
-    }
-    p
-}
-
-impl TeacherBatch {
     /// Adds agent `agent`'s teacher gradient for batch row `row` (its current logits
     /// `logits`) into `d_logits`, scaled by `weight / size`; returns the row's loss, `-log P`
-    /// (0 for a row without a teacher).
+    /// (0 for a row without a teacher), the set loss of [`crate::set_loss`]: for a pursuer the
+    /// team's joint set with the other pursuers' probabilities before the update, for the
+    /// evader both of its sets.
     pub fn add_gradient(
         &self,
         agent: usize,
@@ -196,53 +223,44 @@ impl TeacherBatch {
             // Both sets: any move that keeps V-, and preferably one that also survives longest
             // against the optimal pursuers.
             let (broad, narrow) = evader_sets(self.evader[row]);
-            let mut loss = 0.0;
+            let mut loss = 0.0f32;
             for set in [broad, narrow] {
-                if set == 0 {
-                    continue;
-                }
-                let p: f32 = (0..5).filter(|&m| set >> m & 1 == 1).map(|m| mine[m]).sum::<f32>().max(1e-30);
-                for m in 0..5 {
-                    let q = if set >> m & 1 == 1 { mine[m] } else { 0.0 };
-                    d_logits[m] += scale * (mine[m] - q / p);
-                }
-                loss -= p.ln();
+                loss += set_loss(&[mine], u128::from(set), scale, &mut [(0, d_logits)]) as f32;
             }
             return loss;
         }
-        let set = self.pursuers[row];
-        if set == 0 {
-            return 0.0;
-        }
-        let probs = |k: usize| -> [f32; ACTIONS] {
-            if k == agent {
-                mine
-            } else {
-                let at = (row * n + k) * ACTIONS;
-                self.probs[at..at + ACTIONS].try_into().expect("a row of ACTIONS")
-            }
-        };
-        let all: Vec<[f32; ACTIONS]> = (0..np).map(probs).collect();
-        let mut q = [0.0f64; ACTIONS];
-        let mut total = 0.0f64;
-        for code in (0..ACTIONS.pow(np as u32)).filter(|&j| set >> j & 1 == 1) {
-            let (mut c, mut mass, mut own) = (code, 1.0f64, 0);
-            for (k, pk) in all.iter().enumerate() {
-                let m = c % ACTIONS;
-                c /= ACTIONS;
-                mass *= f64::from(pk[m]);
+        let team: Vec<[f32; ACTIONS]> = (0..np)
+            .map(|k| {
                 if k == agent {
-                    own = m;
+                    mine
+                } else {
+                    let at = (row * n + k) * ACTIONS;
+                    self.probs[at..at + ACTIONS].try_into().expect("a row of ACTIONS")
                 }
-            }
-            total += mass;
-            q[own] += mass;
-        }
-        let total = total.max(1e-30);
-        for m in 0..5 {
-            d_logits[m] += scale * (mine[m] - (q[m] / total) as f32);
-        }
-        -(total.ln() as f32)
+            })
+            .collect();
+        set_loss(&team, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
+    }
+}
+
+impl crate::agent::ActorTerm for TeacherBatch {
+    fn weight(&self) -> f32 {
+        self.weight
+    }
+
+    fn add_gradient(
+        &self,
+        agent: usize,
+        row: usize,
+        logits: &[f32],
+        size: usize,
+        d_logits: &mut [f32],
+    ) -> f32 {
+        TeacherBatch::add_gradient(self, agent, row, logits, size, d_logits)
+    }
+
+    fn own_rows(&self, agent: usize) -> &[f32] {
+        self.extra_obs.get(agent).map_or(&[], Vec::as_slice)
     }
 }
 

@@ -3,12 +3,18 @@
 //! of every agent, the agents spread over the cores. Every random stream derives from one
 //! seed, and each agent's update depends only on the shared batch and its own stream, so the
 //! result does not depend on the thread count.
+//!
+//! Training beyond the paper plugs in at two hooks, and nowhere else: who plays each game's
+//! sides ([`crate::league::Opponents`]: [`SelfPlay`], the paper's, or the [`League`]), and a
+//! term added to every actor's loss ([`crate::agent::ActorTerm`]: the exact solver's teaching,
+//! [`Teacher`]). [`Trainer::step`] and [`Trainer::update`] read as Algorithm 1 with those calls.
 
-use crate::agent::{Agent, Batch, UpdateStats};
+use crate::agent::{ActorTerm, Agent, Batch, UpdateStats};
 use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
-use crate::league::{League, Matchup};
+use crate::league::{League, LeagueError, Matchup, Opponents, SelfPlay};
 use crate::replay::{NEXT_LEARNER, Replay};
+use crate::teacher::{Teacher, TeacherBatch};
 use crate::{ACTIONS, streams};
 use pursuit_env::Valid;
 use pursuit_env::seed::{GameRng, stream_rng_id};
@@ -72,8 +78,13 @@ pub struct Trainer {
     pub updates: u64,
     /// Episodes finished.
     pub episodes: u64,
-    /// The league of opponents, in league training.
+    /// The league of opponents, in league training (the first hook; `None`: self-play).
     pub league: Option<League>,
+    /// The exact solver as a teacher, in league training with `train.league.teacher` above 0
+    /// (the second hook).
+    pub teacher: Option<Teacher>,
+    /// The teacher's part of the last update.
+    term: TeacherBatch,
     /// Where the time went since this trainer was made or loaded.
     pub timing: Timing,
     idx: Vec<usize>,
@@ -91,7 +102,9 @@ impl Trainer {
         if let Some(league) = &mut t.league {
             // The first best responses answer the initial actors; then every game draws.
             let agents = &t.agents;
-            league.maintain(&t.game, 0, || agents.iter().map(|a| a.actor.clone()).collect());
+            league
+                .maintain(&t.game, 0, || agents.iter().map(|a| a.actor.clone()).collect())
+                .map_err(|e| TrainConfigError::League(e.to_string()))?;
             for e in 0..t.envs.len() {
                 league.draw(e);
             }
@@ -120,20 +133,36 @@ impl Trainer {
             .collect();
         let mut env_rng = stream_rng_id(seed, streams::ENVS);
         let envs: Vec<State> = (0..config.n_envs).map(|_| game.reset(&mut env_rng)).collect();
-        let league = config.league.enabled.then(|| {
-            League::new(&game, config.league.clone(), config.n_envs, stream_rng_id(seed, streams::LEAGUE))
-        });
+        let league = match config.league.enabled {
+            true => Some(
+                League::new(
+                    &game,
+                    config.league.clone(),
+                    config.n_envs,
+                    stream_rng_id(seed, streams::LEAGUE),
+                )
+                .map_err(|e| TrainConfigError::League(e.to_string()))?,
+            ),
+            false => None,
+        };
+        let teacher = league
+            .as_ref()
+            .and_then(League::solution)
+            .filter(|_| config.league.teacher > 0.0 && game.n_pursuers() <= 3)
+            .map(|s| Teacher::new(&game, s));
         let mut replay = if league.is_some() {
             Replay::with_fixed_opponents(config.buffer, sd, n)
         } else {
             Replay::new(config.buffer, sd, n)
         };
-        if league.as_ref().is_some_and(|l| l.teacher.is_some()) {
+        if teacher.is_some() {
             replay.keep_codes();
         }
         Ok(Self {
             replay,
             league,
+            teacher,
+            term: TeacherBatch::default(),
             timing: Timing::default(),
             returns: vec![vec![0.0; n]; config.n_envs],
             envs,
@@ -153,7 +182,6 @@ impl Trainer {
                 next_states: Vec::new(),
                 next_actions: Vec::new(),
                 done: Vec::new(),
-                teacher: None,
             },
             obs: Vec::new(),
             states: vec![0.0; config.n_envs * sd],
@@ -166,11 +194,16 @@ impl Trainer {
     }
 
     /// Plays one round of every game (exploring with a Gumbel-max sample of each actor's
-    /// logits), stores the transitions, updates when due.
-    pub fn step(&mut self) -> Round {
+    /// logits), stores the transitions, updates when due. Fails only when the league cannot
+    /// build an opponent it needs.
+    pub fn step(&mut self) -> Result<Round, LeagueError> {
         let t0 = std::time::Instant::now();
         let (g, n, od, sd) =
             (self.envs.len(), self.game.n_agents(), self.game.obs_dim(), self.game.state_dim());
+        let opponents: &mut dyn Opponents = match &mut self.league {
+            Some(league) => league,
+            None => &mut SelfPlay,
+        };
         for (e, state) in self.envs.iter().enumerate() {
             self.game.observe_all(&state.positions, &mut self.states[e * sd..(e + 1) * sd]);
         }
@@ -188,15 +221,9 @@ impl Trainer {
                 for (g, &l) in self.noise.iter_mut().zip(&logits[e * ACTIONS..(e + 1) * ACTIONS]) {
                     *g += l;
                 }
-                moves[e * n + i] = gumbel::argmax(&self.noise) as u8;
-                // Against a league opponent the learner plays its greedy policy (the one the
-                // best responses answer, and the one tested), a random move with probability
-                // epsilon; between the learners both sample, as in plain self-play.
-                if let Some(league) = &mut self.league
-                    && league.matchups[e].fixed.is_some()
-                {
-                    moves[e * n + i] = league.greedy_move(&logits[e * ACTIONS..(e + 1) * ACTIONS]);
-                }
+                let sampled = gumbel::argmax(&self.noise) as u8;
+                moves[e * n + i] =
+                    opponents.learner_move(e, &logits[e * ACTIONS..(e + 1) * ACTIONS], sampled);
             }
         }
         let mut finished = Vec::new();
@@ -204,35 +231,20 @@ impl Trainer {
         let mut rewards = vec![0.0f32; n];
         let mut next_fixed = vec![NEXT_LEARNER; n];
         for e in 0..g {
-            // A league opponent plays its side instead of the learner.
-            if let Some(league) = &mut self.league
-                && let Some((side, fixed)) = league.fixed_moves(&self.game, e, &self.envs[e])
-            {
-                for (agent, m) in side.agents(&self.game).zip(fixed) {
-                    moves[e * n + agent] = m.index() as u8;
-                }
-            }
+            // A fixed opponent plays its side instead of the learner.
+            opponents.fixed_moves(&self.game, e, &self.envs[e], &mut moves[e * n..(e + 1) * n]);
             for (m, &a) in joint.iter_mut().zip(&moves[e * n..(e + 1) * n]) {
                 *m = Move::from_index(usize::from(a)).expect("an action index below 5");
             }
-            let code = self
-                .league
-                .as_ref()
-                .and_then(|l| l.teacher.as_ref())
-                .map(|t| t.code(&self.envs[e].positions));
+            let code = self.teacher.as_ref().map(|t| t.code(&self.envs[e].positions));
             let status = self.game.step(&mut self.envs[e], &joint);
             self.game.rewards_into(&self.envs[e], &mut rewards);
             self.game.observe_all(&self.envs[e].positions, &mut self.next);
             // The opponent's next moves are decided now, for the critics' targets.
             next_fixed.fill(NEXT_LEARNER);
-            let matchup = self.league.as_ref().map_or(Matchup::LEARNERS, |l| l.matchups[e]);
-            if let (Some(league), false) = (&mut self.league, status.is_done())
-                && let Some(side) = matchup.fixed
-                && let Some(next) = league.decide_next(&self.game, e, &self.envs[e])
-            {
-                for (agent, m) in side.agents(&self.game).zip(next) {
-                    next_fixed[agent] = m.index() as u8;
-                }
+            let matchup = opponents.matchup(e);
+            if !status.is_done() {
+                opponents.decide_next(&self.game, e, &self.envs[e], &mut next_fixed);
             }
             self.replay.push_fixed(
                 &self.states[e * sd..(e + 1) * sd],
@@ -259,17 +271,14 @@ impl Trainer {
                 });
                 self.episodes += 1;
                 self.game.reset_into(&mut self.env_rng, &mut self.envs[e]);
-                if let Some(league) = &mut self.league {
-                    league.draw(e);
-                }
+                opponents.new_episode(e);
             }
         }
         let t1 = std::time::Instant::now();
         self.timing.games += (t1 - t0).as_secs_f64();
-        if let Some(league) = &mut self.league {
-            let agents = &self.agents;
-            league.maintain(&self.game, self.episodes, || agents.iter().map(|a| a.actor.clone()).collect());
-        }
+        let agents = &self.agents;
+        opponents
+            .after_round(&self.game, self.episodes, &|| agents.iter().map(|a| a.actor.clone()).collect())?;
         let t2 = std::time::Instant::now();
         self.timing.league += (t2 - t1).as_secs_f64();
         // One update per `update_every` environment steps, exactly: a round adds `n_envs` steps,
@@ -284,10 +293,10 @@ impl Trainer {
             }
         }
         self.timing.updates += t2.elapsed().as_secs_f64();
-        Round { episodes: finished, update: stats }
+        Ok(Round { episodes: finished, update: stats })
     }
 
-    /// One update of every agent on one sampled batch.
+    /// One update of every agent on one sampled batch (Algorithm 1's inner loop).
     pub fn update(&mut self) -> Vec<UpdateStats> {
         if self.config.lr_final < 1.0 {
             // The learning rates fall linearly with the episodes trained.
@@ -300,6 +309,7 @@ impl Trainer {
         }
         let (n, od, sd, b) =
             (self.game.n_agents(), self.game.obs_dim(), self.game.state_dim(), self.config.batch);
+        // Sample a random minibatch of S transitions (s, a, r, s') from the replay.
         self.replay.sample(&mut self.sample_rng, b, &mut self.idx);
         let bt = &mut self.batch;
         bt.size = b;
@@ -335,7 +345,7 @@ impl Trainer {
                     .copy_from_slice(&a[r * ACTIONS..(r + 1) * ACTIONS]);
             }
         }
-        // Where a league opponent played, the action it takes at s' (one-hot) instead.
+        // Where a fixed opponent played, the action it takes at s' (one-hot) instead.
         if self.replay.has_fixed_opponents() {
             for (r, &k) in self.idx.iter().enumerate() {
                 for j in 0..n {
@@ -349,61 +359,34 @@ impl Trainer {
                 }
             }
         }
-        // The teacher's sets of these rows, and every actor's probabilities before the update.
-        if let Some(teacher) = self.league.as_ref().and_then(|l| l.teacher.as_ref()) {
-            let mut tb = self.batch.teacher.take().unwrap_or_default();
-            tb.weight = self.config.league.teacher;
-            tb.n_pursuers = self.game.n_pursuers();
-            tb.pursuers.clear();
-            tb.evader.clear();
-            for &k in &self.idx {
-                let code = self.replay.codes[k];
-                let known = code != crate::teacher::UNKNOWN;
-                tb.pursuers.push(if known { teacher.pursuers[code as usize] } else { 0 });
-                tb.evader.push(if known { teacher.evader[code as usize] } else { 0 });
+        // The extra actor term (hook 2): the teacher's sets of these rows and of states of its
+        // own, and every actor's probabilities before the update.
+        let term: Option<&dyn ActorTerm> = match &self.teacher {
+            Some(teacher) => {
+                teacher.batch(
+                    &self.game,
+                    self.config.league.teacher,
+                    &self.replay,
+                    &self.idx,
+                    &self.batch,
+                    self.config.league.teacher_states,
+                    &mut self.teacher_rng,
+                    &mut self.agents,
+                    &mut self.term,
+                );
+                Some(&self.term)
             }
-            // States of the whole game besides the replay's.
-            let extra = self.config.league.teacher_states;
-            tb.extra_obs = vec![Vec::with_capacity(extra * od); n];
-            let mut one = vec![0.0; od];
-            for _ in 0..extra {
-                let (code, positions) = teacher.draw(&self.game, &mut self.teacher_rng);
-                tb.pursuers.push(teacher.pursuers[code as usize]);
-                tb.evader.push(teacher.evader[code as usize]);
-                for (i, obs) in tb.extra_obs.iter_mut().enumerate() {
-                    self.game.observe(&positions, i, &mut one);
-                    obs.extend_from_slice(&one); // [extra, obs_dim]
-                }
-            }
-            let rows = b + extra;
-            tb.probs.resize(rows * n * ACTIONS, 0.0);
-            let states = &self.batch.states;
-            let extra_obs = &tb.extra_obs;
-            let probs: Vec<Vec<f32>> = self
-                .agents
-                .par_iter_mut()
-                .enumerate()
-                .map(|(i, a)| {
-                    let mut obs: Vec<f32> = (0..b)
-                        .flat_map(|r| states[r * sd + i * od..r * sd + (i + 1) * od].iter().copied())
-                        .collect(); // [b, obs_dim]
-                    obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
-                    let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, 5]
-                    logits.chunks_exact(ACTIONS).flat_map(crate::teacher::softmax).collect()
-                })
-                .collect();
-            for (i, p) in probs.iter().enumerate() {
-                for r in 0..rows {
-                    tb.probs[(r * n + i) * ACTIONS..(r * n + i + 1) * ACTIONS]
-                        .copy_from_slice(&p[r * ACTIONS..(r + 1) * ACTIONS]);
-                }
-            }
-            self.batch.teacher = Some(tb);
-        }
+            None => None,
+        };
+        // Every agent's update (critic, actor, targets: Eqs. 16-19).
         let batch = &self.batch;
         let config = &self.config;
-        let stats =
-            self.agents.par_iter_mut().enumerate().map(|(i, a)| a.update(i, batch, od, config)).collect();
+        let stats = self
+            .agents
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, a)| a.update(i, batch, term, od, config))
+            .collect();
         self.updates += 1;
         stats
     }

@@ -72,7 +72,7 @@ fn a_short_training_beats_the_trivial_teams_against_the_greedy_evader() {
         let before = success_vs_greedy(&game, &learned(&trainer), 300);
         let t0 = std::time::Instant::now();
         while trainer.episodes < 2_500 {
-            trainer.step();
+            trainer.step().unwrap();
         }
         let after = success_vs_greedy(&game, &learned(&trainer), 300);
         eprintln!(
@@ -98,7 +98,7 @@ fn the_same_seed_gives_identical_weights_with_one_and_two_threads() {
             let (game, config) = small();
             let mut trainer = Trainer::new(game, config, 7).unwrap();
             while trainer.updates < 20 {
-                trainer.step();
+                trainer.step().unwrap();
             }
             trainer
                 .agents
@@ -114,7 +114,7 @@ fn the_same_seed_gives_identical_weights_with_one_and_two_threads() {
     let (game, config) = small();
     let mut other = Trainer::new(game, config, 8).unwrap();
     while other.updates < 20 {
-        other.step();
+        other.step().unwrap();
     }
     assert_ne!(other.agents[0].actor.params, one[0], "another seed gives other weights");
 }
@@ -147,7 +147,7 @@ fn a_bad_hyperparameter_is_refused_with_its_rule() {
 fn exploitability(trainer: &Trainer) -> Measurement {
     let ev = Evaluator::new(&trainer.game, None, 300, 4242).expect("a bounded game is solved");
     let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
-    ev.measure(&trainer.game, &actors, trainer.episodes)
+    ev.measure(&trainer.game, &actors, trainer.episodes).expect("a bounded game is measured")
 }
 
 #[test]
@@ -163,7 +163,7 @@ fn the_league_with_the_solver_as_teacher_gives_pursuers_that_beat_their_best_res
     let train = |league: LeagueConfig| {
         let mut trainer = Trainer::new(game.clone(), TrainConfig { league, ..config.clone() }, 5).unwrap();
         while trainer.episodes < 6_000 {
-            trainer.step();
+            trainer.step().unwrap();
         }
         exploitability(&trainer)
     };
@@ -189,4 +189,102 @@ fn the_league_with_the_solver_as_teacher_gives_pursuers_that_beat_their_best_res
             && r.evader_time_over_v_lower > p.evader_time_over_v_lower + 0.1,
         "the league must do better than plain self-play: {p:?} against {r:?}"
     );
+}
+
+/// With only snapshots weighted, the league has no opponent before its first snapshot: the
+/// learners play each other, and every game says so (issue 25, item 3: they fell through to a
+/// best response of weight 0, or to the learner playing both sides under its name).
+#[test]
+fn a_league_with_no_weighted_opponent_available_plays_the_learners() {
+    use pursuit_marl::config::OpponentWeights;
+    use pursuit_marl::league::Opponent;
+    let (game, config) = small();
+    let only = OpponentWeights {
+        learner: 0.0,
+        snapshot: 1.0,
+        random: 0.0,
+        greedy: 0.0,
+        optimal: 0.0,
+        best_response: 0.0,
+    };
+    let league = LeagueConfig {
+        enabled: true,
+        evaders: only.clone(),
+        pursuers: only,
+        snapshot_every: 1_000_000,
+        ..LeagueConfig::default()
+    };
+    let mut trainer = Trainer::new(game, TrainConfig { league, ..config }, 3).unwrap();
+    for _ in 0..20 {
+        let round = trainer.step().unwrap();
+        for ep in round.episodes {
+            assert_eq!(ep.matchup.opponent, Opponent::Learner, "{:?}", ep.matchup);
+            assert_eq!(ep.matchup.fixed, None);
+        }
+    }
+    assert!(trainer.league.as_ref().unwrap().matchups.iter().all(|m| m.fixed.is_none()));
+}
+
+/// Every snapshot index the settings allow has its own code, and one more is refused (issue
+/// 25, item 4: `16 + k as u8` wrapped for k >= 240 while 256 snapshots were accepted).
+#[test]
+fn every_snapshot_the_league_may_keep_has_its_own_code() {
+    use pursuit_marl::league::{MAX_SNAPSHOTS, Opponent};
+    let mut codes = std::collections::BTreeSet::new();
+    for k in 0..MAX_SNAPSHOTS {
+        let c = Opponent::Snapshot(k).code();
+        assert_eq!(Opponent::from_code(c), Some(Opponent::Snapshot(k)));
+        assert!(codes.insert(c));
+    }
+    let (_, config) = small();
+    let league = LeagueConfig { snapshots: MAX_SNAPSHOTS + 1, ..LeagueConfig::default() };
+    let err = TrainConfig { league, ..config.clone() }.check().unwrap_err().to_string();
+    assert_eq!(
+        err,
+        format!("train.league.snapshots must be 1 to {MAX_SNAPSHOTS} (got {})", MAX_SNAPSHOTS + 1)
+    );
+    let league = LeagueConfig { snapshots: 0, ..LeagueConfig::default() };
+    let err = TrainConfig { league, ..config }.check().unwrap_err().to_string();
+    assert!(err.contains("must be 1 to"), "a zero is refused with the range, not the upper limit: {err}");
+}
+
+/// Exploitability during training is `pursuit exploit`'s computation: the learned pursuers'
+/// success against their best response is the share of starts the best response's table says
+/// they capture, and a game with no exact solution is an error, not an empty measurement
+/// (issue 25, item 3).
+#[test]
+fn exploitability_during_training_agrees_with_the_best_responses_tables() {
+    use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+    let (game, config) = small();
+    let mut trainer = Trainer::new(game.clone(), config, 9).unwrap();
+    while trainer.episodes < 300 {
+        trainer.step().unwrap();
+    }
+    let m = exploitability(&trainer);
+    let ev = Evaluator::new(&game, None, 300, 4242).unwrap();
+    let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
+    let p = LearnedPlayer::new("learner".into(), pursuit_env::Side::Pursuers, Arc::clone(&actors));
+    let e = LearnedPlayer::new("learner".into(), pursuit_env::Side::Evader, Arc::clone(&actors));
+    let br_e = BestResponseEvader::new(&game, &p).unwrap();
+    let caught = ev.starts().iter().filter(|s| br_e.capture_time(s, 0).is_some()).count();
+    assert_eq!(m.pursuers_vs_best_response, caught as f64 / 300.0);
+    let solution = pursuit_solver::solve(&game).unwrap();
+    let br_p = BestResponsePursuers::new(&game, &e).unwrap();
+    let ratios: Vec<f64> = ev
+        .starts()
+        .iter()
+        .filter_map(|s| {
+            let v = solution.value(s).1;
+            br_p.capture_time(s, 0)
+                .filter(|_| v != pursuit_solver::UNREACHABLE && v > 0)
+                .map(|t| f64::from(t) / f64::from(v))
+        })
+        .collect();
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    assert!((m.evader_time_over_v_lower - mean).abs() < 1e-12, "{} vs {mean}", m.evader_time_over_v_lower);
+    let free =
+        GameConfig { boundary: pursuit_env::Boundary::Free, ..game.config().clone() }.validate().unwrap();
+    let err =
+        Evaluator::new(&free, None, 10, 1).err().expect("no exact solver for a free boundary").to_string();
+    assert!(err.contains("free"), "{err}");
 }

@@ -92,10 +92,9 @@ fn one_update_matches_pytorch() {
         next_states: closed_form(1.0, b * sd, 0.11, 0.0, f64::cos),
         next_actions: one_hot_rows(b, n, |r, j| (3 * r + j) % 5),
         done: (0..b).map(|r| if r % 4 == 3 { 1.0 } else { 0.0 }).collect(),
-        teacher: None,
     };
     let noise = closed_form(0.5, b * 5, 1.7, 0.0, f64::sin);
-    let stats = agent.update_with_noise(i, &batch, od, &config, &noise);
+    let stats = agent.update_with_noise(i, &batch, None, od, &config, &noise);
     let (cl, al) = (r["critic_loss"].as_f64().unwrap() as f32, r["actor_loss"].as_f64().unwrap() as f32);
     assert!(
         (stats.critic_loss - cl).abs() < 1e-5 * (1.0 + cl.abs()),

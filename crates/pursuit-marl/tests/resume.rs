@@ -297,3 +297,63 @@ fn league_training_meets_every_opponent_and_resumes_to_the_same_bytes() {
         assert!(r[4] <= 1.0 + 1e-9, "no evader outlasts V- against its best response: {r:?}");
     }
 }
+
+/// The teacher's term has a column of its own in `losses.csv`; the actor's loss is Eq. 16's.
+#[test]
+fn the_teachers_loss_is_logged_in_its_own_column() {
+    use pursuit_marl::logs::LossRow;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("a");
+    let mut t = fresh_league(&dir);
+    run::train(&dir, &mut t, 150, 50, &json!({ "name": "league" }), |_, _, _| ControlFlow::Continue(()))
+        .unwrap();
+    let text = std::fs::read_to_string(dir.join("losses.csv")).unwrap();
+    assert_eq!(text.lines().next(), Some(LossRow::header(true)));
+    let rows = LossRow::read(&dir.join("losses.csv")).unwrap();
+    assert!(!rows.is_empty());
+    assert!(rows.iter().all(|r| r.teacher_loss.is_some_and(|l| l.is_finite() && l > 0.0)), "{rows:?}");
+    // Without a teacher the file keeps the paper's four columns.
+    let plain = tmp.path().join("b");
+    let mut t = fresh(&plain);
+    train_to(&plain, &mut t, 60);
+    let rows = LossRow::read(&plain.join("losses.csv")).unwrap();
+    assert!(rows.iter().all(|r| r.teacher_loss.is_none()));
+    assert_eq!(
+        std::fs::read_to_string(plain.join("losses.csv")).unwrap().lines().next(),
+        Some(LossRow::HEADER)
+    );
+}
+
+/// A damaged byte among the league's decided moves is refused, not read as "stay" (issue 25,
+/// item 4).
+#[test]
+fn a_damaged_pending_move_of_the_league_is_refused() {
+    use safetensors::tensor::{SafeTensors, TensorView};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("a");
+    let mut t = fresh_league(&dir);
+    run::train(&dir, &mut t, 400, 50, &json!({ "name": "league" }), |t, _, _| {
+        if t.episodes >= 230 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    })
+    .unwrap();
+    drop(t);
+    // Rewrite the checkpoint with one decided move of a fixed side changed to 7 (no move).
+    let path = run::checkpoint_path(&dir);
+    let bytes = std::fs::read(&path).unwrap();
+    let (_, meta) = SafeTensors::read_metadata(&bytes).unwrap();
+    let st = SafeTensors::deserialize(&bytes).unwrap();
+    let mut tensors: Vec<(String, safetensors::Dtype, Vec<usize>, Vec<u8>)> = st
+        .tensors()
+        .into_iter()
+        .map(|(name, v)| (name, v.dtype(), v.shape().to_vec(), v.data().to_vec()))
+        .collect();
+    let pending = tensors.iter_mut().find(|t| t.0 == "league.pending").unwrap();
+    let at = pending.3.iter().position(|&m| m != u8::MAX).expect("a decided move in the checkpoint");
+    pending.3[at] = 7;
+    let views: Vec<(String, TensorView<'_>)> =
+        tensors.iter().map(|(n, d, s, b)| (n.clone(), TensorView::new(*d, s.clone(), b).unwrap())).collect();
+    std::fs::write(&path, safetensors::tensor::serialize(views, meta.metadata().clone()).unwrap()).unwrap();
+    let (game, _) = setup();
+    let err = run::resume(&dir, game, league_config(), |_| Ok(())).err().unwrap().to_string();
+    assert!(err.contains("league.pending holds 7"), "{err}");
+}

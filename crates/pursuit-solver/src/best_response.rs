@@ -12,9 +12,11 @@
 //!   knows the deterministic policy it answers, so it knows the evader's move).
 //!
 //! "Escapes" (`u8::MAX`) is above every capture time. Once a round leaves every value as it
-//! was, every later round does too, so the tables stop there. A state is coded as
-//! `s = (sum_k c_k F^k) * F + e` over the `F` free cells (pursuer 0 in the lowest digit).
+//! was, every later round does too, so the tables stop there. A state is coded as every table
+//! over ordered states codes it ([`crate::ordered`]): `s = p * F + e` over the `F` free cells,
+//! `p` the pursuer code (pursuer 0 its most significant digit).
 
+use crate::ordered::OrderedStates;
 use crate::players::joint_move;
 use crate::solve::MOVES;
 use crate::{SolveError, Space};
@@ -33,6 +35,8 @@ pub const MAX_BEST_RESPONSE_TABLE: usize = 1 << 31;
 #[derive(Clone, Debug)]
 struct Ordered {
     space: Space,
+    /// Their codes.
+    codes: OrderedStates,
     /// Free cells `F`.
     f: usize,
     /// Pursuers.
@@ -42,7 +46,20 @@ struct Ordered {
     max_steps: usize,
 }
 
+/// Bytes per state besides the table of the evader's best response: the pursuers' next code
+/// (u32) and the capture flag.
+const EVADER_EXTRA: u64 = 5;
+
 impl Ordered {
+    /// The bytes of a best response's tables over `game`'s ordered states (`extra` bytes per
+    /// state besides the one per state and round), saturating.
+    fn bytes(game: &Game, extra: u64) -> u64 {
+        let f = game.free_cells().len() as u64;
+        let states = f.checked_pow(game.n_pursuers() as u32 + 1).unwrap_or(u64::MAX);
+        let rounds = u64::from(game.config().max_steps) + 1;
+        states.saturating_mul(rounds.saturating_add(extra))
+    }
+
     /// Checks that the best responses of `game` can be tabulated: a bounded game, `max_steps`
     /// below 255 and at most [`MAX_BEST_RESPONSE_TABLE`] ordered states x rounds, within the
     /// memory budget (`extra` bytes per state besides the table).
@@ -64,33 +81,18 @@ impl Ordered {
             states * (rounds + extra),
             "lower game.max_steps or the grid size",
         )?;
-        Ok(Self { f, n: game.n_pursuers(), states: states as usize, max_steps, space })
+        let codes = OrderedStates::new(game).expect("counted above");
+        Ok(Self { f, n: game.n_pursuers(), states: states as usize, max_steps, space, codes })
     }
 
     /// The positions of state `s` (pursuers, then the evader).
-    fn decode(&self, mut s: usize, out: &mut Vec<Pos>) {
-        out.clear();
-        let e = s % self.f;
-        s /= self.f;
-        for _ in 0..self.n {
-            out.push(self.space.cells[s % self.f]);
-            s /= self.f;
-        }
-        out.push(self.space.cells[e]);
+    fn decode(&self, s: usize, out: &mut Vec<Pos>) {
+        self.codes.decode_into(s, out);
     }
 
-    /// The code of the pursuer cells of `positions` (`sum_k c_k F^k`).
-    fn pursuer_code(&self, positions: &[Pos]) -> usize {
-        let mut code = 0usize;
-        for k in (0..self.n).rev() {
-            code = code * self.f + self.space.cell(positions[k]) as usize;
-        }
-        code
-    }
-
-    /// The state of `positions`.
+    /// The state of `positions` (agents of the game on its free cells).
     fn code(&self, positions: &[Pos]) -> usize {
-        self.pursuer_code(positions) * self.f + self.space.cell(positions[self.n]) as usize
+        self.codes.code(positions).expect("a state of the game: every agent on a free cell")
     }
 
     /// Calls `fixed` (a deterministic policy of one side) on every state that is not captured
@@ -161,7 +163,10 @@ impl Ordered {
     /// states]`, round 0 first) and the number of rounds kept.
     fn tables(&self, captured: &[bool], round: impl Fn(&[u8], usize) -> u8 + Sync) -> (Vec<u8>, usize) {
         let states = self.states;
-        let mut values: Vec<u8> = captured.iter().map(|&c| if c { 0 } else { ESCAPES }).collect();
+        // Every round's table in one allocation made now, of the size estimated before (a
+        // growing vector would reallocate to twice what it holds, past the estimate).
+        let mut values: Vec<u8> = Vec::with_capacity(states * (self.max_steps + 1));
+        values.extend(captured.iter().map(|&c| if c { 0 } else { ESCAPES }));
         let mut kept = 1;
         for h in 1..=self.max_steps {
             values.resize((h + 1) * states, 0);
@@ -223,17 +228,23 @@ impl BestResponseEvader {
     /// below 255 and at most [`MAX_BEST_RESPONSE_TABLE`] ordered states x rounds, within the
     /// memory budget); returns its state space.
     pub fn check_size(game: &Game) -> Result<Space, SolveError> {
-        Ok(Ordered::of(game, 5)?.space)
+        Ok(Ordered::of(game, EVADER_EXTRA)?.space)
+    }
+
+    /// The bytes this best response takes for `game` (its table of every state and round,
+    /// the pursuers' moves and capture flags), without building anything.
+    pub fn estimate_bytes(game: &Game) -> u64 {
+        Ordered::bytes(game, EVADER_EXTRA)
     }
 
     /// The best response of the evader of `game` to `pursuers`.
     pub fn new(game: &Game, pursuers: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(pursuers, Side::Pursuers, "the evader's best response")?;
-        let ordered = Ordered::of(game, 5)?;
+        let ordered = Ordered::of(game, EVADER_EXTRA)?;
         let o = &ordered;
         let (next_p, captured) = o.over_states(game, pursuers, |positions, moves| {
             let mut code = 0usize;
-            for k in (0..o.n).rev() {
+            for k in 0..o.n {
                 let q = game.moved_agent(k, positions[k], moves[k]);
                 code = code * o.f + o.space.cell(q) as usize;
             }
@@ -336,15 +347,24 @@ struct PursuerTable {
 }
 
 impl BestResponsePursuers {
+    /// The bytes this best response takes for `game`, without building anything.
+    pub fn estimate_bytes(game: &Game) -> u64 {
+        Ordered::bytes(game, Self::extra(game))
+    }
+
+    /// Bytes per state besides the table: the evader's moves (u16), capture flags and the
+    /// successor codes per pursuer code (J of them, u32), `3 + 4 J / F`.
+    fn extra(game: &Game) -> u64 {
+        let joint = Move::COUNT.pow(game.n_pursuers() as u32) as u64;
+        3 + (4 * joint).div_ceil(game.free_cells().len().max(1) as u64)
+    }
+
     /// The best response of the pursuers of `game` to `evader`.
     pub fn new(game: &Game, evader: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(evader, Side::Evader, "the pursuers' best response")?;
         let n = game.n_pursuers();
         let joint = Move::COUNT.pow(n as u32);
-        // The table, the evader's moves (u16), capture flags and the successor codes per
-        // pursuer code (J of them, u32): 3 + 4 J / F bytes per state.
-        let f_guess = game.free_cells().len().max(1) as u64;
-        let ordered = Ordered::of(game, 3 + (4 * joint as u64).div_ceil(f_guess))?;
+        let ordered = Ordered::of(game, Self::extra(game))?;
         let o = &ordered;
         let ev = game.evader();
         let (next_e, captured) = o.over_states(game, evader, |positions, moves| {
@@ -359,7 +379,7 @@ impl BestResponsePursuers {
             for (j, slot) in out.iter_mut().enumerate() {
                 joint_move(j, n, &mut moves);
                 let mut c = 0usize;
-                for k in (0..n).rev() {
+                for k in 0..n {
                     c = c * o.f + o.space.cell(game.moved_agent(k, positions[k], moves[k])) as usize;
                 }
                 *slot = c as u32;

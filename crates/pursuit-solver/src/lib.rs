@@ -24,6 +24,7 @@
 
 pub mod best_response;
 pub mod exploit;
+pub mod ordered;
 pub mod output;
 pub mod players;
 pub mod solve;

@@ -135,6 +135,12 @@ impl Space {
         Ok(space)
     }
 
+    /// The bytes solving `game` takes ([`Space::memory_bytes`]), without building anything.
+    pub fn estimate_bytes(game: &Game) -> u64 {
+        let (f, n) = (game.free_cells().len(), game.n_pursuers());
+        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, n)
+    }
+
     /// An estimate (from above) of the bytes a solve takes: the space (capture sets, successor
     /// lists), both value tables, and the three bit-set work arrays of a sweep.
     pub fn memory_bytes(placements: u64, cells: usize, n: usize) -> u64 {

@@ -245,7 +245,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             let config = pursuit_marl::config::TrainConfig { warmup: 1024, ..Default::default() };
             let mut trainer = pursuit_marl::trainer::Trainer::new(game, config, 1)?;
             while trainer.updates == 0 {
-                trainer.step();
+                trainer.step()?;
             }
             let mut times = Vec::new();
             let flops_before = pursuit_marl::linalg::flops();
@@ -312,7 +312,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 let start = trainer.episodes;
                 let t0 = Instant::now();
                 while trainer.episodes < start + episodes {
-                    trainer.step();
+                    trainer.step()?;
                 }
                 let secs = t0.elapsed().as_secs_f64();
                 figures.push(figure("episodes_per_s", episodes as f64 / secs, "episodes/s"));

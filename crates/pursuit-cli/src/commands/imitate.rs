@@ -170,10 +170,8 @@ fn hard_states(
     let pursuers = LearnedPlayer::new("imitated".into(), Side::Pursuers, Arc::clone(&actors));
     let evader = LearnedPlayer::new("imitated".into(), Side::Evader, actors);
     let visited = |games: Vec<pursuit_env::GameRecord>| -> Vec<usize> {
-        let mut out: Vec<usize> = games
-            .iter()
-            .flat_map(|g| (0..=g.steps()).filter_map(|t| data.find(game, g.positions_at(t))))
-            .collect();
+        let mut out: Vec<usize> =
+            games.iter().flat_map(|g| (0..=g.steps()).filter_map(|t| data.find(g.positions_at(t)))).collect();
         out.sort_unstable();
         out.dedup();
         out
