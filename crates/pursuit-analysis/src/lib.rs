@@ -4,8 +4,8 @@
 //! it to games, [`behaviours`] finds organised action sequences, [`features`] and [`cluster`]
 //! group games into clusters that [`strategies`] names, [`analysis`] runs it all,
 //! [`outputs`] writes it out and [`tables`] reads back what other stages need; [`figures`]
-//! draws the paper's figures with `pursuit-plot`; [`uncertainty`] summarises numbers over seeds
-//! with confidence intervals (rliable's methods).
+//! draws the paper's figures with `pursuit-plot`. (Numbers over seeds and their intervals are
+//! the sweep model's, `pursuit::uncertainty`.)
 
 pub mod analysis;
 pub mod behaviours;
@@ -22,4 +22,3 @@ pub mod strategies;
 pub mod tables;
 pub mod taxonomy;
 pub mod tsne;
-pub mod uncertainty;

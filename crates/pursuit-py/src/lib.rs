@@ -9,7 +9,9 @@
 //! - [`players::Player`]: the project's players acting on batches of observations;
 //! - [`records::Games`], [`records::write_folder`], [`records::check_folder`]: folders of games;
 //! - [`analysis::analyze`]: the behaviour analysis of a folder;
-//! - [`stats::interval`], [`stats::improvement`]: numbers over seeds with their intervals.
+//! - [`stats::interval`], [`stats::improvement`]: numbers over seeds with their intervals;
+//! - [`sweep::sweep_load`], [`sweep::sweep_jobs`], [`sweep::sweep_check`], [`sweep::job_finished`]:
+//!   the sweep model, for the Ray runner.
 //!
 //! Every rule, check and error message is the library's; a refusal is a `ValueError` with the
 //! command line's text.
@@ -22,6 +24,7 @@ mod records;
 mod render;
 mod settings;
 mod stats;
+mod sweep;
 mod vector;
 
 use pyo3::prelude::*;
@@ -48,6 +51,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(settings::set_argument, m)?)?;
     m.add_function(wrap_pyfunction!(stats::interval, m)?)?;
     m.add_function(wrap_pyfunction!(stats::improvement, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_load, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_check, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_jobs, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::job_finished, m)?)?;
     m.add("RULES_VERSION", pursuit_env::RULES_VERSION)?;
     m.add("MOVES", pursuit_env::Move::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())

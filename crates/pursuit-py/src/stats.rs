@@ -1,6 +1,6 @@
-//! Numbers over seeds with their uncertainty (`pursuit_analysis::uncertainty`), for Python.
+//! Numbers over seeds with their uncertainty (`pursuit::uncertainty`), for Python.
 
-use pursuit_analysis::uncertainty::{Aggregate, Bootstrap, Interval, Scores, probability_of_improvement};
+use pursuit::uncertainty::{Aggregate, Bootstrap, Interval, Scores, probability_of_improvement};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -9,12 +9,9 @@ fn scores(name: &str, rows: &[Vec<f64>]) -> PyResult<Scores> {
 }
 
 fn bootstrap(reps: usize, level: f64, seed: u64) -> PyResult<Bootstrap> {
-    if reps == 0 || !(level > 0.0 && level < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "reps must be at least 1 and level strictly between 0 and 1 (got reps {reps}, level {level})"
-        )));
-    }
-    Ok(Bootstrap { reps, level, seed })
+    let b = Bootstrap { reps, level, seed };
+    b.check().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(b)
 }
 
 fn triple(i: Interval) -> (f64, f64, f64) {
@@ -61,7 +58,7 @@ pub fn improvement(
     seed: u64,
 ) -> PyResult<(f64, f64, f64)> {
     let (x, y) = (scores("x", &x)?, scores("y", &y)?);
-    let err = |e: pursuit_analysis::uncertainty::ScoresError| PyValueError::new_err(e.to_string());
+    let err = |e: pursuit::uncertainty::ScoresError| PyValueError::new_err(e.to_string());
     match reps {
         None => {
             let p = probability_of_improvement(&x, &y).map_err(err)?;

@@ -5,6 +5,7 @@ the same as an uninterrupted run's, and a second run doing nothing."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import time
@@ -168,3 +169,74 @@ def test_a_failed_job_is_listed_with_its_log_and_the_others_go_on(tmp_path, caps
     # Run again with a working binary: only the failed jobs run.
     again = sweep.run(path, tmp_path / "out", binary=str(pursuit_binary()), quiet=True)
     assert sorted(again.done) == ["e1-tiny/seed-2", "e2-tiny/seed-2"] and len(again.skipped) == 2
+
+
+def _sweep(dir: Path, body: str) -> Path:
+    tiny_configs(dir)
+    path = dir / "sweep.toml"
+    path.write_text(body)
+    return path
+
+
+HEAD = 'name = "t"\nconfigs = "configs"\n'
+
+
+def test_args_experiments_and_sizes_that_would_run_the_wrong_jobs_are_refused(tmp_path):
+    """Issue 25 (W1, W2, C9): args that set the seed or the folders, or are not flags the jobs
+    take; experiment names that leave the sweep's folder or repeat; grids of a million jobs."""
+    cases = [
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1, 2]\nargs = ["--set", "seed=99"]\n', 'args: "--set" is refused'),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = "--quick"\n', "args must be a list of strings"),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--bogus"]\n', 'args: "--bogus" is refused'),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--out", "X"]\n', "the sweep gives every job its --out"),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--episodes", "0"]\n', "must be a positive integer"),
+        (HEAD + f'experiments = ["{tmp_path}/configs/e1-tiny"]\nseeds = [1]\n', "is not a plain name"),
+        (HEAD + 'experiments = ["../configs/e1-tiny"]\nseeds = [1]\n', "is not a plain name"),
+        (HEAD + 'experiments = ["e1-tiny", "e1-tiny"]\nseeds = [1]\n', "experiments must be distinct"),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [99999999999999999999]\n', "largest TOML integer"),
+        (HEAD + 'configs = 5\nexperiments = ["e1-tiny"]\nseeds = [1]\n', "not valid TOML"),
+        ('configs = 5\nexperiments = ["e1-tiny"]\nseeds = [1]\n', "configs must be a string"),
+    ]
+    grid = "\n".join(f'"train.k{i}" = [{", ".join(str(v) for v in range(10))}]' for i in range(6))
+    cases.append((HEAD + f'experiments = ["e1-tiny"]\nseeds = [1]\n[grid]\n{grid}\n', "more than 10000 jobs"))
+    for k, (text, says) in enumerate(cases):
+        dir = tmp_path / f"case-{k}"
+        dir.mkdir()
+        path = _sweep(dir, text)
+        started = time.monotonic()
+        with pytest.raises(ValueError, match=re.escape(says)):
+            sweep.run(path, dir / "out", binary=str(pursuit_binary()), quiet=True)
+        assert time.monotonic() - started < 10, f"case {k} took long to refuse"
+        assert not (dir / "out").exists(), f"case {k}: nothing written"
+        proc = subprocess.run([sys.executable, "-m", "pursuit.sweep", "list", str(path), "--out", str(dir / "o")],
+                              capture_output=True, text=True)
+        assert proc.returncode == 2 and says in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_the_runners_mistakes_are_one_line_errors_and_a_refused_run_claims_nothing(tmp_path):
+    """Issue 25 (W15, U10): a refused run writes no sweep.toml; a missing file, a folder, a file
+    as --out, bytes that are not UTF-8 and a NaN CPU count end in one `error:` line."""
+    path = sweep_file(tmp_path)
+    out = tmp_path / "trap"
+    with pytest.raises(ValueError, match="--cpus-per-job 100"):
+        sweep.run(path, out, binary=str(pursuit_binary()), cpus_per_job=100, quiet=True)
+    assert not out.exists(), "the refused run claimed its --out"
+    afile = tmp_path / "afile.txt"
+    afile.write_text("mine")
+    bad = tmp_path / "bad.toml"
+    bad.write_bytes(b'name = "\\xff\xff"\n')
+    cases = [
+        (["run", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o1")], "missing.toml"),
+        (["run", str(tmp_path), "--out", str(tmp_path / "o2")], "is not a file"),
+        (["run", str(path), "--out", str(afile), "--binary", str(pursuit_binary())], "is a file"),
+        (["run", str(bad), "--out", str(tmp_path / "o3")], "bad.toml"),
+        (["run", str(path), "--out", str(tmp_path / "o4"), "--cpus-per-job", "nan", "--binary", str(pursuit_binary())], "--cpus-per-job nan"),
+    ]
+    for argv, says in cases:
+        proc = subprocess.run([sys.executable, "-m", "pursuit.sweep", *argv], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2, (argv, proc.stderr)
+        assert proc.stderr.startswith("error: ") and says in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert afile.read_text() == "mine"
+    for o in ("o1", "o2", "o3", "o4"):
+        assert not (tmp_path / o).exists()

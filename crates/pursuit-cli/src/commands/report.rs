@@ -2,21 +2,21 @@
 //! every number as "mean [95% CI] over N seeds" beside the paper's, with figures with error
 //! bars, the values in `seeds.json` and in marl-eval's JSON format.
 //!
-//! A sweep folder holds `jobs/EXPERIMENT/seed-S/` (or `jobs/EXPERIMENT/point-K/seed-S/`),
-//! each a finished `pursuit reproduce` folder of one experiment. Every quantity is read from
-//! that folder's typed outputs; the statistics are `pursuit_analysis::uncertainty`'s.
+//! A sweep folder holds the sweep it ran (`sweep.toml`) and its jobs
+//! (`jobs/EXPERIMENT/seed-S/` or `jobs/EXPERIMENT/point-K/seed-S/`), each a `pursuit reproduce`
+//! folder of one experiment; the layout, "finished" and what a job measured are the sweep
+//! model's ([`pursuit::sweep`]), the statistics `pursuit::uncertainty`'s. Every value travels
+//! with its seed: a seed that lacks a quantity (no captures, no clustering) is missing from
+//! that quantity only, never shifting another seed's value into its place.
 
 use crate::doc::{Block, Doc};
 use anyhow::{Context, bail};
 use pursuit::scenario::{Scenario, Uses};
-use pursuit_analysis::outputs::Headline;
-use pursuit_analysis::uncertainty::{Bootstrap, OverSeeds, Scores, probability_of_improvement};
-use pursuit_env::{Game, GameRecord, Summary};
-use pursuit_io::files::read_json;
+pub use pursuit::sweep::Quantity;
+use pursuit::sweep::{Measured, SweepFolder, measure};
+use pursuit::uncertainty::{Bootstrap, OverSeeds, Scores, probability_of_improvement};
 use pursuit_io::output::Kind;
-use pursuit_marl::logs::TrainSummary;
 use pursuit_plot::bars::{Bar, IntervalBars};
-use pursuit_solver::exploit::ExploitFile;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -43,236 +43,6 @@ pub struct Args {
     reps: usize,
 }
 
-/// A headline quantity of one experiment's seed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Quantity {
-    /// Success against the co-trained evader (the test games).
-    Success,
-    /// Success against the greedy evader.
-    SuccessGreedy,
-    /// Success against the exact best-response evader.
-    SuccessBestResponse,
-    /// Mean capture steps of the test games.
-    CaptureSteps,
-    /// Mean capture time / `V+` over the captured test games.
-    RatioToOptimum,
-    /// Share of captures in a corner cell (two perpendicular neighbours blocked).
-    Corner,
-    /// Share of captures on a boundary cell (a neighbour blocked, not a corner).
-    Boundary,
-    /// Share of captures with no neighbour blocked.
-    Interior,
-    /// Share of captures within one cell of a corner of the grid.
-    NearCorner,
-    /// Share of captures within one cell of the grid's edge, not near a corner.
-    NearBoundary,
-    /// Share of captures farther than one cell from the edge.
-    NearInterior,
-    /// The number of strategies K.
-    K,
-    /// Share of test games with a lazy pursuer.
-    Lazy,
-}
-
-impl Quantity {
-    const ALL: [Quantity; 13] = [
-        Quantity::Success,
-        Quantity::SuccessGreedy,
-        Quantity::SuccessBestResponse,
-        Quantity::CaptureSteps,
-        Quantity::RatioToOptimum,
-        Quantity::Corner,
-        Quantity::Boundary,
-        Quantity::Interior,
-        Quantity::NearCorner,
-        Quantity::NearBoundary,
-        Quantity::NearInterior,
-        Quantity::K,
-        Quantity::Lazy,
-    ];
-
-    fn label(self) -> &'static str {
-        match self {
-            Quantity::Success => "success vs the co-trained evader",
-            Quantity::SuccessGreedy => "success vs the greedy evader",
-            Quantity::SuccessBestResponse => "success vs the best-response evader",
-            Quantity::CaptureSteps => "mean capture steps",
-            Quantity::RatioToOptimum => "capture time / V+ (mean)",
-            Quantity::Corner => "captures on a corner cell",
-            Quantity::Boundary => "captures on a boundary cell",
-            Quantity::Interior => "captures on an interior cell",
-            Quantity::NearCorner => "captures within one cell of a corner",
-            Quantity::NearBoundary => "captures within one cell of the edge (not a corner)",
-            Quantity::NearInterior => "captures farther from the edge",
-            Quantity::K => "number of strategies K",
-            Quantity::Lazy => "games with a lazy pursuer",
-        }
-    }
-
-    fn name(self) -> String {
-        serde_json::to_value(self).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
-    }
-}
-
-/// One finished job's quantities and training episodes.
-struct Measured<'a> {
-    job: &'a Job,
-    quantities: BTreeMap<Quantity, f64>,
-    episodes: u64,
-}
-
-/// One finished job: an experiment (at a point of the sweep) and a seed.
-struct Job {
-    experiment: String,
-    point: Option<String>,
-    seed: u64,
-    /// The experiment's folder inside the job's reproduce folder.
-    dir: PathBuf,
-}
-
-/// The finished jobs of `dir/jobs`, in experiment, point and seed order; unfinished ones are
-/// counted.
-fn jobs(dir: &Path) -> anyhow::Result<(Vec<Job>, Vec<PathBuf>)> {
-    let root = dir.join("jobs");
-    let mut found = Vec::new();
-    let mut unfinished = Vec::new();
-    let list = |p: &Path| -> anyhow::Result<Vec<PathBuf>> {
-        let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-            .with_context(|| format!("reading {}", p.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .collect();
-        v.sort();
-        Ok(v)
-    };
-    let seed_of = |p: &Path| p.file_name()?.to_str()?.strip_prefix("seed-")?.parse::<u64>().ok();
-    for exp in list(&root)? {
-        let name = exp.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let mut seeds = Vec::new();
-        for sub in list(&exp)? {
-            match seed_of(&sub) {
-                Some(seed) => seeds.push((None, seed, sub)),
-                None => {
-                    let point = sub.file_name().map(|n| n.to_string_lossy().into_owned());
-                    for s in list(&sub)? {
-                        if let Some(seed) = seed_of(&s) {
-                            seeds.push((point.clone(), seed, s));
-                        }
-                    }
-                }
-            }
-        }
-        seeds.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
-        for (point, seed, path) in seeds {
-            if path.join("report.md").is_file() {
-                found.push(Job { experiment: name.clone(), point, seed, dir: path.join(&name) });
-            } else {
-                unfinished.push(path);
-            }
-        }
-    }
-    if found.is_empty() {
-        bail!("{}: no finished job (jobs/EXPERIMENT/seed-S/report.md); run the sweep first", dir.display());
-    }
-    Ok((found, unfinished))
-}
-
-/// The `--set` overrides of the job whose experiment folder is `dir`, other than the seed (its
-/// `suite.json`).
-fn suite_sets(dir: &Path) -> anyhow::Result<Vec<String>> {
-    let suite: super::reproduce::Suite = read_json(&dir.parent().unwrap_or(dir).join("suite.json"))?;
-    Ok(suite.set.into_iter().filter(|s| !s.starts_with("seed=")).collect())
-}
-
-/// Shares of `n` out of `total`, 0 when there is none.
-fn share(n: usize, total: usize) -> f64 {
-    if total == 0 { 0.0 } else { n as f64 / total as f64 }
-}
-
-/// Every quantity of one job.
-fn measure(job: &Job) -> anyhow::Result<BTreeMap<Quantity, f64>> {
-    let d = &job.dir;
-    let test: Summary = read_json(&d.join("test/summary.json"))?;
-    let greedy: Summary = read_json(&d.join("test-greedy/summary.json"))?;
-    let head = Headline::read(&d.join("test/analysis"))?;
-    let set =
-        pursuit_env::records::read_folder(&d.join("test")).with_context(|| format!("{}", d.display()))?;
-    let game = set.game.clone().validate()?;
-    let mut q = BTreeMap::new();
-    q.insert(Quantity::Success, test.success_rate);
-    q.insert(Quantity::SuccessGreedy, greedy.success_rate);
-    if let Some(m) = test.mean_capture_steps {
-        q.insert(Quantity::CaptureSteps, m);
-    }
-    let loc = test.capture_locations;
-    let caught = loc.corner + loc.boundary + loc.interior;
-    if caught > 0 {
-        q.insert(Quantity::Corner, share(loc.corner, caught));
-        q.insert(Quantity::Boundary, share(loc.boundary, caught));
-        q.insert(Quantity::Interior, share(loc.interior, caught));
-        let (near_corner, near_edge) = near_edge_counts(&game, &set.games);
-        q.insert(Quantity::NearCorner, share(near_corner, caught));
-        q.insert(Quantity::NearBoundary, share(near_edge - near_corner, caught));
-        q.insert(Quantity::NearInterior, share(caught - near_edge, caught));
-    }
-    if let Some(k) = head.k {
-        q.insert(Quantity::K, k as f64);
-    }
-    q.insert(Quantity::Lazy, share(head.lazy_games, head.games));
-    let exploit = d.join("exploit/exploit.json");
-    if exploit.is_file() {
-        let file: ExploitFile = read_json(&exploit)?;
-        if let Some(p) = file.pursuers {
-            q.insert(Quantity::SuccessBestResponse, p.success_rate);
-            let v: BTreeMap<usize, u16> =
-                p.starts.iter().filter_map(|s| s.v_upper.map(|v| (s.game, v))).collect();
-            let ratios: Vec<f64> = set
-                .games
-                .iter()
-                .enumerate()
-                .filter(|(_, g)| g.outcome.captured)
-                .filter_map(|(i, g)| {
-                    v.get(&i).filter(|&&v| v > 0).map(|&v| f64::from(g.outcome.steps) / f64::from(v))
-                })
-                .collect();
-            if !ratios.is_empty() {
-                q.insert(Quantity::RatioToOptimum, ratios.iter().sum::<f64>() / ratios.len() as f64);
-            }
-        }
-    }
-    Ok(q)
-}
-
-/// Captured games whose evader ends within one cell of a corner of the grid, and within one
-/// cell of its edge (corners included): the "near the boundary" reading of the paper.
-fn near_edge_counts(game: &Game, games: &[GameRecord]) -> (usize, usize) {
-    let (w, h) = (game.width(), game.height());
-    let (mut corner, mut edge) = (0, 0);
-    for g in games.iter().filter(|g| g.outcome.captured) {
-        let e = g.positions_at(g.steps())[game.evader()];
-        let (dx, dy) = (e.x.min(w - 1 - e.x), e.y.min(h - 1 - e.y));
-        corner += usize::from(dx <= 1 && dy <= 1);
-        edge += usize::from(dx.min(dy) <= 1);
-    }
-    (corner, edge)
-}
-
-/// The paper's value of a quantity, from the experiment's `[paper]` table.
-fn paper_value(scenario: Option<&Scenario>, q: Quantity) -> Option<f64> {
-    let paper = scenario?.paper.as_ref()?;
-    let caps = paper.captures;
-    let total = caps.map(|c| c.boundary + c.corner + c.interior);
-    match q {
-        Quantity::Success => paper.success,
-        Quantity::K => paper.k.map(|k| k as f64),
-        Quantity::Corner | Quantity::NearCorner => Some(share(caps?.corner, total?)),
-        Quantity::Boundary | Quantity::NearBoundary => Some(share(caps?.boundary, total?)),
-        Quantity::Interior | Quantity::NearInterior => Some(share(caps?.interior, total?)),
-        _ => None,
-    }
-}
-
 /// One experiment (at one point of the sweep) over its seeds.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ExperimentOverSeeds {
@@ -280,18 +50,29 @@ pub struct ExperimentOverSeeds {
     pub experiment: String,
     /// The sweep's point (`point-K`), if the sweep varied settings.
     pub point: Option<String>,
-    /// The seeds, in order.
+    /// The seeds of its finished jobs, in order.
     pub seeds: Vec<u64>,
-    /// Every quantity measured on every seed, with its estimates.
+    /// Every quantity measured, each value with its seed (a seed without captures has no
+    /// capture shares), with its estimates.
     pub quantities: BTreeMap<Quantity, OverSeeds>,
     /// The paper's values, where it gives them.
     pub paper: BTreeMap<Quantity, f64>,
     /// Training episodes of each seed's run.
-    pub episodes: Vec<u64>,
-    /// The settings of the sweep's point (the jobs' `--set` overrides other than the seed).
+    pub episodes: BTreeMap<u64, u64>,
+    /// The settings of the sweep's point (its `--set` overrides other than the seed).
     pub settings: Vec<String>,
     /// What the paper finds about lazy pursuers: present (`Some(true)`), gone (`Some(false)`).
     pub paper_lazy: Option<bool>,
+    /// The analysis's largest K (`analysis.k_max`), for a seed without a clustering.
+    pub k_max: usize,
+}
+
+impl ExperimentOverSeeds {
+    /// The value of quantity `q` on seed `seed`, if that seed has it.
+    pub fn value(&self, q: Quantity, seed: u64) -> Option<f64> {
+        let x = self.quantities.get(&q)?;
+        x.seeds.iter().position(|&s| s == seed).map(|i| x.values[i])
+    }
 }
 
 /// `seeds.json`: the whole report's numbers.
@@ -305,6 +86,8 @@ pub struct SweepReport {
     pub search: Vec<PointScore>,
     /// Job folders not finished (left out).
     pub unfinished: Vec<PathBuf>,
+    /// Folders under `jobs/` that are no job of the sweep (left out).
+    pub strangers: Vec<PathBuf>,
 }
 
 /// The search objective at one point of a sweep: the paper distance of each seed.
@@ -314,68 +97,113 @@ pub struct PointScore {
     pub point: String,
     /// Its settings.
     pub settings: Vec<String>,
-    /// The distance over seeds (lower is nearer the paper).
-    pub distance: OverSeeds,
+    /// The distance over the seeds every experiment of the point has (lower is nearer the
+    /// paper); `None` when an experiment has no paper values to be near.
+    pub distance: Option<OverSeeds>,
+    /// Why there is no distance, if there is none.
+    pub no_distance: Option<String>,
     /// The probability that this point is nearer the paper than the first point (`point-0`,
     /// the defaults in our sweep files) on a seed drawn from each: rliable's probability of
     /// improvement, `P(first's distance > this one's)`, ties counting half. `None` for the first.
     pub nearer_than_first: Option<f64>,
 }
 
-/// The paper distance of one seed of one experiment: how far its outcomes are from what the
-/// paper reports, each term scaled by what counts as a clear miss. Success: |ours - paper| /
-/// 0.01; boundary and corner shares of captures (on a cell): |ours - paper| / 0.05 each; K:
+/// The paper distance of seed `seed` of one experiment: how far its outcomes are from what
+/// the paper reports, each term scaled by what counts as a clear miss. Success: |ours - paper|
+/// / 0.01; boundary and corner shares of captures (on a cell): |ours - paper| / 0.05 each; K:
 /// |ours - paper|; lazy pursuers: 1 if the paper finds them and this seed has none, and the
 /// lazy rate / 0.01 if the paper finds they disappear. The objective of a search is the sum
 /// over its experiments (declared in `sweeps/self-play-search.toml` before it ran).
-pub fn paper_distance(e: &ExperimentOverSeeds, seed: usize) -> f64 {
-    let ours = |q: Quantity| e.quantities.get(&q).and_then(|x| x.values.get(seed)).copied();
+///
+/// A seed that misses a term's measurement (no capture, so no capture shares; no clustering,
+/// so no K) counts that term's largest possible miss, never none: a failed seed cannot come
+/// out nearer the paper. `None` when the paper gives none of the terms.
+pub fn paper_distance(e: &ExperimentOverSeeds, seed: u64) -> Option<f64> {
     let mut d = 0.0;
-    let mut term = |q: Quantity, scale: f64| {
-        if let (Some(o), Some(p)) = (ours(q), e.paper.get(&q)) {
-            d += (o - p).abs() / scale;
+    let mut any = false;
+    let mut term = |q: Quantity, scale: f64, worst: &dyn Fn(f64) -> f64| {
+        if let Some(&p) = e.paper.get(&q) {
+            any = true;
+            d += match e.value(q, seed) {
+                Some(o) => (o - p).abs() / scale,
+                None => worst(p) / scale,
+            };
         }
     };
-    term(Quantity::Success, 0.01);
-    term(Quantity::Boundary, 0.05);
-    term(Quantity::Corner, 0.05);
-    term(Quantity::K, 1.0);
-    match (e.paper_lazy, ours(Quantity::Lazy)) {
-        (Some(true), Some(0.0)) => d += 1.0,
-        (Some(false), Some(rate)) => d += rate / 0.01,
-        _ => {}
+    let share_worst = |p: f64| p.max(1.0 - p);
+    term(Quantity::Success, 0.01, &share_worst);
+    term(Quantity::Boundary, 0.05, &share_worst);
+    term(Quantity::Corner, 0.05, &share_worst);
+    let k_max = e.k_max as f64;
+    term(Quantity::K, 1.0, &|p| (p - 1.0).max(k_max - p));
+    if let Some(lazy) = e.paper_lazy {
+        any = true;
+        let rate = e.value(Quantity::Lazy, seed).unwrap_or(if lazy { 0.0 } else { 1.0 });
+        d += if lazy { if rate == 0.0 { 1.0 } else { 0.0 } } else { rate / 0.01 };
     }
-    d
+    any.then_some(d)
 }
 
 /// The search objective at every point: per seed, the sum of the paper distances of the
-/// point's experiments (seeds matched by position), summarised over seeds.
+/// point's experiments (matched by name, each seed's values by seed), over the seeds every
+/// experiment of the point has finished.
 fn search(experiments: &[ExperimentOverSeeds], bootstrap: &Bootstrap) -> anyhow::Result<Vec<PointScore>> {
-    let mut points: BTreeMap<String, Vec<&ExperimentOverSeeds>> = BTreeMap::new();
+    let mut points: BTreeMap<(usize, String), Vec<&ExperimentOverSeeds>> = BTreeMap::new();
     for e in experiments {
         if let Some(p) = &e.point {
-            points.entry(p.clone()).or_default().push(e);
+            let k = p.strip_prefix("point-").and_then(|k| k.parse().ok()).unwrap_or(usize::MAX);
+            points.entry((k, p.clone())).or_default().push(e);
         }
     }
     let mut out = Vec::new();
-    for (point, exps) in points {
-        let seeds = exps.iter().map(|e| e.seeds.len()).min().unwrap_or(0);
-        if seeds == 0 {
+    for ((_, point), exps) in points {
+        let mut seeds: Vec<u64> = exps[0].seeds.clone();
+        seeds.retain(|s| exps.iter().all(|e| e.seeds.contains(s)));
+        let settings = exps[0].settings.clone();
+        if let Some(e) = exps.iter().find(|e| seeds.first().is_some_and(|&s| paper_distance(e, s).is_none()))
+        {
+            let no = format!("{} has no paper values to be near", e.experiment);
+            out.push(PointScore {
+                point,
+                settings,
+                distance: None,
+                no_distance: Some(no),
+                nearer_than_first: None,
+            });
             continue;
         }
-        let values: Vec<f64> = (0..seeds).map(|s| exps.iter().map(|e| paper_distance(e, s)).sum()).collect();
+        if seeds.is_empty() {
+            let no = "no seed finished in every experiment of the point".to_owned();
+            out.push(PointScore {
+                point,
+                settings,
+                distance: None,
+                no_distance: Some(no),
+                nearer_than_first: None,
+            });
+            continue;
+        }
+        let by_seed: BTreeMap<u64, f64> = seeds
+            .iter()
+            .map(|&s| (s, exps.iter().map(|e| paper_distance(e, s).expect("checked above")).sum()))
+            .collect();
         out.push(PointScore {
             point,
-            settings: exps[0].settings.clone(),
-            distance: OverSeeds::of(&values, bootstrap)?,
+            settings,
+            distance: Some(OverSeeds::of(&by_seed, bootstrap)?),
+            no_distance: None,
             nearer_than_first: None,
         });
     }
-    if let Some((first, rest)) = out.split_first_mut() {
-        let first = Scores::of_runs(&first.distance.values)?;
+    if let Some((first, rest)) = out.split_first_mut()
+        && let Some(first) = &first.distance
+    {
+        let first = Scores::of_runs(&first.values)?;
         for p in rest {
-            let this = Scores::of_runs(&p.distance.values)?;
-            p.nearer_than_first = Some(probability_of_improvement(&first, &this)?);
+            if let Some(d) = &p.distance {
+                let this = Scores::of_runs(&d.values)?;
+                p.nearer_than_first = Some(probability_of_improvement(&first, &this)?);
+            }
         }
     }
     Ok(out)
@@ -392,11 +220,26 @@ fn digits(q: Quantity) -> usize {
     }
 }
 
+/// The paper's value of a quantity, from the experiment's `[paper]` table.
+fn paper_value(scenario: Option<&Scenario>, q: Quantity) -> Option<f64> {
+    let paper = scenario?.paper.as_ref()?;
+    let caps = paper.captures;
+    let total = caps.map(|c| c.boundary + c.corner + c.interior);
+    let share = |n: usize, t: usize| if t == 0 { 0.0 } else { n as f64 / t as f64 };
+    match q {
+        Quantity::Success => paper.success,
+        Quantity::K => paper.k.map(|k| k as f64),
+        Quantity::Corner | Quantity::NearCorner => Some(share(caps?.corner, total?)),
+        Quantity::Boundary | Quantity::NearBoundary => Some(share(caps?.boundary, total?)),
+        Quantity::Interior | Quantity::NearInterior => Some(share(caps?.interior, total?)),
+        _ => None,
+    }
+}
+
 /// Runs `pursuit report`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.reps == 0 {
-        bail!("--reps 0: give at least 1 bootstrap replicate");
-    }
+    let bootstrap = Bootstrap { reps: args.reps, ..Bootstrap::default() };
+    bootstrap.check().map_err(|e| anyhow::anyhow!("--{e}"))?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("report"));
     let claim = super::claim(
         &out,
@@ -405,26 +248,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.overwrite,
         &[args.dir.join("jobs"), args.configs.clone()],
     )?;
-    let (jobs, unfinished) = jobs(&args.dir)?;
-    let bootstrap = Bootstrap { reps: args.reps, ..Bootstrap::default() };
-    let mut groups: BTreeMap<(String, Option<String>), Vec<Measured<'_>>> = BTreeMap::new();
-    for job in &jobs {
-        let quantities = measure(job).with_context(|| format!("{} seed {}", job.experiment, job.seed))?;
-        let episodes = TrainSummary::read(&job.dir.join("run"))?.episodes;
-        let m = Measured { job, quantities, episodes };
-        groups.entry((job.experiment.clone(), job.point.clone())).or_default().push(m);
+    let folder = SweepFolder::read(&args.dir)?;
+    if folder.finished.is_empty() {
+        bail!(
+            "{}: no finished job of the {} jobs of sweep {:?} (jobs/EXPERIMENT/.../seed-S/report.md); run the sweep first",
+            args.dir.display(),
+            folder.sweep.job_count(),
+            folder.sweep.name
+        );
+    }
+    let mut groups: BTreeMap<(usize, Option<usize>), Vec<Measured>> = BTreeMap::new();
+    for job in &folder.finished {
+        let m = measure(job).with_context(|| format!("job {}", job.id))?;
+        let e =
+            folder.sweep.experiments.iter().position(|x| *x == job.experiment).expect("a job of the sweep");
+        groups.entry((e, job.point)).or_default().push(m);
     }
     let mut experiments = Vec::new();
-    for ((experiment, point), rows) in &groups {
+    for ((e, point), rows) in &groups {
+        let experiment = &folder.sweep.experiments[*e];
+        let settings = folder.sweep.points[point.unwrap_or(0)].sets();
         let file = args.configs.join(format!("{experiment}.toml"));
         let scenario =
             file.is_file().then(|| Scenario::read(Some(&file), &[], Uses::game("report"))).transpose()?;
         let mut quantities = BTreeMap::new();
         let mut paper = BTreeMap::new();
         for q in Quantity::ALL {
-            let values: Vec<f64> = rows.iter().filter_map(|m| m.quantities.get(&q).copied()).collect();
-            if !values.is_empty() {
-                quantities.insert(q, OverSeeds::of(&values, &bootstrap)?);
+            let by_seed: BTreeMap<u64, f64> =
+                rows.iter().filter_map(|m| Some((m.seed, *m.quantities.get(&q)?))).collect();
+            if !by_seed.is_empty() {
+                quantities.insert(q, OverSeeds::of(&by_seed, &bootstrap)?);
             }
             if let Some(p) = paper_value(scenario.as_ref(), q) {
                 paper.insert(q, p);
@@ -434,29 +287,47 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .as_ref()
             .and_then(|s| s.paper.as_ref()?.lazy.as_deref())
             .map(|l| !l.contains("disappear"));
-        let settings = suite_sets(&rows[0].job.dir)?;
         experiments.push(ExperimentOverSeeds {
             settings,
             paper_lazy,
             experiment: experiment.clone(),
-            point: point.clone(),
-            seeds: rows.iter().map(|m| m.job.seed).collect(),
+            point: point.map(|k| format!("point-{k}")),
+            seeds: rows.iter().map(|m| m.seed).collect(),
             quantities,
             paper,
-            episodes: rows.iter().map(|m| m.episodes).collect(),
+            episodes: rows.iter().map(|m| (m.seed, m.episodes)).collect(),
+            k_max: rows[0].k_max,
         });
     }
     let search = search(&experiments, &bootstrap)?;
-    let report = SweepReport { bootstrap, experiments, search, unfinished };
+    let report = SweepReport {
+        bootstrap,
+        experiments,
+        search,
+        unfinished: folder.unfinished.iter().map(|j| j.out.clone()).collect(),
+        strangers: folder.strangers.clone(),
+    };
     let shown = out.clone();
     claim.write(|tmp| write(tmp, &report)).with_context(|| format!("writing {}", shown.display()))?;
+    let names: std::collections::BTreeSet<&str> =
+        report.experiments.iter().map(|e| e.experiment.as_str()).collect();
+    let points: std::collections::BTreeSet<&str> =
+        report.experiments.iter().filter_map(|e| e.point.as_deref()).collect();
+    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let at = if points.is_empty() {
+        String::new()
+    } else {
+        format!(" at {}", plural(points.len(), "point", "points"))
+    };
     crate::say(format!(
-        "{} jobs of {} experiment{} -> {}",
-        jobs.len(),
-        report.experiments.len(),
-        if report.experiments.len() == 1 { "" } else { "s" },
+        "{} of {}{at} -> {}",
+        plural(folder.finished.len(), "job", "jobs"),
+        plural(names.len(), "experiment", "experiments"),
         out.join("report.md").display()
     ))?;
+    for p in &report.strangers {
+        eprintln!("warning: {} is not a job of the sweep (left out)", p.display());
+    }
     Ok(())
 }
 
@@ -527,13 +398,20 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
     )?;
 
     let mut b = vec![Block::Para(format!(
-        "Every number is the mean over seeds with its 95% confidence interval from the stratified bootstrap ({} replicates, rliable's method; `pursuit_analysis::uncertainty`). IQM is the interquartile mean. The values of every seed are in `seeds.json`, and in marl-eval's format in `marl-eval.json`.",
+        "Every number is the mean over seeds with its 95% confidence interval from the stratified bootstrap ({} replicates, rliable's method; `pursuit::uncertainty`). IQM is the interquartile mean. The values of every seed are in `seeds.json`, and in marl-eval's format in `marl-eval.json`.",
         report.bootstrap.reps
     ))];
     if !report.unfinished.is_empty() {
         b.push(Block::Para(format!(
             "{} job folders are not finished and are left out.",
             report.unfinished.len()
+        )));
+    }
+    if !report.strangers.is_empty() {
+        let shown: Vec<String> = report.strangers.iter().map(|p| format!("`{}`", p.display())).collect();
+        b.push(Block::Para(format!(
+            "Left out, not being jobs of the sweep (`sweep.toml`): {}.",
+            shown.join(", ")
         )));
     }
     for e in &report.experiments {
@@ -543,7 +421,8 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
             .filter_map(|&q| {
                 let x = e.quantities.get(&q)?;
                 let d = digits(q);
-                let seeds: Vec<String> = x.values.iter().map(|v| format!("{v:.d$}")).collect();
+                let seeds: Vec<String> =
+                    x.seeds.iter().zip(&x.values).map(|(s, v)| format!("{s}: {v:.d$}")).collect();
                 Some(vec![
                     q.label().to_owned(),
                     e.paper.get(&q).map_or("-".to_owned(), |p| format!("{p:.d$}")),
@@ -559,7 +438,7 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
                 "paper".into(),
                 "mean [95% CI]".into(),
                 "IQM [95% CI]".into(),
-                "seeds".into(),
+                "each seed: value".into(),
             ],
             rows,
         ));
@@ -594,14 +473,21 @@ fn search_section(report: &SweepReport, figs: &Path, b: &mut Vec<Block>) -> anyh
     let rows = report
         .search
         .iter()
-        .map(|p| {
-            vec![
+        .map(|p| match &p.distance {
+            Some(d) => vec![
                 p.point.clone(),
                 p.settings.join(" "),
-                estimate(&p.distance, 2),
-                p.distance.iqm.show(2),
+                estimate(d, 2),
+                d.iqm.show(2),
                 p.nearer_than_first.map_or("-".to_owned(), |v| format!("{v:.2}")),
-            ]
+            ],
+            None => vec![
+                p.point.clone(),
+                p.settings.join(" "),
+                format!("none: {}", p.no_distance.as_deref().unwrap_or("-")),
+                "-".into(),
+                "-".into(),
+            ],
         })
         .collect();
     let first = report.search.first().map_or("the first point", |p| p.point.as_str());
@@ -621,12 +507,11 @@ fn search_section(report: &SweepReport, figs: &Path, b: &mut Vec<Block>) -> anyh
         .search
         .iter()
         .map(|p| {
-            let m = &p.distance.mean;
-            vec![Some(Bar {
-                point: m.point,
-                low: m.low,
-                high: m.high,
-                seeds: p.distance.values.clone(),
+            vec![p.distance.as_ref().map(|d| Bar {
+                point: d.mean.point,
+                low: d.mean.low,
+                high: d.mean.high,
+                seeds: d.values.clone(),
                 paper: None,
             })]
         })
@@ -679,15 +564,15 @@ fn marl_eval(report: &SweepReport) -> serde_json::Value {
     let mut tasks = Map::new();
     for e in &report.experiments {
         let mut runs = Map::new();
-        for (i, seed) in e.seeds.iter().enumerate() {
+        for &seed in &e.seeds {
             let mut metrics = Map::new();
-            for (q, x) in &e.quantities {
-                if let Some(v) = x.values.get(i) {
+            for &q in e.quantities.keys() {
+                if let Some(v) = e.value(q, seed) {
                     metrics.insert(q.name(), json!([v]));
                 }
             }
             let mut step = metrics.clone();
-            step.insert("step_count".into(), json!(e.episodes.get(i).copied().unwrap_or(0)));
+            step.insert("step_count".into(), json!(e.episodes.get(&seed).copied().unwrap_or(0)));
             runs.insert(
                 format!("seed_{seed}"),
                 json!({"step_0": Value::Object(step), "absolute_metrics": Value::Object(metrics)}),

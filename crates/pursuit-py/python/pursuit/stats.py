@@ -1,5 +1,5 @@
 """Numbers over seeds with their uncertainty, by rliable's methods, computed by the crate
-(``pursuit_analysis::uncertainty``) so that Python, the binary and the report agree.
+(``pursuit::uncertainty``) so that Python, the binary and the report agree.
 
 ``scores`` are ``(runs, tasks)``: one row per seed, one column per experiment or quantity (a
 1-D array is one task). ``interval(scores, "iqm")`` gives ``(point, low, high)``: the aggregate

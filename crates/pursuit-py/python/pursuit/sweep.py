@@ -6,7 +6,7 @@ A sweep file (TOML) names the experiments, the seeds and the settings to vary::
     configs = "configs"               # the folder of scenario files (relative to the file)
     experiments = ["e1-default", "e2-individual-reward", "e3-obstacles"]
     seeds = [1, 2, 3, 4, 5]
-    args = ["--quick"]                # passed to every job's `pursuit reproduce`
+    args = ["--quick"]                # --quick, --episodes N, --games N for every job
     objective = "..."                 # what a search optimises, declared before it runs
 
     [grid]                            # every combination of these (`--set` paths)
@@ -17,8 +17,10 @@ A sweep file (TOML) names the experiments, the seeds and the settings to vary::
 
 Each job is one resumable command line, ``pursuit reproduce --configs CONFIGS --only EXP --set
 seed=S [--set PATH=VALUE ...] [ARGS] --out OUT/jobs/ID``, with its own output folder and its
-log in ``OUT/logs/ID.log``. Every job's settings are checked by the crate's loader before any
-job starts. A finished job (its ``report.md`` written, last, by reproduce) is skipped; a job
+log in ``OUT/logs/ID.log``. The sweep file, its rules, the jobs and their layout are the crate's
+(``pursuit::sweep``, through the binding), the same model ``pursuit report`` reads a sweep folder
+with; every job's settings are checked by the crate's loader before any job starts, and nothing
+is written before every check has passed. A finished job (its ``report.md`` written, last, by reproduce) is skipped; a job
 whose worker dies is retried by Ray (``--retries``), and its training resumes from its last
 checkpoint. ``--address`` joins a running Ray cluster (every node needs this package and the
 binary at the same path, and sees the sweep folder, as on a shared file system); without it a
@@ -28,13 +30,13 @@ local one is started, bound to 127.0.0.1 with usage statistics off, and stopped 
 from __future__ import annotations
 
 import argparse
-import itertools
+import json
+import math
 import os
 import shutil
 import subprocess
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -43,12 +45,11 @@ from pursuit import _native
 
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 
-_KEYS = {"name", "configs", "experiments", "seeds", "args", "objective", "grid", "points"}
-
 
 @dataclass
 class Sweep:
-    """A sweep file, read and checked."""
+    """A sweep file, read and checked by the crate (``pursuit::sweep``: every rule is the
+    library's, the same ``pursuit report`` reads a sweep folder with)."""
 
     name: str
     configs: Path
@@ -57,11 +58,12 @@ class Sweep:
     args: list[str] = field(default_factory=list)
     objective: str = ""
     points: list[dict[str, Any]] = field(default_factory=lambda: [{}])
+    path: Path | None = None
 
 
 @dataclass
 class Job:
-    """One command line of a sweep."""
+    """One command line of a sweep (``pursuit::sweep::Job``)."""
 
     id: str
     experiment: str
@@ -72,83 +74,47 @@ class Job:
     log: Path
 
     def finished(self) -> bool:
-        return (self.out / "report.md").is_file()
+        return _native.job_finished(str(self.out))
 
 
 def load(path: str | os.PathLike) -> Sweep:
-    """Reads the sweep file `path`; a bad one raises ValueError naming the key and the rule."""
+    """Reads the sweep file `path`; a bad one raises ValueError naming the file, the key and
+    the rule."""
     path = Path(path)
-    try:
-        table = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML: {e}") from None
-    unknown = set(table) - _KEYS
-    if unknown:
-        raise ValueError(f"{path}: unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_KEYS))})")
-    for key in ("experiments", "seeds"):
-        if not isinstance(table.get(key), list) or not table[key]:
-            raise ValueError(f"{path}: {key} must be a non-empty list")
-    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in table["seeds"]):
-        raise ValueError(f"{path}: seeds must be non-negative integers")
-    if len(set(table["seeds"])) != len(table["seeds"]):
-        raise ValueError(f"{path}: seeds must be distinct")
-    if "grid" in table and "points" in table:
-        raise ValueError(f"{path}: give a grid or listed points, not both")
-    points: list[dict[str, Any]] = [{}]
-    if "grid" in table:
-        grid = table["grid"]
-        for key, values in grid.items():
-            if not isinstance(values, list) or not values:
-                raise ValueError(f"{path}: grid.{key} must be a non-empty list of values")
-        keys = list(grid)
-        points = [dict(zip(keys, combo)) for combo in itertools.product(*(grid[k] for k in keys))]
-    elif "points" in table:
-        points = table["points"]
-        if not isinstance(points, list) or not points or not all(isinstance(p, dict) for p in points):
-            raise ValueError(f"{path}: points must be a non-empty list of tables")
-    for p in points:
-        for key in p:
-            if key.split(".")[0] == "seed":
-                raise ValueError(f"{path}: seed is set by seeds, not as a setting")
+    raw = json.loads(_native.sweep_load(str(path)))
     return Sweep(
-        name=str(table.get("name", path.stem)),
-        configs=(path.parent / table.get("configs", "configs")).resolve(),
-        experiments=[str(e) for e in table["experiments"]],
-        seeds=list(table["seeds"]),
-        args=[str(a) for a in table.get("args", [])],
-        objective=str(table.get("objective", "")),
-        points=points,
+        name=raw["name"],
+        configs=Path(raw["configs"]),
+        experiments=list(raw["experiments"]),
+        seeds=list(raw["seeds"]),
+        args=list(raw["args"]),
+        objective=raw["objective"],
+        points=[dict(p["settings"]) for p in raw["points"]],
+        path=path,
     )
 
 
 def jobs(sweep: Sweep, out: Path, binary: str) -> list[Job]:
     """Every job of `sweep`, experiments x points x seeds, in that order."""
-    out = Path(out)
-    result = []
-    for experiment in sweep.experiments:
-        for k, point in enumerate(sweep.points):
-            for seed in sweep.seeds:
-                jid = f"{experiment}/seed-{seed}" if len(sweep.points) == 1 else f"{experiment}/point-{k}/seed-{seed}"
-                sets = [f"seed={seed}"] + [_native.set_argument(key, v) for key, v in point.items()]
-                job_out = out / "jobs" / jid
-                argv = [binary, "reproduce", "--configs", str(sweep.configs), "--only", experiment]
-                for s in sets:
-                    argv += ["--set", s]
-                argv += [*sweep.args, "--out", str(job_out)]
-                result.append(Job(jid, experiment, seed, point, argv, job_out, out / "logs" / f"{jid}.log"))
-    return result
+    raw = json.loads(_native.sweep_jobs(str(sweep.path), str(out), binary))
+    return [
+        Job(
+            id=j["id"],
+            experiment=j["experiment"],
+            seed=j["seed"],
+            point=sweep.points[j["point"] or 0],
+            argv=j["argv"],
+            out=Path(j["out"]),
+            log=Path(j["log"]),
+        )
+        for j in raw
+    ]
 
 
 def check(sweep: Sweep) -> None:
     """Every experiment with every point's settings, checked as reproduce checks them, before
     any job starts (ValueError naming the file and the setting)."""
-    for experiment in sweep.experiments:
-        path = sweep.configs / f"{experiment}.toml"
-        if not path.is_file():
-            raise ValueError(f"experiment {experiment!r}: no scenario file {path}")
-        for point in sweep.points:
-            sets = [f"seed={sweep.seeds[0]}"] + [_native.set_argument(k, v) for k, v in point.items()]
-            _native.check_scenario(str(path), sets)
+    _native.sweep_check(str(sweep.path))
 
 
 def _die_with_parent() -> None:
@@ -198,20 +164,30 @@ def run(
     retries: int = 3,
     quiet: bool = False,
 ) -> Outcome:
-    """Runs the sweep of file `path` into `out` (see the module's docs)."""
+    """Runs the sweep of file `path` into `out` (see the module's docs). Everything is checked
+    before anything is written: a refused sweep leaves `out` as it was."""
     sweep = load(path)
     check(sweep)
     out = Path(out)
     binary = binary or os.environ.get("PURSUIT_BIN") or shutil.which("pursuit")
     if not binary:
         raise ValueError("no pursuit binary: put it on PATH, set PURSUIT_BIN or pass --binary")
+    own = address is None
+    if not (isinstance(cpus_per_job, (int, float)) and math.isfinite(cpus_per_job) and cpus_per_job > 0):
+        raise ValueError(f"--cpus-per-job {cpus_per_job}: give a positive number of CPUs")
+    if own and cpus_per_job > (os.cpu_count() or 1):
+        raise ValueError(f"--cpus-per-job {cpus_per_job}: this machine has {os.cpu_count()} CPUs")
+    if not isinstance(retries, int) or retries < 0:
+        raise ValueError(f"--retries {retries}: give 0 or more retries")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file: a sweep's folder must be a folder")
     recorded = out / "sweep.toml"
     if out.exists() and any(out.iterdir()) and not recorded.exists():
         raise ValueError(f"{out} is not empty and holds no sweep.toml: not a sweep folder; choose another folder")
-    out.mkdir(parents=True, exist_ok=True)
     text = Path(path).read_text()
     if recorded.exists() and recorded.read_text() != text:
         raise ValueError(f"{out} holds another sweep ({recorded} differs from {path}): choose another folder")
+    out.mkdir(parents=True, exist_ok=True)
     recorded.write_text(text)
     todo = jobs(sweep, out, str(Path(binary).resolve()))
     skipped = [j.id for j in todo if j.finished()]
@@ -222,9 +198,6 @@ def run(
             print(f"sweep: all {len(todo)} jobs finished already")
         return Outcome([], skipped, [], 0.0)
 
-    own = address is None
-    if own and cpus_per_job > (os.cpu_count() or 1):
-        raise ValueError(f"--cpus-per-job {cpus_per_job}: this machine has {os.cpu_count()} CPUs")
     host = "127.0.0.1" if own else address.split("://")[-1].rsplit(":", 1)[0]
     if host in ("127.0.0.1", "localhost"):
         # A cluster on this machine only: Ray's local mode takes 127.0.0.1 as this node's
@@ -296,18 +269,20 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "list":
             sweep = load(args.file)
             check(sweep)
-            for job in jobs(sweep, Path(args.out), args.binary):
+            todo = jobs(sweep, Path(args.out), args.binary)
+            print(f"sweep {sweep.name}: {len(todo)} jobs")
+            for job in todo:
                 state = "finished" if job.finished() else "to run"
                 print(f"{job.id} ({state}): {' '.join(job.argv)}")
             return 0
         outcome = run(args.file, args.out, args.address, args.binary, args.cpus_per_job, args.retries)
-    except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
     except BrokenPipeError:
         # A closed standard output (`... list | head -1`) ends the command quietly.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except (ValueError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     return 1 if outcome.failed else 0
 
 

@@ -203,7 +203,7 @@ impl Interval {
 /// How the bootstrap runs: replicates, the interval's coverage, and the seed of its stream.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bootstrap {
-    /// Replicates (rliable's default is 50,000).
+    /// Replicates (rliable's default is 50,000; at most [`MAX_REPS`]).
     pub reps: usize,
     /// Coverage of the interval, e.g. 0.95.
     pub level: f64,
@@ -217,7 +217,34 @@ impl Default for Bootstrap {
     }
 }
 
+/// The most bootstrap replicates: more changes no interval's digits, and each replicate's
+/// aggregate is kept until the percentiles are taken.
+pub const MAX_REPS: usize = 10_000_000;
+
+/// Bootstrap settings that cannot run.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum BootstrapError {
+    /// Replicates out of range.
+    #[error("reps must be 1 to {MAX_REPS} bootstrap replicates (got {0})")]
+    Reps(usize),
+    /// Coverage out of range.
+    #[error("level must be strictly between 0 and 1 (got {0})")]
+    Level(f64),
+}
+
 impl Bootstrap {
+    /// Checks the settings: 1 to [`MAX_REPS`] replicates (their aggregates held in memory, 8
+    /// bytes each) and a level strictly between 0 and 1.
+    pub fn check(&self) -> Result<(), BootstrapError> {
+        if self.reps == 0 || self.reps > MAX_REPS {
+            return Err(BootstrapError::Reps(self.reps));
+        }
+        if !(self.level > 0.0 && self.level < 1.0) {
+            return Err(BootstrapError::Level(self.level));
+        }
+        Ok(())
+    }
+
     fn percentiles(&self, mut stats: Vec<f64>) -> (f64, f64) {
         stats.sort_by(f64::total_cmp);
         let tail = (1.0 - self.level) / 2.0 * 100.0;
@@ -282,10 +309,12 @@ pub fn probability_of_improvement(x: &Scores, y: &Scores) -> Result<f64, ScoresE
     Ok(total / x.tasks as f64)
 }
 
-/// One quantity over seeds: its values and every aggregate with its interval.
+/// One quantity over seeds: each seed's value, and every aggregate with its interval.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OverSeeds {
-    /// The value of each seed, in seed order.
+    /// The seeds, in order.
+    pub seeds: Vec<u64>,
+    /// The value of each seed of `seeds`.
     pub values: Vec<f64>,
     /// Mean with its interval.
     pub mean: Interval,
@@ -296,11 +325,16 @@ pub struct OverSeeds {
 }
 
 impl OverSeeds {
-    /// Summarises `values` (one per seed) with `bootstrap`.
-    pub fn of(values: &[f64], bootstrap: &Bootstrap) -> Result<Self, ScoresError> {
-        let scores = Scores::of_runs(values)?;
+    /// Summarises the value of each seed with `bootstrap`.
+    pub fn of(
+        by_seed: &std::collections::BTreeMap<u64, f64>,
+        bootstrap: &Bootstrap,
+    ) -> Result<Self, ScoresError> {
+        let values: Vec<f64> = by_seed.values().copied().collect();
+        let scores = Scores::of_runs(&values)?;
         Ok(Self {
-            values: values.to_vec(),
+            seeds: by_seed.keys().copied().collect(),
+            values,
             mean: bootstrap.interval(&scores, Aggregate::Mean),
             median: bootstrap.interval(&scores, Aggregate::Median),
             iqm: bootstrap.interval(&scores, Aggregate::Iqm),
