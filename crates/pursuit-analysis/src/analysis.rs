@@ -220,16 +220,23 @@ pub struct Clustering {
     pub labels: Vec<usize>,
     /// Outlier flags.
     pub outliers: Vec<bool>,
-    /// t-SNE coordinates, `[games, 2]` (`NaN` for games left out of the embedding).
+    /// t-SNE coordinates, `[games, 2]` (`NaN` for games left out of the embedding, and for
+    /// every game if the embedding failed: see `tsne_skipped`).
     pub tsne: Array2<f64>,
-    /// Gaussian-mixture component of each clustered game.
+    /// Why there is no t-SNE embedding, if there is none. Like the mixture's, its failure
+    /// leaves K-means, K and the strategies (the paper's result) as they are.
+    pub tsne_skipped: Option<String>,
+    /// Gaussian-mixture component of each clustered game (`None` for outliers, and for every
+    /// game if the mixture failed: see `mixture_skipped`).
     pub gmm_labels: Vec<Option<usize>>,
     /// Scores of K-means (inliers).
     pub kmeans_scores: Scores,
-    /// Scores of the mixture (inliers, same features).
-    pub gmm_scores: Scores,
-    /// Adjusted Rand index between K-means and the mixture (inliers).
-    pub ari_kmeans_gmm: f64,
+    /// Scores of the mixture (inliers, same features), if it was fitted.
+    pub gmm_scores: Option<Scores>,
+    /// Adjusted Rand index between K-means and the mixture (inliers), if it was fitted.
+    pub ari_kmeans_gmm: Option<f64>,
+    /// Why there is no mixture (PCA or the Gaussian mixture failed), if there is none.
+    pub mixture_skipped: Option<String>,
     /// Adjusted Rand index between the two K-means initialisations at K (inliers).
     pub ari_inits: f64,
     /// The named strategies, one per cluster.
@@ -475,18 +482,22 @@ fn cluster_games(
             (cluster::tsne(sample, config.perplexity, config.seed), clock.elapsed().as_secs_f64())
         });
         // The embedding of every clustered game (NaN for those left out), once the thread ends.
-        let tsne = |timings: &mut Timings| -> Result<Array2<f64>, ClusterError> {
+        // A side comparison: a failure leaves every coordinate NaN and says why.
+        let tsne = |timings: &mut Timings| -> (Array2<f64>, Option<String>) {
             let (part, seconds) = tsne_job
                 .join()
                 .unwrap_or_else(|_| (Err(ClusterError::TooFew("the t-SNE thread panicked".into())), 0.0));
             timings.tsne = seconds;
-            let part = part?;
             let mut tsne = Array2::<f64>::from_elem((x.nrows(), 2), f64::NAN);
+            let part = match part {
+                Ok(p) => p,
+                Err(e) => return (tsne, Some(e.to_string())),
+            };
             for (j, &i) in embedded.iter().enumerate() {
                 tsne[[i, 0]] = part[[j, 0]];
                 tsne[[i, 1]] = part[[j, 1]];
             }
-            Ok(tsne)
+            (tsne, None)
         };
         let reduced = Reduced { full, varying_columns: varying.len(), x: &x };
         fit_clusters(game, &recs, &labs, spans, &chosen, config, k_max, reduced, tsne, timings)
@@ -512,7 +523,7 @@ fn fit_clusters(
     config: &AnalysisConfig,
     k_max: usize,
     reduced: Reduced<'_>,
-    tsne: impl FnOnce(&mut Timings) -> Result<Array2<f64>, ClusterError>,
+    tsne: impl FnOnce(&mut Timings) -> (Array2<f64>, Option<String>),
     timings: &mut Timings,
 ) -> Result<Clustering, ClusterError> {
     let mut clock = Instant::now();
@@ -548,15 +559,23 @@ fn fit_clusters(
         || cluster::pca(&xi, config.pca_dims).and_then(|r| cluster::gmm(&r, k, config.gmm_restarts, seed)),
         || cluster::kmeans(&xi, k, other_init, config.restarts, seed ^ 0xa11),
     );
-    let (gmm_inliers, other) = (gmm_labels?, other?);
+    // The mixture is a side comparison: its failure (PCA's or the mixture's) is reported and
+    // leaves K-means, K and the strategies as they are.
+    let other = other?;
+    let (gmm_inliers, mixture_skipped) = match gmm_labels {
+        Ok(l) => (Some(l), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
     timings.mixture = lap();
     let mut gmm_all = vec![None; x.nrows()];
-    for (j, &i) in inliers.iter().enumerate() {
-        gmm_all[i] = Some(gmm_inliers[j]);
+    if let Some(g) = &gmm_inliers {
+        for (j, &i) in inliers.iter().enumerate() {
+            gmm_all[i] = Some(g[j]);
+        }
     }
     let kmeans_scores = cluster::scores(&xi, &fit.labels);
-    let gmm_scores = cluster::scores(&xi, &gmm_inliers);
-    let ari_kmeans_gmm = cluster::adjusted_rand(&fit.labels, &gmm_inliers);
+    let gmm_scores = gmm_inliers.as_ref().map(|g| cluster::scores(&xi, g));
+    let ari_kmeans_gmm = gmm_inliers.as_ref().map(|g| cluster::adjusted_rand(&fit.labels, g));
     let ari_inits = cluster::adjusted_rand(&fit.labels, &other.labels);
     timings.scores = lap();
 
@@ -581,6 +600,7 @@ fn fit_clusters(
     let strategies = strategies::name_clusters(traits, config.min_strategy_score);
     let mut panels = Vec::with_capacity(k);
     let mut representatives = Vec::with_capacity(k);
+    let (embedded, tsne_skipped) = tsne(timings);
     for c in 0..k {
         let mut members: Vec<(f64, usize)> = inliers
             .iter()
@@ -603,11 +623,13 @@ fn fit_clusters(
         k,
         labels: labels_all,
         outliers,
-        tsne: tsne(timings)?,
+        tsne: embedded,
+        tsne_skipped,
         gmm_labels: gmm_all,
         kmeans_scores,
         gmm_scores,
         ari_kmeans_gmm,
+        mixture_skipped,
         ari_inits,
         strategies,
         representatives,

@@ -173,17 +173,33 @@ pub fn gmm(data: &Array2<f64>, k: usize, restarts: usize, seed: u64) -> Result<V
     if data.nrows() < k {
         return Err(ClusterError::TooFew(format!("a mixture of {k} needs at least {k} games")));
     }
+    // linfa's K-means initialisation of the mixture panics on data with fewer distinct points
+    // than components (measured: forty copies of one game); such data has no mixture of `k`.
+    let mut distinct: Vec<Vec<u64>> =
+        data.outer_iter().map(|r| r.iter().map(|v| v.to_bits()).collect()).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    if distinct.len() < k {
+        return Err(ClusterError::TooFew(format!(
+            "a mixture of {k} needs at least {k} distinct games, got {}",
+            distinct.len()
+        )));
+    }
     let rng = Xoshiro256Plus::seed_from_u64(seed);
     let dataset = DatasetBase::from(data.clone());
-    let model = GaussianMixtureModel::params_with_rng(k, rng)
-        .n_runs(restarts.max(1) as u64)
-        .reg_covariance(1e-3)
-        .tolerance(1e-4)
-        .max_n_iterations(200)
-        .fit(&dataset)
-        .map_err(|e| e.to_string())
-        .map_err(linfa_err("Gaussian mixture"))?;
-    let labels: Array1<usize> = model.predict(data);
+    // A panic inside linfa (on data it does not expect) ends the mixture, not the analysis.
+    let fitted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        GaussianMixtureModel::params_with_rng(k, rng)
+            .n_runs(restarts.max(1) as u64)
+            .reg_covariance(1e-3)
+            .tolerance(1e-4)
+            .max_n_iterations(200)
+            .fit(&dataset)
+            .map(|model| model.predict(data))
+            .map_err(|e| e.to_string())
+    }))
+    .unwrap_or_else(|_| Err("linfa panicked".to_owned()));
+    let labels: Array1<usize> = fitted.map_err(linfa_err("Gaussian mixture"))?;
     Ok(labels.to_vec())
 }
 

@@ -95,6 +95,12 @@ pub struct Headline {
     pub ari_kmeans_gmm: Option<f64>,
     /// Why there is no clustering, if there is none.
     pub clustering_skipped: Option<String>,
+    /// Why the Gaussian mixture (a side comparison) was not fitted, if it was not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mixture_skipped: Option<String>,
+    /// Why there is no t-SNE embedding (a side comparison), if there is none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tsne_skipped: Option<String>,
 }
 
 /// The cooperative actions' counts of one pair of pursuers: name, count (each of the 21 once).
@@ -153,9 +159,11 @@ pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
         outliers: c.map(|c| c.outliers.iter().filter(|&&o| o).count()),
         strategies: c.map(|c| c.strategies.iter().map(|s| s.name.clone()).collect()).unwrap_or_default(),
         kmeans_scores: c.map(|c| c.kmeans_scores.clone()),
-        gmm_scores: c.map(|c| c.gmm_scores.clone()),
-        ari_kmeans_gmm: c.map(|c| c.ari_kmeans_gmm),
+        gmm_scores: c.and_then(|c| c.gmm_scores.clone()),
+        ari_kmeans_gmm: c.and_then(|c| c.ari_kmeans_gmm),
         clustering_skipped: a.clustering_skipped.clone(),
+        mixture_skipped: c.and_then(|c| c.mixture_skipped.clone()),
+        tsne_skipped: c.and_then(|c| c.tsne_skipped.clone()),
     }
 }
 
@@ -447,19 +455,35 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
                 "| method | silhouette | Davies-Bouldin | Calinski-Harabasz |\n|---|---|---|---|"
             );
             for (name, s) in [
-                ("K-means", &c.kmeans_scores),
-                (&*format!("Gaussian mixture (PCA {})", config.pca_dims), &c.gmm_scores),
+                ("K-means", Some(&c.kmeans_scores)),
+                (&*format!("Gaussian mixture (PCA {})", config.pca_dims), c.gmm_scores.as_ref()),
             ] {
-                let _ = writeln!(
-                    m,
-                    "| {name} | {:.3} | {:.3} | {:.1} |",
-                    s.silhouette, s.davies_bouldin, s.calinski_harabasz
-                );
+                match s {
+                    Some(s) => {
+                        let _ = writeln!(
+                            m,
+                            "| {name} | {:.3} | {:.3} | {:.1} |",
+                            s.silhouette, s.davies_bouldin, s.calinski_harabasz
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(m, "| {name} | - | - | - |");
+                    }
+                }
             }
+            for (what, why) in [("The mixture", &c.mixture_skipped), ("The t-SNE embedding", &c.tsne_skipped)]
+            {
+                if let Some(why) = why {
+                    let _ = writeln!(
+                        m,
+                        "\n{what} was skipped ({why}); K-means, K and the strategies do not depend on it."
+                    );
+                }
+            }
+            let ari = c.ari_kmeans_gmm.map_or("- (no mixture)".to_owned(), |a| format!("{a:.3}"));
             let _ = writeln!(
                 m,
-                "\nAdjusted Rand index, K-means against the mixture: {ari:.3}. On the inliers at K = {k}, the other initialisation ({other}) gives SSE {sse_other:.1} against {sse:.1}, adjusted Rand index {ari_inits:.3}. Tables: [elbow.csv](elbow.csv), [clusters.csv](clusters.csv), [features.csv](features.csv).\n",
-                ari = c.ari_kmeans_gmm,
+                "\nAdjusted Rand index, K-means against the mixture: {ari}. On the inliers at K = {k}, the other initialisation ({other}) gives SSE {sse_other:.1} against {sse:.1}, adjusted Rand index {ari_inits:.3}. Tables: [elbow.csv](elbow.csv), [clusters.csv](clusters.csv), [features.csv](features.csv).\n",
                 other = init_name(match config.init {
                     crate::cluster::Init::Random => crate::cluster::Init::KmeansPlusPlus,
                     crate::cluster::Init::KmeansPlusPlus => crate::cluster::Init::Random,

@@ -497,3 +497,36 @@ fn three_and_four_pursuers_get_every_pair_analysed() {
         assert!(!dir.path().join("coop_table.csv").exists(), "no file for a pair that is not one");
     }
 }
+
+/// Forty copies of one game: the Gaussian mixture has no two distinct games to fit two
+/// components to (linfa's initialisation panicked on them, ending the whole analysis). A side
+/// comparison that fails is reported and leaves the paper's result, K-means, K and the
+/// strategies, in place (issue 25, item 7: any failure of PCA, the mixture or t-SNE skipped the
+/// whole clustering).
+#[test]
+fn a_failed_side_comparison_keeps_the_clustering() {
+    let g = game();
+    let r = record(&g, &[&[(0, 0), (1, 0), (2, 0)], &[(9, 9), (8, 9), (7, 9)], &[(4, 0), (3, 0), (3, 0)]]);
+    let records = vec![r; 40];
+    let config = AnalysisConfig::default();
+    let a = analyze(&g, &records, &Valid::new(config.clone()).unwrap());
+    assert_eq!(a.clustering_skipped, None);
+    let c = a.clustering.as_ref().expect("K-means clusters the games");
+    assert!(
+        c.mixture_skipped.as_deref().is_some_and(|w| w.contains("distinct games")),
+        "{:?}",
+        c.mixture_skipped
+    );
+    assert!(c.gmm_scores.is_none() && c.ari_kmeans_gmm.is_none() && c.gmm_labels.iter().all(Option::is_none));
+    assert_eq!(c.strategies.len(), c.k);
+    assert!(c.labels.len() == 40 && c.labels.iter().all(|&l| l < c.k));
+    let dir = tempfile::tempdir().unwrap();
+    let head = write_report(dir.path(), &g, &records, &a, &config, "forty copies").unwrap();
+    assert_eq!(head.k, Some(c.k));
+    assert_eq!(head.clustering_skipped, None);
+    let md = std::fs::read_to_string(dir.path().join("analysis.md")).unwrap();
+    assert!(
+        md.contains("The mixture was skipped") && md.contains("| Gaussian mixture (PCA 10) | - | - | - |"),
+        "{md}"
+    );
+}

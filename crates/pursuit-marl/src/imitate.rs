@@ -24,6 +24,54 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+/// The most pursuers the capacity check takes: the optimal joint moves of a state are a set
+/// over the `5^n` joint moves, held in a `u128`.
+pub const MAX_PURSUERS: usize = 3;
+
+/// Why the capacity check cannot run on a game.
+#[derive(Debug, thiserror::Error)]
+pub enum ImitateError {
+    /// More pursuers than the sets of optimal joint moves hold.
+    #[error(
+        "the capacity check takes at most {MAX_PURSUERS} pursuers (its sets of optimal joint moves hold 5^3 = 125 of them); game.n_pursuers is {0}"
+    )]
+    TooManyPursuers(usize),
+    /// The exact solver or its best responses cannot serve the game.
+    #[error("the capacity check needs the exact solver and best responses of this game: {0}")]
+    Solver(#[from] pursuit_solver::SolveError),
+    /// It would not fit in memory.
+    #[error(transparent)]
+    Memory(#[from] pursuit_io::limits::MemoryError),
+}
+
+/// Checks, before anything is computed, that the capacity check can run on `game`: at most
+/// [`MAX_PURSUERS`] pursuers, an exact solution and best responses, and everything it holds
+/// at once within the memory budget (the solution, every state with its observations and
+/// optimal moves, and with `config.boost` the two best responses' tables).
+pub fn check(game: &Game, config: &ImitateConfig) -> Result<(), ImitateError> {
+    if game.n_pursuers() > MAX_PURSUERS {
+        return Err(ImitateError::TooManyPursuers(game.n_pursuers()));
+    }
+    pursuit_solver::best_response::BestResponseEvader::check_size(game)?;
+    use pursuit_io::limits::Part;
+    let n = game.n_agents() as u64;
+    // Per state: its positions, its index, the sets (u128 + u16), each agent's observation.
+    let per_state = 24 + 8 * n + 16 + n * game.obs_dim() as u64 * 4 + 18 + 4;
+    let states = (game.free_cells().len() as u64).saturating_pow(n as u32);
+    let mut parts = vec![
+        Part::new("the exact solution", pursuit_solver::Space::estimate_bytes(game)),
+        Part::new("every state with its optimal moves", states.saturating_mul(per_state)),
+    ];
+    if config.boost > 0 {
+        use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+        let brs = BestResponseEvader::estimate_bytes(game)
+            .saturating_add(BestResponsePursuers::estimate_bytes(game));
+        parts.push(Part::new("the best responses (--boost)", brs));
+    }
+    pursuit_io::limits::check_memory_parts("the capacity check", &parts, "use a smaller grid")?;
+    Ok(())
+}
+
 /// Settings of the imitation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -81,18 +81,22 @@ pub fn peak_flops(threads: usize, seconds: f64) -> f64 {
 }
 
 /// A matrix view into a flat slice: element `(r, c)` is `data[r * row_stride + c * col_stride]`.
+///
+/// Its fields are private, so a view is only made by the constructors here, and [`matmul`]
+/// checks, in arithmetic that cannot overflow, that every element a view reaches lies in its
+/// slice before `gemm` reads it.
 #[derive(Clone, Copy, Debug)]
 pub struct View<'a> {
     /// The elements.
-    pub data: &'a [f32],
+    data: &'a [f32],
     /// Rows.
-    pub rows: usize,
+    rows: usize,
     /// Columns.
-    pub cols: usize,
+    cols: usize,
     /// Distance between rows.
-    pub row_stride: usize,
+    row_stride: usize,
     /// Distance between columns.
-    pub col_stride: usize,
+    col_stride: usize,
 }
 
 impl<'a> View<'a> {
@@ -106,6 +110,22 @@ impl<'a> View<'a> {
         Self { data, rows, cols, row_stride: 1, col_stride: rows }
     }
 
+    /// A `[rows, cols]` matrix with rows `row_stride` apart and columns `col_stride` apart
+    /// (e.g. some columns of a wider row-major matrix).
+    pub fn strided(data: &'a [f32], rows: usize, cols: usize, row_stride: usize, col_stride: usize) -> Self {
+        Self { data, rows, cols, row_stride, col_stride }
+    }
+
+    /// Rows.
+    pub fn n_rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Columns.
+    pub fn n_cols(&self) -> usize {
+        self.cols
+    }
+
     /// The transpose, without copying.
     fn t(self) -> Self {
         Self {
@@ -117,10 +137,20 @@ impl<'a> View<'a> {
         }
     }
 
+    /// Whether every element lies in the slice: the last one,
+    /// `(rows - 1) * row_stride + (cols - 1) * col_stride`, is below its length (computed with
+    /// checked arithmetic: an overflow does not fit), and strides fit `isize`, as `gemm` takes
+    /// them.
     fn fits(&self) -> bool {
-        self.rows == 0
-            || self.cols == 0
-            || (self.rows - 1) * self.row_stride + (self.cols - 1) * self.col_stride < self.data.len()
+        if self.rows == 0 || self.cols == 0 {
+            return true;
+        }
+        let last = (self.rows - 1)
+            .checked_mul(self.row_stride)
+            .and_then(|r| (self.cols - 1).checked_mul(self.col_stride).and_then(|c| r.checked_add(c)));
+        last.is_some_and(|l| l < self.data.len())
+            && isize::try_from(self.row_stride).is_ok()
+            && isize::try_from(self.col_stride).is_ok()
     }
 
     fn at(&self, r: usize, c: usize) -> f32 {
@@ -135,12 +165,12 @@ impl<'a> View<'a> {
 pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     assert_eq!(b.rows, k, "inner dimensions differ");
-    assert!(out.len() >= m * n, "output too small");
+    assert!(m.checked_mul(n).is_some_and(|mn| out.len() >= mn), "output too small");
     assert!(a.fits() && b.fits(), "a view reaches past its slice");
     if m == 0 || n == 0 {
         return;
     }
-    FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
+    FLOPS.fetch_add((2 * m as u64).saturating_mul(n as u64).saturating_mul(k as u64), Ordering::Relaxed);
     if k == 0 {
         if !accumulate {
             out[..m * n].fill(0.0);
@@ -194,10 +224,13 @@ pub fn matmul(out: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) {
         if 1 < n { (n, m, n, 1, b.t(), a.t()) } else { (m, n, 1, n, a, b) };
     // SAFETY: every element `gemm` reads or writes lies inside its slice: the output is
     // `m x n` row-major (`rows x cols` with strides `dst_rs`, `dst_cs`, the same elements)
-    // within `out.len() >= m * n`; a view `v` of `a` and `b` reaches at most
-    // `(v.rows - 1) * v.row_stride + (v.cols - 1) * v.col_stride < len`, checked by `fits`, and
-    // their transposes read the same elements. The slices do not overlap (`out` is borrowed
-    // mutably). Strides fit `isize` because they index allocated slices.
+    // within `out.len() >= m * n` (checked without overflow above); a view `v` of `a` and `b`
+    // reaches at most `(v.rows - 1) * v.row_stride + (v.cols - 1) * v.col_stride < len`,
+    // checked by `fits` in arithmetic that cannot wrap, and their transposes read the same
+    // elements. A view is made only by this module's constructors (its fields are private), so
+    // nothing changes it between the check and the call. The slices do not overlap (`out` is
+    // borrowed mutably). `fits` checks that the strides fit `isize`; `n <= m * n <= out.len()`
+    // does for `dst_cs`.
     #[allow(unsafe_code)]
     unsafe {
         gemm_f32::gemm::f32::get_gemm_fn()(
@@ -295,6 +328,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Strides whose reach overflows a `usize` are refused, not wrapped into the slice (issue
+    /// 25, item 6: `(rows - 1) * row_stride` wrapped, and the check passed).
+    #[test]
+    #[should_panic(expected = "reaches past")]
+    fn a_view_whose_reach_overflows_is_refused() {
+        let a = [1.0f32; 4];
+        let b = [1.0f32; 4];
+        let mut out = [0.0f32; 4];
+        // (2 - 1) * 2^63 + (2 - 1) * 2^63 wraps to 0 < 4.
+        let huge = View::strided(&a, 2, 2, 1 << 63, 1 << 63);
+        matmul(&mut out, huge, View::rows(&b, 2, 2), false);
+    }
+
+    #[test]
+    #[should_panic(expected = "output too small")]
+    fn an_output_whose_size_overflows_is_refused() {
+        let a = [1.0f32; 4];
+        let mut out = [0.0f32; 4];
+        matmul(&mut out, View::strided(&a, usize::MAX, 0, 0, 0), View::strided(&a, 0, 3, 0, 0), false);
     }
 
     #[test]

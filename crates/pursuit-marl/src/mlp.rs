@@ -166,13 +166,7 @@ impl Mlp {
                 }
             } else if let Some((dx, cols)) = dx.take() {
                 // dx [batch, cols] = delta [batch, out] * W[:, cols] [out, cols]
-                let w = View {
-                    data: &self.params[wr.start + cols.start..wr.end],
-                    rows: o,
-                    cols: cols.len(),
-                    row_stride: i,
-                    col_stride: 1,
-                };
+                let w = View::strided(&self.params[wr.start + cols.start..wr.end], o, cols.len(), i, 1);
                 matmul(&mut dx[..batch * cols.len()], View::rows(delta, batch, o), w, false);
             }
         }

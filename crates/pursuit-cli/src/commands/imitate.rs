@@ -84,19 +84,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.boost > 100 {
         bail!("--boost {}: give 0 to 100", args.boost);
     }
-    super::check_games(args.starts)?;
-    // Every state is kept with its observations and optimal moves (and the best responses of
-    // `--boost` tabulate the same ordered states): estimated before anything is allocated.
-    pursuit_solver::best_response::BestResponseEvader::check_size(&game)
-        .context("the capacity check needs the exact solver and best responses of this game")?;
-    let n = game.n_agents() as u64;
-    let per_state = 24 + 8 * n + 16 + n * game.obs_dim() as u64 * 4 + 18 + 4;
-    let states = (game.free_cells().len() as u64).saturating_pow(n as u32);
-    pursuit_io::limits::check_memory(
-        "the capacity check's table of every state",
-        states.saturating_mul(per_state),
-        "use a smaller grid",
-    )?;
+    super::check_count("--starts", args.starts, "random starts")?;
+    // Everything it holds is estimated, and every rule checked, before anything is computed.
+    imitate::check(&game, &config)?;
     let claim = super::claim(
         &args.out,
         &IMITATION,
@@ -109,12 +99,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let data = imitate::dataset(&game, &solution, &states);
     let bar = progress::bar(config.epochs as u64, "imitate", "passes");
     let t0 = std::time::Instant::now();
-    let hard =
-        |actors: &[pursuit_marl::mlp::Mlp]| hard_states(&game, &data, actors, args.starts, scenario.seed);
+    // A best response that cannot be built stops the run (a boost without it would silently
+    // be plain imitation).
+    let mut failed = None;
+    let hard = |actors: &[pursuit_marl::mlp::Mlp]| match hard_states(
+        &game,
+        &data,
+        actors,
+        args.starts,
+        scenario.seed,
+    ) {
+        Ok(h) => h,
+        Err(e) => {
+            failed.get_or_insert(e);
+            (Vec::new(), Vec::new())
+        }
+    };
     let (actors, history) = imitate::imitate(&game, &data, &config, hard, |s| {
         bar.set_message(format!("joint accuracy of the pursuers {:.2}%", 100.0 * s.joint_accuracy));
         bar.inc(1);
     });
+    if let Some(e) = failed {
+        return Err(anyhow::Error::new(e).context("the best responses to boost the hard states"));
+    }
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     let last = history.last().expect("at least one pass");
@@ -155,34 +162,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// The states that the exact best responses to `actors` reach from `starts` random starts:
 /// the evader's best response against the actors' pursuers, and the pursuers' best response
-/// against the actors' evader (indices into `data`).
+/// against the actors' evader (indices into `data`, sorted). The games are played in batches
+/// and only the states they visit are kept, so any number of starts takes bounded memory.
 fn hard_states(
     game: &pursuit_env::Game,
     data: &imitate::Dataset,
     actors: &[pursuit_marl::mlp::Mlp],
     starts: usize,
     seed: u64,
-) -> (Vec<usize>, Vec<usize>) {
-    use pursuit_env::{Side, simulate};
+) -> Result<(Vec<usize>, Vec<usize>), pursuit_solver::SolveError> {
+    use pursuit_env::{Policy, Side, simulate_range};
     use pursuit_marl::player::LearnedPlayer;
     use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
+    const BATCH: usize = 4096;
     let actors = Arc::new(actors.to_vec());
     let pursuers = LearnedPlayer::new("imitated".into(), Side::Pursuers, Arc::clone(&actors));
     let evader = LearnedPlayer::new("imitated".into(), Side::Evader, actors);
-    let visited = |games: Vec<pursuit_env::GameRecord>| -> Vec<usize> {
-        let mut out: Vec<usize> =
-            games.iter().flat_map(|g| (0..=g.steps()).filter_map(|t| data.find(g.positions_at(t)))).collect();
-        out.sort_unstable();
-        out.dedup();
-        out
+    let visited = |p: &dyn Policy, e: &dyn Policy| -> Vec<usize> {
+        let mut seen = vec![false; data.len];
+        for from in (0..starts).step_by(BATCH) {
+            for g in simulate_range(game, p, e, from..(from + BATCH).min(starts), seed, &|| {}) {
+                for t in 0..=g.steps() {
+                    if let Some(i) = data.find(g.positions_at(t)) {
+                        seen[i] = true;
+                    }
+                }
+            }
+        }
+        (0..data.len).filter(|&i| seen[i]).collect()
     };
-    let team = match BestResponseEvader::new(game, &pursuers) {
-        Ok(br) => visited(simulate(game, &pursuers, &br, starts, seed, &|| {})),
-        Err(_) => Vec::new(),
-    };
-    let alone = match BestResponsePursuers::new(game, &evader) {
-        Ok(br) => visited(simulate(game, &br, &evader, starts, seed, &|| {})),
-        Err(_) => Vec::new(),
-    };
-    (team, alone)
+    let team = visited(&pursuers, &BestResponseEvader::new(game, &pursuers)?);
+    let alone = visited(&BestResponsePursuers::new(game, &evader)?, &evader);
+    Ok((team, alone))
 }

@@ -51,8 +51,13 @@ pub const MAX_GAMES: usize = 1_000_000_000;
 
 /// Checks `--games`: 1 to [`MAX_GAMES`].
 pub fn check_games(games: usize) -> anyhow::Result<()> {
-    if games == 0 || games > MAX_GAMES {
-        anyhow::bail!("--games {games}: give 1 to {MAX_GAMES} games");
+    check_count("--games", games, "games")
+}
+
+/// Checks a count of games given by `flag` (`--games`, `--starts`): 1 to [`MAX_GAMES`].
+pub fn check_count(flag: &str, n: usize, what: &str) -> anyhow::Result<()> {
+    if n == 0 || n > MAX_GAMES {
+        anyhow::bail!("{flag} {n}: give 1 to {MAX_GAMES} {what}");
     }
     Ok(())
 }
