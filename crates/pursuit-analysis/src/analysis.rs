@@ -535,7 +535,8 @@ fn fit_clusters(
     let sse = cluster::elbow(x, &ks, config.init, config.restarts, seed)?;
     let xs: Vec<f64> = ks.iter().map(|&k| k as f64).collect();
     let knee = cluster::kneedle(&xs, &sse).map(|i| ks[i]);
-    let k = config.k.or(knee).unwrap_or(2).max(1);
+    // Without a knee, two clusters, or one when `k_max` allows no more.
+    let k = config.k.or(knee).unwrap_or(2.min(k_max)).max(1);
     timings.elbow = lap();
 
     // Fit, drop outliers, fit again on the inliers.

@@ -50,11 +50,30 @@ pub enum Command {
 }
 
 /// Writes `text` and a newline to standard output. A closed pipe gives an error whose root
-/// cause is [`std::io::ErrorKind::BrokenPipe`], on which the binary exits quietly.
+/// cause is [`std::io::ErrorKind::BrokenPipe`], on which the binary exits quietly; any other
+/// failure says it was standard output (the command's files are written by then).
 pub fn say(text: impl std::fmt::Display) -> anyhow::Result<()> {
+    use anyhow::Context as _;
     use std::io::Write as _;
     let mut out = std::io::stdout().lock();
-    writeln!(out, "{text}").and_then(|()| out.flush()).map_err(anyhow::Error::from)
+    writeln!(out, "{text}")
+        .and_then(|()| out.flush())
+        .map_err(anyhow::Error::from)
+        .context("writing the summary to standard output")
+}
+
+/// A usage error of clap's (`rendered`, several lines) on one line, as every refusal is: its
+/// first line, with the items clap lists under it (the missing arguments) joined onto it, and
+/// without its usage and tip lines.
+pub fn usage_line(rendered: &str) -> String {
+    let mut lines = rendered.lines();
+    let mut line = lines.next().unwrap_or("error: invalid arguments").trim_end().to_owned();
+    let items: Vec<&str> = lines.take_while(|l| l.starts_with("  ")).map(str::trim).collect();
+    if !items.is_empty() && !items[0].starts_with("tip:") {
+        line = format!("{} {}", line.trim_end_matches(':'), items.join(", "));
+        line = line.replacen("provided ", "provided: ", 1);
+    }
+    line
 }
 
 /// Whether `err` comes from writing to a closed standard output.

@@ -2,10 +2,13 @@
 //! exit with status 2. A closed standard output (`pursuit simulate ... | head -1`) ends the
 //! command quietly with status 0, as ripgrep does.
 
-use clap::Parser as _;
+use clap::{CommandFactory as _, FromArgMatches as _};
 
 fn main() {
-    let cli = match pursuit_cli::Cli::try_parse() {
+    // Negative numbers are values (`--games -1` is refused as a bad count, not as an unknown
+    // flag `-1`).
+    let command = pursuit_cli::Cli::command().mut_subcommands(|c| c.allow_negative_numbers(true));
+    let cli = match command.try_get_matches().and_then(|m| pursuit_cli::Cli::from_arg_matches(&m)) {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -17,10 +20,7 @@ fn main() {
             ) {
                 e.exit();
             }
-            // A usage error on one line, like every other refusal.
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("error: invalid arguments").trim_end();
-            eprintln!("{first} (see --help)");
+            eprintln!("{} (see --help)", pursuit_cli::usage_line(&e.render().to_string()));
             std::process::exit(2);
         }
     };

@@ -61,6 +61,9 @@ pub struct GameRecord {
     pub outcome: Outcome,
 }
 
+/// How far beyond the grid an ASCII frame shows an open boundary's agents, in cells.
+pub const ASCII_MARGIN: i32 = 20;
+
 impl GameRecord {
     /// Rounds played.
     pub fn steps(&self) -> usize {
@@ -91,15 +94,20 @@ impl GameRecord {
 
     /// Step `t` drawn as text: `.` free, `#` blocked, `0`-`9` pursuers (`P` beyond 9), `E` the
     /// evader, `X` a pursuer on the evader's cell. Row `height - 1` comes first, so up is up.
-    /// Under the `semi` and `free` modes the frame grows to show agents outside the box.
+    /// Under the `semi` and `free` modes the frame grows to show agents outside the box, by at
+    /// most [`ASCII_MARGIN`] cells; an agent farther out is listed under the frame.
     pub fn ascii_frame(&self, game: &Game, t: usize) -> String {
         let row = self.positions_at(t);
-        let (mut x0, mut y0, mut x1, mut y1) = (0, 0, game.width() - 1, game.height() - 1);
+        // The grid, and beyond it (an open boundary) as far as the agents are, but at most
+        // `ASCII_MARGIN` cells: an agent farther out is listed under the frame, so a frame
+        // stays the grid's size whatever the distances.
+        let (w, h) = (game.width(), game.height());
+        let (mut x0, mut y0, mut x1, mut y1) = (0, 0, w - 1, h - 1);
         for p in row {
-            x0 = x0.min(p.x);
-            y0 = y0.min(p.y);
-            x1 = x1.max(p.x);
-            y1 = y1.max(p.y);
+            x0 = x0.min(p.x.max(-ASCII_MARGIN));
+            y0 = y0.min(p.y.max(-ASCII_MARGIN));
+            x1 = x1.max(p.x.min(w - 1 + ASCII_MARGIN));
+            y1 = y1.max(p.y.min(h - 1 + ASCII_MARGIN));
         }
         let e = row[row.len() - 1];
         let mut out = String::new();
@@ -117,6 +125,12 @@ impl GameRecord {
                 out.push(c);
             }
             out.push('\n');
+        }
+        for (i, p) in row.iter().enumerate() {
+            if p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1 {
+                let who = if i + 1 == row.len() { "evader".to_owned() } else { format!("pursuer {i}") };
+                out.push_str(&format!("({who} at ({}, {}), outside this view)\n", p.x, p.y));
+            }
         }
         out
     }

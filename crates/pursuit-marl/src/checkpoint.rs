@@ -23,6 +23,9 @@ pub const FORMAT: &str = "pursuit-weights-1";
 /// The largest weights or checkpoint file read: 64 GiB (a checkpoint holds the replay buffer).
 const FILE_LIMIT: u64 = 64 << 30;
 
+/// The largest safetensors header (its own limit).
+const MAX_HEADER: u64 = 100_000_000;
+
 /// Why a file could not be saved or loaded.
 #[derive(Debug, Error)]
 pub enum CheckpointError {
@@ -112,11 +115,35 @@ pub struct Reader {
 }
 
 impl Reader {
-    /// Reads `path` and checks that it is safetensors with our format tag.
+    /// Reads `path` and checks that it is safetensors with our format tag. Before the file is
+    /// read whole it must be a regular file (not `/dev/zero`, a pipe or a folder), its header
+    /// must fit in it, and its size must fit the memory budget: a wrong path ends in a clear
+    /// error, not in memory running out.
     pub fn open(path: &Path) -> Result<Self, CheckpointError> {
-        let buf = pursuit_io::files::read_bytes(path, FILE_LIMIT)
-            .map_err(|source| CheckpointError::Io { path: path.display().to_string(), source })?;
+        let shown = path.display().to_string();
+        let io = |source| CheckpointError::Io { path: shown.clone(), source };
         let corrupt = |reason: String| CheckpointError::Corrupt { path: path.display().to_string(), reason };
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if !meta.is_file() {
+            return Err(corrupt("it is not a regular file".into()));
+        }
+        let size = meta.len();
+        let mut file = std::fs::File::open(path).map_err(io)?;
+        let mut head = [0u8; 8];
+        std::io::Read::read_exact(&mut file, &mut head)
+            .map_err(|_| corrupt(format!("it holds {size} bytes, fewer than a header")))?;
+        // safetensors: an 8-byte little-endian header length, the JSON header, the tensors.
+        let header_len = u64::from_le_bytes(head);
+        if header_len == 0 || header_len > MAX_HEADER || header_len.saturating_add(8) > size {
+            return Err(corrupt(format!("its header length {header_len} does not fit its {size} bytes")));
+        }
+        if size > FILE_LIMIT {
+            return Err(corrupt(format!("it is larger than {}", pursuit_io::files::bytes_text(FILE_LIMIT))));
+        }
+        pursuit_io::limits::check_memory(format!("reading {shown}"), size, "")
+            .map_err(|e| CheckpointError::Mismatch { path: shown.clone(), reason: e.to_string() })?;
+        drop(file);
+        let buf = pursuit_io::files::read_bytes(path, size).map_err(io)?;
         let (_, metadata) = SafeTensors::read_metadata(&buf).map_err(|e| corrupt(e.to_string()))?;
         SafeTensors::deserialize(&buf).map_err(|e| corrupt(e.to_string()))?;
         let meta = metadata.metadata().clone().unwrap_or_default();

@@ -298,6 +298,26 @@ pub fn resume(
     Ok((trainer, user))
 }
 
+/// Cuts the logs of the run in `dir` back to the lengths its checkpoint on disk records, as a
+/// resume would: after a run that failed part way (a checkpoint it could not write), the logs
+/// then end where the checkpoint does, as they did before it started.
+pub fn rewind(dir: &Path) -> Result<(), RunError> {
+    let path = checkpoint_path(dir);
+    let reader = checkpoint::Reader::open(&path)?;
+    let run = reader.header().get("run").cloned().unwrap_or(Value::Null);
+    for (name, key) in
+        [("metrics.csv", "metrics"), ("losses.csv", "losses"), ("exploitability.csv", "exploitability")]
+    {
+        let file = dir.join(name);
+        let Some(len) = run.get(format!("{key}_bytes")).and_then(Value::as_u64) else { continue };
+        if std::fs::metadata(&file).is_ok_and(|m| m.len() > len) {
+            let f = OpenOptions::new().write(true).open(&file).map_err(io(&file))?;
+            f.set_len(len).map_err(io(&file))?;
+        }
+    }
+    Ok(())
+}
+
 /// Trains until `trainer.episodes` reaches `episodes`, appending to the CSVs of `dir` (made by
 /// [`start`] or [`resume`]) and checkpointing every `checkpoint_every` episodes and at the end,
 /// each checkpoint carrying `user` (the caller's settings). After every round `observe` sees the

@@ -57,6 +57,14 @@ pub fn save(figure: &impl Figure, png: &Path, svg: &Path) -> Result<(), RenderEr
     // Each file is drawn under a temporary name with the same extension (the backends pick
     // the format from it), then renamed: a killed run never leaves half a figure.
     let (png_tmp, svg_tmp) = (temporary(png), temporary(svg));
+    // The files are created here first: a folder that cannot be written is then an I/O error
+    // in words ("Permission denied"), not the backends' Debug text of it.
+    for (tmp, path) in [(&png_tmp, png), (&svg_tmp, svg)] {
+        if let Err(e) = std::fs::File::create(tmp) {
+            let _ = std::fs::remove_file(&png_tmp);
+            return Err(err(path)(e.to_string()));
+        }
+    }
     let root = BitMapBackend::new(&png_tmp, figure.size()).into_drawing_area();
     figure.draw(&root).and_then(|()| root.present().map_err(draw_err)).map_err(err(png))?;
     drop(root);

@@ -150,10 +150,13 @@ impl Ordered {
             },
         );
         if broken.into_inner() {
-            return Err(SolveError::NotDeterministic(format!(
-                "{} (it says it is, but its move at a state changed with the round or the random stream)",
-                fixed.name()
-            )));
+            return Err(SolveError::NotDeterministic {
+                side: side_name(side),
+                name: format!(
+                    "'{}' (it says it is, but its move at a state changed with the round or the random stream)",
+                    fixed.name()
+                ),
+            });
         }
         Ok((out, captured))
     }
@@ -191,6 +194,14 @@ fn value_at(values: &[u8], kept: usize, states: usize, h: usize, s: usize) -> u8
     values[h.min(kept - 1) * states + s]
 }
 
+/// A side in words, as a policy of it is named: `pursuer` or `evader`.
+fn side_name(side: Side) -> &'static str {
+    match side {
+        Side::Pursuers => "pursuer",
+        Side::Evader => "evader",
+    }
+}
+
 fn check_fixed(policy: &dyn Policy, side: Side, what: &str) -> Result<(), SolveError> {
     if policy.side() != side {
         return Err(SolveError::WrongSide(format!(
@@ -199,7 +210,10 @@ fn check_fixed(policy: &dyn Policy, side: Side, what: &str) -> Result<(), SolveE
         )));
     }
     if !policy.is_deterministic() {
-        return Err(SolveError::NotDeterministic(policy.name()));
+        return Err(SolveError::NotDeterministic {
+            side: side_name(side),
+            name: format!("'{}'", policy.name()),
+        });
     }
     Ok(())
 }

@@ -85,8 +85,13 @@ pub enum SolveError {
     #[error(transparent)]
     Memory(#[from] pursuit_io::limits::MemoryError),
     /// A policy that is not a function of the state was given where one is needed.
-    #[error("the best response needs a deterministic pursuer policy; '{0}' is not one")]
-    NotDeterministic(String),
+    #[error("the best response needs a deterministic {side} policy; {name} is not one")]
+    NotDeterministic {
+        /// The side of the policy answered: `pursuer` or `evader`.
+        side: &'static str,
+        /// The policy, and what gave it away.
+        name: String,
+    },
     /// A player was asked to play a side it cannot.
     #[error("{0}")]
     WrongSide(String),

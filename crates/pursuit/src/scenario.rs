@@ -229,12 +229,12 @@ impl Scenario {
                 bail!("invalid configuration {origin}: paper.success must be a rate from 0 to 1 (got {s})");
             }
         }
-        if uses.analysis {
-            scenario.analysis.check().with_context(|| format!("invalid configuration {origin}"))?;
-        }
-        if uses.train {
-            scenario.train.check().with_context(|| format!("invalid configuration {origin}"))?;
-        }
+        // Every table is checked, the ones this command does not use too: a value that breaks
+        // its rule is a mistake in the file whichever command reads it (and `--set` of it is
+        // refused the same way).
+        scenario.analysis.check().with_context(|| format!("invalid configuration {origin}"))?;
+        scenario.train.check().with_context(|| format!("invalid configuration {origin}"))?;
+        scenario.game.clone().validate().with_context(|| format!("invalid configuration {origin}"))?;
         Ok(scenario)
     }
 

@@ -32,7 +32,8 @@ pub struct OptionalConfigArgs {
     /// Scenario file (TOML; default: the paper's game and the default settings).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Override a setting, e.g. `--set game.width=7` or `--set analysis.k=4` (repeatable).
+    /// Override a setting of a table the command uses, e.g. `--set analysis.k=4` where it
+    /// analyses or `--set game.width=7` where it plays (repeatable; validated like the file).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
 }

@@ -72,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(prefix) => (prefix.clone(), None),
         None => (args.dir.join("figures").join(&name), Some(args.dir.join("figures"))),
     };
-    let (png, svg) = (prefix.with_extension("png"), prefix.with_extension("svg"));
+    let (png, svg) = figure_files(&prefix);
     match &figures {
         // DIR/figures is render's own folder: its marker lists what it drew there.
         Some(dir) => {
@@ -116,7 +116,46 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     render_game(&game, record, &title, &png, &svg)?;
+    if figures.is_none() {
+        list_in_marker(&png, &svg)?;
+    }
     crate::say(format!("{}\n{}", png.display(), svg.display()))?;
+    Ok(())
+}
+
+/// The PNG and SVG of `--out PREFIX`: `PREFIX.png` and `PREFIX.svg`, the prefix kept whole
+/// (`fig.v2` gives `fig.v2.png`); a prefix that already ends in `.png` or `.svg` names the
+/// files.
+fn figure_files(prefix: &std::path::Path) -> (PathBuf, PathBuf) {
+    let stem = match prefix.extension().and_then(|e| e.to_str()) {
+        Some("png" | "svg") => prefix.with_extension(""),
+        _ => prefix.to_owned(),
+    };
+    let with = |ext: &str| {
+        let mut name = stem.as_os_str().to_owned();
+        name.push(format!(".{ext}"));
+        PathBuf::from(name)
+    };
+    (with("png"), with("svg"))
+}
+
+/// Figures drawn with `--out` into a folder that pursuit wrote (a folder of games, say) are
+/// listed in that folder's marker, so that replacing the folder later takes them for its own.
+fn list_in_marker(png: &std::path::Path, svg: &std::path::Path) -> anyhow::Result<()> {
+    let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) else { return Ok(()) };
+    let Some(mut marker) = Marker::read(dir) else { return Ok(()) };
+    let mut changed = false;
+    for f in [png, svg] {
+        let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if !marker.files.contains(&name) {
+            marker.files.push(name);
+            changed = true;
+        }
+    }
+    if changed {
+        marker.files.sort();
+        marker.write(dir).with_context(|| format!("listing the figures in {}'s marker", dir.display()))?;
+    }
     Ok(())
 }
 

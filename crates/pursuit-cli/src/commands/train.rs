@@ -33,6 +33,8 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Episodes in all (default: `train.episodes`); with `--resume`, a new total to train to.
+    /// Training stops after the first round of `train.n_envs` games that reaches it, so up to
+    /// `n_envs - 1` more episodes end (`summary.json` says how many).
     #[arg(long)]
     episodes: Option<u64>,
     /// Master seed (default: the scenario's `seed`).
@@ -151,6 +153,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (claim, scenario, trainer, dir, replacing)
     };
     let out = &dir;
+    // A resume that fails leaves the run as it was: its config.json, and its logs cut back to
+    // its last checkpoint.
+    let before = if args.resume { Some(std::fs::read(out.join("config.json"))?) } else { None };
+    let restore = |e: anyhow::Error| -> anyhow::Error {
+        if let Some(text) = &before {
+            let _ = write_file(&out.join("config.json"), text);
+            let _ = run::rewind(out);
+        }
+        e
+    };
+    if args.resume && scenario.train.episodes <= trainer.episodes {
+        bail!(
+            "--resume: the run in {} has trained {} episodes already, as many as its total of {}; give a larger --episodes to train on",
+            args.out.display(),
+            trainer.episodes,
+            scenario.train.episodes
+        );
+    }
     write_file(&out.join("config.json"), serde_json::to_string_pretty(&scenario)? + "\n")?;
     let episodes = scenario.train.episodes;
     let started = trainer.episodes;
@@ -189,20 +209,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match ended {
         Ok(Ended::Done) => {}
         Ok(Ended::Stopped) => unreachable!("the observer never stops"),
-        Err(e) => return Err(e.into()),
+        Err(e) => return Err(restore(e.into())),
     }
     let seconds = t0.elapsed().as_secs_f64();
-    let (success, capture) = finish(out, &scenario, &trainer, started, seconds)?;
+    let (success, capture) = finish(out, &scenario, &trainer, started, seconds).map_err(restore)?;
     if replacing {
         claim.commit(out).map_err(super::out_error)?;
     }
     let out = claim.shown();
     crate::say(format!(
-        "trained {} episodes ({} this time) in {seconds:.1} s ({:.0} episodes/s, {} updates): success over the last 1000 episodes {:.1}%, capture {capture:.1} steps -> {}",
+        "trained {} episodes ({} this time) in {seconds:.1} s ({:.0} episodes/s, {} updates): success over the last {} episodes {:.1}%, capture {capture:.1} steps -> {}",
         trainer.episodes,
         trainer.episodes - started,
         (trainer.episodes - started) as f64 / seconds.max(1e-9),
         trainer.updates,
+        trainer.episodes.min(RECENT as u64),
         100.0 * success,
         out.display()
     ))?;

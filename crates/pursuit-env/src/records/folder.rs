@@ -231,14 +231,11 @@ pub fn read_folder(dir: &Path) -> Result<RecordSet, RecordError> {
     })?;
     let actual = Summary::of(&config.game, &games);
     if stored != actual {
-        return Err(RecordError::invalid(
-            &path,
-            None,
-            format!(
-                "does not match the games: it says {} games, {} captured; the tables give {} games, {} captured",
-                stored.games, stored.captured, actual.games, actual.captured
-            ),
-        ));
+        let what = match crate::load::first_difference(&stored, &actual, "") {
+            Some((field, there, here)) => format!("{field} is {there} there, {here} in the tables"),
+            None => "it differs from the tables".to_owned(),
+        };
+        return Err(RecordError::invalid(&path, None, format!("does not match the games: {what}")));
     }
     check_parquet(dir, &game, &games)?;
     Ok(RecordSet { run: config.run, game: config.game, games })

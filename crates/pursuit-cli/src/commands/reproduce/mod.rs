@@ -283,15 +283,26 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     };
     files.sort_by_key(key);
     let mut out = Vec::new();
+    let mut not_in_suite = Vec::new();
     for file in files {
         let (scenario, game) = Scenario::load(&file, &args.set, REPRODUCE_USES)?;
         let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        if !scenario.suite || (!args.only.is_empty() && !args.only.contains(&name)) {
+        if !scenario.suite {
+            not_in_suite.push(name);
+            continue;
+        }
+        if !args.only.is_empty() && !args.only.contains(&name) {
             continue;
         }
         out.push(Experiment { dir: args.out.join(&name), name, file, scenario, game });
     }
     for want in &args.only {
+        if not_in_suite.contains(want) {
+            bail!(
+                "--only {want}: {} says suite = false (a game for tests, not an experiment of the suite)",
+                args.configs.join(format!("{want}.toml")).display()
+            );
+        }
         if !out.iter().any(|e| &e.name == want) {
             bail!("--only {want}: no configs file {want}.toml in {}", args.configs.display());
         }
