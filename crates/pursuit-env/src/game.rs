@@ -140,6 +140,11 @@ pub struct Game {
     obs_scale: f32,
 }
 
+/// The farthest cell, on either axis, an observation from outside may describe (in cells from
+/// the origin, and as an offset between agents): 2^29, so that positions and their offsets
+/// add without overflow.
+pub const MAX_OBSERVED_CELL: i32 = 1 << 29;
+
 impl Game {
     pub(crate) fn new(config: GameConfig) -> Result<Self, ConfigError> {
         for (field, value) in [("game.width", config.width), ("game.height", config.height)] {
@@ -658,6 +663,47 @@ impl Game {
                 k += 2;
             }
         }
+    }
+
+    /// [`Game::positions_from_observation`] of an observation from outside (a Python agent's
+    /// batch), checked first: every value finite, a whole number of cells (within single
+    /// precision's rounding), and no cell farther than [`MAX_OBSERVED_CELL`] from the origin.
+    /// The error names the value's index and what is wrong with it.
+    pub fn positions_from_observation_checked(
+        &self,
+        agent: usize,
+        obs: &[f32],
+        out: &mut Vec<Pos>,
+    ) -> Result<(), String> {
+        if obs.len() != self.obs_dim() {
+            return Err(format!(
+                "has {} values, an observation of this game has {}",
+                obs.len(),
+                self.obs_dim()
+            ));
+        }
+        let inv = 1.0 / f64::from(self.obs_scale);
+        for (i, &v) in obs.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(format!("value {i} is {v}, not a finite number"));
+            }
+            let cells = f64::from(v) * inv;
+            if cells.abs() > f64::from(MAX_OBSERVED_CELL) {
+                return Err(format!(
+                    "value {i} is {v}, {cells:.0} cells away: farther than any game's agents get"
+                ));
+            }
+            // A cell times the scale in f32, divided back: within a few units of the last place.
+            let tolerance = 1e-3 + cells.abs() * 4.0 * f64::from(f32::EPSILON);
+            if (cells - cells.round()).abs() > tolerance {
+                return Err(format!(
+                    "value {i} is {v}, {cells:.3} cells: not a whole number of cells (observations are cells times {})",
+                    self.obs_scale
+                ));
+            }
+        }
+        self.positions_from_observation(agent, obs, out);
+        Ok(())
     }
 
     /// Every agent's observation, concatenated in agent order: the global state of the

@@ -178,6 +178,13 @@ pub fn diff_values(
 }
 
 fn show(v: &serde_json::Value) -> String {
+    // A single-precision setting comes out of `serde_json::to_value` widened to f64
+    // (0.01 as 0.009999999776482582): shown as the f32 it is when it is one.
+    if let Some(x) = v.as_f64().filter(|_| v.is_f64())
+        && (x as f32) as f64 == x
+    {
+        return format!("{}", x as f32);
+    }
     pursuit_io::files::short(&v.to_string())
 }
 
@@ -196,6 +203,18 @@ pub fn fingerprint(bytes: &[u8]) -> String {
 mod tests {
     use super::*;
     use crate::GameConfig;
+
+    #[test]
+    fn a_single_precision_setting_is_shown_as_written() {
+        #[derive(serde::Serialize)]
+        struct S {
+            lr: f32,
+        }
+        let d = first_difference(&S { lr: 0.01 }, &S { lr: 0.02 }, "train").unwrap();
+        assert_eq!(d, ("train.lr".to_owned(), "0.01".to_owned(), "0.02".to_owned()));
+        let v = serde_json::json!(0.1);
+        assert_eq!(show(&v), "0.1", "an f64 that is not an f32 prints as itself");
+    }
     use serde::Deserialize;
 
     #[derive(Debug, Deserialize)]

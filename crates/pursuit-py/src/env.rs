@@ -37,6 +37,14 @@ impl Core {
         array
     }
 
+    /// A game has been started: the state, the records and the pictures exist only then.
+    fn started(&self, what: &str) -> PyResult<()> {
+        if self.positions.is_empty() {
+            return Err(PyRuntimeError::new_err(format!("{what} before reset(): call reset() first")));
+        }
+        Ok(())
+    }
+
     fn so_far(&self) -> GameRecord {
         GameRecord {
             seed: self.seed,
@@ -111,9 +119,7 @@ impl Core {
         py: Python<'py>,
         actions: Vec<i64>,
     ) -> PyResult<(Bound<'py, PyArray2<f32>>, Vec<f32>, bool)> {
-        if self.positions.is_empty() {
-            return Err(PyRuntimeError::new_err("step() before reset(): call reset() first"));
-        }
+        self.started("step()")?;
         if self.state.status.is_done() {
             return Err(PyRuntimeError::new_err(
                 "step() after the game ended: call reset() to start a new game",
@@ -142,9 +148,10 @@ impl Core {
     }
 
     /// The global state: every observation concatenated in agent order, `[state_dim]`.
-    fn state<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+    fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        self.started("state()")?;
         self.game.observe_all(&self.state.positions, &mut self.obs);
-        PyArray1::from_slice(py, &self.obs)
+        Ok(PyArray1::from_slice(py, &self.obs))
     }
 
     /// Rounds played in this game.
@@ -177,15 +184,17 @@ impl Core {
 
     /// The current step as text (`pursuit render`'s frame: `.` free, `#` blocked, digits the
     /// pursuers, `E` the evader, `X` a capture), with a header line.
-    fn ansi(&self) -> String {
+    fn ansi(&self) -> PyResult<String> {
+        self.started("render()")?;
         let record = self.so_far();
         let t = record.steps();
-        format!("step {t}: {}\n{}", self.outcome(), record.ascii_frame(&self.game, t))
+        Ok(format!("step {t}: {}\n{}", self.outcome(), record.ascii_frame(&self.game, t)))
     }
 
     /// The game so far drawn as `pursuit render` draws a game (the grid, the paths, the
     /// agents, a legend), `[height, width, 3]` uint8.
     fn rgb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        self.started("render()")?;
         let record = self.so_far();
         let title = format!("step {}: {}", record.steps(), self.outcome());
         let ((h, w), pixels) =

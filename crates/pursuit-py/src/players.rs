@@ -119,7 +119,8 @@ impl Player {
         let max_steps = g.config().max_steps;
         for b in 0..batch {
             // Agent 0's observation holds every position.
-            g.positions_from_observation(0, &obs[b * n * d..b * n * d + d], &mut state.positions);
+            g.positions_from_observation_checked(0, &obs[b * n * d..b * n * d + d], &mut state.positions)
+                .map_err(|e| PyValueError::new_err(format!("observations[{b}] of {}: {e}", g.agent_id(0))))?;
             if let Some(bad) = state.positions.iter().position(|&p| !reachable(g, p)) {
                 return Err(PyValueError::new_err(format!(
                     "observations[{b}]: {} would be on {}, not a cell of this game (observations of another game?)",

@@ -89,8 +89,26 @@ impl Games {
     /// Appends one game played from `start` (`[[x, y], ...]`, pursuers then the evader) by
     /// `moves` (one row of actions per round, agents in order), replayed under the rules:
     /// the game must end (capture or escape) exactly at its last row. `seed` is recorded.
-    #[pyo3(signature = (start, moves, seed=0))]
-    fn append(&mut self, start: Vec<[i32; 2]>, moves: Vec<Vec<i64>>, seed: u64) -> PyResult<()> {
+    /// With `positions` (`[[[x, y], ...], ...]`, every step's cells), each step of the replay
+    /// must be where `positions` says: a table whose cells disagree with its moves is refused.
+    #[pyo3(signature = (start, moves, seed=0, positions=None))]
+    fn append(
+        &mut self,
+        start: Vec<[i32; 2]>,
+        moves: Vec<Vec<i64>>,
+        seed: u64,
+        positions: Option<Vec<Vec<[i32; 2]>>>,
+    ) -> PyResult<()> {
+        if let Some(p) = &positions
+            && p.len() != moves.len() + 1
+        {
+            return Err(PyValueError::new_err(format!(
+                "game {}: {} steps of positions for {} rounds of moves (one more is the start)",
+                self.records.len(),
+                p.len(),
+                moves.len()
+            )));
+        }
         let g = &self.game;
         let index = self.records.len();
         let here = |what: String| PyValueError::new_err(format!("game {index}: {what}"));
@@ -98,7 +116,7 @@ impl Games {
             .state_at(start.iter().map(|&[x, y]| Pos::new(x, y)).collect())
             .map_err(|e| here(format!("start {e}")))?;
         let n = g.n_agents();
-        let mut positions = state.positions.clone();
+        let mut replayed = state.positions.clone();
         let mut joint = vec![Move::Stay; n];
         let mut all_moves = Vec::with_capacity(moves.len() * n);
         for (t, row) in moves.iter().enumerate() {
@@ -117,7 +135,18 @@ impl Games {
             }
             g.step(&mut state, &joint);
             all_moves.extend_from_slice(&joint);
-            positions.extend_from_slice(&state.positions);
+            if let Some(given) = positions.as_ref().and_then(|p| p.get(t + 1)) {
+                for (i, (&q, &[x, y])) in state.positions.iter().zip(given).enumerate() {
+                    if q != Pos::new(x, y) {
+                        return Err(here(format!(
+                            "step {}: {} is at ({x}, {y}) in the table, but its moves take it to {q}",
+                            t + 1,
+                            g.agent_id(i)
+                        )));
+                    }
+                }
+            }
+            replayed.extend_from_slice(&state.positions);
         }
         if !state.status.is_done() {
             return Err(here(format!(
@@ -128,7 +157,7 @@ impl Games {
         self.records.push(GameRecord {
             seed,
             n_agents: n,
-            positions,
+            positions: replayed,
             moves: all_moves,
             outcome: Outcome::of(g, &state),
         });

@@ -34,13 +34,24 @@ pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Valu
         return Ok(toml::Value::Boolean(v.extract()?));
     }
     // Python ints, and integers of other kinds (numpy's) through `__index__`.
-    if (v.is_instance_of::<PyInt>() || v.hasattr("__index__")? && !v.is_instance_of::<PyFloat>())
-        && let Ok(i) = v.extract::<i64>()
-    {
-        return Ok(toml::Value::Integer(i));
+    if v.is_instance_of::<PyInt>() || v.hasattr("__index__")? && !v.is_instance_of::<PyFloat>() {
+        return match v.extract::<i64>() {
+            Ok(i) => Ok(toml::Value::Integer(i)),
+            Err(_) => Err(PyValueError::new_err(format!(
+                "{key}: {} is outside -2**63 to 2**63 - 1, the integers a setting holds",
+                v.str()?
+            ))),
+        };
     }
     if v.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(v.extract()?));
+    }
+    // A numpy scalar (np.float32(0.5), np.bool_): its Python value.
+    if v.hasattr("dtype")?
+        && v.hasattr("item")?
+        && v.getattr("ndim").and_then(|n| n.extract::<usize>()).is_ok_and(|n| n == 0)
+    {
+        return toml_value(key, &v.call_method0("item")?);
     }
     if v.is_instance_of::<PyString>() {
         return Ok(toml::Value::String(v.extract()?));
@@ -108,11 +119,35 @@ impl Rules {
     #[new]
     #[pyo3(signature = (path=None, settings=None))]
     fn new(path: Option<PathBuf>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let sets = match settings {
+        // A seed is any unsigned 64-bit integer, more than a TOML integer holds: it is set
+        // after the file is read, not as an override.
+        let settings = settings.map(|s| s.copy()).transpose()?;
+        let seed = match settings.as_ref().map(|s| s.get_item("seed")).transpose()?.flatten() {
+            Some(v) => {
+                let bad = || {
+                    PyValueError::new_err(format!(
+                        "seed must be an integer from 0 to 2**64 - 1, got {}",
+                        v.repr().map(|r| r.to_string()).unwrap_or_default()
+                    ))
+                };
+                if v.is_instance_of::<PyBool>() || v.is_instance_of::<PyFloat>() {
+                    return Err(bad());
+                }
+                let seed: u64 = v.extract().map_err(|_| bad())?;
+                settings.as_ref().map(|s| s.del_item("seed")).transpose()?;
+                Some(seed)
+            }
+            None => None,
+        };
+        let sets = match &settings {
             Some(s) => overrides("game", s)?,
             None => Vec::new(),
         };
-        let scenario = Scenario::read(path.as_deref(), &sets, Uses::game("python")).map_err(value_error)?;
+        let mut scenario =
+            Scenario::read(path.as_deref(), &sets, Uses::game("python")).map_err(value_error)?;
+        if let Some(seed) = seed {
+            scenario.seed = seed;
+        }
         let origin =
             path.as_ref().map_or("(the defaults with --set)".to_owned(), |p| p.display().to_string());
         let game = scenario.game.clone().validate().map_err(|e| {

@@ -112,13 +112,18 @@ fn count(flag: &str, value: u64, limit: u64) -> anyhow::Result<()> {
 
 /// Runs `pursuit bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if let Some(path) = &args.json
-        && std::fs::symlink_metadata(path).is_ok()
-    {
-        anyhow::bail!(
-            "--json {}: the file exists (choose another; a benchmark never replaces a file)",
-            path.display()
-        );
+    if let Some(path) = &args.json {
+        if std::fs::symlink_metadata(path).is_ok() {
+            anyhow::bail!(
+                "--json {}: the file exists (choose another; a benchmark never replaces a file)",
+                path.display()
+            );
+        }
+        // Its folder is checked before the measurement, not after it.
+        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+        if !parent.is_dir() {
+            anyhow::bail!("--json {}: the folder {} does not exist", path.display(), parent.display());
+        }
     }
     let json = args.json.clone();
     let bench = match &args.what {

@@ -73,10 +73,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let s = writer.finish().map_err(super::records_error)?;
     let loc = s.capture_locations;
     crate::say(format!(
-        "{} test games: success {:.1}%, mean capture {} steps (corner {}, boundary {}, interior {}) -> {}",
+        "{} test games: success {:.1}%, {} (corner {}, boundary {}, interior {}) -> {}",
         s.games,
         100.0 * s.success_rate,
-        s.mean_capture_steps.map_or("-".into(), |m| format!("{m:.2}")),
+        super::mean_capture(s.mean_capture_steps),
         loc.corner,
         loc.boundary,
         loc.interior,

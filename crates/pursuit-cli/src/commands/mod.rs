@@ -55,6 +55,11 @@ pub fn check_games(games: usize) -> anyhow::Result<()> {
     check_count("--games", games, "games")
 }
 
+/// The mean capture time in a summary line: `mean capture 7.60 steps`, or `no capture`.
+pub fn mean_capture(mean: Option<f64>) -> String {
+    mean.map_or("no capture".to_owned(), |m| format!("mean capture {m:.2} steps"))
+}
+
 /// Checks a count of games given by `flag` (`--games`, `--starts`): 1 to [`MAX_GAMES`].
 pub fn check_count(flag: &str, n: usize, what: &str) -> anyhow::Result<()> {
     if n == 0 || n > MAX_GAMES {

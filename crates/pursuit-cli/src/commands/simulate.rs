@@ -77,10 +77,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     let summary = writer.finish().map_err(super::records_error)?;
-    let mean = summary.mean_capture_steps.map_or("-".to_owned(), |m| format!("{m:.2}"));
+    let mean = super::mean_capture(summary.mean_capture_steps);
     let loc = summary.capture_locations;
     crate::say(format!(
-        "{} games, {} vs {}: success {:.1}%, mean capture {mean} steps (corner {}, boundary {}, interior {}) -> {}",
+        "{} games, {} vs {}: success {:.1}%, {mean} (corner {}, boundary {}, interior {}) -> {}",
         summary.games,
         p.name(),
         e.name(),

@@ -17,8 +17,8 @@ fields, and keyword overrides, checked by the crate's own rules (``load_rules``)
 """
 
 from pursuit import players, records, stats
-from pursuit._native import MOVES, RULES_VERSION, Games, Rules, game_seed
-from pursuit._settings import load_rules
+from pursuit._native import MOVES, RULES_VERSION, Games, Rules
+from pursuit._settings import check_seed, load_rules
 from pursuit.analysis import Analysis, analyze
 from pursuit.env import ParallelEnv, env, parallel_env
 from pursuit.vector import VectorEnv
@@ -40,6 +40,12 @@ __all__ = [
     "records",
     "stats",
 ]
+
+
+def game_seed(master: int, game: int) -> int:
+    """The seed of game ``game`` of a set with master seed ``master`` (``pursuit simulate
+    --seed MASTER`` gives its game ``g`` this seed)."""
+    return _native.game_seed(check_seed("master", master), check_seed("game", game))
 
 
 def _register() -> None:

@@ -6,7 +6,28 @@ import os
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from pursuit import _native
+
+#: One past the largest seed (seeds are unsigned 64-bit integers).
+MAX_SEED = 2**64
+
+
+def check_int(name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as an ``int`` from ``low`` to ``high``: a bool, a float (``1.7``) or a value out
+    of range is refused naming ``name`` and the rule, never rounded or wrapped."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    v = int(value)
+    if not low <= v <= high:
+        raise ValueError(f"{name} must be {low} to {high}, got {v}")
+    return v
+
+
+def check_seed(name: str, value: Any) -> int:
+    """A seed: an integer from 0 to 2**64 - 1."""
+    return check_int(name, value, 0, MAX_SEED - 1)
 
 
 def load_rules(config: Any = None, **settings: Any) -> _native.Rules:

@@ -34,9 +34,7 @@ from pettingzoo import ParallelEnv as _PettingZooParallelEnv
 from pettingzoo.utils import parallel_to_aec
 
 from pursuit import _native
-from pursuit._settings import load_rules
-
-_MAX_SEED = 2**64
+from pursuit._settings import MAX_SEED, check_seed, load_rules
 
 
 class ParallelEnv(_PettingZooParallelEnv):
@@ -82,14 +80,14 @@ class ParallelEnv(_PettingZooParallelEnv):
         return self._action_spaces[agent]
 
     def reset(self, seed: int | None = None, options: dict | None = None):
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
         if seed is not None:
-            if not 0 <= int(seed) < _MAX_SEED:
-                raise ValueError(f"seed must be 0 to 2**64 - 1, got {seed}")
-            self._master, self._games = int(seed), 0
+            self._master, self._games = check_seed("seed", seed), 0
             game = self._master
         else:
             if self._master is None:
-                self._master = int(np.random.SeedSequence().entropy) % _MAX_SEED
+                self._master = int(np.random.SeedSequence().entropy) % MAX_SEED
                 self._games = 0
             else:
                 self._games += 1
@@ -108,6 +106,9 @@ class ParallelEnv(_PettingZooParallelEnv):
             moves = [actions[agent] for agent in agents]
         except KeyError as missing:
             raise ValueError(f"no action for {missing.args[0]}: every agent acts every round") from None
+        unknown = [a for a in actions if a not in agents]
+        if unknown:
+            raise ValueError(f"actions for {unknown}, not agents of this game ({agents})")
         obs, rewards, done = self._core.step(moves)
         observations = dict(zip(agents, obs))
         reward = dict(zip(agents, rewards))

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from pursuit import _native
-from pursuit._settings import load_rules
+from pursuit._settings import check_seed, load_rules
 
 
 class Player:
@@ -37,6 +37,8 @@ class Player:
             moves = self._act(batch, rounds)[0]
             return {a: int(m) for a, m in zip(self.agents, moves)}
         obs = np.asarray(observations, dtype=np.float32)
+        if obs.ndim not in (2, 3):
+            raise ValueError(f"observations must be (n_agents, obs_dim) or (batch, n_agents, obs_dim), got shape {obs.shape}")
         if obs.ndim == 2:
             return self._act(obs[None], rounds)[0]
         return self._act(obs, rounds)
@@ -55,4 +57,4 @@ def load(name: str, side: str, config: Any = None, against: str | None = None, s
     ``config`` and ``settings``; ``against`` is the fixed player a ``best-response`` answers;
     ``seed`` seeds the ``random`` player."""
     rules = load_rules(config, **settings)
-    return Player(_native.Player(rules, name, side, against, int(seed)), rules.agents, side)
+    return Player(_native.Player(rules, name, side, against, check_seed("seed", seed)), rules.agents, side)

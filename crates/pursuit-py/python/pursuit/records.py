@@ -29,10 +29,13 @@ capturer          the capturing pursuer; missing on an escape          category
 capture_location  ``corner``, ``boundary`` or ``interior``; missing     category
 ================  ===================================================  ==============
 
-With ``backend="polars"`` the same columns come as polars DataFrames (strings for the
-category columns). ``write(folder, games)`` writes games played from Python (``take_games()``
-of an env, or a ``trajectories`` DataFrame) as a folder that ``pursuit render``, ``pursuit
-analyze`` and ``pursuit.analyze`` read.
+With ``backend="polars"`` the same columns come as polars DataFrames with the same integer
+dtypes whichever tables the folder has (strings for the category columns).
+``write(folder, games)`` writes games played from Python (``take_games()`` of an env, the
+``Records`` that ``load`` gives, or a ``trajectories`` DataFrame with its ``seeds``) as a folder
+that ``pursuit render``, ``pursuit analyze`` and ``pursuit.analyze`` read. A table is replayed
+under the rules from each game's start by its moves, and every cell it gives must be where the
+moves take the agent; the games keep their seeds.
 """
 
 from __future__ import annotations
@@ -47,13 +50,26 @@ import numpy as np
 import pandas as pd
 
 from pursuit import _native
-from pursuit._settings import load_rules
+from pursuit._settings import check_seed, load_rules
 
 MOVES = list(_native.MOVES)
 LOCATIONS = ["corner", "boundary", "interior"]
 
 _TRAJECTORY_INTS = {"game": "int64", "step": "int32", "x": "int32", "y": "int32"}
 _GAME_INTS = {"game": "int64", "seed": "uint64", "steps": "int32"}
+
+
+def _polars_typed(traj, games):
+    """The documented dtypes for polars frames, whether they came from CSV or Parquet."""
+    import polars as pl
+
+    ints = {"int64": pl.Int64, "int32": pl.Int32, "uint64": pl.UInt64}
+    traj = traj.with_columns([pl.col(c).cast(ints[t]) for c, t in _TRAJECTORY_INTS.items()])
+    games = games.with_columns([pl.col(c).cast(ints[t]) for c, t in _GAME_INTS.items()] + [pl.col("captured").cast(pl.Boolean)])
+    strings = {"agent", "role", "move", "capturer", "capture_location"}
+    traj = traj.with_columns([pl.col(c).cast(pl.Utf8) for c in traj.columns if c in strings])
+    games = games.with_columns([pl.col(c).cast(pl.Utf8) for c in games.columns if c in strings])
+    return traj, games
 
 
 @dataclass
@@ -93,6 +109,8 @@ def load(folder: str | os.PathLike, backend: str = "pandas") -> Records:
     """
     if backend not in ("pandas", "polars"):
         raise ValueError(f"backend must be 'pandas' or 'polars', got {backend!r}")
+    if Path(folder).exists() and not Path(folder).is_dir():
+        raise NotADirectoryError(f"{folder} is a file, not a folder of games")
     run, game = (json.loads(t) for t in _native.check_folder(os.fspath(folder)))
     folder = Path(folder)
     parquet = (folder / "trajectories.parquet").exists() and (folder / "games.parquet").exists()
@@ -100,8 +118,18 @@ def load(folder: str | os.PathLike, backend: str = "pandas") -> Records:
         import polars as pl
 
         if parquet:
-            return Records(pl.read_parquet(folder / "trajectories.parquet"), pl.read_parquet(folder / "games.parquet"), run, game)
-        return Records(pl.read_csv(folder / "trajectories.csv"), pl.read_csv(folder / "games.csv"), run, game)
+            traj, games = pl.read_parquet(folder / "trajectories.parquet"), pl.read_parquet(folder / "games.parquet")
+        else:
+            # Read as text first: polars would infer the seeds' width from their values.
+            traj = pl.read_csv(folder / "trajectories.csv", infer_schema=False)
+            games = pl.read_csv(folder / "games.csv", infer_schema=False).with_columns(
+                pl.col("captured").replace_strict({"true": True, "false": False}, return_dtype=pl.Boolean)
+            )
+            empty = [c for c in ("move", "capturer", "capture_location") if c in traj.columns or c in games.columns]
+            traj = traj.with_columns([pl.when(pl.col(c) == "").then(None).otherwise(pl.col(c)).alias(c) for c in empty if c in traj.columns])
+            games = games.with_columns([pl.when(pl.col(c) == "").then(None).otherwise(pl.col(c)).alias(c) for c in empty if c in games.columns])
+        traj, games = _polars_typed(traj, games)
+        return Records(traj, games, run, game)
     if parquet:
         traj = pd.read_parquet(folder / "trajectories.parquet")
         games = pd.read_parquet(folder / "games.parquet")
@@ -118,15 +146,37 @@ def load(folder: str | os.PathLike, backend: str = "pandas") -> Records:
     return Records(traj, games, run, game)
 
 
-def games_from_trajectories(trajectories: pd.DataFrame, config: Any = None, seeds: Any = None, **settings: Any) -> _native.Games:
+def games_from_trajectories(
+    trajectories: pd.DataFrame, config: Any = None, seeds: Any = None, renumber: bool = False, **settings: Any
+) -> _native.Games:
     """The games of a ``trajectories`` table (as ``load`` gives it), replayed under the rules
-    of ``config`` and ``settings`` from each game's step 0 by its moves; ``seeds`` (one per
-    game, in game order) are recorded."""
+    of ``config`` and ``settings`` from each game's step 0 by its moves, every cell of the
+    table checked against the replay; ``seeds`` (one per game, in game order) are recorded.
+
+    A folder numbers its games ``0..n-1``: a table whose ``game`` ids are not those (a
+    selection of games, say) is refused unless ``renumber=True``, which numbers them in order."""
     rules = load_rules(config, **settings)
     agents = list(rules.agents)
     missing = {"game", "step", "agent", "x", "y", "move"} - set(trajectories.columns)
     if missing:
         raise ValueError(f"trajectories: missing columns {sorted(missing)}")
+    for column in ("game", "step", "x", "y"):
+        values = pd.to_numeric(trajectories[column], errors="coerce")
+        bad = values.isna() | ~np.isfinite(values.astype("float64")) | (values != values.round())
+        if bad.any():
+            row = bad.to_numpy().nonzero()[0][0]
+            raise ValueError(f"trajectories: {column} of row {row} is {trajectories[column].iloc[row]!r}, not an integer")
+    ids = sorted(pd.unique(trajectories["game"]).tolist())
+    if not renumber and ids != list(range(len(ids))):
+        shown = ", ".join(str(i) for i in ids[:5]) + (", ..." if len(ids) > 5 else "")
+        raise ValueError(
+            f"trajectories: the game ids are {shown}, not 0 to {len(ids) - 1}: a folder numbers its games in order; pass renumber=True to number them so"
+        )
+    if seeds is not None:
+        seeds = list(seeds)
+        if len(seeds) != len(ids):
+            raise ValueError(f"seeds: {len(seeds)} seeds for {len(ids)} games (one per game, in game order)")
+        seeds = [check_seed(f"seeds[{k}]", s) for k, s in enumerate(seeds)]
     out = _native.Games(rules)
     move_index = {m: i for i, m in enumerate(MOVES)}
     order = {a: i for i, a in enumerate(agents)}
@@ -145,8 +195,8 @@ def games_from_trajectories(trajectories: pd.DataFrame, config: Any = None, seed
             moves = [[move_index[str(m)] for m in row] for row in names]
         except KeyError as bad:
             raise ValueError(f"trajectories: game {g}: move {bad.args[0]!r} is not one of {MOVES}") from None
-        seed = 0 if seeds is None else int(seeds[k])
-        out.append(xy[0].tolist(), moves, seed)
+        seed = 0 if seeds is None else seeds[k]
+        out.append(xy[0].tolist(), moves, seed, xy.tolist())
     return out
 
 
@@ -160,20 +210,30 @@ def write(
     overwrite: bool = False,
     parquet: bool = True,
     config: Any = None,
+    seeds: Any = None,
+    renumber: bool = False,
 ) -> dict:
     """Writes ``games`` as the folder ``folder`` and returns its summary.
 
-    ``games`` is what an env's ``take_games()`` gives (or a list of them), or a
-    ``trajectories`` DataFrame with the game's ``config``. ``pursuers``, ``evader`` and
-    ``seed`` are recorded in ``config.toml`` as how the games were made. The folder is written
-    whole or not at all; an existing folder is replaced only with ``overwrite=True`` and only
-    if pursuit wrote it.
+    ``games`` is what an env's ``take_games()`` gives (or a list of them), the ``Records``
+    that ``load`` gives (its seeds and rules kept), or a ``trajectories`` DataFrame with the
+    game's ``config`` and the games' ``seeds`` (see ``games_from_trajectories``). ``pursuers``,
+    ``evader`` and ``seed`` are recorded in ``config.toml`` as how the games were made. The
+    folder is written whole or not at all; an existing folder is replaced only with
+    ``overwrite=True`` and only if pursuit wrote it.
     """
-    if isinstance(games, pd.DataFrame):
-        games = games_from_trajectories(games, config)
+    seed = check_seed("seed", seed)
+    if isinstance(games, Records):
+        table = games.games.to_pandas() if hasattr(games.games, "to_pandas") else games.games
+        traj = games.trajectories.to_pandas() if hasattr(games.trajectories, "to_pandas") else games.trajectories
+        order = table.sort_values("game")
+        rules = config if config is not None else {k: v for k, v in games.game.items() if v is not None}
+        games = games_from_trajectories(traj, rules, order["seed"].tolist(), renumber)
+    elif isinstance(games, pd.DataFrame):
+        games = games_from_trajectories(games, config, seeds, renumber)
     sets = list(games) if isinstance(games, (list, tuple)) else [games]
     for s in sets:
         if not isinstance(s, _native.Games):
             raise TypeError(f"games must come from take_games() or be a trajectories DataFrame, not {type(s).__name__}")
-    summary = _native.write_folder(os.fspath(folder), sets, pursuers, evader, int(seed), overwrite, parquet)
+    summary = _native.write_folder(os.fspath(folder), sets, pursuers, evader, seed, overwrite, parquet)
     return json.loads(summary)

@@ -13,6 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from pursuit import _native
+from pursuit._settings import check_int, check_seed
+
+#: The most bootstrap replicates (the crate's limit).
+MAX_REPS = 10_000_000
 
 
 def _rows(scores) -> list[list[float]]:
@@ -26,9 +30,12 @@ def _rows(scores) -> list[list[float]]:
 
 def interval(scores, aggregate: str = "iqm", reps: int = 50_000, level: float = 0.95, seed: int = 0):
     """``(point, low, high)`` of ``aggregate`` over ``scores``."""
-    return _native.interval(_rows(scores), aggregate, reps, level, seed)
+    reps = check_int("reps", reps, 1, MAX_REPS)
+    return _native.interval(_rows(scores), aggregate, reps, float(level), check_seed("seed", seed))
 
 
 def improvement(x, y, reps: int | None = 50_000, level: float = 0.95, seed: int = 0):
     """``(point, low, high)`` of the probability of improvement of X over Y."""
-    return _native.improvement(_rows(x), _rows(y), reps, level, seed)
+    if reps is not None:
+        reps = check_int("reps", reps, 1, MAX_REPS)
+    return _native.improvement(_rows(x), _rows(y), reps, float(level), check_seed("seed", seed))

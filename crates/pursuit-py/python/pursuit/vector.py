@@ -39,9 +39,10 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from pursuit import _native
-from pursuit._settings import load_rules
+from pursuit._settings import check_int, check_seed, load_rules
 
-_MAX_SEED = 2**64
+#: The most envs of one VectorEnv (the crate's limit).
+MAX_ENVS = 1 << 16
 
 
 class VectorEnv(gymnasium.vector.VectorEnv):
@@ -67,7 +68,9 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         copies of the buffers instead of the buffers.
         """
         self.rules = load_rules(config, **settings)
-        self.num_envs = int(num_envs)
+        self.num_envs = check_int("num_envs", num_envs, 1, MAX_ENVS)
+        if threads is not None:
+            threads = check_int("threads", threads, 1, 1024)
         self._core = _native.VecCore(self.rules, self.num_envs, threads, record)
         self.agents = list(self.rules.agents)
         self.n_agents = len(self.agents)
@@ -79,7 +82,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.copy = copy
-        self._seed = self.rules.seed if seed is None else int(seed)
+        self._seed = self.rules.seed if seed is None else check_seed("seed", seed)
         self._obs = self._core.observations
         self._final = self._core.final_observations
         self._rewards = self._core.rewards
@@ -89,18 +92,27 @@ class VectorEnv(gymnasium.vector.VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Starts every env afresh (games being played are dropped)."""
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
         if seed is not None:
-            if not 0 <= int(seed) < _MAX_SEED:
-                raise ValueError(f"seed must be 0 to 2**64 - 1, got {seed}")
-            self._seed = int(seed)
+            self._seed = check_seed("seed", seed)
         self._core.reset(self._seed)
         self._started = True
         obs = self._obs.copy() if self.copy else self._obs
         return obs, {}
 
     def step(self, actions):
-        """One round in every env; ``actions`` is ``(num_envs, n_agents)`` integers 0-4."""
-        if not isinstance(actions, np.ndarray) or actions.dtype != np.int64 or not actions.flags.c_contiguous:
+        """One round in every env; ``actions`` is ``(num_envs, n_agents)`` integers 0-4 (floats
+        and bools are refused, not cast)."""
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu":
+            raise TypeError(f"actions must be integers 0-4, got an array of {actions.dtype}")
+        if actions.shape != (self.num_envs, self.n_agents):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {self.n_agents}) (num_envs, n_agents), got {actions.shape}")
+        if actions.dtype.kind == "u" and (actions > 4).any():
+            env, agent = np.argwhere(actions > 4)[0]
+            raise ValueError(f"actions[{env}, {agent}]: the action of {self.agents[agent]} must be 0 to 4, got {actions[env, agent]}")
+        if actions.dtype != np.int64 or not actions.flags.c_contiguous:
             actions = np.ascontiguousarray(actions, dtype=np.int64)
         self._core.step(actions)
         infos = {"final_obs": self._final, "_final_obs": self._terms}
