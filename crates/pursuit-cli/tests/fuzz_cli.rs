@@ -6,6 +6,11 @@
 //! or an abort; a refusal is one line; nothing changes outside the one folder the command may
 //! write, and that folder is only ever one it may replace or a new one.
 //!
+//! The commands include `imitate` and the league's settings, and `pursuit report` on a sweep
+//! folder damaged one of several ways (a job's file deleted, emptied or made garbage, a seed
+//! folder copied under another name, the recorded sweep file broken), as the hostile user's
+//! inputs of issue 25 reached them.
+//!
 //! `PURSUIT_FUZZ_CASES` command lines (default 400, a few seconds), from a fixed seed
 //! (`PURSUIT_FUZZ_SEED` picks another).
 
@@ -19,7 +24,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SETS: [&str; 27] = [
+const SETS: [&str; 35] = [
     "game.width=7",
     "game.width=0",
     "game.width=100000",
@@ -42,12 +47,56 @@ const SETS: [&str; 27] = [
     "train.league.enabled=true",
     "train.league.teacher=-1",
     "train.league.teacher=5",
+    "train.league.snapshots=241",
+    "train.league.snapshots=0",
+    "train.league.teacher_states=1048576",
+    "train.league.evaders.learner=-5",
+    "train.league.best_response_every=0",
+    "train.exploit_every=10",
+    "game.n_pursuers=4",
+    "game.n_pursuers=1",
     "analysis.k=0",
     "analysis.perplexity=nan",
     "paper.experiment=E9",
     "seed=-3",
     "nonsense",
 ];
+
+/// The ways a sweep folder is damaged before `pursuit report` reads it.
+const DAMAGES: [&str; 9] = [
+    "none",
+    "delete a job's exploit.json",
+    "empty a job's exploit.json",
+    "garbage in a job's test/summary.json",
+    "copy seed-1 as seed-01",
+    "copy seed-1 over seed-2",
+    "break sweep.toml",
+    "delete a job's report.md",
+    "truncate a job's test/games.csv",
+];
+
+/// Damages the sweep folder `sweep` (jobs `jobs/t/seed-1`, `seed-2`) by `DAMAGES[k]`.
+fn damage(sweep: &Path, k: usize) {
+    let job = |s: u32| sweep.join(format!("jobs/t/seed-{s}"));
+    match k {
+        1 => fs::remove_file(job(1).join("t/exploit/exploit.json")).unwrap(),
+        2 => fs::write(job(1).join("t/exploit/exploit.json"), "{}").unwrap(),
+        3 => fs::write(job(2).join("t/test/summary.json"), "\u{0}garbage{").unwrap(),
+        4 => copy_dir(&job(1), &sweep.join("jobs/t/seed-01")),
+        5 => {
+            fs::remove_dir_all(job(2)).unwrap();
+            copy_dir(&job(1), &job(2));
+        }
+        6 => fs::write(sweep.join("sweep.toml"), "experiments = [\"t\"\nseeds = 1").unwrap(),
+        7 => fs::remove_file(job(2).join("report.md")).unwrap(),
+        8 => {
+            let games = job(1).join("t/test/games.csv");
+            let text = fs::read_to_string(&games).unwrap();
+            fs::write(&games, &text[..text.len() / 2]).unwrap();
+        }
+        _ => {}
+    }
+}
 
 /// Where `--out` points, relative to the sandbox's working folder `work`.
 const OUTS: [&str; 11] =
@@ -104,9 +153,32 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
     let mut train = vec!["train", "--config", &tiny, "--episodes", "40", "--out", "run"];
     train.extend(SMALL_TRAINING);
     assert!(pursuit(&train, &base).status.success());
-    let command = 0..10usize;
+    // A sweep folder of two finished jobs (seeds 1 and 2 of the tiny game as experiment t).
+    let cfg = base.join("cfg");
+    fs::create_dir(&cfg).unwrap();
+    fs::write(
+        cfg.join("t.toml"),
+        fs::read_to_string(&tiny).unwrap().replace("suite = false", "suite = true"),
+    )
+    .unwrap();
+    fs::create_dir(base.join("sweep")).unwrap();
+    fs::write(
+        base.join("sweep/sweep.toml"),
+        "configs = \"../cfg\"\nexperiments = [\"t\"]\nseeds = [1, 2]\nargs = [\"--episodes\", \"40\", \"--games\", \"12\"]\n",
+    )
+    .unwrap();
+    for seed in ["1", "2"] {
+        let mut job =
+            vec!["reproduce", "--configs", "cfg", "--only", "t", "--episodes", "40", "--games", "12"];
+        let set = format!("seed={seed}");
+        let out = format!("sweep/jobs/t/seed-{seed}");
+        job.extend(["--set", &set, "--out", &out]);
+        let made = pursuit(&job, &base);
+        assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    }
+    let command = 0..11usize;
     let sets = proptest::collection::vec(0..SETS.len(), 0..3);
-    let strategy = (command, sets, 0..OUTS.len(), any::<bool>(), 1..40usize);
+    let strategy = ((command, sets, 0..OUTS.len(), any::<bool>(), 1..40usize), 0..DAMAGES.len());
     let mut runner = TestRunner::new(Config {
         cases,
         failure_persistence: None,
@@ -116,7 +188,7 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
     let k = std::cell::Cell::new(0);
     let ran = std::cell::Cell::new((0, 0));
     runner
-        .run(&strategy, |(command, sets, out, overwrite, games)| {
+        .run(&strategy, |((command, sets, out, overwrite, games), damaged)| {
             k.set(k.get() + 1);
             // The sandbox of one case: the user's files beside and around the working folder.
             let case = sandbox.path().join(format!("case-{}", k.get()));
@@ -130,6 +202,9 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             std::os::unix::fs::symlink(work.join("user"), work.join("link")).unwrap();
             copy_dir(&work.join("games"), &work.join("noted"));
             fs::write(work.join("noted/notes.txt"), "my notes").unwrap();
+            if command == 10 {
+                damage(&work.join("sweep"), damaged);
+            }
             let before = snapshot(&case);
             let out_arg = OUTS[out];
             let out_path = work.join(out_arg);
@@ -144,7 +219,8 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
                 6 => vec!["eval", "--run", "run", "--games", &games_s],
                 7 => vec!["train", "--resume", "--episodes", "60"],
                 8 => vec!["imitate", "--config", &tiny, "--epochs", "1", "--starts", &games_s],
-                _ => vec!["bench", "analyze", "--games", &games_s],
+                9 => vec!["bench", "analyze", "--games", &games_s],
+                _ => vec!["report", "sweep", "--configs", "cfg", "--reps", &games_s],
             }
             .into_iter()
             .map(str::to_owned)
@@ -152,12 +228,22 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             if command == 4 {
                 args.extend(SMALL_TRAINING.iter().map(|s| (*s).to_owned()));
             }
+            if command == 8 && games % 2 == 0 {
+                args.extend(["--boost".to_owned(), "1".to_owned()]);
+            }
             for s in &sets {
                 args.extend(["--set".to_owned(), SETS[*s].to_owned()]);
             }
             args.extend(["--out".to_owned(), out_arg.to_owned()]);
             if overwrite && command != 7 {
                 args.push("--overwrite".into());
+            }
+            if command == 10 {
+                // report takes no --set: its damage is its input.
+                let at = args.iter().position(|a| a == "--set");
+                if let Some(at) = at {
+                    args.drain(at..args.len() - 2 - usize::from(overwrite));
+                }
             }
             let arg_refs: Vec<&str> = args.iter().map(String::as_str).collect();
             let run = pursuit(&arg_refs, &work);
@@ -176,11 +262,12 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             } else {
                 ran.set((ran.get().0 + 1, ran.get().1));
             }
-            // The one place the command may write: a new folder, its own earlier output (games
-            // is simulate's, run is train's), or for render the two files of its prefix.
+            // The one place the command may write: a new folder, an earlier output of the kind
+            // it writes (games is a folder of games, which simulate and eval write; run is
+            // train's), or for render the two files of its prefix.
             let existed = before.contains_key(&out_path);
             let own = match out_arg {
-                "games" => command == 0 && overwrite,
+                "games" => (command == 0 || command == 6) && overwrite,
                 "run" => command == 7 || (command == 4 && overwrite),
                 _ => false,
             };
@@ -191,12 +278,20 @@ fn random_command_lines_end_in_success_or_one_line_and_harm_no_file() {
             } else {
                 None
             };
+            let with_suffix = |ext: &str| {
+                let mut name = out_path.as_os_str().to_owned();
+                name.push(ext);
+                PathBuf::from(name)
+            };
             let may_change = |p: &Path| -> bool {
                 if command == 5 {
                     // render --out PREFIX writes PREFIX.png and .svg, replacing them only with
-                    // --overwrite.
-                    let mine = p == out_path.with_extension("png") || p == out_path.with_extension("svg");
-                    return mine && (overwrite || !before.contains_key(p));
+                    // --overwrite, and lists them in the marker of a pursuit folder they are in.
+                    let mine = p == with_suffix(".png") || p == with_suffix(".svg");
+                    let marker = out_path
+                        .parent()
+                        .is_some_and(|d| p == d.join(".pursuit-output.json") && before.contains_key(p));
+                    return (mine && (overwrite || !before.contains_key(p))) || marker;
                 }
                 writable.as_ref().is_some_and(|w| p.starts_with(w))
             };

@@ -116,6 +116,13 @@ fn physical_memory() -> Option<u64> {
 /// `memory.limit_in_bytes`), if it has one.
 fn cgroup_limit() -> Option<u64> {
     let own = std::fs::read_to_string("/proc/self/cgroup").unwrap_or_default();
+    cgroup_limit_of(&own, |path| std::fs::read_to_string(path).ok())
+}
+
+/// The memory limit that the cgroup lines `own` (`/proc/self/cgroup`) lead to, with `read`
+/// reading a file of `/sys/fs/cgroup`: the least of the limits found at the cgroup's own
+/// folder and at the hierarchy's root (a container's namespace shows its cgroup as the root).
+fn cgroup_limit_of(own: &str, read: impl Fn(&str) -> Option<String>) -> Option<u64> {
     let mut candidates = Vec::new();
     for line in own.lines() {
         // `0::/path` (v2) or `N:memory:/path` (v1).
@@ -132,7 +139,7 @@ fn cgroup_limit() -> Option<u64> {
     }
     candidates
         .iter()
-        .filter_map(|p| std::fs::read_to_string(p).ok())
+        .filter_map(|p| read(p))
         .filter_map(|t| t.trim().parse::<u64>().ok()) // "max" (no limit) does not parse
         .filter(|&b| b < (1 << 60)) // v1 writes a huge number for "no limit"
         .min()
@@ -227,6 +234,23 @@ mod tests {
         ] {
             assert_eq!(parse_size(text), bytes, "{text:?}");
         }
+    }
+
+    #[test]
+    fn a_containers_cgroup_limit_is_read() {
+        let files = |entries: &'static [(&'static str, &'static str)]| {
+            move |p: &str| entries.iter().find(|(k, _)| *k == p).map(|(_, v)| (*v).to_owned())
+        };
+        let v2 = files(&[
+            ("/sys/fs/cgroup/job/memory.max", "4294967296\n"),
+            ("/sys/fs/cgroup/memory.max", "max\n"),
+        ]);
+        assert_eq!(cgroup_limit_of("0::/job\n", v2), Some(4 << 30));
+        let v1 = files(&[("/sys/fs/cgroup/memory/memory.limit_in_bytes", "9223372036854771712\n")]);
+        assert_eq!(cgroup_limit_of("5:memory:/\n4:cpu:/\n", v1), None, "v1's no-limit value");
+        let v1 = files(&[("/sys/fs/cgroup/memory/slurm/memory.limit_in_bytes", "2147483648")]);
+        assert_eq!(cgroup_limit_of("5:cpuacct,memory:/slurm\n", v1), Some(2 << 30));
+        assert_eq!(cgroup_limit_of("", files(&[])), None);
     }
 
     #[test]

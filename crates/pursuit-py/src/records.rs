@@ -91,14 +91,25 @@ impl Games {
     /// the game must end (capture or escape) exactly at its last row. `seed` is recorded.
     /// With `positions` (`[[[x, y], ...], ...]`, every step's cells), each step of the replay
     /// must be where `positions` says: a table whose cells disagree with its moves is refused.
-    #[pyo3(signature = (start, moves, seed=0, positions=None))]
+    #[pyo3(signature = (start, moves, seed=None, positions=None))]
     fn append(
         &mut self,
-        start: Vec<[i32; 2]>,
-        moves: Vec<Vec<i64>>,
-        seed: u64,
-        positions: Option<Vec<Vec<[i32; 2]>>>,
+        start: &Bound<'_, PyAny>,
+        moves: &Bound<'_, PyAny>,
+        seed: Option<&Bound<'_, PyAny>>,
+        positions: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        // Each argument named with its form when it is not of it (an OverflowError or a
+        // TypeError of the conversion said neither).
+        let start: Vec<[i32; 2]> = crate::settings::extract("start", "a list of [x, y] cells", start)?;
+        let moves: Vec<Vec<i64>> = crate::settings::extract("moves", "a list of rows of actions 0-4", moves)?;
+        let seed: u64 = match seed {
+            Some(s) => crate::settings::extract("seed", "an integer from 0 to 2**64 - 1", s)?,
+            None => 0,
+        };
+        let positions: Option<Vec<Vec<[i32; 2]>>> = positions
+            .map(|p| crate::settings::extract("positions", "a list of steps of [x, y] cells", p))
+            .transpose()?;
         if let Some(p) = &positions
             && p.len() != moves.len() + 1
         {

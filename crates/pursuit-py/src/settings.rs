@@ -27,6 +27,20 @@ pub fn value_error(e: anyhow::Error) -> PyErr {
     PyValueError::new_err(text)
 }
 
+/// The argument `name` as a `T`, or a `TypeError` saying what it must be (`form`): a bool
+/// or a float where an integer is wanted is refused, not converted.
+pub(crate) fn extract<'a, 'py, T: FromPyObjectOwned<'py>>(
+    name: &str,
+    form: &str,
+    v: &'a Bound<'py, PyAny>,
+) -> PyResult<T> {
+    let shown = || v.repr().map(|r| pursuit_io::files::short(&r.to_string())).unwrap_or_default();
+    if v.is_instance_of::<PyBool>() || v.is_instance_of::<PyFloat>() {
+        return Err(PyTypeError::new_err(format!("{name} must be {form}, got {}", shown())));
+    }
+    v.extract::<T>().map_err(|_| PyTypeError::new_err(format!("{name} must be {form}, got {}", shown())))
+}
+
 /// A Python value as a TOML value, for a `--set` override.
 pub(crate) fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     // `bool` before `int`: in Python a bool is an int.

@@ -398,3 +398,33 @@ fn the_best_response_checks_that_the_policy_it_answers_is_a_function_of_the_posi
     }
     assert!(BestResponseEvader::new(&game, &GreedyPursuers).is_ok());
 }
+
+/// `pursuit exploit` plays any number of starts in bounded memory: the streamed measurement
+/// hands the games on in batches of at most `BATCH` starts, in order, and its report is the
+/// collected one's (issue 25, C5: every game of 80,000 starts was kept, 7.5 KB each).
+#[test]
+fn the_streamed_exploitability_hands_its_games_on_in_batches() {
+    use pursuit_env::players::GreedyPursuers;
+    use pursuit_env::seed::{Stream, game_seed, stream_rng};
+    use pursuit_solver::exploit::{BATCH, exploit, exploit_streamed};
+    let game = pursuit_env::GameConfig { width: 4, height: 3, max_steps: 12, ..Default::default() }
+        .validate()
+        .unwrap();
+    let solution = pursuit_solver::solve(&game).unwrap();
+    let n = BATCH + BATCH / 2 + 7;
+    let seeds: Vec<u64> = (0..n as u64).map(|g| game_seed(3, g)).collect();
+    let starts: Vec<_> =
+        seeds.iter().map(|&s| game.reset(&mut stream_rng(s, Stream::Start)).positions).collect();
+    let mut batches = Vec::new();
+    let mut first_seeds = Vec::new();
+    let streamed = exploit_streamed(&game, &solution, &GreedyPursuers, &starts, &seeds, &mut |games| {
+        batches.push(games.len());
+        first_seeds.push(games[0].seed);
+    })
+    .unwrap();
+    assert_eq!(batches, vec![BATCH, n - BATCH]);
+    assert_eq!(first_seeds, vec![seeds[0], seeds[BATCH]]);
+    let (collected, records) = exploit(&game, &solution, &GreedyPursuers, &starts, &seeds).unwrap();
+    assert_eq!(streamed, collected);
+    assert_eq!(records.len(), n);
+}

@@ -109,6 +109,13 @@ class ParallelEnv(_PettingZooParallelEnv):
         unknown = [a for a in actions if a not in agents]
         if unknown:
             raise ValueError(f"actions for {unknown}, not agents of this game ({agents})")
+        for agent, m in zip(agents, moves):
+            a = np.asarray(m)
+            if a.ndim != 0 or a.dtype.kind not in "iu":
+                raise TypeError(f"the action of {agent} must be an integer 0-4, got {type(m).__name__} {m!r}")
+            if not 0 <= int(a) < len(_native.MOVES):
+                raise ValueError(f"the action of {agent} must be 0 to 4 (0 stay, 1 up, 2 down, 3 left, 4 right), got {int(a)}")
+        moves = [int(m) for m in moves]
         obs, rewards, done = self._core.step(moves)
         observations = dict(zip(agents, obs))
         reward = dict(zip(agents, rewards))

@@ -33,7 +33,10 @@ class Player:
 
     def act(self, observations: Any, rounds: Any = None):
         if isinstance(observations, dict):
-            batch = np.stack([observations[a] for a in self.all_agents])[None]
+            missing = [a for a in self.all_agents if a not in observations]
+            if missing:
+                raise ValueError(f"observations has no entry for {missing}: give every agent's (an env's observation dict)")
+            batch = np.stack([np.asarray(observations[a], dtype=np.float32) for a in self.all_agents])[None]
             moves = self._act(batch, rounds)[0]
             return {a: int(m) for a, m in zip(self.agents, moves)}
         obs = np.asarray(observations, dtype=np.float32)
@@ -45,7 +48,15 @@ class Player:
 
     def _act(self, obs: np.ndarray, rounds: Any) -> np.ndarray:
         if rounds is not None:
-            rounds = np.ascontiguousarray(np.broadcast_to(np.asarray(rounds, dtype=np.int64), (obs.shape[0],)))
+            r = np.asarray(rounds)
+            if r.dtype.kind not in "iu" or r.ndim > 1:
+                raise TypeError(f"rounds must be an integer or a batch of integers (env.rounds), got {rounds!r}")
+            if r.size and (r.min() < 0 or r.max() > 2**31 - 1):
+                raise ValueError(f"rounds must be 0 or more rounds played, got {rounds!r}")
+            try:
+                rounds = np.ascontiguousarray(np.broadcast_to(r.astype(np.int64), (obs.shape[0],)))
+            except ValueError:
+                raise ValueError(f"rounds has {r.size} entries for a batch of {obs.shape[0]}") from None
         return self._native.act(np.ascontiguousarray(obs, dtype=np.float32), rounds)
 
     def __repr__(self) -> str:
