@@ -174,6 +174,12 @@ impl AnalysisConfig {
         // per thread.
         let neighbours = (3.0 * self.perplexity.max(1.0)).ceil() as u64;
         let tsne = t.saturating_mul(neighbours * 64 + 256).saturating_add(2 * (4 << 20) * 8);
+        // From FFT_MIN_POINTS games the repulsion's grids, at most MAX_GRID_BYTES.
+        let tsne = if t as usize >= crate::tsne::FFT_MIN_POINTS {
+            tsne.saturating_add(crate::tsne::MAX_GRID_BYTES)
+        } else {
+            tsne
+        };
         labels.saturating_add(features).saturating_add(kmeans).saturating_add(tsne)
     }
 }

@@ -44,6 +44,18 @@ pub const NODES: usize = 3;
 pub const MIN_BOXES: usize = 50;
 /// The widest box, in embedding units (openTSNE's `1 / ints_in_interval`).
 pub const BOX_WIDTH: f64 = 1.0;
+/// The most boxes a side: an embedding wider than this many [`BOX_WIDTH`]s (a t-SNE that
+/// diverged; real ones of a million points span a few hundred) gets wider boxes instead of a
+/// grid that grows with its square without bound.
+pub const MAX_BOXES: usize = 600;
+
+/// The bytes of the grids [`repulsion`] keeps at the most boxes: per node of the `m x m`
+/// grid (`m = NODES * MAX_BOXES`), the charges and potentials (3 f32 each), both half spectra
+/// (3 complex f32 each, over a padded grid twice as wide) and the kernels' two spectra.
+pub const MAX_GRID_BYTES: u64 = {
+    let m = (NODES * MAX_BOXES) as u64;
+    m * m * (12 + 12 + 2 * 3 * 8 * 2 + 2 * 4 * 2)
+};
 
 /// Node offsets within a box, as fractions of its width.
 const OFFSETS: [f64; NODES] = [0.5 / NODES as f64, 1.5 / NODES as f64, 2.5 / NODES as f64];
@@ -212,8 +224,10 @@ pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>,
     // past the points).
     let (boxes, width) = if span <= MIN_BOXES as f64 * BOX_WIDTH {
         (MIN_BOXES, span / MIN_BOXES as f64)
-    } else {
+    } else if span <= MAX_BOXES as f64 * BOX_WIDTH {
         ((span / BOX_WIDTH).ceil() as usize, BOX_WIDTH)
+    } else {
+        (MAX_BOXES, span / MAX_BOXES as f64)
     };
     let m = boxes * NODES; // nodes a side
     let h = width / NODES as f64; // node spacing
@@ -376,6 +390,21 @@ pub(super) fn repulsion(y: &[[f64; 2]], work: &mut Workspace) -> (Vec<[f64; 2]>,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An embedding that spread far (a diverged t-SNE) gets wider boxes, not a grid that grows
+    /// with its square (issue 25, item 8: the grid was in no estimate and had no bound).
+    #[test]
+    fn the_grid_stays_within_its_bound_however_wide_the_embedding() {
+        let y: Vec<[f64; 2]> = (0..500).map(|i| [(i as f64) * 40.0, ((i * 7) % 500) as f64 * 40.0]).collect();
+        let mut work = Workspace::default();
+        let (f, z) = repulsion(&y, &mut work);
+        assert!(z.is_finite() && f.iter().all(|v| v[0].is_finite() && v[1].is_finite()));
+        let m = NODES * MAX_BOXES;
+        assert_eq!(work.charge.len(), m * m);
+        let held =
+            (work.charge.len() + work.potential.len()) * 12 + (work.rows.len() + work.columns.len()) * 8;
+        assert!(held as u64 <= MAX_GRID_BYTES, "{held} bytes");
+    }
 
     /// Exact sums over every pair.
     fn exact(y: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {

@@ -72,6 +72,7 @@ pub struct Embedding {
 }
 
 pub use barnes_hut::MAX_DEPTH;
+pub use fft::{MAX_BOXES, MAX_GRID_BYTES};
 
 /// The longest step of one point in one iteration (openTSNE's `max_step_norm`).
 pub const MAX_STEP: f64 = 5.0;
