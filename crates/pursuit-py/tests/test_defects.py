@@ -148,3 +148,22 @@ def test_u9_arguments_are_named_with_their_rule(fresh):
         env.step({**{a: 0 for a in env.agents}, "pursuer_9": 0})
     assert isinstance(pursuit.game_seed(3, 4), int)
     _ = pd
+
+
+def test_structure_an_analysis_written_from_python_is_the_binarys_to_replace(fresh, greedy_folder):
+    """The marker records the folder's kind apart from the command (issue 25): an analysis
+    written by ``pursuit.analyze`` was refused by ``pursuit analyze --overwrite`` as "written
+    by `pursuit python analyze`"."""
+    from conftest import run
+
+    out = fresh / "analysis"
+    pursuit.analyze(greedy_folder, out)
+    run("analyze", str(greedy_folder), "--out", str(out), "--overwrite")
+    # And a folder of games from Python is simulate's to replace.
+    env = pursuit.parallel_env(TINY, record=True)
+    env.reset(seed=1)
+    while env.agents:
+        env.step({a: 0 for a in env.agents})
+    games = fresh / "games"
+    records.write(games, env.take_games())
+    run("simulate", "--config", TINY, "--games", "3", "--out", str(games), "--overwrite")
