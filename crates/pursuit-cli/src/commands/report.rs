@@ -160,27 +160,14 @@ fn search(experiments: &[ExperimentOverSeeds], bootstrap: &Bootstrap) -> anyhow:
         let mut seeds: Vec<u64> = exps[0].seeds.clone();
         seeds.retain(|s| exps.iter().all(|e| e.seeds.contains(s)));
         let settings = exps[0].settings.clone();
-        if let Some(e) = exps.iter().find(|e| seeds.first().is_some_and(|&s| paper_distance(e, s).is_none()))
-        {
-            let no = format!("{} has no paper values to be near", e.experiment);
-            out.push(PointScore {
-                point,
-                settings,
-                distance: None,
-                no_distance: Some(no),
-                nearer_than_first: None,
-            });
-            continue;
-        }
-        if seeds.is_empty() {
-            let no = "no seed finished in every experiment of the point".to_owned();
-            out.push(PointScore {
-                point,
-                settings,
-                distance: None,
-                no_distance: Some(no),
-                nearer_than_first: None,
-            });
+        let without = exps.iter().find(|e| seeds.first().is_some_and(|&s| paper_distance(e, s).is_none()));
+        let no_distance = match (without, seeds.is_empty()) {
+            (Some(e), _) => Some(format!("{} has no paper values to be near", e.experiment)),
+            (None, true) => Some("no seed finished in every experiment of the point".to_owned()),
+            (None, false) => None,
+        };
+        if no_distance.is_some() {
+            out.push(PointScore { point, settings, distance: None, no_distance, nearer_than_first: None });
             continue;
         }
         let by_seed: BTreeMap<u64, f64> = seeds
