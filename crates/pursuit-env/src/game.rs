@@ -141,9 +141,11 @@ pub struct Game {
 }
 
 /// The farthest cell, on either axis, an observation from outside may describe (in cells from
-/// the origin, and as an offset between agents): 2^29, so that positions and their offsets
-/// add without overflow.
-pub const MAX_OBSERVED_CELL: i32 = 1 << 29;
+/// the origin, and as an offset between agents): 2^21, two million cells, so that whatever a
+/// player then computes in `i32` stays in range: a position (own cell plus offset) is within
+/// 2^22 of the origin, two positions at most 2^24 apart in L1, and a sum of such distances over
+/// the most pursuers (64) at most 2^30.
+pub const MAX_OBSERVED_CELL: i32 = 1 << 21;
 
 impl Game {
     pub(crate) fn new(config: GameConfig) -> Result<Self, ConfigError> {

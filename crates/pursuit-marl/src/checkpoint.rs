@@ -233,6 +233,28 @@ impl Reader {
     }
 }
 
+/// The header's JSON (`pursuit` metadata) of the file `path`, read without its tensors.
+pub fn read_header(path: &Path) -> Result<serde_json::Value, CheckpointError> {
+    let shown = path.display().to_string();
+    let corrupt = |reason: String| CheckpointError::Corrupt { path: shown.clone(), reason };
+    let mut file =
+        std::fs::File::open(path).map_err(|source| CheckpointError::Io { path: shown.clone(), source })?;
+    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut head = [0u8; 8];
+    std::io::Read::read_exact(&mut file, &mut head)
+        .map_err(|_| corrupt("it is shorter than a header".into()))?;
+    let n = u64::from_le_bytes(head);
+    if n == 0 || n > MAX_HEADER || n.saturating_add(8) > size {
+        return Err(corrupt(format!("its header length {n} does not fit its {size} bytes")));
+    }
+    let mut text = vec![0u8; n as usize];
+    std::io::Read::read_exact(&mut file, &mut text).map_err(|e| corrupt(e.to_string()))?;
+    let all: serde_json::Value = serde_json::from_slice(&text).map_err(|e| corrupt(e.to_string()))?;
+    let meta =
+        all.get("__metadata__").and_then(|m| m.get("pursuit")).and_then(|p| p.as_str()).unwrap_or("null");
+    serde_json::from_str(meta).map_err(|e| corrupt(e.to_string()))
+}
+
 /// Saves named networks to `path` atomically, with `extra`'s fields in the header.
 pub fn save(path: &Path, nets: &[(String, &Mlp)], extra: serde_json::Value) -> Result<(), CheckpointError> {
     let mut w = Writer::default();

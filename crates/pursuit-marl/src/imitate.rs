@@ -215,14 +215,15 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
 }
 
 /// Trains one actor per agent on `data` (see the [module docs](self)); `on_epoch` sees the
-/// statistics after each pass. Deterministic for a seed, whatever the thread count.
-pub fn imitate(
+/// statistics after each pass; `hard` gives the states to boost from the second pass on, and
+/// its error stops the training there. Deterministic for a seed, whatever the thread count.
+pub fn imitate<E>(
     game: &Game,
     data: &Dataset,
     config: &ImitateConfig,
-    mut hard: impl FnMut(&[Mlp]) -> (Vec<usize>, Vec<usize>),
+    mut hard: impl FnMut(&[Mlp]) -> Result<(Vec<usize>, Vec<usize>), E>,
     mut on_epoch: impl FnMut(&EpochStats),
-) -> (Vec<Mlp>, Vec<EpochStats>) {
+) -> Result<(Vec<Mlp>, Vec<EpochStats>), E> {
     let od = game.obs_dim();
     let np = game.n_pursuers();
     let mut init = stream_rng_id(config.seed, streams::INIT);
@@ -239,7 +240,7 @@ pub fn imitate(
     for epoch in 1..=config.epochs {
         // Every state once, and the states the best responses reach `boost` times more.
         if config.boost > 0 && epoch > 1 {
-            (hard_team, hard_evader) = hard(&actors);
+            (hard_team, hard_evader) = hard(&actors)?;
         }
         let order_of = |hard: &[usize], rng: &mut pursuit_env::seed::GameRng| {
             let mut order: Vec<usize> = (0..n).collect();
@@ -272,7 +273,7 @@ pub fn imitate(
         on_epoch(&stats);
         history.push(stats);
     }
-    (actors, history)
+    Ok((actors, history))
 }
 
 /// One pass of the set loss over `order` for the actors of agents `first..first + actors.len()`,
@@ -318,7 +319,7 @@ fn pass(
                 row.fill(0.0);
             }
             for set in sets(s) {
-                total += set_loss(&probs, set, 1.0 / b as f32, &mut rows);
+                total += set_loss::<f64>(&probs, set, 1.0 / b as f32, &mut rows);
             }
         }
         // Each actor's forward pass is redone before its backward pass, so its workspace holds

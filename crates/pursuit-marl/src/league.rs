@@ -389,6 +389,13 @@ impl League {
         }
     }
 
+    /// The first game whose matchup names a fixed side without a player for it (a damaged
+    /// checkpoint's: a learner as the fixed opponent, a best response with no actors to
+    /// answer, an optimal player without the solution), if there is one.
+    pub fn unplayable(&self) -> Option<usize> {
+        (0..self.matchups.len()).find(|&e| self.matchups[e].fixed.is_some() != self.players[e].is_some())
+    }
+
     /// Restores the players after a checkpoint's matchups and pool were loaded (the best
     /// responses from the actors they answer).
     pub fn restore(&mut self, game: &Game) -> Result<(), LeagueError> {

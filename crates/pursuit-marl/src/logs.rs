@@ -142,8 +142,13 @@ impl LossRow {
     /// Whether the `losses.csv` at `path` has the teacher's column (read from its header; a
     /// run resumed keeps its file's layout).
     pub fn has_teacher_column(path: &Path) -> Result<bool, LogError> {
-        let text = read(path)?;
-        Ok(text.lines().next() == Some(Self::header(true)))
+        use std::io::BufRead;
+        let file = std::fs::File::open(path).map_err(|e| LogError::io(path, e))?;
+        let mut first = String::new();
+        std::io::BufReader::new(std::io::Read::take(file, 4096))
+            .read_line(&mut first)
+            .map_err(|e| LogError::io(path, e))?;
+        Ok(first.trim_end() == Self::header(true))
     }
 
     /// Reads `losses.csv`, with or without the teacher's column.

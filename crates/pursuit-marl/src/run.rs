@@ -302,9 +302,8 @@ pub fn resume(
 /// resume would: after a run that failed part way (a checkpoint it could not write), the logs
 /// then end where the checkpoint does, as they did before it started.
 pub fn rewind(dir: &Path) -> Result<(), RunError> {
-    let path = checkpoint_path(dir);
-    let reader = checkpoint::Reader::open(&path)?;
-    let run = reader.header().get("run").cloned().unwrap_or(Value::Null);
+    let header = checkpoint::read_header(&checkpoint_path(dir))?;
+    let run = header.get("run").cloned().unwrap_or(Value::Null);
     for (name, key) in
         [("metrics.csv", "metrics"), ("losses.csv", "losses"), ("exploitability.csv", "exploitability")]
     {
@@ -413,7 +412,12 @@ pub fn train(
                         update: trainer.updates,
                         agent: ids[i].clone(),
                         critic_loss: s.critic_loss,
-                        actor_loss: s.actor_loss,
+                        // A run whose losses.csv predates the teacher's column keeps its
+                        // meaning: the actor's loss with the teacher's term in it.
+                        actor_loss: match (teacher_column, s.term_loss) {
+                            (false, Some(term)) => s.actor_loss + term,
+                            _ => s.actor_loss,
+                        },
                         teacher_loss: s.term_loss.filter(|_| teacher_column),
                     };
                     writeln!(losses, "{}", row.line()).map_err(io(&dir.join("losses.csv")))?;

@@ -29,51 +29,103 @@ pub fn softmax(logits: &[f32]) -> [f32; ACTIONS] {
     p
 }
 
+/// The precision a set loss sums its joint masses in: [`f64`] for a team (its joint products
+/// can be small) and for the capacity check, [`f32`] for the teacher's evader term, which has
+/// been summed in single precision since the robust runs were trained (kept, so that they
+/// reproduce to the byte). The formula is the same.
+pub trait Mass:
+    Copy + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> + std::ops::Div<Output = Self>
+{
+    /// Zero.
+    const ZERO: Self;
+    /// One.
+    const ONE: Self;
+    /// The smallest total a loss divides by.
+    const FLOOR: Self;
+    /// A probability in this precision.
+    fn of(p: f32) -> Self;
+    /// As a gradient's `f32`.
+    fn to_f32(self) -> f32;
+    /// `-ln(self)` as the loss.
+    fn neg_ln(self) -> f64;
+    /// The larger of the two.
+    fn max(self, other: Self) -> Self;
+}
+
+impl Mass for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const FLOOR: Self = 1e-30;
+    fn of(p: f32) -> Self {
+        p
+    }
+    fn to_f32(self) -> f32 {
+        self
+    }
+    fn neg_ln(self) -> f64 {
+        f64::from(-self.ln())
+    }
+    fn max(self, other: Self) -> Self {
+        f32::max(self, other)
+    }
+}
+
+impl Mass for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const FLOOR: Self = 1e-30;
+    fn of(p: f32) -> Self {
+        f64::from(p)
+    }
+    fn to_f32(self) -> f32 {
+        self as f32
+    }
+    fn neg_ln(self) -> f64 {
+        -self.ln()
+    }
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+}
+
 /// The set loss of `set` for agents with move probabilities `probs` (`[k][5]`, `k` at most
-/// the number of agents a `u128` of joint codes holds, 3), and `scale` times its gradient
-/// added into the logit gradients of the agents listed in `grads` (`(agent, [5])`; the other
-/// agents' probabilities are held fixed). An empty set gives no loss and no gradient.
-///
-/// One agent's set is summed in single precision, a team's in double (its joint products can
-/// be small); both ways compute the formula of the [module docs](self).
-pub fn set_loss(probs: &[[f32; ACTIONS]], set: u128, scale: f32, grads: &mut [(usize, &mut [f32])]) -> f64 {
+/// the number of agents a `u128` of joint codes holds, 3), summed in precision `M`, and
+/// `scale` times its gradient added into the logit gradients of the agents listed in `grads`
+/// (`(agent, [5])`; the other agents' probabilities are held fixed). An empty set gives no
+/// loss and no gradient.
+pub fn set_loss<M: Mass>(
+    probs: &[[f32; ACTIONS]],
+    set: u128,
+    scale: f32,
+    grads: &mut [(usize, &mut [f32])],
+) -> f64 {
     if set == 0 {
         return 0.0;
     }
-    if let [p] = probs {
-        let total: f32 = (0..ACTIONS).filter(|&m| set >> m & 1 == 1).map(|m| p[m]).sum::<f32>().max(1e-30);
-        for (_, d) in grads.iter_mut() {
-            for m in 0..ACTIONS {
-                let q = if set >> m & 1 == 1 { p[m] } else { 0.0 };
-                d[m] += scale * (p[m] - q / total);
-            }
-        }
-        return f64::from(-total.ln());
-    }
     let k = probs.len();
     // q[a][m]: the mass of the optimal joint moves in which agent a plays m.
-    let mut q = vec![[0.0f64; ACTIONS]; k];
-    let mut total = 0.0f64;
+    let mut q = vec![[M::ZERO; ACTIONS]; k];
+    let mut total = M::ZERO;
     let mut moves = vec![0usize; k];
     for code in (0..ACTIONS.pow(k as u32)).filter(|&j| set >> j & 1 == 1) {
-        let (mut c, mut mass) = (code, 1.0f64);
+        let (mut c, mut mass) = (code, M::ONE);
         for (a, slot) in moves.iter_mut().enumerate() {
             *slot = c % ACTIONS;
             c /= ACTIONS;
-            mass *= f64::from(probs[a][*slot]);
+            mass = mass * M::of(probs[a][*slot]);
         }
-        total += mass;
+        total = total + mass;
         for (qa, &m) in q.iter_mut().zip(&moves) {
-            qa[m] += mass;
+            qa[m] = qa[m] + mass;
         }
     }
-    let total = total.max(1e-30);
+    let total = total.max(M::FLOOR);
     for (a, d) in grads.iter_mut() {
         for m in 0..ACTIONS {
-            d[m] += scale * (probs[*a][m] - (q[*a][m] / total) as f32);
+            d[m] += scale * (probs[*a][m] - (q[*a][m] / total).to_f32());
         }
     }
-    -total.ln()
+    total.neg_ln()
 }
 
 #[cfg(test)]
@@ -89,13 +141,13 @@ mod tests {
         let team: u128 = [2 * 5, 1 + 2 * 5, 3, 4 + 4 * 5].iter().fold(0, |s, &j| s | 1 << j);
         let loss = |z: [f32; 5], alone: bool| -> f64 {
             let probs = if alone { vec![softmax(&z)] } else { vec![softmax(&z), other] };
-            set_loss(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [])
+            set_loss::<f64>(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [])
         };
         for alone in [false, true] {
             let z = [0.5f32, -0.1, 0.2, 0.9, -0.4];
             let probs = if alone { vec![softmax(&z)] } else { vec![softmax(&z), other] };
             let mut d = [0.0f32; 5];
-            let l = set_loss(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [(0, &mut d)]);
+            let l = set_loss::<f64>(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [(0, &mut d)]);
             assert!(l > 0.0 && (l - loss(z, alone)).abs() < 1e-6);
             for m in 0..5 {
                 let h = 1e-3;
@@ -108,7 +160,7 @@ mod tests {
         }
         // No optimal move: no loss and no gradient.
         let mut d = [0.0f32; 5];
-        assert_eq!(set_loss(&[softmax(&[0.0; 5]); 2], 0, 1.0, &mut [(0, &mut d)]), 0.0);
+        assert_eq!(set_loss::<f64>(&[softmax(&[0.0; 5]); 2], 0, 1.0, &mut [(0, &mut d)]), 0.0);
         assert_eq!(d, [0.0; 5]);
     }
 
@@ -121,7 +173,9 @@ mod tests {
             softmax(&[0.0, 0.0, 0.0, 0.0, 2.0]),
         ];
         let set: u128 = (0..125).filter(|j| j / 25 == 4).fold(0, |s, j| s | 1 << j);
-        let l = set_loss(&probs, set, 1.0, &mut []);
+        let l = set_loss::<f64>(&probs, set, 1.0, &mut []);
+        let single = set_loss::<f32>(&probs, set, 1.0, &mut []);
+        assert!((l - single).abs() < 1e-5, "both precisions give the formula: {l} vs {single}");
         assert!((l + f64::from(probs[2][4]).ln()).abs() < 1e-6, "{l}");
     }
 }

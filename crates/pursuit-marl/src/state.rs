@@ -280,8 +280,12 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
     t.replay.next_fixed[..len * n].copy_from_slice(&r.u8s("replay.next_fixed", len * n)?);
     if !t.replay.codes.is_empty() {
         let codes = r.i32s("replay.codes", len)?;
-        for (c, &v) in t.replay.codes.iter_mut().zip(&codes) {
+        let states = t.teacher.as_ref().map_or(0, |teacher| teacher.pursuers.len());
+        for (k, (c, &v)) in t.replay.codes.iter_mut().zip(&codes).enumerate() {
             *c = v as u32;
+            if *c != crate::teacher::UNKNOWN && *c as usize >= states {
+                return Err(r.corrupt(format!("replay.codes[{k}] is {v}, not a state of this game")));
+            }
         }
     }
     let actors = |prefix: &str| -> Result<Vec<crate::mlp::Mlp>, CheckpointError> {
@@ -330,5 +334,11 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
     league.next_snapshot = count(r, lj, "next_snapshot")?;
     league.next_best_response = count(r, lj, "next_best_response")?;
     league.restore(&t.game).map_err(|e| r.mismatch(e.to_string()))?;
+    if let Some(e) = league.unplayable() {
+        return Err(r.corrupt(format!(
+            "league.matchups gives game {e} a fixed {} opponent that the league cannot build",
+            league.matchups[e].opponent.name()
+        )));
+    }
     Ok(())
 }

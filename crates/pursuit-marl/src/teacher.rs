@@ -225,7 +225,7 @@ impl TeacherBatch {
             let (broad, narrow) = evader_sets(self.evader[row]);
             let mut loss = 0.0f32;
             for set in [broad, narrow] {
-                loss += set_loss(&[mine], u128::from(set), scale, &mut [(0, d_logits)]) as f32;
+                loss += set_loss::<f32>(&[mine], u128::from(set), scale, &mut [(0, d_logits)]) as f32;
             }
             return loss;
         }
@@ -239,7 +239,7 @@ impl TeacherBatch {
                 }
             })
             .collect();
-        set_loss(&team, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
+        set_loss::<f64>(&team, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
     }
 }
 

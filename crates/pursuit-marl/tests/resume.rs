@@ -324,10 +324,9 @@ fn the_teachers_loss_is_logged_in_its_own_column() {
     );
 }
 
-/// A damaged byte among the league's decided moves is refused, not read as "stay" (issue 25,
-/// item 4).
-#[test]
-fn a_damaged_pending_move_of_the_league_is_refused() {
+/// The league run of [`league_config`] killed at episode 230, whose checkpoint `damage` then
+/// rewrites tensor by tensor; returns what resuming it says.
+fn resume_damaged(damage: impl Fn(&str, &mut Vec<u8>)) -> String {
     use safetensors::tensor::{SafeTensors, TensorView};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("a");
@@ -337,7 +336,6 @@ fn a_damaged_pending_move_of_the_league_is_refused() {
     })
     .unwrap();
     drop(t);
-    // Rewrite the checkpoint with one decided move of a fixed side changed to 7 (no move).
     let path = run::checkpoint_path(&dir);
     let bytes = std::fs::read(&path).unwrap();
     let (_, meta) = SafeTensors::read_metadata(&bytes).unwrap();
@@ -347,13 +345,49 @@ fn a_damaged_pending_move_of_the_league_is_refused() {
         .into_iter()
         .map(|(name, v)| (name, v.dtype(), v.shape().to_vec(), v.data().to_vec()))
         .collect();
-    let pending = tensors.iter_mut().find(|t| t.0 == "league.pending").unwrap();
-    let at = pending.3.iter().position(|&m| m != u8::MAX).expect("a decided move in the checkpoint");
-    pending.3[at] = 7;
+    for (name, _, _, data) in &mut tensors {
+        damage(name, data);
+    }
     let views: Vec<(String, TensorView<'_>)> =
         tensors.iter().map(|(n, d, s, b)| (n.clone(), TensorView::new(*d, s.clone(), b).unwrap())).collect();
     std::fs::write(&path, safetensors::tensor::serialize(views, meta.metadata().clone()).unwrap()).unwrap();
     let (game, _) = setup();
-    let err = run::resume(&dir, game, league_config(), |_| Ok(())).err().unwrap().to_string();
+    run::resume(&dir, game, league_config(), |_| Ok(()))
+        .err()
+        .expect("a damaged checkpoint is refused")
+        .to_string()
+}
+
+/// A damaged byte among the league's decided moves is refused, not read as "stay" (issue 25,
+/// item 4).
+#[test]
+fn a_damaged_pending_move_of_the_league_is_refused() {
+    let err = resume_damaged(|name, data| {
+        if name == "league.pending" {
+            let at = data.iter().position(|&m| m != u8::MAX).expect("a decided move in the checkpoint");
+            data[at] = 7;
+        }
+    });
     assert!(err.contains("league.pending holds 7"), "{err}");
+}
+
+/// A matchup whose fixed side has no player (a learner named as the fixed opponent) and a
+/// replay code that is no state of the game are refused when the checkpoint is read, not a
+/// panic in the first round.
+#[test]
+fn a_damaged_matchup_or_teacher_code_is_refused() {
+    let err = resume_damaged(|name, data| {
+        if name == "league.matchups" {
+            // Game 0: the evader fixed, played by "the learner".
+            data[0] = 2;
+            data[1] = 0;
+        }
+    });
+    assert!(err.contains("cannot build"), "{err}");
+    let err = resume_damaged(|name, data| {
+        if name == "replay.codes" {
+            data[..4].copy_from_slice(&(i32::MAX - 1).to_le_bytes());
+        }
+    });
+    assert!(err.contains("replay.codes[0]"), "{err}");
 }

@@ -110,6 +110,22 @@ impl Games {
         let positions: Option<Vec<Vec<[i32; 2]>>> = positions
             .map(|p| crate::settings::extract("positions", "a list of steps of [x, y] cells", p))
             .transpose()?;
+        let n_agents = self.game.n_agents();
+        if let Some(p) = &positions {
+            if let Some((t, row)) = p.iter().enumerate().find(|(_, row)| row.len() != n_agents) {
+                return Err(PyValueError::new_err(format!(
+                    "game {}: step {t} of positions gives {} cells, the game has {n_agents} agents",
+                    self.records.len(),
+                    row.len()
+                )));
+            }
+            if p.first().is_some_and(|first| *first != start) {
+                return Err(PyValueError::new_err(format!(
+                    "game {}: step 0 of positions is not the start",
+                    self.records.len()
+                )));
+            }
+        }
         if let Some(p) = &positions
             && p.len() != moves.len() + 1
         {

@@ -15,7 +15,10 @@ fn read(path: &Path) -> PyResult<Sweep> {
 /// The folder of scenario files of the sweep file `path`: its `configs`, relative to the file.
 fn configs(path: &Path, sweep: &Sweep) -> PathBuf {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::path::absolute(sweep.configs_in(dir)).unwrap_or_else(|_| sweep.configs_in(dir))
+    // Resolved as the runner always resolved it (Python's `Path.resolve()`), so that a job's
+    // command line, and the suite it resumes, stay the same.
+    let configs = sweep.configs_in(dir);
+    configs.canonicalize().or_else(|_| std::path::absolute(&configs)).unwrap_or(configs)
 }
 
 /// The sweep file `path`, read and checked, as JSON: `name`, `configs` (resolved),

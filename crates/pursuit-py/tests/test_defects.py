@@ -167,3 +167,20 @@ def test_structure_an_analysis_written_from_python_is_the_binarys_to_replace(fre
     games = fresh / "games"
     records.write(games, env.take_games())
     run("simulate", "--config", TINY, "--games", "3", "--out", str(games), "--overwrite")
+
+
+def test_c7_the_farthest_observation_accepted_plays_without_overflow():
+    """At the bound of what an observation may describe, every player's arithmetic stays in
+    range (the review of issue 25: sums of distances overflowed i32 below the first bound)."""
+    env = pursuit.parallel_env(TINY, boundary="free")
+    for seed in range(100):
+        obs, _ = env.reset(seed=seed)
+        x = env.positions[0][0]
+        if x > 0:
+            break
+    unit = float(obs["pursuer_0"][0]) / x  # the scale of one cell
+    far = 2**21 * unit
+    o = np.tile(np.array([far, far, far, far, -far, -far], np.float32), (1, 3, 1))
+    for name, side in [("greedy", "pursuers"), ("greedy", "evader"), ("random", "pursuers")]:
+        player = pursuit.players.load(name, side, TINY, boundary="free")
+        assert player.act(o).shape[0] == 1

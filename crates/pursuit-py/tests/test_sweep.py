@@ -185,7 +185,10 @@ def test_args_experiments_and_sizes_that_would_run_the_wrong_jobs_are_refused(tm
     """Issue 25 (W1, W2, C9): args that set the seed or the folders, or are not flags the jobs
     take; experiment names that leave the sweep's folder or repeat; grids of a million jobs."""
     cases = [
-        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1, 2]\nargs = ["--set", "seed=99"]\n', 'args: "--set" is refused'),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1, 2]\nargs = ["--set", "seed=99"]\n', "the seed is set by seeds"),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--set", "train.hidden=16"]\n[grid]\n"train.hidden" = [8, 16]\n',
+         "train.hidden is a setting the sweep varies"),
+        (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--set", "train.hiden=16"]\n', "train.hiden"),
         (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = "--quick"\n', "args must be a list of strings"),
         (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--bogus"]\n', 'args: "--bogus" is refused'),
         (HEAD + 'experiments = ["e1-tiny"]\nseeds = [1]\nargs = ["--out", "X"]\n', "the sweep gives every job its --out"),

@@ -44,6 +44,7 @@ const KEYS: [&[&str]; 7] = [
     &[
         "",
         "args = [\"--quick\"]",
+        "args = [\"--set\", \"train.hidden=16\"]",
         "args = [\"--episodes\", \"100\"]",
         "args = [\"--episodes=7\", \"--games\", \"3\"]",
         "args = [\"--set\", \"seed=99\"]",
@@ -116,13 +117,18 @@ fn random_sweep_files_are_read_or_refused_and_what_is_read_keeps_every_rule() {
                     }
                     let seeds: BTreeSet<u64> = sweep.seeds.iter().copied().collect();
                     prop_assert_eq!(seeds.len(), sweep.seeds.len());
-                    for a in &sweep.args {
+                    let mut k = 0;
+                    while k < sweep.args.len() {
+                        let a = &sweep.args[k];
                         let flag = a.split('=').next().unwrap_or("");
-                        prop_assert!(
-                            ["--quick", "--episodes", "--games"].contains(&flag) || a.parse::<u64>().is_ok(),
-                            "{}",
-                            a
-                        );
+                        prop_assert!(["--quick", "--episodes", "--games", "--set"].contains(&flag), "{}", a);
+                        if !a.contains('=') && flag != "--quick" {
+                            k += 1;
+                            let value = &sweep.args[k];
+                            prop_assert!(flag == "--set" || value.parse::<u64>().is_ok(), "{}", value);
+                            prop_assert!(!value.starts_with("seed"), "{}", value);
+                        }
+                        k += 1;
                     }
                     let jobs = sweep.jobs(Path::new("configs"), Path::new("out"), "pursuit");
                     prop_assert_eq!(jobs.len(), sweep.job_count());

@@ -99,30 +99,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let data = imitate::dataset(&game, &solution, &states);
     let bar = progress::bar(config.epochs as u64, "imitate", "passes");
     let t0 = std::time::Instant::now();
-    // A best response that cannot be built stops the run (a boost without it would silently
-    // be plain imitation).
-    let mut failed = None;
-    let hard = |actors: &[pursuit_marl::mlp::Mlp]| match hard_states(
-        &game,
-        &data,
-        actors,
-        args.starts,
-        scenario.seed,
-    ) {
-        Ok(h) => h,
-        Err(e) => {
-            failed.get_or_insert(e);
-            (Vec::new(), Vec::new())
-        }
-    };
-    let (actors, history) = imitate::imitate(&game, &data, &config, hard, |s| {
+    // A best response that cannot be built stops the run at once (a boost without it would
+    // silently be plain imitation).
+    let hard =
+        |actors: &[pursuit_marl::mlp::Mlp]| hard_states(&game, &data, actors, args.starts, scenario.seed);
+    let trained = imitate::imitate(&game, &data, &config, hard, |s| {
         bar.set_message(format!("joint accuracy of the pursuers {:.2}%", 100.0 * s.joint_accuracy));
         bar.inc(1);
     });
-    if let Some(e) = failed {
-        return Err(anyhow::Error::new(e).context("the best responses to boost the hard states"));
-    }
     bar.finish_and_clear();
+    let (actors, history) = trained.context("the best responses to boost the hard states")?;
     let seconds = t0.elapsed().as_secs_f64();
     let last = history.last().expect("at least one pass");
     claim.write(|tmp| -> anyhow::Result<()> {

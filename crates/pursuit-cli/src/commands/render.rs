@@ -140,22 +140,16 @@ fn figure_files(prefix: &std::path::Path) -> (PathBuf, PathBuf) {
 }
 
 /// Figures drawn with `--out` into a folder that pursuit wrote (a folder of games, say) are
-/// listed in that folder's marker, so that replacing the folder later takes them for its own.
+/// listed in that folder's marker, under its lock, so that replacing the folder later takes
+/// them for its own.
 fn list_in_marker(png: &std::path::Path, svg: &std::path::Path) -> anyhow::Result<()> {
     let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) else { return Ok(()) };
-    let Some(mut marker) = Marker::read(dir) else { return Ok(()) };
-    let mut changed = false;
-    for f in [png, svg] {
-        let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        if !marker.files.contains(&name) {
-            marker.files.push(name);
-            changed = true;
-        }
-    }
-    if changed {
-        marker.files.sort();
-        marker.write(dir).with_context(|| format!("listing the figures in {}'s marker", dir.display()))?;
-    }
+    let names: Vec<String> = [png, svg]
+        .iter()
+        .map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+        .collect();
+    pursuit_io::output::add_to_marker(dir, &names, "render")
+        .with_context(|| format!("listing the figures in {}'s marker", dir.display()))?;
     Ok(())
 }
 

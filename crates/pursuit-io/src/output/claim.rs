@@ -218,6 +218,9 @@ pub struct OutputDir {
     command: String,
     /// The command's inputs, checked again before a folder is replaced.
     inputs: Vec<PathBuf>,
+    /// Whether replacing an existing folder was asked for (a folder that appears after a
+    /// claim without it is not replaced).
+    overwrite: bool,
     /// The lock beside the folder (folders written whole).
     outer: Option<Lock>,
     /// The folder's own lock (folders written in place, and a folder about to be replaced).
@@ -280,6 +283,7 @@ impl OutputDir {
             kind: *kind,
             command: command.to_owned(),
             inputs: inputs.to_vec(),
+            overwrite,
             outer: None,
             inner: None,
             created,
@@ -345,6 +349,7 @@ impl OutputDir {
             kind: *kind,
             command: command.to_owned(),
             inputs: Vec::new(),
+            overwrite: true,
             outer: None,
             inner: None,
             created,
@@ -423,6 +428,9 @@ impl OutputDir {
         let dir = self.path.clone();
         let (parent, _) = split(&dir);
         if fs::symlink_metadata(&dir).is_ok() {
+            if !self.overwrite {
+                return Err(OutputError::AlreadyExists(self.shown.clone()));
+            }
             check_replaceable(&dir, &self.inputs, &self.kind).map_err(|e| e.shown_as(&dir, &self.shown))?;
             let old = sibling(&dir, "old");
             fs::rename(&dir, &old).map_err(io_at(&dir))?;
@@ -440,7 +448,15 @@ impl OutputDir {
             lock.moved_to(dir.join(INNER_LOCK));
             #[cfg(test)]
             AFTER_SWAP.with(|f| f.borrow().as_ref().map(|f| f(&dir)));
-            sync_dir(parent).map_err(io_at(parent))?;
+            // The replacement has happened: failing to make it durable is a warning, not a
+            // failure that would leave the old copy and report the new folder as not written.
+            if let Err(e) = sync_dir(parent) {
+                eprintln!(
+                    "warning: {} is in place, but {} could not be synced ({e})",
+                    self.shown.display(),
+                    parent.display()
+                );
+            }
             drop(self.inner.take());
             if let Err(e) = remove_old(&old) {
                 eprintln!(
@@ -452,7 +468,13 @@ impl OutputDir {
         } else {
             fs::rename(tmp, &dir).map_err(io_at(&dir))?;
             lock.moved_to(dir.join(INNER_LOCK));
-            sync_dir(parent).map_err(io_at(parent))?;
+            if let Err(e) = sync_dir(parent) {
+                eprintln!(
+                    "warning: {} is in place, but {} could not be synced ({e})",
+                    self.shown.display(),
+                    parent.display()
+                );
+            }
         }
         self.inner = Some(lock);
         Ok(())
@@ -479,6 +501,29 @@ impl OutputDir {
             }
         }
     }
+}
+
+/// Adds `names` (files directly in `dir`) to the list of the marker of `dir`, a folder pursuit
+/// wrote, under its lock (one writer at a time): for files drawn into another command's folder
+/// (`pursuit render --out`), which its next replacement then takes for its own. Returns whether
+/// `dir` has a marker; without one nothing is done.
+pub fn add_to_marker(dir: &Path, names: &[String], command: &str) -> Result<bool, OutputError> {
+    if Marker::read(dir).is_none() {
+        return Ok(false);
+    }
+    let _lock = Lock::acquire(&dir.join(INNER_LOCK), dir, command)?;
+    let Some(mut marker) = Marker::read(dir) else { return Ok(false) };
+    let before = marker.files.len();
+    for name in names {
+        if !marker.lists(name) {
+            marker.files.push(name.clone());
+        }
+    }
+    if marker.files.len() != before {
+        marker.files.sort();
+        marker.write(dir).map_err(io_at(dir))?;
+    }
+    Ok(true)
 }
 
 impl OutputError {
@@ -748,6 +793,48 @@ mod tests {
         assert_eq!(olds(), 1, "the old copy is kept");
         OutputDir::create(&out, &TEST, "test", true, &[]).unwrap();
         assert_eq!(olds(), 0, "and removed by the next writer");
+    }
+
+    #[test]
+    fn a_folder_that_appears_after_a_claim_without_overwrite_is_not_replaced() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        let mut claim = OutputDir::create(&out, &TEST, "test", false, &[]).unwrap();
+        let tmp = claim.begin().unwrap();
+        // Meanwhile the folder appears, one pursuit could replace.
+        let other = root.path().join("other");
+        OutputDir::create(&other, &TEST, "test", false, &[])
+            .unwrap()
+            .write(|t| {
+                fill(t, &["theirs"]);
+                Ok::<_, OutputError>(())
+            })
+            .unwrap();
+        fs::rename(&other, &out).unwrap();
+        let err = claim.commit(&tmp).unwrap_err();
+        assert!(matches!(err, OutputError::AlreadyExists(_)), "{err}");
+        assert!(out.join("theirs").exists());
+    }
+
+    #[test]
+    fn files_added_to_a_marker_are_listed_under_its_lock() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        OutputDir::create(&out, &TEST, "test", false, &[])
+            .unwrap()
+            .write(|t| {
+                fill(t, &["a"]);
+                Ok::<_, OutputError>(())
+            })
+            .unwrap();
+        fill(&out, &["fig.png"]);
+        assert!(add_to_marker(&out, &["fig.png".into()], "render").unwrap());
+        assert_eq!(Marker::read(&out).unwrap().files, vec!["a".to_owned(), "fig.png".to_owned()]);
+        // Not while another writer holds it.
+        let held = OutputDir::open(&out, &TEST, "test", false, |_| false).unwrap();
+        assert!(matches!(add_to_marker(&out, &["b".into()], "render"), Err(OutputError::Locked { .. })));
+        drop(held);
+        assert!(!add_to_marker(root.path(), &["x".into()], "render").unwrap(), "no marker, nothing done");
     }
 
     #[test]

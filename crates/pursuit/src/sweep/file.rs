@@ -18,9 +18,10 @@
 //! Every rule is checked here, with the file and the key named: the experiments are plain
 //! names of scenario files in `configs` (a job's folder is `jobs/EXPERIMENT/...`, which a name
 //! with `/` or `..` would leave), each once; the seeds are distinct; `args` are the few
-//! `reproduce` flags a job may be given (`--quick`, `--episodes N`, `--games N`: the seed, the
-//! settings and the folders are the sweep's own, and an `args` that set them would make every
-//! job run the same thing); and a sweep has at most [`MAX_JOBS`] jobs.
+//! `reproduce` flags a job may be given (`--quick`, `--episodes N`, `--games N`, and `--set
+//! PATH=VALUE` of a setting every job shares): the seed, the settings the sweep varies and the
+//! folders are the sweep's own, and `args` that set them would make every job run the same
+//! thing; and a sweep has at most [`MAX_JOBS`] jobs.
 
 use super::SweepError;
 use std::path::{Path, PathBuf};
@@ -194,7 +195,6 @@ impl Sweep {
                 )));
             }
         };
-        check_args(&args).map_err(bad)?;
         let points = match (table.remove("grid"), table.remove("points")) {
             (Some(_), Some(_)) => return Err(bad("give a grid or listed points, not both".into())),
             (Some(toml::Value::Table(grid)), None) => {
@@ -256,6 +256,9 @@ impl Sweep {
                 return Err(bad("seed is set by seeds, not as a setting".into()));
             }
         }
+        let varied: Vec<&str> =
+            points.iter().flat_map(|p| p.settings.iter().map(|(k, _)| k.as_str())).collect();
+        check_args(&args, &varied).map_err(bad)?;
         let jobs = experiments.len().saturating_mul(points.len()).saturating_mul(seeds.len());
         if jobs > MAX_JOBS {
             return Err(bad(format!("{jobs} jobs, more than {MAX_JOBS}: sweep fewer points or seeds")));
@@ -273,6 +276,19 @@ impl Sweep {
         self.experiments.len() * self.points.len() * self.seeds.len()
     }
 
+    /// The `--set PATH=VALUE` arguments that `args` give every job.
+    pub fn shared_sets(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (k, a) in self.args.iter().enumerate() {
+            match a.strip_prefix("--set=") {
+                Some(v) => out.push(v.to_owned()),
+                None if a == "--set" => out.extend(self.args.get(k + 1).cloned()),
+                None => {}
+            }
+        }
+        out
+    }
+
     /// The folder of scenario files, for a sweep file in `dir`.
     pub fn configs_in(&self, dir: &Path) -> PathBuf {
         dir.join(&self.configs)
@@ -280,10 +296,12 @@ impl Sweep {
 }
 
 /// The `reproduce` flags a job may be given, and whether each takes a value.
-const ARGS: [(&str, bool); 3] = [("--quick", false), ("--episodes", true), ("--games", true)];
+const ARGS: [(&str, bool); 4] =
+    [("--quick", false), ("--episodes", true), ("--games", true), ("--set", true)];
 
-/// Checks a sweep's `args`: only [`ARGS`], each value a positive integer.
-fn check_args(args: &[String]) -> Result<(), String> {
+/// Checks a sweep's `args`: only [`ARGS`], each count a positive integer, each `--set` of a
+/// setting that is neither the seed nor one the sweep varies (`varied`).
+fn check_args(args: &[String], varied: &[&str]) -> Result<(), String> {
     let mut k = 0;
     while k < args.len() {
         let (flag, inline) = match args[k].split_once('=') {
@@ -292,7 +310,6 @@ fn check_args(args: &[String]) -> Result<(), String> {
         };
         let Some(&(_, takes)) = ARGS.iter().find(|(f, _)| *f == flag) else {
             let why = match flag {
-                "--set" => "settings go in [grid] or [[points]], and the seed in seeds".to_owned(),
                 "--out" | "--configs" | "--only" => format!("the sweep gives every job its {flag}"),
                 _ => "it is not a flag the jobs take".to_owned(),
             };
@@ -311,11 +328,24 @@ fn check_args(args: &[String]) -> Result<(), String> {
                     args.get(k).cloned().ok_or_else(|| format!("args: {flag} needs a value"))?
                 }
             };
-            if !value.parse::<u64>().is_ok_and(|v| v > 0) {
-                return Err(format!(
-                    "args: {flag} {:?} must be a positive integer",
-                    pursuit_io::files::short(&value)
-                ));
+            let shown = pursuit_io::files::short(&value);
+            if flag == "--set" {
+                let path = value.split('=').next().unwrap_or("").trim();
+                if path == "seed" || path.starts_with("seed.") {
+                    return Err(format!(
+                        "args: --set {shown}: the seed is set by seeds (an args seed would make every job run one seed)"
+                    ));
+                }
+                if varied.contains(&path) {
+                    return Err(format!(
+                        "args: --set {shown}: {path} is a setting the sweep varies ([grid] or [[points]])"
+                    ));
+                }
+                if !value.contains('=') {
+                    return Err(format!("args: --set {shown}: give PATH=VALUE"));
+                }
+            } else if !value.parse::<u64>().is_ok_and(|v| v > 0) {
+                return Err(format!("args: {flag} {shown:?} must be a positive integer"));
             }
         } else if inline.is_some() {
             return Err(format!("args: {flag} takes no value"));

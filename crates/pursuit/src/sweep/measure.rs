@@ -12,7 +12,6 @@ use pursuit_marl::logs::TrainSummary;
 use pursuit_solver::exploit::ExploitFile;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
 
 /// A headline quantity of one experiment's seed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -146,28 +145,28 @@ pub fn measure(job: &Job) -> anyhow::Result<Measured> {
         q.insert(Quantity::K, k as f64);
     }
     q.insert(Quantity::Lazy, share(head.lazy_games, head.games));
-    exploitability(&d, &game, &set.games, &mut q)?;
+    exploitability(job, &set.games, &mut q)?;
     let episodes = TrainSummary::read(&d.join("run"))?.episodes;
     Ok(Measured { seed: job.seed, quantities: q, episodes, k_max: run.analysis.k_max })
 }
 
 /// The success against the best-response evader and capture time / `V+`, from `exploit.json`:
-/// required wherever the game's best responses can be tabulated (`reproduce` measures them
-/// there), and joined with the test games by game index.
-fn exploitability(
-    d: &Path,
-    game: &Game,
-    games: &[GameRecord],
-    q: &mut BTreeMap<Quantity, f64>,
-) -> anyhow::Result<()> {
+/// required where the job's suite measured exploitability (its `timings.json` records the
+/// step; `reproduce` runs it where the game's best responses fit the machine), and joined with
+/// the test games by game index.
+fn exploitability(job: &Job, games: &[GameRecord], q: &mut BTreeMap<Quantity, f64>) -> anyhow::Result<()> {
+    let d = job.experiment_dir();
     let path = d.join("exploit/exploit.json");
-    let expected = pursuit_solver::best_response::BestResponseEvader::check_size(game).is_ok();
+    let timings = job.out.join("timings.json");
+    let expected = if timings.is_file() {
+        let steps: BTreeMap<String, f64> = read_json(&timings)?;
+        steps.contains_key(&format!("{}/exploitability", job.experiment))
+    } else {
+        d.join("exploit").is_dir()
+    };
     if !path.is_file() {
         if expected {
-            bail!(
-                "{} is missing: the job's game has exact best responses, which reproduce measures",
-                path.display()
-            );
+            bail!("{} is missing: the job's suite measured exploitability", path.display());
         }
         return Ok(());
     }

@@ -65,6 +65,7 @@ impl Sweep {
             for point in &self.points {
                 let mut sets = vec![format!("seed={}", self.seeds[0])];
                 sets.extend(point.sets());
+                sets.extend(self.shared_sets());
                 Scenario::load(&path, &sets, USES)?;
             }
         }
