@@ -201,13 +201,19 @@ impl TeacherBatch {
     fn obs_dim(&self) -> usize {
         2 * (self.n_pursuers + 1)
     }
+}
+
+impl crate::agent::ActorTerm for TeacherBatch {
+    fn weight(&self) -> f32 {
+        self.weight
+    }
 
     /// Adds agent `agent`'s teacher gradient for batch row `row` (its current logits
     /// `logits`) into `d_logits`, scaled by `weight / size`; returns the row's loss, `-log P`
     /// (0 for a row without a teacher), the set loss of [`crate::set_loss`]: for a pursuer the
     /// team's joint set with the other pursuers' probabilities before the update, for the
     /// evader both of its sets.
-    pub fn add_gradient(
+    fn add_gradient(
         &self,
         agent: usize,
         row: usize,
@@ -241,23 +247,6 @@ impl TeacherBatch {
             .collect();
         set_loss::<f64>(&team, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
     }
-}
-
-impl crate::agent::ActorTerm for TeacherBatch {
-    fn weight(&self) -> f32 {
-        self.weight
-    }
-
-    fn add_gradient(
-        &self,
-        agent: usize,
-        row: usize,
-        logits: &[f32],
-        size: usize,
-        d_logits: &mut [f32],
-    ) -> f32 {
-        TeacherBatch::add_gradient(self, agent, row, logits, size, d_logits)
-    }
 
     fn own_rows(&self, agent: usize) -> &[f32] {
         self.extra_obs.get(agent).map_or(&[], Vec::as_slice)
@@ -267,6 +256,7 @@ impl crate::agent::ActorTerm for TeacherBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::ActorTerm;
 
     /// The teacher's gradient against finite differences of its loss, for a pursuer (coupled
     /// with the other pursuer) and for the evader.
