@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{SMALL_TRAINING, ok, p, pursuit, refused};
+use common::{Absent, SMALL_TRAINING, ok, p, pursuit, refused};
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -58,9 +58,10 @@ fn item_2_a_robust_run_is_replaced_with_overwrite() {
 #[test]
 fn item_5_imitate_refuses_four_pursuers_before_any_work() {
     let t0 = Instant::now();
-    let out =
-        pursuit(&["imitate", "--config", TINY, "--set", "game.n_pursuers=4", "--out", "/nonexistent/x"]);
+    let absent = Absent::new();
+    let out = pursuit(&["imitate", "--config", TINY, "--set", "game.n_pursuers=4", "--out", &absent.arg()]);
     refused(&out, &["at most 3 pursuers", "game.n_pursuers is 4"]);
+    absent.check();
     assert!(t0.elapsed() < Duration::from_secs(20), "refused only after {:?}", t0.elapsed());
 }
 
@@ -94,6 +95,7 @@ fn c2_weights_and_checkpoints_that_are_no_files_or_do_not_fit_are_refused_unread
 
 #[test]
 fn c3_the_teachers_batch_counts_in_the_memory_estimate() {
+    let absent = Absent::new();
     let out = pursuit_env(
         &[("PURSUIT_MEMORY_LIMIT", "2000000000")],
         &[
@@ -115,7 +117,7 @@ fn c3_the_teachers_batch_counts_in_the_memory_estimate() {
             "--set",
             "train.update_every=10",
             "--out",
-            "/nonexistent/lg",
+            &absent.arg(),
         ],
     );
     refused(
@@ -126,6 +128,7 @@ fn c3_the_teachers_batch_counts_in_the_memory_estimate() {
             "PURSUIT_MEMORY_LIMIT",
         ],
     );
+    absent.check();
 }
 
 #[test]
@@ -180,6 +183,7 @@ fn c8_the_ascii_view_of_a_far_free_game_stays_the_grids_size() {
 
 #[test]
 fn w9_settings_without_effect_or_invalid_are_refused() {
+    let absent = Absent::new();
     refused(
         &pursuit(&[
             "train",
@@ -190,7 +194,7 @@ fn w9_settings_without_effect_or_invalid_are_refused() {
             "--set",
             "game.boundary=\"free\"",
             "--out",
-            "/nonexistent/x",
+            &absent.arg(),
         ]),
         &["train.exploit_every measures exploitability with the exact solver", "free"],
     );
@@ -200,8 +204,9 @@ fn w9_settings_without_effect_or_invalid_are_refused() {
         ("train.league.snapshots=0", "train.league.snapshots must be 1 to 240 (got 0)"),
         ("train.exploit_starts=0", "train.exploit_starts must be 1 to 100000 (got 0)"),
     ] {
-        refused(&pursuit(&["train", "--config", TINY, "--set", set, "--out", "/nonexistent/x"]), &[says]);
+        refused(&pursuit(&["train", "--config", TINY, "--set", set, "--out", &absent.arg()]), &[says]);
     }
+    absent.check();
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("h0.toml");
     std::fs::write(&file, "[train]\nhidden = 0\n").unwrap();
@@ -235,7 +240,9 @@ fn w11_k_max_1_gives_one_cluster() {
 
 #[test]
 fn w12_a_malformed_memory_limit_is_an_error_and_a_unit_is_read() {
-    let args = ["train", "--config", TINY, "--out", "/nonexistent/x"];
+    let absent = Absent::new();
+    let out = absent.arg();
+    let args = ["train", "--config", TINY, "--out", &out];
     for bad in ["abc", "1e6", "1_000_000", "-5", "4X"] {
         refused(
             &pursuit_env(&[("PURSUIT_MEMORY_LIMIT", bad)], &args),
@@ -246,6 +253,7 @@ fn w12_a_malformed_memory_limit_is_an_error_and_a_unit_is_read() {
         &pursuit_env(&[("PURSUIT_MEMORY_LIMIT", "1M")], &args),
         &["more than the budget of 1 MiB (PURSUIT_MEMORY_LIMIT)"],
     );
+    absent.check();
 }
 
 #[test]
@@ -359,14 +367,16 @@ fn u3_a_figure_that_cannot_be_written_says_why_in_words() {
 
 #[test]
 fn u4_u6_u7_messages_name_the_flag_the_file_and_the_field() {
+    let absent = Absent::new();
     refused(
-        &pursuit(&["imitate", "--config", TINY, "--starts", "0", "--out", "/nonexistent/x"]),
+        &pursuit(&["imitate", "--config", TINY, "--starts", "0", "--out", &absent.arg()]),
         &["--starts 0"],
     );
     refused(
-        &pursuit(&["reproduce", "--only", "tiny", "--out", "/nonexistent/x"]),
+        &pursuit(&["reproduce", "--only", "tiny", "--out", &absent.arg()]),
         &["tiny.toml says suite = false"],
     );
+    absent.check();
     let dir = tempfile::tempdir().unwrap();
     let g = dir.path().join("g1");
     ok(&pursuit(&["simulate", "--config", TINY, "--games", "20", "--out", p(&g)]));
@@ -422,6 +432,9 @@ fn u12_no_capture_is_said_and_bench_checks_its_json_folder_first() {
     ]));
     assert!(said.contains("no capture") && !said.contains("mean capture - steps"), "{said}");
     let t0 = Instant::now();
-    refused(&pursuit(&["bench", "--json", "/nonexistent/dir/x.json", "env"]), &["does not exist"]);
+    let absent = Absent::new();
+    let json = format!("{}/x.json", absent.arg());
+    refused(&pursuit(&["bench", "--json", &json, "env"]), &["does not exist"]);
+    absent.check();
     assert!(t0.elapsed() < Duration::from_secs(5), "checked before measuring");
 }

@@ -61,3 +61,28 @@ pub fn figure(text: &str, unit: &str) -> f64 {
     assert!(value.is_finite() && value > 0.0, "'{value} {unit}' is not a positive figure: {text}");
     value
 }
+
+/// An output folder a refused command must not create. It lies inside a fresh temporary folder,
+/// so a command that wrongly goes ahead writes there and not elsewhere on the machine (a test run
+/// as root could otherwise create `/nonexistent/x`, and every later run would find it "already
+/// existing"), and `check` asserts that nothing appeared.
+pub struct Absent {
+    dir: tempfile::TempDir,
+}
+
+impl Absent {
+    pub fn new() -> Self {
+        Absent { dir: tempfile::tempdir().unwrap() }
+    }
+
+    /// `<fresh temporary folder>/missing/x`: neither it nor its parent exists.
+    pub fn arg(&self) -> String {
+        p(&self.dir.path().join("missing").join("x")).to_string()
+    }
+
+    /// Asserts the refused command left no trace.
+    pub fn check(&self) {
+        let left = std::fs::read_dir(self.dir.path()).unwrap().count();
+        assert_eq!(left, 0, "a refused command wrote into {}", self.dir.path().display());
+    }
+}
