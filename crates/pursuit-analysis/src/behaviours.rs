@@ -187,7 +187,7 @@ pub fn pursuer_behaviours(labels: &[Action], agent: usize, config: &BehaviourCon
 pub fn evader_behaviours(game: &Game, record: &GameRecord, config: &BehaviourConfig) -> Vec<Span> {
     let ev = game.evader();
     let path: Vec<Pos> = record.path(ev).collect();
-    let on_boundary = |p: Pos| pursuit_env::Move::DIRECTIONS.iter().any(|&m| !game.is_free(p.offset(m)));
+    let on_boundary = |p: Pos| game.moves()[1..].iter().any(|&m| !game.is_free(p.offset(m)));
     let mut out = Vec::new();
     // Shuttling: stretches of moves between boundary cells; count reversals within each.
     let mut t = 0;

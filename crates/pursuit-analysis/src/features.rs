@@ -85,8 +85,8 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
                 let base = 8 * n + 5 + coop.len() * pairs;
                 row[base] = steps as f64 / max as f64;
                 let loc = match record.outcome.capture_location {
-                    Some(CaptureLocation::Corner) => 0,
-                    Some(CaptureLocation::Boundary) => 1,
+                    Some(CaptureLocation::Corner | CaptureLocation::Edge) => 0,
+                    Some(CaptureLocation::Boundary | CaptureLocation::Face) => 1,
                     Some(CaptureLocation::Interior) => 2,
                     None => 3,
                 };

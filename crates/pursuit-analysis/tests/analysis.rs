@@ -23,7 +23,7 @@ fn record(game: &Game, paths: &[&[(i32, i32)]]) -> GameRecord {
         if t < steps {
             for p in paths {
                 let d = ((p[t + 1].0 - p[t].0).signum(), (p[t + 1].1 - p[t].1).signum());
-                moves.push(Move::ALL.into_iter().find(|m| m.delta() == d).unwrap_or(Move::Stay));
+                moves.push(Move::PLANE.into_iter().find(|m| m.delta() == d).unwrap_or(Move::Stay));
             }
         }
     }

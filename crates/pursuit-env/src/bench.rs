@@ -29,7 +29,8 @@ impl EnvBench {
     pub fn new(game: Game, seed: u64) -> Self {
         let mut rng = stream_rng(seed, Stream::Start);
         let n = game.n_agents();
-        let moves = (0..MOVE_TABLE * n).map(|_| Move::ALL[rng.random_range(0..5)]).collect();
+        let k = game.n_moves();
+        let moves = (0..MOVE_TABLE * n).map(|_| game.moves()[rng.random_range(0..k)]).collect();
         let state = game.reset(&mut rng);
         Self { obs: vec![0.0; game.state_dim()], rewards: vec![0.0; n], state, rng, moves, cursor: 0, game }
     }

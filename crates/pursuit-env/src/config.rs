@@ -13,6 +13,14 @@ use thiserror::Error;
 /// within memory.
 pub const MAX_SIDE: u32 = 4096;
 
+/// The largest accepted `depth`, the third side. With [`MAX_SIDE`] on the other two, the box's
+/// cells, `width * height * depth`, are also bounded by [`MAX_CELLS`].
+pub const MAX_DEPTH: u32 = 4096;
+
+/// The most cells accepted in the box (`width * height * depth`): 2^24, the most a 2-D game of
+/// [`MAX_SIDE`] squared has, so a 3-D game's tables stay as small as the largest 2-D game's.
+pub const MAX_CELLS: u64 = (MAX_SIDE as u64) * (MAX_SIDE as u64);
+
 /// The largest accepted speed (cells per step): a move never needs to cross more than the grid,
 /// and with [`MAX_STEPS`] rounds even an agent on an open boundary stays far inside `i32`
 /// coordinates.
@@ -44,7 +52,9 @@ pub enum RewardMode {
     Individual,
 }
 
-/// An axis-aligned rectangle of blocked cells: `x..x+width` by `y..y+height`.
+/// An axis-aligned box of blocked cells: `x..x+width` by `y..y+height` by `z..z+depth`. In a
+/// 2-D game (and in every file written before 3-D) it is a rectangle: `z` and `depth` are left
+/// out and read as 0 and 1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Rect {
@@ -56,15 +66,79 @@ pub struct Rect {
     pub width: u32,
     /// Number of rows, at least 1.
     pub height: u32,
+    /// Lowest layer (3-D). Default 0.
+    #[serde(default, skip_serializing_if = "is_zero_i32")]
+    pub z: i32,
+    /// Number of layers, at least 1 (3-D). Default 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub depth: u32,
+}
+
+fn is_zero_i32(v: &i32) -> bool {
+    *v == 0
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(v: &u32) -> bool {
+    *v == 1
 }
 
 impl Rect {
-    /// Whether `p` is one of the rectangle's cells.
+    /// The rectangle `x..x+width` by `y..y+height` of the plane (a box of depth 1 at `z = 0`).
+    pub const fn new(x: i32, y: i32, width: u32, height: u32) -> Self {
+        Self { x, y, width, height, z: 0, depth: 1 }
+    }
+
+    /// Whether `p` is one of the box's cells.
     pub fn contains(&self, p: Pos) -> bool {
-        p.x >= self.x
-            && p.y >= self.y
-            && i64::from(p.x) < i64::from(self.x) + i64::from(self.width)
-            && i64::from(p.y) < i64::from(self.y) + i64::from(self.height)
+        let inside = |v: i32, lo: i32, len: u32| v >= lo && i64::from(v) < i64::from(lo) + i64::from(len);
+        inside(p.x, self.x, self.width) && inside(p.y, self.y, self.height) && inside(p.z, self.z, self.depth)
+    }
+
+    /// The number of cells it blocks.
+    pub fn cells(&self) -> u64 {
+        u64::from(self.width) * u64::from(self.height) * u64::from(self.depth)
+    }
+}
+
+/// One cell of an explicit start: `[x, y]` in a 2-D game, `[x, y, z]` in 3-D (`[x, y]` there is
+/// the cell at `z = 0`). Written back as `[x, y]` whenever `z` is 0, so a 2-D configuration's
+/// files keep their bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "Vec<i32>", into = "Vec<i32>")]
+pub struct StartCell(pub Pos);
+
+impl TryFrom<Vec<i32>> for StartCell {
+    type Error = String;
+
+    fn try_from(v: Vec<i32>) -> Result<Self, String> {
+        match v[..] {
+            [x, y] => Ok(StartCell(Pos::new(x, y))),
+            [x, y, z] => Ok(StartCell(Pos::new3(x, y, z))),
+            _ => Err(format!("a cell is [x, y] or [x, y, z], not {} numbers", v.len())),
+        }
+    }
+}
+
+impl From<StartCell> for Vec<i32> {
+    fn from(c: StartCell) -> Vec<i32> {
+        let Pos { x, y, z } = c.0;
+        if z == 0 { vec![x, y] } else { vec![x, y, z] }
+    }
+}
+
+impl From<[i32; 2]> for StartCell {
+    fn from([x, y]: [i32; 2]) -> Self {
+        StartCell(Pos::new(x, y))
+    }
+}
+
+impl From<[i32; 3]> for StartCell {
+    fn from([x, y, z]: [i32; 3]) -> Self {
+        StartCell(Pos::new3(x, y, z))
     }
 }
 
@@ -72,16 +146,21 @@ impl Rect {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartConfig {
-    /// One `[x, y]` per pursuer, in pursuer order.
-    pub pursuers: Vec<[i32; 2]>,
-    /// The evader's `[x, y]`.
-    pub evader: [i32; 2],
+    /// One `[x, y]` (3-D: `[x, y, z]`) per pursuer, in pursuer order.
+    pub pursuers: Vec<StartCell>,
+    /// The evader's `[x, y]` (3-D: `[x, y, z]`).
+    pub evader: StartCell,
 }
 
 impl StartConfig {
+    /// The start of cells given as `[x, y]` (or `[x, y, z]`) arrays.
+    pub fn new<C: Into<StartCell>>(pursuers: impl IntoIterator<Item = C>, evader: C) -> Self {
+        Self { pursuers: pursuers.into_iter().map(Into::into).collect(), evader: evader.into() }
+    }
+
     /// The positions in agent order: pursuers, then the evader.
     pub fn positions(&self) -> Vec<Pos> {
-        self.pursuers.iter().chain(std::iter::once(&self.evader)).map(|&[x, y]| Pos::new(x, y)).collect()
+        self.pursuers.iter().chain(std::iter::once(&self.evader)).map(|c| c.0).collect()
     }
 }
 
@@ -97,6 +176,11 @@ pub struct GameConfig {
     pub width: u32,
     /// Number of rows, `y in 0..height`. Default 10. At least 2.
     pub height: u32,
+    /// Number of layers, `z in 0..depth` (SPEC section 10). Default 1: the 2-D game of the
+    /// paper, with five moves. Above 1 the game is 3-D, with seven moves; then at least 2, and
+    /// `width * height * depth` at most 2^24 cells.
+    #[serde(skip_serializing_if = "is_one")]
+    pub depth: u32,
     /// Number of pursuers. Default 2 (the paper's case). 1 to 64.
     pub n_pursuers: u32,
     /// Cells a pursuer moves per step, `u_P^max` of Eq. 2. Default 1. 1 to 4096.
@@ -105,8 +189,8 @@ pub struct GameConfig {
     pub evader_speed: u32,
     /// Which sides are walls: `bounded` (default), `semi` (left and bottom) or `free`.
     pub boundary: Boundary,
-    /// Rectangles of blocked cells, inside the grid; at most 1024, covering at most four times
-    /// the grid's cells in all. Default none.
+    /// Boxes of blocked cells (rectangles in 2-D), inside the grid; at most 1024, covering at
+    /// most four times the grid's cells in all. Default none.
     pub obstacles: Vec<Rect>,
     /// The evader is captured when a pursuer is within this L1 distance (`r_s` of Eq. 4).
     /// Default 1.
@@ -128,6 +212,7 @@ impl Default for GameConfig {
         Self {
             width: 10,
             height: 10,
+            depth: 1,
             n_pursuers: 2,
             pursuer_speed: 1,
             evader_speed: 1,
@@ -147,7 +232,7 @@ impl GameConfig {
     /// The paper's obstacle scenario (E3): a 3 x 3 block in the upper-right corner
     /// (x 7..=9, y 7..=9) and a 3 x 4 block on the left side (x 0..=2, y 3..=6).
     pub fn paper_obstacles() -> Vec<Rect> {
-        vec![Rect { x: 7, y: 7, width: 3, height: 3 }, Rect { x: 0, y: 3, width: 3, height: 4 }]
+        vec![Rect::new(7, 7, 3, 3), Rect::new(0, 3, 3, 4)]
     }
 
     /// Checks every rule and builds the game. See [`ConfigError`] for the rules.
@@ -159,7 +244,7 @@ impl GameConfig {
 /// A rule of [`GameConfig`] that a value broke. Each message names the field and the rule.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConfigError {
-    /// `width` or `height` below 2.
+    /// `width` or `height` below 2, or `depth` 0.
     #[error("{field} must be at least 2 (got {value}): the evader starts on the central 2 x 2 cells")]
     GridTooSmall {
         /// `game.width` or `game.height`.
@@ -175,6 +260,14 @@ pub enum ConfigError {
         /// The value given.
         value: u32,
     },
+    /// `depth` of 0, or above [`MAX_DEPTH`].
+    #[error(
+        "game.depth must be 1 (a 2-D game) or 2 to {MAX_DEPTH} (a 3-D game, its evader starting on the central 2 x 2 x 2 cells); got {0}"
+    )]
+    BadDepth(u32),
+    /// More cells than [`MAX_CELLS`].
+    #[error("game.width x game.height x game.depth is {0} cells, more than the {MAX_CELLS} accepted")]
+    TooManyCells(u64),
     /// No pursuer.
     #[error("game.n_pursuers must be at least 1 (got 0)")]
     NoPursuers,
@@ -213,36 +306,27 @@ pub enum ConfigError {
     #[error("game.obstacles: {0}")]
     TooManyObstacles(String),
     /// An obstacle with no cells.
-    #[error("game.obstacles[{index}] must have width and height of at least 1 (got {width} x {height})")]
+    #[error("game.obstacles[{index}] must have width, height and depth of at least 1 (got {size})")]
     EmptyObstacle {
         /// Index in `game.obstacles`.
         index: usize,
-        /// Its width.
-        width: u32,
-        /// Its height.
-        height: u32,
+        /// Its size, `W x H` (3-D: `W x H x D`).
+        size: String,
     },
     /// An obstacle reaching outside the grid.
-    #[error("game.obstacles[{index}] (x {x}, y {y}, {w} x {h}) must lie inside the {width} x {height} grid")]
+    #[error("game.obstacles[{index}] ({place}) must lie inside the {grid} grid")]
     ObstacleOutsideGrid {
         /// Index in `game.obstacles`.
         index: usize,
-        /// Its left column.
-        x: i32,
-        /// Its bottom row.
-        y: i32,
-        /// Its width.
-        w: u32,
-        /// Its height.
-        h: u32,
-        /// Grid width.
-        width: u32,
-        /// Grid height.
-        height: u32,
+        /// Where it is: `x X, y Y, W x H` (3-D: `x X, y Y, z Z, W x H x D`).
+        place: String,
+        /// The grid's size, `W x H` (3-D: `W x H x D`).
+        grid: String,
     },
+
     /// An obstacle covering one of the evader's central start cells.
     #[error(
-        "game.obstacles[{index}] covers the evader's start cell {cell}: the central 2 x 2 cells must stay free"
+        "game.obstacles[{index}] covers the evader's start cell {cell}: the central 2 x 2 cells (3-D: 2 x 2 x 2) must stay free"
     )]
     ObstacleCoversEvaderStart {
         /// Index in `game.obstacles`.

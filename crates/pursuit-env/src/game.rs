@@ -4,8 +4,8 @@
 //! the caller's generator, [`Game::step`] is a pure function of the state and the joint move.
 
 use crate::config::{
-    ConfigError, GameConfig, MAX_OBSTACLES, MAX_PURSUERS, MAX_REWARD, MAX_SIDE, MAX_SPEED, MAX_STEPS,
-    RewardMode, StartError,
+    ConfigError, GameConfig, MAX_CELLS, MAX_DEPTH, MAX_OBSTACLES, MAX_PURSUERS, MAX_REWARD, MAX_SIDE,
+    MAX_SPEED, MAX_STEPS, RewardMode, StartError,
 };
 use crate::geometry::{Boundary, Move, Pos};
 use rand::Rng;
@@ -56,27 +56,61 @@ impl Status {
     }
 }
 
-/// Where the evader's final cell is, from how many of its four neighbours are blocked
-/// (SPEC section 4).
+/// Where the evader's final cell is, from the number of axes along which a neighbour is blocked
+/// (a wall or an obstacle on at least one side; SPEC sections 4 and 10). A 2-D game names 1 axis
+/// `boundary` and 2 `corner`; a 3-D game names 1 `face`, 2 `edge` and 3 `corner`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum CaptureLocation {
-    /// Two perpendicular neighbours blocked (a wall or an obstacle).
+    /// Blocked along every axis: two in 2-D, three in 3-D.
     Corner,
-    /// At least one neighbour blocked, but no perpendicular pair.
+    /// 3-D: blocked along two of the three axes.
+    Edge,
+    /// 3-D: blocked along one axis.
+    Face,
+    /// 2-D: blocked along one of the two axes.
     Boundary,
     /// No neighbour blocked.
     Interior,
 }
 
 impl CaptureLocation {
-    /// All locations in file order.
-    pub const ALL: [CaptureLocation; 3] =
+    /// Every location of either game, in file order.
+    pub const ALL: [CaptureLocation; 5] = [
+        CaptureLocation::Corner,
+        CaptureLocation::Edge,
+        CaptureLocation::Face,
+        CaptureLocation::Boundary,
+        CaptureLocation::Interior,
+    ];
+    /// The locations of a 2-D game, in file order.
+    pub const PLANE: [CaptureLocation; 3] =
         [CaptureLocation::Corner, CaptureLocation::Boundary, CaptureLocation::Interior];
+    /// The locations of a 3-D game, in file order.
+    pub const SPACE: [CaptureLocation; 4] =
+        [CaptureLocation::Corner, CaptureLocation::Edge, CaptureLocation::Face, CaptureLocation::Interior];
 
-    /// `corner`, `boundary` or `interior`, as written in files.
+    /// The locations of a game in `dims` (2 or 3) dimensions, in file order.
+    pub const fn of_dims(dims: usize) -> &'static [CaptureLocation] {
+        if dims == 3 { &Self::SPACE } else { &Self::PLANE }
+    }
+
+    /// The location blocked along `axes` of the `dims` axes of a game.
+    pub const fn from_blocked_axes(dims: usize, axes: usize) -> Self {
+        match (dims == 3, axes) {
+            (_, 0) => CaptureLocation::Interior,
+            (false, 1) => CaptureLocation::Boundary,
+            (true, 1) => CaptureLocation::Face,
+            (true, 2) => CaptureLocation::Edge,
+            _ => CaptureLocation::Corner,
+        }
+    }
+
+    /// `corner`, `edge`, `face`, `boundary` or `interior`, as written in files.
     pub const fn name(self) -> &'static str {
         match self {
             CaptureLocation::Corner => "corner",
+            CaptureLocation::Edge => "edge",
+            CaptureLocation::Face => "face",
             CaptureLocation::Boundary => "boundary",
             CaptureLocation::Interior => "interior",
         }
@@ -122,21 +156,27 @@ pub struct Game {
     n_pursuers: usize,
     width: i32,
     height: i32,
-    /// `blocked[y * width + x]`: an obstacle cell of the `width x height` box.
+    /// The third side: 1 in a 2-D game.
+    depth: i32,
+    /// 2 (depth 1) or 3: the coordinates per agent in an observation.
+    dims: usize,
+    /// `blocked[(z * height + y) * width + x]`: an obstacle cell of the box.
     blocked: Vec<bool>,
     /// Whether an agent may stand on each cell of the box grown by one cell on every side,
-    /// `free_padded[(y + 1) * (width + 2) + (x + 1)]`: the hot path of every move is one look-up
-    /// here, since a move from inside the box stops at the first blocked cell and so never looks
-    /// further out than the padding. Only under `semi` and `free` can an agent stand beyond it.
+    /// `free_padded[((z + 1) * (height + 2) + (y + 1)) * (width + 2) + (x + 1)]`: the hot path of
+    /// every move is one look-up here, since a move from inside the box stops at the first
+    /// blocked cell and so never looks further out than the padding. Only under `semi` and
+    /// `free` can an agent stand beyond it. A 2-D game's layers `z = -1` and `z = 1` are blocked
+    /// whatever the boundary: the plane has no third axis.
     free_padded: Vec<bool>,
-    /// Every free cell of the box, row-major: where pursuers start.
+    /// Every free cell of the box, row-major, bottom layer first: where pursuers start.
     free_cells: Vec<Pos>,
-    /// The central 2 x 2 cells: where the evader starts.
+    /// The central 2 x 2 cells (3-D: 2 x 2 x 2): where the evader starts.
     evader_starts: Vec<Pos>,
     /// For each evader start cell, the free cells a pursuer may start on (beyond the capture
     /// radius).
     start_room: Vec<usize>,
-    /// `1 / (max(width, height) - 1)`, the observation scale.
+    /// `1 / (max(width, height, depth) - 1)`, the observation scale.
     obs_scale: f32,
 }
 
@@ -156,6 +196,13 @@ impl Game {
             if value > MAX_SIDE {
                 return Err(ConfigError::GridTooLarge { field, value });
             }
+        }
+        if config.depth == 0 || config.depth > MAX_DEPTH {
+            return Err(ConfigError::BadDepth(config.depth));
+        }
+        let cells = u64::from(config.width) * u64::from(config.height) * u64::from(config.depth);
+        if cells > MAX_CELLS {
+            return Err(ConfigError::TooManyCells(cells));
         }
         if config.n_pursuers == 0 {
             return Err(ConfigError::NoPursuers);
@@ -184,60 +231,68 @@ impl Game {
                 return Err(ConfigError::BadReward { field, value });
             }
         }
-        let (width, height) = (config.width as i32, config.height as i32);
-        let cells = u64::from(config.width) * u64::from(config.height);
+        let (width, height, depth) = (config.width as i32, config.height as i32, config.depth as i32);
+        let dims = if depth > 1 { 3 } else { 2 };
         if config.obstacles.len() > MAX_OBSTACLES {
             return Err(ConfigError::TooManyObstacles(format!(
                 "at most {MAX_OBSTACLES} rectangles (got {})",
                 config.obstacles.len()
             )));
         }
-        let area = config
-            .obstacles
-            .iter()
-            .fold(0u64, |a, r| a.saturating_add(u64::from(r.width) * u64::from(r.height)));
+        let area = config.obstacles.iter().fold(0u64, |a, r| a.saturating_add(r.cells()));
         if area > 4 * cells {
+            let what = if dims == 3 { "boxes" } else { "rectangles" };
             return Err(ConfigError::TooManyObstacles(format!(
-                "the rectangles cover {area} cells in all, more than four times the grid's {cells}"
+                "the {what} cover {area} cells in all, more than four times the grid's {cells}"
             )));
         }
-        let mut blocked = vec![false; (width * height) as usize];
+        let grid =
+            if dims == 3 { format!("{width} x {height} x {depth}") } else { format!("{width} x {height}") };
+        let mut blocked = vec![false; cells as usize];
         for (index, r) in config.obstacles.iter().enumerate() {
-            if r.width == 0 || r.height == 0 {
-                return Err(ConfigError::EmptyObstacle { index, width: r.width, height: r.height });
+            let (size, place) = if dims == 3 || r.z != 0 || r.depth != 1 {
+                let size = format!("{} x {} x {}", r.width, r.height, r.depth);
+                let place = format!("x {}, y {}, z {}, {size}", r.x, r.y, r.z);
+                (size, place)
+            } else {
+                let size = format!("{} x {}", r.width, r.height);
+                (size.clone(), format!("x {}, y {}, {size}", r.x, r.y))
+            };
+            if r.width == 0 || r.height == 0 || r.depth == 0 {
+                return Err(ConfigError::EmptyObstacle { index, size });
             }
-            let inside = r.x >= 0
-                && r.y >= 0
-                && i64::from(r.x) + i64::from(r.width) <= i64::from(width)
-                && i64::from(r.y) + i64::from(r.height) <= i64::from(height);
-            if !inside {
-                return Err(ConfigError::ObstacleOutsideGrid {
-                    index,
-                    x: r.x,
-                    y: r.y,
-                    w: r.width,
-                    h: r.height,
-                    width: config.width,
-                    height: config.height,
-                });
+            let within =
+                |lo: i32, len: u32, side: i32| lo >= 0 && i64::from(lo) + i64::from(len) <= i64::from(side);
+            if !(within(r.x, r.width, width) && within(r.y, r.height, height) && within(r.z, r.depth, depth))
+            {
+                return Err(ConfigError::ObstacleOutsideGrid { index, place, grid });
             }
-            for y in r.y..r.y + r.height as i32 {
-                for x in r.x..r.x + r.width as i32 {
-                    blocked[(y * width + x) as usize] = true;
+            for z in r.z..r.z + r.depth as i32 {
+                for y in r.y..r.y + r.height as i32 {
+                    for x in r.x..r.x + r.width as i32 {
+                        blocked[((z * height + y) * width + x) as usize] = true;
+                    }
                 }
             }
         }
-        let (cx, cy) = ((width - 1) / 2, (height - 1) / 2);
-        let evader_starts: Vec<Pos> =
-            [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().map(|(dx, dy)| Pos::new(cx + dx, cy + dy)).collect();
+        let (cx, cy, cz) = ((width - 1) / 2, (height - 1) / 2, (depth - 1) / 2);
+        let layers: &[i32] = if dims == 3 { &[0, 1] } else { &[0] };
+        let evader_starts: Vec<Pos> = layers
+            .iter()
+            .flat_map(|&dz| {
+                [(0, 0), (1, 0), (0, 1), (1, 1)]
+                    .into_iter()
+                    .map(move |(dx, dy)| Pos::new3(cx + dx, cy + dy, cz + dz))
+            })
+            .collect();
         for &cell in &evader_starts {
             if let Some(index) = config.obstacles.iter().position(|r| r.contains(cell)) {
                 return Err(ConfigError::ObstacleCoversEvaderStart { index, cell });
             }
         }
-        let free_cells: Vec<Pos> = (0..height)
-            .flat_map(|y| (0..width).map(move |x| Pos::new(x, y)))
-            .filter(|p| !blocked[(p.y * width + p.x) as usize])
+        let free_cells: Vec<Pos> = (0..depth)
+            .flat_map(|z| (0..height).flat_map(move |y| (0..width).map(move |x| Pos::new3(x, y, z))))
+            .filter(|p| !blocked[((p.z * height + p.y) * width + p.x) as usize])
             .collect();
         let n_pursuers = config.n_pursuers as usize;
         if free_cells.len() < n_pursuers + 1 {
@@ -257,12 +312,14 @@ impl Game {
             }
             start_room.push(available);
         }
-        let obs_scale = 1.0 / (width.max(height) - 1) as f32;
+        let obs_scale = 1.0 / (width.max(height).max(depth) - 1) as f32;
         let mut game = Self {
             free_padded: Vec::new(),
             n_pursuers,
             width,
             height,
+            depth,
+            dims,
             blocked,
             free_cells,
             evader_starts,
@@ -270,8 +327,8 @@ impl Game {
             obs_scale,
             config,
         };
-        game.free_padded = (-1..=height)
-            .flat_map(|y| (-1..=width).map(move |x| Pos::new(x, y)))
+        game.free_padded = (-1..=depth)
+            .flat_map(|z| (-1..=height).flat_map(move |y| (-1..=width).map(move |x| Pos::new3(x, y, z))))
             .map(|p| game.is_free_slow(p))
             .collect();
         if let Some(start) = &game.config.start {
@@ -295,6 +352,54 @@ impl Game {
         self.height
     }
 
+    /// Grid depth, the third side: 1 in a 2-D game.
+    pub fn depth(&self) -> i32 {
+        self.depth
+    }
+
+    /// The number of dimensions: 2 (depth 1) or 3.
+    #[inline]
+    pub fn dims(&self) -> usize {
+        self.dims
+    }
+
+    /// The moves of this game in action-index order: five in 2-D, seven in 3-D.
+    #[inline]
+    pub fn moves(&self) -> &'static [Move] {
+        Move::of_dims(self.dims)
+    }
+
+    /// The number of moves, every agent's number of actions (the learned actors' logits).
+    #[inline]
+    pub fn n_moves(&self) -> usize {
+        self.moves().len()
+    }
+
+    /// The move with action index `i` if this game offers it (`i < 5` in 2-D, `i < 7` in 3-D).
+    #[inline]
+    pub fn move_at(&self, i: usize) -> Option<Move> {
+        self.moves().get(i).copied()
+    }
+
+    /// The capture locations of this game, in file order.
+    pub fn capture_locations(&self) -> &'static [CaptureLocation] {
+        CaptureLocation::of_dims(self.dims)
+    }
+
+    /// The grid's size in words: `10 x 10`, or `6 x 6 x 6` in 3-D.
+    pub fn size_text(&self) -> String {
+        if self.dims == 3 {
+            format!("{} x {} x {}", self.width, self.height, self.depth)
+        } else {
+            format!("{} x {}", self.width, self.height)
+        }
+    }
+
+    /// The number of cells of the box, `width * height * depth`.
+    pub fn n_cells(&self) -> usize {
+        (self.width * self.height * self.depth) as usize
+    }
+
     /// Number of pursuers.
     #[inline]
     pub fn n_pursuers(&self) -> usize {
@@ -313,10 +418,11 @@ impl Game {
         self.n_pursuers
     }
 
-    /// Length of one agent's observation: `2 * n_agents` (6 in the paper's game).
+    /// Length of one agent's observation: `dims * n_agents` (6 in the paper's game, 9 for two
+    /// pursuers in 3-D).
     #[inline]
     pub fn obs_dim(&self) -> usize {
-        2 * self.n_agents()
+        self.dims * self.n_agents()
     }
 
     /// Length of the global state for centralised critics: `n_agents * obs_dim` (18).
@@ -351,19 +457,27 @@ impl Game {
         if agent < self.n_pursuers { self.config.pursuer_speed } else { self.config.evader_speed }
     }
 
-    /// Whether `p` lies in the `width x height` box.
+    /// Whether `p` lies in the box (`z = 0` in a 2-D game).
     #[inline]
     pub fn in_grid(&self, p: Pos) -> bool {
-        p.x >= 0 && p.y >= 0 && p.x < self.width && p.y < self.height
+        p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < self.width && p.y < self.height && p.z < self.depth
+    }
+
+    /// The index of a cell of the box in row-major order, bottom layer first (the order of
+    /// [`Game::free_cells`] among the free ones); `None` outside the box.
+    #[inline]
+    pub fn cell_index(&self, p: Pos) -> Option<usize> {
+        self.in_grid(p).then(|| ((p.z * self.height + p.y) * self.width + p.x) as usize)
     }
 
     /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.
     #[inline(always)]
     pub fn is_free(&self, p: Pos) -> bool {
-        let (px, py) = (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32);
-        let (pw, ph) = ((self.width + 2) as u32, (self.height + 2) as u32);
-        if px < pw && py < ph {
-            return self.free_padded[(py * pw + px) as usize];
+        let (px, py, pz) =
+            (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32, p.z.wrapping_add(1) as u32);
+        let (pw, ph, pd) = ((self.width + 2) as u32, (self.height + 2) as u32, (self.depth + 2) as u32);
+        if px < pw && py < ph && pz < pd {
+            return self.free_padded[((pz * ph + py) * pw + px) as usize];
         }
         self.is_free_slow(p)
     }
@@ -371,22 +485,25 @@ impl Game {
     /// [`Game::is_free`] from the rules, without the padded table.
     #[cold]
     fn is_free_slow(&self, p: Pos) -> bool {
-        if self.in_grid(p) {
-            return !self.blocked[(p.y * self.width + p.x) as usize];
+        if let Some(i) = self.cell_index(p) {
+            return !self.blocked[i];
+        }
+        if self.dims == 2 && p.z != 0 {
+            return false;
         }
         match self.config.boundary {
             Boundary::Bounded => false,
-            Boundary::Semi => p.x >= 0 && p.y >= 0,
+            Boundary::Semi => p.x >= 0 && p.y >= 0 && p.z >= 0,
             Boundary::Free => true,
         }
     }
 
-    /// Every free cell of the box, row-major (bottom row first).
+    /// Every free cell of the box, row-major (bottom row first, bottom layer first).
     pub fn free_cells(&self) -> &[Pos] {
         &self.free_cells
     }
 
-    /// The cells the evader's random start is drawn from (the central 2 x 2).
+    /// The cells the evader's random start is drawn from (the central 2 x 2, 3-D: 2 x 2 x 2).
     pub fn evader_starts(&self) -> &[Pos] {
         &self.evader_starts
     }
@@ -397,12 +514,12 @@ impl Game {
     pub fn moved(&self, p: Pos, m: Move, speed: u32) -> Pos {
         // Branch-free on purpose: with random or learned moves the direction is unpredictable,
         // and a mispredicted branch per agent costs more than the whole move. `stay` has delta
-        // (0, 0), so it ends where it starts; a blocked step leaves the agent in place, and every
-        // later step of the same move is blocked in the same way.
-        let (dx, dy) = m.delta();
+        // (0, 0, 0), so it ends where it starts; a blocked step leaves the agent in place, and
+        // every later step of the same move is blocked in the same way.
+        let [dx, dy, dz] = m.delta3();
         let mut at = p;
         for _ in 0..speed {
-            let next = Pos::new(at.x + dx, at.y + dy);
+            let next = Pos::new3(at.x + dx, at.y + dy, at.z + dz);
             at = if self.is_free(next) { next } else { at };
         }
         at
@@ -414,16 +531,14 @@ impl Game {
         self.moved(p, m, self.speed(agent))
     }
 
-    /// The capture location of an evader on `p` (SPEC section 4).
+    /// The capture location of an evader on `p` (SPEC sections 4 and 10): the number of this
+    /// game's axes along which a neighbour is blocked.
     pub fn capture_location(&self, p: Pos) -> CaptureLocation {
         let blocked = |m: Move| !self.is_free(p.offset(m));
-        let vertical = blocked(Move::Up) || blocked(Move::Down);
-        let horizontal = blocked(Move::Left) || blocked(Move::Right);
-        match (vertical, horizontal) {
-            (true, true) => CaptureLocation::Corner,
-            (false, false) => CaptureLocation::Interior,
-            _ => CaptureLocation::Boundary,
-        }
+        let axes: &[[Move; 2]] =
+            &[[Move::Up, Move::Down], [Move::Left, Move::Right], [Move::Ascend, Move::Descend]];
+        let n = axes[..self.dims].iter().filter(|&&[a, b]| blocked(a) || blocked(b)).count();
+        CaptureLocation::from_blocked_axes(self.dims, n)
     }
 
     /// Whether pursuer position `p` captures an evader on `e`.
@@ -629,12 +744,26 @@ impl Game {
 
     /// Agent `agent`'s observation `O_i = [X_i, X_j - X_i, X_k - X_i, ...]`, the others in agent
     /// order (pursuers by index, then the evader), coordinates scaled by
-    /// `1 / (max(width, height) - 1)`. `out` has length [`Game::obs_dim`]:
-    /// `[x_i, y_i, dx_1, dy_1, dx_2, dy_2, ...]`.
+    /// `1 / (max(width, height, depth) - 1)`. `out` has length [`Game::obs_dim`]:
+    /// `[x_i, y_i, dx_1, dy_1, dx_2, dy_2, ...]`, and in 3-D
+    /// `[x_i, y_i, z_i, dx_1, dy_1, dz_1, ...]`.
     #[inline]
     pub fn observe(&self, positions: &[Pos], agent: usize, out: &mut [f32]) {
         let s = self.obs_scale;
         let me = positions[agent];
+        if self.dims == 3 {
+            out[..3].copy_from_slice(&[me.x as f32 * s, me.y as f32 * s, me.z as f32 * s]);
+            let mut k = 3;
+            for (j, p) in positions.iter().enumerate() {
+                if j != agent {
+                    out[k] = (p.x - me.x) as f32 * s;
+                    out[k + 1] = (p.y - me.y) as f32 * s;
+                    out[k + 2] = (p.z - me.z) as f32 * s;
+                    k += 3;
+                }
+            }
+            return;
+        }
         out[0] = me.x as f32 * s;
         out[1] = me.y as f32 * s;
         let mut k = 2;
@@ -653,16 +782,21 @@ impl Game {
     /// arithmetic decodes to the cells it came from. `obs` has length [`Game::obs_dim`].
     pub fn positions_from_observation(&self, agent: usize, obs: &[f32], out: &mut Vec<Pos>) {
         let inv = 1.0 / self.obs_scale;
-        let cell = |v: f32| (v * inv).round() as i32;
-        let me = Pos::new(cell(obs[0]), cell(obs[1]));
+        let d = self.dims;
+        let at = |k: usize| {
+            let cell = |v: f32| (v * inv).round() as i32;
+            Pos::new3(cell(obs[k]), cell(obs[k + 1]), if d == 3 { cell(obs[k + 2]) } else { 0 })
+        };
+        let me = at(0);
         out.clear();
-        let mut k = 2;
+        let mut k = d;
         for j in 0..self.n_agents() {
             if j == agent {
                 out.push(me);
             } else {
-                out.push(Pos::new(me.x + cell(obs[k]), me.y + cell(obs[k + 1])));
-                k += 2;
+                let o = at(k);
+                out.push(Pos::new3(me.x + o.x, me.y + o.y, me.z + o.z));
+                k += d;
             }
         }
     }

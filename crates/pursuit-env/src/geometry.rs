@@ -3,44 +3,71 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// A cell of the grid, `x` to the right and `y` up (Eq. 1). Under the `semi` and `free`
-/// boundary modes an agent can leave the `width x height` box, so coordinates are signed.
+/// A cell of the grid, `x` to the right, `y` up (Eq. 1) and `z`, in a game of depth above 1, the
+/// third axis (SPEC section 10). A 2-D game is the 3-D game of depth 1: every cell has `z = 0`.
+/// Under the `semi` and `free` boundary modes an agent can leave the box, so coordinates are
+/// signed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Pos {
     /// Column, `0..width` on a bounded grid.
     pub x: i32,
     /// Row, `0..height` on a bounded grid; `up` increases it.
     pub y: i32,
+    /// Layer, `0..depth` on a bounded grid; `ascend` increases it. Always 0 in a 2-D game.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub z: i32,
+}
+
+fn is_zero(z: &i32) -> bool {
+    *z == 0
 }
 
 impl Pos {
-    /// The cell `(x, y)`.
+    /// The cell `(x, y)` of the plane (`z = 0`).
     pub const fn new(x: i32, y: i32) -> Self {
-        Self { x, y }
+        Self { x, y, z: 0 }
     }
 
-    /// Grid-line (L1) distance, the paper's `r_i` of Eqs. 5-6.
+    /// The cell `(x, y, z)`.
+    pub const fn new3(x: i32, y: i32, z: i32) -> Self {
+        Self { x, y, z }
+    }
+
+    /// Grid-line (L1) distance over every axis, the paper's `r_i` of Eqs. 5-6.
     #[inline]
     pub fn l1(self, other: Pos) -> i32 {
-        (self.x - other.x).abs() + (self.y - other.y).abs()
+        (self.x - other.x).abs() + (self.y - other.y).abs() + (self.z - other.z).abs()
     }
 
     /// The neighbouring cell one step in direction `m` (`stay` gives the cell itself).
     #[inline]
     pub fn offset(self, m: Move) -> Pos {
-        let (dx, dy) = m.delta();
-        Pos::new(self.x + dx, self.y + dy)
+        let [dx, dy, dz] = m.delta3();
+        Pos::new3(self.x + dx, self.y + dy, self.z + dz)
+    }
+
+    /// The coordinates as an array, `[x, y, z]`.
+    #[inline]
+    pub const fn coords(self) -> [i32; 3] {
+        [self.x, self.y, self.z]
     }
 }
 
 impl fmt::Display for Pos {
+    /// `(x, y)` on the plane, `(x, y, z)` off it.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "({}, {})", self.x, self.y)
+        if self.z == 0 {
+            write!(f, "({}, {})", self.x, self.y)
+        } else {
+            write!(f, "({}, {}, {})", self.x, self.y, self.z)
+        }
     }
 }
 
-/// One of the five moves of Eqs. 2-3. The discriminant is the action index used by one-hot
-/// encodings and by the learned actors' five logits: `stay, up, down, left, right`.
+/// One of the moves of Eqs. 2-3, and of SPEC section 10 in 3-D. The discriminant is the action
+/// index used by one-hot encodings and by the learned actors' logits: `stay, up, down, left,
+/// right` (the five of a 2-D game, [`Move::PLANE`]), then `ascend, descend` (`+z`, `-z`), offered
+/// only in a game of depth above 1.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 #[repr(u8)]
@@ -56,30 +83,50 @@ pub enum Move {
     Left = 3,
     /// `+x`.
     Right = 4,
+    /// `+z` (3-D only).
+    Ascend = 5,
+    /// `-z` (3-D only).
+    Descend = 6,
 }
 
 impl Move {
-    /// All moves in action-index order.
-    pub const ALL: [Move; 5] = [Move::Stay, Move::Up, Move::Down, Move::Left, Move::Right];
-    /// The number of moves: every agent's number of actions.
-    pub const COUNT: usize = Move::ALL.len();
-    /// The four moves that change the cell.
-    pub const DIRECTIONS: [Move; 4] = [Move::Up, Move::Down, Move::Left, Move::Right];
+    /// The five moves of a 2-D game (depth 1), in action-index order.
+    pub const PLANE: [Move; 5] = [Move::Stay, Move::Up, Move::Down, Move::Left, Move::Right];
+    /// The seven moves of a 3-D game (depth above 1), in action-index order: [`Move::PLANE`],
+    /// then `ascend`, `descend`.
+    pub const SPACE: [Move; 7] =
+        [Move::Stay, Move::Up, Move::Down, Move::Left, Move::Right, Move::Ascend, Move::Descend];
+    /// The most moves of any game (3-D): the room a per-move table needs. A game's own moves
+    /// are `Game::moves`.
+    pub const MAX_COUNT: usize = Move::SPACE.len();
+    /// The moves of a game in `dims` (2 or 3) dimensions.
+    #[inline]
+    pub const fn of_dims(dims: usize) -> &'static [Move] {
+        if dims == 3 { &Move::SPACE } else { &Move::PLANE }
+    }
 
-    /// Unit displacement `(dx, dy)`.
+    /// Unit displacement `(dx, dy)` in the plane (0, 0 for `ascend` and `descend`).
     #[inline]
     pub const fn delta(self) -> (i32, i32) {
-        const DELTAS: [(i32, i32); 5] = [(0, 0), (0, 1), (0, -1), (-1, 0), (1, 0)];
+        let [dx, dy, _] = self.delta3();
+        (dx, dy)
+    }
+
+    /// Unit displacement `[dx, dy, dz]`.
+    #[inline]
+    pub const fn delta3(self) -> [i32; 3] {
+        const DELTAS: [[i32; 3]; 7] =
+            [[0, 0, 0], [0, 1, 0], [0, -1, 0], [-1, 0, 0], [1, 0, 0], [0, 0, 1], [0, 0, -1]];
         DELTAS[self as usize]
     }
 
-    /// The action index `0..5`.
+    /// The action index `0..7`.
     #[inline]
     pub const fn index(self) -> usize {
         self as usize
     }
 
-    /// The move with action index `i`, if `i < 5`.
+    /// The move with action index `i`, if `i < 7` (a game of depth 1 offers only `i < 5`).
     pub const fn from_index(i: usize) -> Option<Move> {
         match i {
             0 => Some(Move::Stay),
@@ -87,11 +134,14 @@ impl Move {
             2 => Some(Move::Down),
             3 => Some(Move::Left),
             4 => Some(Move::Right),
+            5 => Some(Move::Ascend),
+            6 => Some(Move::Descend),
             _ => None,
         }
     }
 
-    /// The lowercase name used in files: `stay`, `up`, `down`, `left`, `right`.
+    /// The lowercase name used in files: `stay`, `up`, `down`, `left`, `right`, `ascend`,
+    /// `descend`.
     pub const fn name(self) -> &'static str {
         match self {
             Move::Stay => "stay",
@@ -99,12 +149,14 @@ impl Move {
             Move::Down => "down",
             Move::Left => "left",
             Move::Right => "right",
+            Move::Ascend => "ascend",
+            Move::Descend => "descend",
         }
     }
 
     /// Parses a name written by [`Move::name`].
     pub fn from_name(s: &str) -> Option<Move> {
-        Move::ALL.into_iter().find(|m| m.name() == s)
+        Move::SPACE.into_iter().find(|m| m.name() == s)
     }
 }
 
@@ -114,14 +166,15 @@ impl fmt::Display for Move {
     }
 }
 
-/// Which sides of the `width x height` box are walls (Fig. 16).
+/// Which sides of the box are walls (Fig. 16), on every axis of the game.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Boundary {
-    /// Walls on all four sides (the paper's default game).
+    /// Walls on every side (the paper's default game).
     #[default]
     Bounded,
-    /// Walls on the left and bottom only: `x >= 0` and `y >= 0`.
+    /// Walls on the low side of each axis only: `x >= 0` and `y >= 0` (the left and bottom),
+    /// and `z >= 0` in 3-D.
     Semi,
     /// No walls; only obstacles block.
     Free,
@@ -150,11 +203,12 @@ mod tests {
 
     #[test]
     fn move_index_round_trips() {
-        for m in Move::ALL {
+        for m in Move::SPACE {
             assert_eq!(Move::from_index(m.index()), Some(m));
             assert_eq!(Move::from_name(m.name()), Some(m));
         }
-        assert_eq!(Move::from_index(5), None);
+        assert_eq!(Move::from_index(7), None);
+        assert_eq!(Move::PLANE, Move::SPACE[..5]);
         assert_eq!(Move::from_name("north"), None);
     }
 
@@ -163,5 +217,7 @@ mod tests {
         assert_eq!(Pos::new(3, 4).offset(Move::Up), Pos::new(3, 5));
         assert_eq!(Pos::new(3, 4).offset(Move::Right), Pos::new(4, 4));
         assert_eq!(Pos::new(3, 4).l1(Pos::new(0, 0)), 7);
+        assert_eq!(Pos::new(3, 4).offset(Move::Ascend), Pos::new3(3, 4, 1));
+        assert_eq!(Pos::new3(3, 4, 2).l1(Pos::new(0, 0)), 9);
     }
 }

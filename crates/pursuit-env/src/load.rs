@@ -264,11 +264,7 @@ mod tests {
     #[test]
     fn the_first_difference_is_named() {
         let a = GameConfig::default();
-        let b = GameConfig {
-            height: 6,
-            obstacles: vec![crate::Rect { x: 0, y: 0, width: 1, height: 1 }],
-            ..a.clone()
-        };
+        let b = GameConfig { height: 6, obstacles: vec![crate::Rect::new(0, 0, 1, 1)], ..a.clone() };
         assert_eq!(first_difference(&a, &a, "game"), None);
         assert_eq!(first_difference(&a, &b, "game"), Some(("game.height".into(), "10".into(), "6".into())));
         let c = GameConfig { obstacles: b.obstacles.clone(), ..a.clone() };

@@ -93,7 +93,8 @@ impl GameRecord {
     }
 
     /// Step `t` drawn as text: `.` free, `#` blocked, `0`-`9` pursuers (`P` beyond 9), `E` the
-    /// evader, `X` a pursuer on the evader's cell. Row `height - 1` comes first, so up is up.
+    /// evader, `X` a pursuer on the evader's cell. Row `height - 1` comes first, so up is up. A
+    /// 3-D game is drawn layer by layer, the top layer first, each under a line `z = k`.
     /// Under the `semi` and `free` modes the frame grows to show agents outside the box, by at
     /// most [`ASCII_MARGIN`] cells; an agent farther out is listed under the frame.
     pub fn ascii_frame(&self, game: &Game, t: usize) -> String {
@@ -101,35 +102,45 @@ impl GameRecord {
         // The grid, and beyond it (an open boundary) as far as the agents are, but at most
         // `ASCII_MARGIN` cells: an agent farther out is listed under the frame, so a frame
         // stays the grid's size whatever the distances.
-        let (w, h) = (game.width(), game.height());
-        let (mut x0, mut y0, mut x1, mut y1) = (0, 0, w - 1, h - 1);
+        let (w, h, d) = (game.width(), game.height(), game.depth());
+        let (mut x0, mut y0, mut z0, mut x1, mut y1, mut z1) = (0, 0, 0, w - 1, h - 1, d - 1);
+        let three = game.dims() == 3;
         for p in row {
             x0 = x0.min(p.x.max(-ASCII_MARGIN));
             y0 = y0.min(p.y.max(-ASCII_MARGIN));
             x1 = x1.max(p.x.min(w - 1 + ASCII_MARGIN));
             y1 = y1.max(p.y.min(h - 1 + ASCII_MARGIN));
+            if three {
+                z0 = z0.min(p.z.max(-ASCII_MARGIN));
+                z1 = z1.max(p.z.min(d - 1 + ASCII_MARGIN));
+            }
         }
         let e = row[row.len() - 1];
         let mut out = String::new();
-        for y in (y0..=y1).rev() {
-            for x in x0..=x1 {
-                let p = Pos::new(x, y);
-                let pursuer = row[..row.len() - 1].iter().position(|&q| q == p);
-                let c = match (pursuer, p == e) {
-                    (Some(_), true) => 'X',
-                    (Some(i), false) => char::from_digit(i as u32, 10).unwrap_or('P'),
-                    (None, true) => 'E',
-                    (None, false) if game.is_free(p) => '.',
-                    (None, false) => '#',
-                };
-                out.push(c);
+        for z in (z0..=z1).rev() {
+            if three {
+                out.push_str(&format!("z = {z}\n"));
             }
-            out.push('\n');
+            for y in (y0..=y1).rev() {
+                for x in x0..=x1 {
+                    let p = Pos::new3(x, y, z);
+                    let pursuer = row[..row.len() - 1].iter().position(|&q| q == p);
+                    let c = match (pursuer, p == e) {
+                        (Some(_), true) => 'X',
+                        (Some(i), false) => char::from_digit(i as u32, 10).unwrap_or('P'),
+                        (None, true) => 'E',
+                        (None, false) if game.is_free(p) => '.',
+                        (None, false) => '#',
+                    };
+                    out.push(c);
+                }
+                out.push('\n');
+            }
         }
         for (i, p) in row.iter().enumerate() {
-            if p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1 {
+            if p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1 || p.z < z0 || p.z > z1 {
                 let who = if i + 1 == row.len() { "evader".to_owned() } else { format!("pursuer {i}") };
-                out.push_str(&format!("({who} at ({}, {}), outside this view)\n", p.x, p.y));
+                out.push_str(&format!("({who} at {p}, outside this view)\n"));
             }
         }
         out

@@ -76,9 +76,9 @@ fn sizes_beyond_their_limits_are_refused() {
     says(&err(GameConfig { pursuer_speed: u32::MAX, ..Default::default() }), &["game.pursuer_speed", "4096"]);
     says(&err(GameConfig { max_steps: 10_001, ..Default::default() }), &["game.max_steps", "at most 10000"]);
     says(&err(GameConfig { n_pursuers: 65, ..Default::default() }), &["game.n_pursuers", "at most 64"]);
-    let many = vec![Rect { x: 0, y: 0, width: 1, height: 1 }; 1025];
+    let many = vec![Rect::new(0, 0, 1, 1); 1025];
     says(&err(GameConfig { obstacles: many, ..Default::default() }), &["game.obstacles", "at most 1024"]);
-    let big = vec![Rect { x: 0, y: 0, width: 10, height: 4 }; 11];
+    let big = vec![Rect::new(0, 0, 10, 4); 11];
     says(&err(GameConfig { obstacles: big, ..Default::default() }), &["game.obstacles", "440 cells", "100"]);
     let fast =
         GameConfig { evader_speed: 4096, max_steps: 10_000, boundary: Boundary::Free, ..Default::default() };
@@ -96,7 +96,12 @@ fn capture_radius_too_large_for_any_start_is_refused() {
     assert!(
         matches!(
             e,
-            ConfigError::CaptureRadiusTooLarge { cell: Pos { x: 4, y: 4 }, available: 1, needed: 2, .. }
+            ConfigError::CaptureRadiusTooLarge {
+                cell: Pos { x: 4, y: 4, z: 0 },
+                available: 1,
+                needed: 2,
+                ..
+            }
         ),
         "{e:?}"
     );
@@ -105,12 +110,11 @@ fn capture_radius_too_large_for_any_start_is_refused() {
 
 #[test]
 fn obstacle_outside_the_grid_is_refused() {
-    let e =
-        err(GameConfig { obstacles: vec![Rect { x: 8, y: 0, width: 3, height: 1 }], ..Default::default() });
+    let e = err(GameConfig { obstacles: vec![Rect::new(8, 0, 3, 1)], ..Default::default() });
     assert!(matches!(e, ConfigError::ObstacleOutsideGrid { index: 0, .. }));
     says(&e, &["game.obstacles[0]", "inside the 10 x 10 grid"]);
     let e = err(GameConfig {
-        obstacles: vec![Rect { x: 0, y: 0, width: 1, height: 1 }, Rect { x: -1, y: 0, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(0, 0, 1, 1), Rect::new(-1, 0, 1, 1)],
         ..Default::default()
     });
     says(&e, &["game.obstacles[1]"]);
@@ -120,7 +124,7 @@ fn obstacle_outside_the_grid_is_refused() {
 fn obstacles_outside_the_box_are_refused_under_free_boundaries_too() {
     let e = err(GameConfig {
         boundary: Boundary::Free,
-        obstacles: vec![Rect { x: 12, y: 12, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(12, 12, 1, 1)],
         ..Default::default()
     });
     says(&e, &["game.obstacles[0]", "inside"]);
@@ -128,15 +132,13 @@ fn obstacles_outside_the_box_are_refused_under_free_boundaries_too() {
 
 #[test]
 fn empty_obstacle_is_refused() {
-    let e =
-        err(GameConfig { obstacles: vec![Rect { x: 0, y: 0, width: 0, height: 2 }], ..Default::default() });
+    let e = err(GameConfig { obstacles: vec![Rect::new(0, 0, 0, 2)], ..Default::default() });
     says(&e, &["game.obstacles[0]", "at least 1"]);
 }
 
 #[test]
 fn obstacle_covering_the_evaders_start_cells_is_refused() {
-    let e =
-        err(GameConfig { obstacles: vec![Rect { x: 5, y: 5, width: 1, height: 1 }], ..Default::default() });
+    let e = err(GameConfig { obstacles: vec![Rect::new(5, 5, 1, 1)], ..Default::default() });
     assert_eq!(e, ConfigError::ObstacleCoversEvaderStart { index: 0, cell: Pos::new(5, 5) });
     says(&e, &["game.obstacles[0]", "evader's start cell (5, 5)"]);
 }
@@ -149,7 +151,7 @@ fn obstacles_leaving_too_few_free_cells_are_refused() {
         height: 2,
         n_pursuers: 4,
         capture_radius: 0,
-        obstacles: vec![Rect { x: 0, y: 0, width: 1, height: 2 }, Rect { x: 3, y: 0, width: 1, height: 2 }],
+        obstacles: vec![Rect::new(0, 0, 1, 2), Rect::new(3, 0, 1, 2)],
         ..Default::default()
     });
     assert_eq!(e, ConfigError::TooFewFreeCells { free: 4, needed: 5 });
@@ -159,7 +161,7 @@ fn obstacles_leaving_too_few_free_cells_are_refused() {
 #[test]
 fn explicit_start_must_be_valid() {
     let with = |pursuers: Vec<[i32; 2]>, evader: [i32; 2]| {
-        err(GameConfig { start: Some(StartConfig { pursuers, evader }), ..Default::default() })
+        err(GameConfig { start: Some(StartConfig::new(pursuers, evader)), ..Default::default() })
     };
     let e = with(vec![[0, 0]], [4, 4]);
     assert!(matches!(e, ConfigError::BadStart(StartError::WrongPursuerCount { given: 1, expected: 2 })));
@@ -168,12 +170,9 @@ fn explicit_start_must_be_valid() {
     says(&with(vec![[0, 0], [0, 0]], [4, 4]), &["game.start", "pursuer_0 and pursuer_1", "same cell"]);
     says(&with(vec![[0, 0], [4, 3]], [4, 4]), &["game.start", "pursuer_1", "capture radius"]);
     assert!(
-        GameConfig {
-            start: Some(StartConfig { pursuers: vec![[0, 0], [9, 9]], evader: [4, 4] }),
-            ..Default::default()
-        }
-        .validate()
-        .is_ok()
+        GameConfig { start: Some(StartConfig::new([[0, 0], [9, 9]], [4, 4])), ..Default::default() }
+            .validate()
+            .is_ok()
     );
 }
 

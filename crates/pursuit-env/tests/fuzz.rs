@@ -237,7 +237,7 @@ fn damaged_folders_of_games_never_panic_and_refusals_name_the_file() {
         width: 5,
         height: 4,
         max_steps: 20,
-        obstacles: vec![pursuit_env::Rect { x: 4, y: 0, width: 1, height: 1 }],
+        obstacles: vec![pursuit_env::Rect::new(4, 0, 1, 1)],
         ..GameConfig::default()
     };
     let game = config.clone().validate().unwrap();

@@ -24,9 +24,7 @@ fn a_greedy_pursuer_steps_to_reduce_the_distance_along_the_larger_gap() {
 #[test]
 fn a_greedy_pursuer_blocked_by_an_obstacle_waits_rather_than_backing_off() {
     let game =
-        GameConfig { obstacles: vec![Rect { x: 2, y: 1, width: 1, height: 1 }], ..GameConfig::default() }
-            .validate()
-            .unwrap();
+        GameConfig { obstacles: vec![Rect::new(2, 1, 1, 1)], ..GameConfig::default() }.validate().unwrap();
     // pursuer_0 at (1, 1), evader at (6, 1): right is blocked and every other move increases the
     // distance, so one-step greed stays (a known limit of the greedy baseline, which the learned
     // and exact players do not share).
@@ -45,7 +43,7 @@ fn the_greedy_evader_maximises_the_distance_to_the_nearest_pursuer() {
     let m = GreedyEvader::choose(&game, &s);
     let e = game.moved_agent(2, Pos::new(5, 5), m);
     let nearest = |q: Pos| s.pursuers().iter().map(|p| p.l1(q)).min().unwrap();
-    for alt in Move::ALL {
+    for alt in Move::PLANE {
         assert!(nearest(e) >= nearest(game.moved_agent(2, Pos::new(5, 5), alt)), "{m} vs {alt}");
     }
     assert!(m == Move::Up || m == Move::Right);
@@ -58,7 +56,7 @@ fn greedy_players_are_deterministic() {
     // From a fixed start, the games of different seeds are one game: the random stream is
     // never read.
     let game = GameConfig {
-        start: Some(pursuit_env::StartConfig { pursuers: vec![[0, 0], [9, 1]], evader: [5, 7] }),
+        start: Some(pursuit_env::StartConfig::new([[0, 0], [9, 1]], [5, 7])),
         ..GameConfig::default()
     }
     .validate()

@@ -16,7 +16,7 @@ fn tiny_config() -> GameConfig {
         width: 5,
         height: 4,
         max_steps: 20,
-        obstacles: vec![Rect { x: 4, y: 0, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(4, 0, 1, 1)],
         ..GameConfig::default()
     }
 }

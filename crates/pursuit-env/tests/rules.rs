@@ -22,8 +22,7 @@ fn arb_game() -> impl Strategy<Value = Game> {
         5u32..40,
     )
         .prop_filter_map("valid game", |(w, h, n, up, ue, r, b, mode, obs, max)| {
-            let obstacles =
-                obs.into_iter().map(|(x, y, rw, rh)| Rect { x, y, width: rw, height: rh }).collect();
+            let obstacles = obs.into_iter().map(|(x, y, rw, rh)| Rect::new(x, y, rw, rh)).collect();
             GameConfig {
                 width: w,
                 height: h + 1, // never square when w == h
@@ -88,7 +87,7 @@ fn play_random(game: &Game, seed: u64, mut check: impl FnMut(&State, &State, &[M
     let mut moves = vec![Move::Stay; game.n_agents()];
     while !state.status.is_done() {
         for m in &mut moves {
-            *m = Move::ALL[rng.random_range(0..5)];
+            *m = Move::PLANE[rng.random_range(0..5)];
         }
         let before = state.clone();
         game.step(&mut state, &moves);
@@ -282,7 +281,7 @@ fn speed_two_stops_before_an_obstacle() {
         width: 7,
         height: 5,
         pursuer_speed: 2,
-        obstacles: vec![Rect { x: 5, y: 0, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(5, 0, 1, 1)],
         ..GameConfig::default()
     }
     .validate()
@@ -324,7 +323,7 @@ fn capture_locations_count_blocked_neighbours() {
 fn a_game_reaching_max_steps_escapes_and_stepping_after_the_end_changes_nothing() {
     let game = GameConfig {
         max_steps: 3,
-        start: Some(pursuit_env::StartConfig { pursuers: vec![[0, 0], [9, 9]], evader: [4, 5] }),
+        start: Some(pursuit_env::StartConfig::new([[0, 0], [9, 9]], [4, 5])),
         ..GameConfig::default()
     }
     .validate()
@@ -344,7 +343,7 @@ fn capture_beats_the_last_round() {
     // Captured on round max_steps: captured, not escaped.
     let game = GameConfig {
         max_steps: 1,
-        start: Some(pursuit_env::StartConfig { pursuers: vec![[2, 5], [9, 9]], evader: [4, 5] }),
+        start: Some(pursuit_env::StartConfig::new([[2, 5], [9, 9]], [4, 5])),
         ..GameConfig::default()
     }
     .validate()

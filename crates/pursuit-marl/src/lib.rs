@@ -38,4 +38,4 @@ pub mod trainer;
 /// Actions per agent: the game's moves (`stay`, `up`, `down`, `left`, `right`); every actor has
 /// this many logits and every one-hot action this many columns (shapes written `[rows, 5]` in
 /// comments are `[rows, ACTIONS]`).
-pub const ACTIONS: usize = pursuit_env::Move::COUNT;
+pub const ACTIONS: usize = pursuit_env::Move::PLANE.len();

@@ -247,7 +247,7 @@ impl Trainer {
                 .filter(|&x| x < t.game.config().max_steps)
                 .ok_or_else(|| r.corrupt(format!("game {e} in progress is at round {}", rounds[e])))?;
             t.envs[e] = State {
-                positions: p.chunks_exact(2).map(|c| Pos { x: c[0], y: c[1] }).collect(),
+                positions: p.chunks_exact(2).map(|c| Pos::new(c[0], c[1])).collect(),
                 t: t_e,
                 status: Status::Running,
             };

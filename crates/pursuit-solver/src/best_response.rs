@@ -17,8 +17,7 @@
 //! `p` the pursuer code (pursuer 0 its most significant digit).
 
 use crate::ordered::OrderedStates;
-use crate::players::joint_move;
-use crate::solve::MOVES;
+use crate::players::{joint_count, joint_move};
 use crate::{SolveError, Space};
 use pursuit_env::{Game, Move, Policy, Pos, Side, State, Status};
 use rand::RngCore;
@@ -266,7 +265,8 @@ impl BestResponseEvader {
         })?;
         let (values, kept) = o.tables(&captured, |prev, s| {
             let (p, e) = (next_p[s] as usize, s % o.f);
-            let best = o.space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT]
+            let k = o.space.n_moves();
+            let best = o.space.evader_dest[e * k..(e + 1) * k]
                 .iter()
                 .map(|&d| prev[p * o.f + d as usize])
                 .max()
@@ -318,7 +318,7 @@ impl Policy for BestResponseEvader {
         let p = if t.captured[s] { 0 } else { t.next_p[s] as usize };
         let ev = game.evader();
         let mut best = (0u8, Move::Stay);
-        for m in MOVES {
+        for &m in game.moves() {
             let d = o.space.cell(game.moved_agent(ev, state.evader(), m)) as usize;
             let v = value_at(&t.values, t.kept, o.states, h - 1, p * o.f + d);
             if v > best.0 {
@@ -353,7 +353,7 @@ struct PursuerTable {
     /// `next_e[s]`: the evader's cell after its move from `s`.
     next_e: Vec<u16>,
     captured: Vec<bool>,
-    /// `succ[code * J + j]`: the pursuer code after joint move `j` (`J = 5^n`).
+    /// `succ[code * J + j]`: the pursuer code after joint move `j` (`J = 5^n`, 3-D: `7^n`).
     succ: Vec<u32>,
     joint: usize,
     values: Vec<u8>,
@@ -369,7 +369,7 @@ impl BestResponsePursuers {
     /// Bytes per state besides the table: the evader's moves (u16), capture flags and the
     /// successor codes per pursuer code (J of them, u32), `3 + 4 J / F`.
     fn extra(game: &Game) -> u64 {
-        let joint = Move::COUNT.pow(game.n_pursuers() as u32) as u64;
+        let joint = joint_count(game) as u64;
         3 + (4 * joint).div_ceil(game.free_cells().len().max(1) as u64)
     }
 
@@ -377,7 +377,7 @@ impl BestResponsePursuers {
     pub fn new(game: &Game, evader: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(evader, Side::Evader, "the pursuers' best response")?;
         let n = game.n_pursuers();
-        let joint = Move::COUNT.pow(n as u32);
+        let joint = joint_count(game);
         let ordered = Ordered::of(game, Self::extra(game))?;
         let o = &ordered;
         let ev = game.evader();
@@ -391,7 +391,7 @@ impl BestResponsePursuers {
             o.decode(code * o.f, &mut positions);
             let mut moves = vec![Move::Stay; n];
             for (j, slot) in out.iter_mut().enumerate() {
-                joint_move(j, n, &mut moves);
+                joint_move(j, game.moves(), n, &mut moves);
                 let mut c = 0usize;
                 for k in 0..n {
                     c = c * o.f + o.space.cell(game.moved_agent(k, positions[k], moves[k])) as usize;
@@ -460,14 +460,14 @@ impl Policy for BestResponsePursuers {
         let mut best = (u8::MAX, i32::MAX, 0usize);
         for (j, &c) in t.succ[code * t.joint..(code + 1) * t.joint].iter().enumerate() {
             let v = value_at(&t.values, t.kept, o.states, h - 1, c as usize * o.f + e);
-            joint_move(j, n, &mut joint);
+            joint_move(j, game.moves(), n, &mut joint);
             let dist: i32 =
                 (0..n).map(|k| game.moved_agent(k, state.positions[k], joint[k]).l1(target)).sum();
             if (v, dist) < (best.0, best.1) {
                 best = (v, dist, j);
             }
         }
-        joint_move(best.2, n, moves);
+        joint_move(best.2, game.moves(), n, moves);
     }
 
     fn fresh(&self) -> Box<dyn Policy> {

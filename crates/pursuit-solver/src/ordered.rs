@@ -14,10 +14,11 @@ use pursuit_env::{Game, Pos};
 pub struct OrderedStates {
     /// The free cells, by index.
     cells: Vec<Pos>,
-    /// `index[y * width + x]`: the index of a free cell, `u32::MAX` for a blocked one.
+    /// `index[(z * height + y) * width + x]`: the index of a free cell, `u32::MAX` for a blocked
+    /// one.
     index: Vec<u32>,
-    width: i32,
-    height: i32,
+    /// `[width, height, depth]`.
+    sides: [i32; 3],
     agents: usize,
     /// `F^agents`, the number of codes.
     states: usize,
@@ -27,14 +28,14 @@ impl OrderedStates {
     /// The ordered states of `game`, if their number `F^(n + 1)` fits a `usize`.
     pub fn new(game: &Game) -> Option<Self> {
         let cells = game.free_cells().to_vec();
-        let (width, height) = (game.width(), game.height());
-        let mut index = vec![u32::MAX; (width.max(0) as usize).checked_mul(height.max(0) as usize)?];
-        for (i, p) in cells.iter().enumerate() {
-            index[(p.y * width + p.x) as usize] = u32::try_from(i).ok()?;
+        let mut index = vec![u32::MAX; game.n_cells()];
+        for (i, &p) in cells.iter().enumerate() {
+            index[game.cell_index(p)?] = u32::try_from(i).ok()?;
         }
         let agents = game.n_agents();
         let states = cells.len().checked_pow(agents as u32)?;
-        Some(Self { cells, index, width, height, agents, states })
+        let sides = [game.width(), game.height(), game.depth()];
+        Some(Self { cells, index, sides, agents, states })
     }
 
     /// Free cells `F`.
@@ -54,10 +55,11 @@ impl OrderedStates {
 
     /// The index of the free cell `p`, if it is one.
     pub fn cell(&self, p: Pos) -> Option<usize> {
-        if p.x < 0 || p.y < 0 || p.x >= self.width || p.y >= self.height {
+        let [w, h, d] = self.sides;
+        if p.x < 0 || p.y < 0 || p.z < 0 || p.x >= w || p.y >= h || p.z >= d {
             return None;
         }
-        let i = *self.index.get((p.y * self.width + p.x) as usize)?;
+        let i = *self.index.get(((p.z * h + p.y) * w + p.x) as usize)?;
         (i != u32::MAX).then_some(i as usize)
     }
 
@@ -103,7 +105,7 @@ mod tests {
         let game = GameConfig {
             width: 4,
             height: 3,
-            obstacles: vec![Rect { x: 0, y: 1, width: 1, height: 1 }],
+            obstacles: vec![Rect::new(0, 1, 1, 1)],
             ..GameConfig::default()
         }
         .validate()
@@ -115,11 +117,11 @@ mod tests {
             let p = o.decode(code);
             assert_eq!(o.code(&p), Some(code));
         }
-        let (a, b, e) = (Pos { x: 0, y: 0 }, Pos { x: 1, y: 0 }, Pos { x: 3, y: 2 });
+        let (a, b, e) = (Pos::new(0, 0), Pos::new(1, 0), Pos::new(3, 2));
         assert_eq!(o.code(&[a, b, e]), Some(11 + 10), "(0 F + 1) F + 10");
         assert_eq!(o.pursuer_code(&[a, b]), Some(1));
-        assert_eq!(o.code(&[a, Pos { x: 0, y: 1 }, e]), None, "a blocked cell");
-        assert_eq!(o.code(&[a, Pos { x: 4, y: 0 }, e]), None, "off the grid");
+        assert_eq!(o.code(&[a, Pos::new(0, 1), e]), None, "a blocked cell");
+        assert_eq!(o.code(&[a, Pos::new(4, 0), e]), None, "off the grid");
         assert_eq!(o.code(&[a, b]), None, "too few agents");
     }
 }

@@ -1,14 +1,16 @@
-//! Writing a solution: `values.csv` (grids up to 8 x 8), `values.bin` (any size) and
-//! `summary.json`, into a folder written atomically.
+//! Writing a solution: `values.csv` (grids up to 8 x 8, 3-D up to 64 cells), `values.bin` (any
+//! size) and `summary.json`, into a folder written atomically.
 //!
 //! `values.csv` has one row per ordered state with every agent on a free cell:
-//! `p1x,p1y,...,pnx,pny,ex,ey,v_upper,v_lower`, `-1` for unreachable. Rows run over free cells
-//! in row-major order, the first pursuer outermost and the evader innermost.
+//! `p1x,p1y,...,pnx,pny,ex,ey,v_upper,v_lower` (3-D: `p1x,p1y,p1z,...,ex,ey,ez,...`), `-1` for
+//! unreachable. Rows run over free cells in row-major order (bottom layer first), the first
+//! pursuer outermost and the evader innermost.
 //!
 //! `values.bin`, little-endian: the magic `PURSUITV`, `u32` version (1), width, height,
 //! pursuers, free cells `F`; then `F` pairs of `i16` (x, y), the free cells in order; then `V+`
 //! and then `V-` as `u16` per ordered state, in the row order of `values.csv` (`65535`
-//! unreachable).
+//! unreachable). A 3-D game's file is version 2: width, height, depth, pursuers, `F`, then `F`
+//! triples of `i16` (x, y, z), then the values as in version 1.
 
 use crate::{Solution, UNREACHABLE};
 use pursuit_env::Game;
@@ -28,6 +30,9 @@ pub struct SolveSummary {
     pub width: i32,
     /// Grid height.
     pub height: i32,
+    /// Grid depth (3-D); left out, and read as 1, for a 2-D game.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub depth: i32,
     /// Pursuers.
     pub n_pursuers: usize,
     /// Free cells.
@@ -64,6 +69,14 @@ pub struct SolveSummary {
     /// Solve time in seconds (not part of the bytes-identical outputs: see `timing.json`).
     #[serde(skip)]
     pub seconds: f64,
+}
+
+fn one() -> i32 {
+    1
+}
+
+fn is_one(v: &i32) -> bool {
+    *v == 1
 }
 
 /// Calls `f(ordered pursuer cells, evader cell, V+, V-)` for every ordered state, in row order.
@@ -140,6 +153,7 @@ pub fn summarize(game: &Game, solution: &Solution) -> SolveSummary {
     SolveSummary {
         width: game.width(),
         height: game.height(),
+        depth: game.depth(),
         n_pursuers: space.n,
         cells: space.n_cells(),
         states,
@@ -160,17 +174,27 @@ pub fn summarize(game: &Game, solution: &Solution) -> SolveSummary {
     }
 }
 
-/// Whether `values.csv` is written for this game (grids up to 8 x 8).
+/// Whether `values.csv` is written for this game: grids up to 8 x 8, and 3-D games of up to the
+/// same 64 cells (4 x 4 x 4).
 pub fn writes_csv(game: &Game) -> bool {
-    game.width() <= 8 && game.height() <= 8
+    if game.dims() == 3 { game.n_cells() <= 64 } else { game.width() <= 8 && game.height() <= 8 }
 }
 
 /// Writes `values.csv`.
 pub fn write_values_csv(path: &Path, solution: &Solution) -> io::Result<()> {
     let space = &solution.space;
+    let dims = if space.n_moves() == pursuit_env::Move::SPACE.len() { 3 } else { 2 };
     let mut out = BufWriter::with_capacity(1 << 20, File::create(path)?);
-    let mut header: Vec<String> = (1..=space.n).flat_map(|k| [format!("p{k}x"), format!("p{k}y")]).collect();
-    header.extend(["ex", "ey", "v_upper", "v_lower"].map(String::from));
+    let axes = &["x", "y", "z"][..dims];
+    let mut header: Vec<String> =
+        (1..=space.n).flat_map(|k| axes.iter().map(move |a| format!("p{k}{a}"))).collect();
+    header.extend(axes.iter().map(|a| format!("e{a}")));
+    header.extend(["v_upper", "v_lower"].map(String::from));
+    let cell = |line: &mut String, p: pursuit_env::Pos| {
+        for c in &p.coords()[..dims] {
+            line.push_str(&format!("{c},"));
+        }
+    };
     writeln!(out, "{}", header.join(","))?;
     let v = |x: u16| if x == UNREACHABLE { -1 } else { i32::from(x) };
     let mut result = Ok(());
@@ -180,11 +204,10 @@ pub fn write_values_csv(path: &Path, solution: &Solution) -> io::Result<()> {
         }
         let mut line = String::with_capacity(48);
         for &c in cells {
-            let p = space.cells[c as usize];
-            line.push_str(&format!("{},{},", p.x, p.y));
+            cell(&mut line, space.cells[c as usize]);
         }
-        let ep = space.cells[e as usize];
-        line.push_str(&format!("{},{},{},{}", ep.x, ep.y, v(vu), v(vl)));
+        cell(&mut line, space.cells[e as usize]);
+        line.push_str(&format!("{},{}", v(vu), v(vl)));
         result = writeln!(out, "{line}");
     });
     result?;
@@ -197,12 +220,23 @@ pub fn write_values_bin(path: &Path, game: &Game, solution: &Solution) -> io::Re
     let space = &solution.space;
     let mut out = BufWriter::with_capacity(1 << 20, File::create(path)?);
     out.write_all(b"PURSUITV")?;
-    for x in [1u32, game.width() as u32, game.height() as u32, space.n as u32, space.n_cells() as u32] {
+    let three = game.dims() == 3;
+    let (w, h, d, n, f) = (
+        game.width() as u32,
+        game.height() as u32,
+        game.depth() as u32,
+        space.n as u32,
+        space.n_cells() as u32,
+    );
+    let header: &[u32] = if three { &[2, w, h, d, n, f] } else { &[1, w, h, n, f] };
+    for x in header {
         out.write_all(&x.to_le_bytes())?;
     }
     for p in &space.cells {
-        out.write_all(&(p.x as i16).to_le_bytes())?;
-        out.write_all(&(p.y as i16).to_le_bytes())?;
+        let coords = p.coords();
+        for c in &coords[..if three { 3 } else { 2 }] {
+            out.write_all(&(*c as i16).to_le_bytes())?;
+        }
     }
     let mut lower = Vec::new();
     let mut result = Ok(());
@@ -228,12 +262,18 @@ pub fn read_values_bin(path: &Path) -> io::Result<(Vec<u16>, Vec<u16>)> {
         return Err(bad("not a values.bin file (no PURSUITV header)"));
     }
     let u = |i: usize| u32::from_le_bytes(bytes[8 + 4 * i..12 + 4 * i].try_into().expect("4 bytes"));
-    if u(0) != 1 {
-        return Err(bad("unknown version"));
-    }
-    let (n, f) = (u(3) as usize, u(4) as usize);
-    let states = f.pow(n as u32 + 1);
-    let start = 28 + 4 * f;
+    // Version 1 (2-D): five header words and (x, y) cells; version 2 (3-D): six and (x, y, z).
+    let (words, dims) = match u(0) {
+        1 => (5, 2),
+        2 if bytes.len() >= 32 => (6, 3),
+        _ => return Err(bad("unknown version")),
+    };
+    let (n, f) = (u(words - 2) as usize, u(words - 1) as usize);
+    let states = f.checked_pow(n as u32 + 1).filter(|s| *s <= bytes.len());
+    let Some(states) = states else {
+        return Err(bad("truncated: the length does not match the header"));
+    };
+    let start = 8 + 4 * words + 2 * dims * f;
     if bytes.len() != start + 4 * states {
         return Err(bad("truncated: the length does not match the header"));
     }

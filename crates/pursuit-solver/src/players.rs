@@ -2,18 +2,24 @@
 //! player are in [`crate::best_response`]).
 
 use crate::Solution;
-use crate::solve::{MOVES, UNREACHABLE};
+use crate::solve::UNREACHABLE;
 use pursuit_env::{Game, Move, Policy, Pos, Side, State};
 use rand::RngCore;
 use std::sync::Arc;
 
-/// The joint pursuer move with code `code` (base 5, pursuer 0 in the lowest digit).
-pub(crate) fn joint_move(code: usize, n: usize, out: &mut [Move]) {
+/// The joint pursuer move with code `code` over the game's `moves` (base 5 in 2-D, 7 in 3-D;
+/// pursuer 0 in the lowest digit).
+pub(crate) fn joint_move(code: usize, moves: &[Move], n: usize, out: &mut [Move]) {
     let mut c = code;
     for m in out.iter_mut().take(n) {
-        *m = MOVES[c % Move::COUNT];
-        c /= Move::COUNT;
+        *m = moves[c % moves.len()];
+        c /= moves.len();
     }
+}
+
+/// The number of joint pursuer moves of `game`: `moves ^ n_pursuers`.
+pub(crate) fn joint_count(game: &Game) -> usize {
+    game.n_moves().pow(game.n_pursuers() as u32)
 }
 
 fn worse(v: u16) -> u32 {
@@ -35,7 +41,7 @@ impl OptimalPursuers {
         Self { solution }
     }
 
-    /// For every joint move (code `j`, base 5, pursuer 0 in the lowest digit): the worst `V+`
+    /// For every joint move (code `j`, base 5 or 7, pursuer 0 in the lowest digit): the worst `V+`
     /// the evader can answer it with, and the pursuers' total L1 distance to the evader after it.
     fn joint_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
         let space = &self.solution.space;
@@ -44,9 +50,10 @@ impl OptimalPursuers {
         let e = space.cell(state.evader()) as usize;
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
-        (0..Move::COUNT.pow(n as u32))
+        let k_moves = space.n_moves();
+        (0..joint_count(game))
             .map(|code| {
-                joint_move(code, n, &mut joint);
+                joint_move(code, space.moves, n, &mut joint);
                 let mut dist = 0;
                 for k in 0..n {
                     let q = game.moved_agent(k, state.positions[k], joint[k]);
@@ -54,7 +61,7 @@ impl OptimalPursuers {
                     cells[k] = space.cell(q);
                 }
                 let p = space.rank_unsorted(&mut cells);
-                let worst = space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT]
+                let worst = space.evader_dest[e * k_moves..(e + 1) * k_moves]
                     .iter()
                     .map(|&d| worse(self.solution.v_upper[p * f + d as usize]))
                     .max()
@@ -66,9 +73,13 @@ impl OptimalPursuers {
 
     /// Every optimal joint move from `state` as a bit set over joint codes (bit `j` for code
     /// `j`): those whose worst evader answer leaves the least `V+`. Capture within `V+` follows
-    /// from playing any of them every round. Up to 3 pursuers (125 joint moves).
+    /// from playing any of them every round. Up to 128 joint moves: 3 pursuers in 2-D (125), 2
+    /// in 3-D (49).
     pub fn optimal_joint_moves(&self, game: &Game, state: &State) -> u128 {
-        assert!(game.n_pursuers() <= 3, "a bit set of 128 joint moves holds up to 3 pursuers");
+        assert!(
+            joint_count(game) <= 128,
+            "a bit set of 128 joint moves holds up to 3 pursuers in 2-D, 2 in 3-D"
+        );
         let scores = self.joint_scores(game, state);
         let least = scores.iter().map(|s| s.0).min().unwrap_or(0);
         scores.iter().enumerate().filter(|(_, s)| s.0 == least).fold(0u128, |m, (j, _)| m | 1 << j)
@@ -87,7 +98,7 @@ impl Policy for OptimalPursuers {
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
         let scores = self.joint_scores(game, state);
         let best = (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0);
-        joint_move(best, game.n_pursuers(), moves);
+        joint_move(best, game.moves(), game.n_pursuers(), moves);
     }
 
     fn fresh(&self) -> Box<dyn Policy> {
@@ -124,7 +135,7 @@ impl OptimalEvader {
         Self { solution, pursuers, against }
     }
 
-    /// Per move in [`Move::ALL`] order: the least `V-` the pursuers can answer it with, how long
+    /// Per move of the game, in action-index order: the least `V-` the pursuers can answer it with, how long
     /// it survives then against the optimal pursuers within `max_steps` rounds from the start
     /// (`u32::MAX`: escapes), and its distance to the nearest pursuer.
     fn ranked(&self, game: &Game, state: &State) -> Vec<(u32, u32, i32)> {
@@ -135,7 +146,7 @@ impl OptimalEvader {
             self.pursuers.clone().act(game, state, &mut rng, &mut joint);
             (0..game.n_pursuers()).map(|k| game.moved_agent(k, state.positions[k], joint[k])).collect()
         });
-        MOVES
+        game.moves()
             .iter()
             .zip(scores)
             .map(|(&m, (least, nearest))| {
@@ -161,7 +172,7 @@ impl OptimalEvader {
             .collect()
     }
 
-    /// For each of the evader's moves in [`Move::ALL`] order: the least `V-` the pursuers can
+    /// For each of the evader's moves, in action-index order: the least `V-` the pursuers can
     /// answer it with, and its distance to the nearest pursuer after it.
     fn move_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
         let space = &self.solution.space;
@@ -170,16 +181,16 @@ impl OptimalEvader {
         // The placements the pursuers can reach, once.
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
-        let mut reach = Vec::with_capacity(Move::COUNT.pow(n as u32));
-        for code in 0..Move::COUNT.pow(n as u32) {
-            joint_move(code, n, &mut joint);
+        let mut reach = Vec::with_capacity(joint_count(game));
+        for code in 0..joint_count(game) {
+            joint_move(code, game.moves(), n, &mut joint);
             for k in 0..n {
                 cells[k] = space.cell(game.moved_agent(k, state.positions[k], joint[k]));
             }
             reach.push(space.rank_unsorted(&mut cells));
         }
         let ev = game.evader();
-        MOVES
+        game.moves()
             .iter()
             .map(|&m| {
                 let q = game.moved_agent(ev, state.evader(), m);
@@ -191,7 +202,7 @@ impl OptimalEvader {
             .collect()
     }
 
-    /// Every optimal move from `state` as a bit set over [`Move::ALL`] (bit `m` for move
+    /// Every optimal move from `state` as a bit set over the game's moves (bit `m` for move
     /// index `m`): those whose best pursuer answer leaves the largest `V-` and, among them,
     /// that survive longest against the optimal pursuers.
     pub fn optimal_moves(&self, game: &Game, state: &State) -> u8 {
@@ -223,7 +234,7 @@ impl Policy for OptimalEvader {
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
         let ranked = self.ranked(game, state);
         let mut best = (0u32, 0u32, i32::MIN, Move::Stay);
-        for (m, &(least, survival, nearest)) in MOVES.iter().zip(&ranked) {
+        for (m, &(least, survival, nearest)) in game.moves().iter().zip(&ranked) {
             if (least, survival, nearest) > (best.0, best.1, best.2) {
                 best = (least, survival, nearest, *m);
             }

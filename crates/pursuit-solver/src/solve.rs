@@ -17,7 +17,6 @@
 //! previous sets, so the result does not depend on the thread count.
 
 use crate::space::Space;
-use pursuit_env::Move;
 use rayon::prelude::*;
 
 /// Marks a state from which capture cannot be forced.
@@ -41,7 +40,8 @@ fn bit(set: &[u64], i: usize) -> bool {
 fn all_moves_in(space: &Space, src: &[u64], dst: &mut [u64]) {
     dst.fill(0);
     for e in 0..space.n_cells() {
-        let dest = &space.evader_dest[e * Move::COUNT..(e + 1) * Move::COUNT];
+        let k = space.n_moves();
+        let dest = &space.evader_dest[e * k..(e + 1) * k];
         if dest.iter().all(|&d| bit(src, d as usize)) {
             dst[e / 64] |= 1 << (e % 64);
         }
@@ -125,6 +125,3 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
         }
     }
 }
-
-/// `Move::ALL`, for iterating joint moves in a fixed order.
-pub(crate) const MOVES: [Move; 5] = Move::ALL;

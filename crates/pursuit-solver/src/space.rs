@@ -25,18 +25,22 @@ pub const MAX_PLACEMENTS: u64 = 1 << 22;
 /// free cell.
 #[derive(Clone, Debug)]
 pub struct Space {
-    /// Free cells in row-major order; cells are referred to by their index here.
+    /// Free cells in row-major order, bottom layer first; cells are referred to by their index
+    /// here.
     pub cells: Vec<Pos>,
-    /// `cell_of[y * width + x]`: index of a free cell, `u16::MAX` for a blocked one.
+    /// `cell_of[game.cell_index(p)]`: index of a free cell, `u16::MAX` for a blocked one.
     cell_of: Vec<u16>,
-    width: i32,
+    /// The sides of the box, `[width, height, depth]`.
+    sides: [i32; 3],
+    /// The game's moves: five in 2-D, seven in 3-D.
+    pub moves: &'static [Move],
     /// Number of pursuers.
     pub n: usize,
     /// Number of placements, `C(cells + n - 1, n)`.
     pub placements: usize,
     /// `u64` words per bit set over the evader's cells.
     pub words: usize,
-    /// `evader_dest[e * 5 + m]`: the evader's cell after move `m` from cell `e`.
+    /// `evader_dest[e * n_moves + m]`: the evader's cell after move `m` from cell `e`.
     pub evader_dest: Vec<u16>,
     /// The distinct placements one joint pursuer move can reach from each placement, in CSR
     /// form: `succ[succ_start[p]..succ_start[p + 1]]`.
@@ -65,21 +69,22 @@ impl Space {
             // Cells are indexed by u16, with u16::MAX marking blocked cells.
             return Err(SolveError::TooManyCells { cells: f, limit: usize::from(u16::MAX) - 1 });
         }
+        let moves = game.moves();
         pursuit_io::limits::check_memory(
             format!("solving this game exactly ({n} pursuers on {f} free cells: {placements} placements)"),
-            Self::memory_bytes(placements, f, n),
+            Self::memory_bytes(placements, f, n, moves.len()),
             "solve a smaller grid or fewer pursuers",
         )?;
         let placements = placements as usize;
-        let width = game.width();
-        let mut cell_of = vec![u16::MAX; (game.width() * game.height()) as usize];
-        for (i, p) in cells.iter().enumerate() {
-            cell_of[(p.y * width + p.x) as usize] = i as u16;
+        let mut cell_of = vec![u16::MAX; game.n_cells()];
+        for (i, &p) in cells.iter().enumerate() {
+            cell_of[game.cell_index(p).expect("a free cell is in the box")] = i as u16;
         }
         let mut space = Space {
             cells,
             cell_of,
-            width,
+            sides: [game.width(), game.height(), game.depth()],
+            moves,
             n,
             placements,
             words: f.div_ceil(64),
@@ -90,7 +95,8 @@ impl Space {
         };
         let ev = game.evader();
         space.evader_dest = (0..f)
-            .flat_map(|e| Move::ALL.map(|m| space.cell(game.moved_agent(ev, space.cells[e], m))))
+            .flat_map(|e| moves.iter().map(move |&m| (e, m)))
+            .map(|(e, m)| space.cell(game.moved_agent(ev, space.cells[e], m)))
             .collect();
 
         // Successor placements and capture sets, placement by placement. A placement is a
@@ -104,7 +110,8 @@ impl Space {
         );
         let mut members = vec![0u16; n];
         let mut next = vec![0u16; n];
-        let joint = Move::COUNT.pow(n as u32);
+        let k_moves = moves.len();
+        let joint = k_moves.pow(n as u32);
         space.succ_start.reserve(placements + 1);
         space.captured = vec![0u64; placements * space.words];
         let mut list = Vec::with_capacity(joint);
@@ -115,8 +122,8 @@ impl Space {
             for j in 0..joint {
                 let mut code = j;
                 for (k, &c) in members.iter().enumerate() {
-                    let m = Move::ALL[code % Move::COUNT];
-                    code /= Move::COUNT;
+                    let m = moves[code % k_moves];
+                    code /= k_moves;
                     next[k] = space.cell(game.moved_agent(k, space.cells[c as usize], m));
                 }
                 list.push(space.rank_unsorted(&mut next) as u32);
@@ -138,15 +145,16 @@ impl Space {
     /// The bytes solving `game` takes ([`Space::memory_bytes`]), without building anything.
     pub fn estimate_bytes(game: &Game) -> u64 {
         let (f, n) = (game.free_cells().len(), game.n_pursuers());
-        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, n)
+        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, n, game.n_moves())
     }
 
     /// An estimate (from above) of the bytes a solve takes: the space (capture sets, successor
-    /// lists), both value tables, and the three bit-set work arrays of a sweep.
-    pub fn memory_bytes(placements: u64, cells: usize, n: usize) -> u64 {
+    /// lists), both value tables, and the three bit-set work arrays of a sweep, for `n` pursuers
+    /// with `moves` moves each.
+    pub fn memory_bytes(placements: u64, cells: usize, n: usize, moves: usize) -> u64 {
         let (p, f) = (placements, cells as u64);
         let words = f.div_ceil(64);
-        let joint = 5u64.saturating_pow(n as u32).min(p);
+        let joint = (moves as u64).saturating_pow(n as u32).min(p);
         let space = p.saturating_mul(8 * words + 4 * joint + 4);
         let values = p.saturating_mul(f).saturating_mul(2 * 2);
         let work = p.saturating_mul(words).saturating_mul(3 * 8);
@@ -163,16 +171,22 @@ impl Space {
     /// # Panics
     /// If `p` is not a free cell of the grid.
     pub fn cell(&self, p: Pos) -> u16 {
-        let c = self.cell_of[(p.y * self.width + p.x) as usize];
-        assert!(c != u16::MAX, "{p} is not a free cell");
-        c
+        let c = self.try_cell(p);
+        assert!(c.is_some(), "{p} is not a free cell");
+        c.unwrap_or(u16::MAX)
     }
 
     /// The index of the free cell `p`, if it is one.
     pub fn try_cell(&self, p: Pos) -> Option<u16> {
-        let in_box =
-            p.x >= 0 && p.y >= 0 && p.x < self.width && (p.y * self.width + p.x) < self.cell_of.len() as i32;
-        in_box.then(|| self.cell_of[(p.y * self.width + p.x) as usize]).filter(|&c| c != u16::MAX)
+        let [w, h, d] = self.sides;
+        let in_box = p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < w && p.y < h && p.z < d;
+        in_box.then(|| self.cell_of[((p.z * h + p.y) * w + p.x) as usize]).filter(|&c| c != u16::MAX)
+    }
+
+    /// The number of moves each agent has: five in 2-D, seven in 3-D.
+    #[inline]
+    pub fn n_moves(&self) -> usize {
+        self.moves.len()
     }
 
     /// The placement index of pursuer cells in any order (sorted in place).

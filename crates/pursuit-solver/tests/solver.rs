@@ -41,11 +41,12 @@ impl Brute<'_> {
         if let Some(&v) = self.memo.get(&(s.to_vec(), k)) {
             return v;
         }
-        let joint: Vec<(Move, Move)> = Move::ALL.iter().flat_map(|&a| Move::ALL.map(|b| (a, b))).collect();
+        let joint: Vec<(Move, Move)> =
+            Move::PLANE.iter().flat_map(|&a| Move::PLANE.map(|b| (a, b))).collect();
         let v = if self.upper {
-            joint.iter().any(|&pm| Move::ALL.iter().all(|&em| self.won(&self.after(s, pm, em), k - 1)))
+            joint.iter().any(|&pm| Move::PLANE.iter().all(|&em| self.won(&self.after(s, pm, em), k - 1)))
         } else {
-            Move::ALL.iter().all(|&em| joint.iter().any(|&pm| self.won(&self.after(s, pm, em), k - 1)))
+            Move::PLANE.iter().all(|&em| joint.iter().any(|&pm| self.won(&self.after(s, pm, em), k - 1)))
         };
         self.memo.insert((s.to_vec(), k), v);
         v
@@ -97,7 +98,7 @@ fn agrees_with_brute_force_on_4x4_with_an_obstacle() {
         width: 4,
         height: 4,
         capture_radius: 0,
-        obstacles: vec![Rect { x: 0, y: 3, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(0, 3, 1, 1)],
         ..GameConfig::default()
     });
 }
@@ -220,7 +221,7 @@ fn the_solution_does_not_depend_on_the_thread_count() {
 fn best_responses_agree_with_brute_force(config: GameConfig) {
     let game = config.validate().unwrap();
     let max = game.config().max_steps;
-    let joint: Vec<[Move; 2]> = Move::ALL.iter().flat_map(|&a| Move::ALL.map(|b| [a, b])).collect();
+    let joint: Vec<[Move; 2]> = Move::PLANE.iter().flat_map(|&a| Move::PLANE.map(|b| [a, b])).collect();
     let captured = |s: &[Pos]| s[..2].iter().any(|&p| game.within_capture(p, s[2]));
     let after = |s: &[Pos], pm: [Move; 2], em: Move| {
         vec![
@@ -282,7 +283,7 @@ fn best_responses_agree_with_brute_force(config: GameConfig) {
             let mut pursuer_step = |s: &[Pos]| -> Vec<Vec<Pos>> {
                 let mut m = [Move::Stay; 2];
                 GreedyPursuers.act(&game, &state(s), &mut rng, &mut m);
-                Move::ALL.iter().map(|&em| after(s, m, em)).collect()
+                Move::PLANE.iter().map(|&em| after(s, m, em)).collect()
             };
             let want = rec(&mut memo_e, s.clone(), h, &mut pursuer_step, &captured, false);
             assert_eq!(
@@ -309,7 +310,7 @@ fn best_responses_agree_with_brute_force_on_small_grids() {
         width: 4,
         height: 4,
         max_steps: 10,
-        obstacles: vec![Rect { x: 0, y: 3, width: 1, height: 1 }],
+        obstacles: vec![Rect::new(0, 3, 1, 1)],
         ..GameConfig::default()
     });
 }

@@ -8,9 +8,9 @@ use crate::geometry::{Move, Pos};
 use rand::RngCore;
 
 /// Each pursuer takes the move whose resulting cell (after walls and obstacles) is nearest in L1
-/// to the evader's current cell. Ties prefer closing the larger of the two axis gaps first (a
-/// staircase towards the evader), then the order `stay, up, down, left, right`, so a pursuer
-/// never stays when some move brings it closer.
+/// to the evader's current cell. Ties prefer closing the largest of the axis gaps first (a
+/// staircase towards the evader), then the order `stay, up, down, left, right` (3-D: then
+/// `ascend, descend`), so a pursuer never stays when some move brings it closer.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GreedyPursuers;
 
@@ -19,13 +19,13 @@ impl GreedyPursuers {
     pub fn choose(game: &Game, state: &State, agent: usize) -> Move {
         let p = state.positions[agent];
         let e = state.evader();
-        let gap = |q: Pos| ((q.x - e.x).abs(), (q.y - e.y).abs());
+        let gap = |q: Pos| ((q.x - e.x).abs(), (q.y - e.y).abs(), (q.z - e.z).abs());
         let mut best = (Move::Stay, (i32::MAX, i32::MAX));
-        for m in Move::ALL {
+        for &m in game.moves() {
             let q = game.moved_agent(agent, p, m);
-            let (gx, gy) = gap(q);
-            // Primary key: L1 distance; secondary: the larger remaining axis gap.
-            let key = (gx + gy, gx.max(gy));
+            let (gx, gy, gz) = gap(q);
+            // Primary key: L1 distance; secondary: the largest remaining axis gap.
+            let key = (gx + gy + gz, gx.max(gy).max(gz));
             if key < best.1 {
                 best = (m, key);
             }
@@ -60,7 +60,7 @@ impl Policy for GreedyPursuers {
 
 /// The evader takes the move whose resulting cell maximises the L1 distance to the nearest
 /// pursuer's current cell. Ties prefer the larger sum of distances to all pursuers, then the
-/// order `stay, up, down, left, right`.
+/// order `stay, up, down, left, right` (3-D: then `ascend, descend`).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GreedyEvader;
 
@@ -70,7 +70,7 @@ impl GreedyEvader {
         let agent = game.evader();
         let e = state.evader();
         let mut best = (Move::Stay, (i32::MIN, i32::MIN));
-        for m in Move::ALL {
+        for &m in game.moves() {
             let q = game.moved_agent(agent, e, m);
             let dists = state.pursuers().iter().map(|&p| p.l1(q));
             let nearest = dists.clone().min().unwrap_or(i32::MAX);

@@ -1,4 +1,5 @@
-//! The random player: each agent of its side picks one of the five moves uniformly.
+//! The random player: each agent of its side picks one of the game's moves uniformly (five in
+//! 2-D, seven in 3-D).
 
 use super::{Policy, Side};
 use crate::game::{Game, State};
@@ -27,9 +28,10 @@ impl Policy for RandomPlayer {
         self.side
     }
 
-    fn act(&mut self, _game: &Game, _state: &State, rng: &mut dyn RngCore, moves: &mut [Move]) {
+    fn act(&mut self, game: &Game, _state: &State, rng: &mut dyn RngCore, moves: &mut [Move]) {
+        let all = game.moves();
         for m in moves {
-            *m = Move::ALL[rng.random_range(0..Move::ALL.len())];
+            *m = all[rng.random_range(0..all.len())];
         }
     }
 

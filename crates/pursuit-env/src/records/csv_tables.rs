@@ -12,6 +12,22 @@ use std::path::{Path, PathBuf};
 pub(crate) const GAMES_HEADER: [&str; 6] =
     ["game", "seed", "steps", "captured", "capturer", "capture_location"];
 pub(crate) const TRAJECTORIES_HEADER: [&str; 7] = ["game", "step", "agent", "role", "x", "y", "move"];
+/// A 3-D game's `trajectories.csv` header: `z` after `y`.
+pub(crate) const TRAJECTORIES_HEADER_3D: [&str; 8] = ["game", "step", "agent", "role", "x", "y", "z", "move"];
+
+/// The `trajectories.csv` header of `game`: 2-D's seven columns, or eight with `z` in 3-D.
+pub(crate) fn trajectories_header(game: &Game) -> &'static [&'static str] {
+    if game.dims() == 3 { &TRAJECTORIES_HEADER_3D } else { &TRAJECTORIES_HEADER }
+}
+
+/// `a, b or c`: the names a field may take, for a message.
+pub(crate) fn one_of(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => (*one).to_owned(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
 
 fn csv_err(path: &Path, e: csv::Error) -> RecordError {
     let line = e.position().map(|p| p.line());
@@ -52,7 +68,7 @@ impl CsvWriter {
             traj_path,
         };
         writeln!(w.games, "{}", GAMES_HEADER.join(",")).map_err(RecordError::io(&w.games_path))?;
-        writeln!(w.traj, "{}", TRAJECTORIES_HEADER.join(",")).map_err(RecordError::io(&w.traj_path))?;
+        writeln!(w.traj, "{}", trajectories_header(game).join(",")).map_err(RecordError::io(&w.traj_path))?;
         Ok(w)
     }
 
@@ -65,6 +81,7 @@ impl CsvWriter {
         first: usize,
         games: &[GameRecord],
     ) -> Result<(), RecordError> {
+        let three = game.dims() == 3;
         for (k, g) in games.iter().enumerate() {
             let i = first + k;
             let o = &g.outcome;
@@ -76,8 +93,13 @@ impl CsvWriter {
                 for (a, p) in g.positions_at(t).iter().enumerate() {
                     let m = if t < g.steps() { g.moves_at(t)[a].name() } else { "" };
                     let role = game.role(a).name();
-                    writeln!(self.traj, "{i},{t},{},{role},{},{},{m}", self.ids[a], p.x, p.y)
-                        .map_err(RecordError::io(&self.traj_path))?;
+                    let id = &self.ids[a];
+                    if three {
+                        writeln!(self.traj, "{i},{t},{id},{role},{},{},{},{m}", p.x, p.y, p.z)
+                    } else {
+                        writeln!(self.traj, "{i},{t},{id},{role},{},{},{m}", p.x, p.y)
+                    }
+                    .map_err(RecordError::io(&self.traj_path))?;
                 }
             }
         }
@@ -192,13 +214,23 @@ pub(crate) fn read_games(path: &Path, game: &Game, expected: usize) -> Result<Ve
         };
         let capture_location = match &rec[5] {
             "" => None,
-            s => Some(CaptureLocation::from_name(s).ok_or_else(|| {
-                RecordError::invalid(
-                    path,
-                    Some(line),
-                    format!("capture_location '{}' is not corner, boundary or interior", short(s)),
-                )
-            })?),
+            s => Some(
+                CaptureLocation::from_name(s).filter(|l| game.capture_locations().contains(l)).ok_or_else(
+                    || {
+                        let names: Vec<&str> = game.capture_locations().iter().map(|l| l.name()).collect();
+                        RecordError::invalid(
+                            path,
+                            Some(line),
+                            format!(
+                                "capture_location '{}' is not {} (a {}-D game's locations)",
+                                short(s),
+                                one_of(&names),
+                                game.dims()
+                            ),
+                        )
+                    },
+                )?,
+            ),
         };
         if captured != capturer.is_some() || captured != capture_location.is_some() {
             return Err(RecordError::invalid(
@@ -223,7 +255,10 @@ pub(crate) fn read_trajectories(
     rows: &[GameRow],
 ) -> Result<Vec<Trajectory>, RecordError> {
     let mut r = reader(path)?;
-    check_header(path, &mut r, &TRAJECTORIES_HEADER)?;
+    let header = trajectories_header(game);
+    check_header(path, &mut r, header)?;
+    let three = game.dims() == 3;
+    let move_names: Vec<&str> = game.moves().iter().map(|m| m.name()).collect();
     let n = game.n_agents();
     let ids: Vec<String> = (0..n).map(|a| game.agent_id(a)).collect();
     let mut records = r.records();
@@ -274,14 +309,20 @@ pub(crate) fn read_trajectories(
                 }
                 let x: i32 = field(path, line, &rec, 4, "x")?;
                 let y: i32 = field(path, line, &rec, 5, "y")?;
-                positions.push(Pos::new(x, y));
-                let m = &rec[6];
+                let z: i32 = if three { field(path, line, &rec, 6, "z")? } else { 0 };
+                positions.push(Pos::new3(x, y, z));
+                let m = &rec[header.len() - 1];
                 if t < steps {
-                    moves.push(Move::from_name(m).ok_or_else(|| {
+                    moves.push(Move::from_name(m).filter(|m| game.moves().contains(m)).ok_or_else(|| {
                         RecordError::invalid(
                             path,
                             Some(line),
-                            format!("move '{}' is not one of stay, up, down, left, right", short(m)),
+                            format!(
+                                "move '{}' is not one of {} (a {}-D game's moves)",
+                                short(m),
+                                move_names.join(", "),
+                                game.dims()
+                            ),
                         )
                     })?);
                 } else if !m.is_empty() {

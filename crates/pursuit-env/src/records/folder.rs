@@ -269,15 +269,11 @@ fn check_parquet(dir: &Path, game: &Game, games: &[GameRecord]) -> Result<(), Re
         (0..=g.steps()).flat_map(move |t| {
             (0..g.n_agents).map(move |a| {
                 let p = g.positions_at(t)[a];
-                vec![
-                    i.to_string(),
-                    t.to_string(),
-                    ids[a].clone(),
-                    game.role(a).name().to_owned(),
-                    p.x.to_string(),
-                    p.y.to_string(),
-                    if t < g.steps() { g.moves_at(t)[a].name().to_owned() } else { String::new() },
-                ]
+                let mut row =
+                    vec![i.to_string(), t.to_string(), ids[a].clone(), game.role(a).name().to_owned()];
+                row.extend(p.coords()[..game.dims()].iter().map(|c| c.to_string()));
+                row.push(if t < g.steps() { g.moves_at(t)[a].name().to_owned() } else { String::new() });
+                row
             })
         })
     });

@@ -38,6 +38,18 @@ const TRAJECTORIES_SCHEMA: &str = "message trajectories {
     OPTIONAL BYTE_ARRAY move (UTF8);
 }";
 
+/// A 3-D game's trajectories: `z` after `y`, as in its CSV table.
+const TRAJECTORIES_SCHEMA_3D: &str = "message trajectories {
+    REQUIRED INT64 game;
+    REQUIRED INT32 step;
+    REQUIRED BYTE_ARRAY agent (UTF8);
+    REQUIRED BYTE_ARRAY role (UTF8);
+    REQUIRED INT32 x;
+    REQUIRED INT32 y;
+    REQUIRED INT32 z;
+    OPTIONAL BYTE_ARRAY move (UTF8);
+}";
+
 /// One column's values, with definition levels for the optional ones.
 enum Column {
     I64(Vec<i64>),
@@ -108,6 +120,8 @@ pub(crate) struct ParquetWriter {
     trajectories: Table,
     ids: Vec<ByteArray>,
     roles: Vec<ByteArray>,
+    /// A 3-D game: the `z` column is written.
+    three: bool,
 }
 
 impl ParquetWriter {
@@ -115,9 +129,13 @@ impl ParquetWriter {
     pub(crate) fn create(dir: &Path, game: &Game) -> Result<Self, RecordError> {
         Ok(Self {
             games: Table::create(&dir.join("games.parquet"), GAMES_SCHEMA)?,
-            trajectories: Table::create(&dir.join("trajectories.parquet"), TRAJECTORIES_SCHEMA)?,
+            trajectories: Table::create(
+                &dir.join("trajectories.parquet"),
+                if game.dims() == 3 { TRAJECTORIES_SCHEMA_3D } else { TRAJECTORIES_SCHEMA },
+            )?,
             ids: (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect(),
             roles: (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect(),
+            three: game.dims() == 3,
         })
     }
 
@@ -154,6 +172,7 @@ impl ParquetWriter {
             Vec::with_capacity(rows),
             Vec::with_capacity(rows),
         );
+        let mut zs = Vec::with_capacity(if self.three { rows } else { 0 });
         for (k, g) in games.iter().enumerate() {
             for t in 0..=g.steps() {
                 for (a, p) in g.positions_at(t).iter().enumerate() {
@@ -163,20 +182,27 @@ impl ParquetWriter {
                     cols.3.push(self.roles[a].clone());
                     cols.4.push(p.x);
                     cols.5.push(p.y);
+                    if self.three {
+                        zs.push(p.z);
+                    }
                     let m = (t < g.steps()).then(|| g.moves_at(t)[a].name());
                     opt_str(&mut cols.6, &mut cols.7, m);
                 }
             }
         }
-        vec![
+        let mut columns = vec![
             Column::I64(cols.0),
             Column::I32(cols.1),
             Column::Str(cols.2),
             Column::Str(cols.3),
             Column::I32(cols.4),
             Column::I32(cols.5),
-            Column::OptStr(cols.6, cols.7),
-        ]
+        ];
+        if self.three {
+            columns.push(Column::I32(zs));
+        }
+        columns.push(Column::OptStr(cols.6, cols.7));
+        columns
     }
 }
 

@@ -6,16 +6,60 @@ use crate::record::GameRecord;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Captures per location.
+/// Captures per location (SPEC sections 4 and 10). A 2-D game counts `corner`, `boundary` and
+/// `interior`; a 3-D game counts `corner`, `edge`, `face` and `interior` (its `boundary` is 0),
+/// and only a 3-D game writes `edge` and `face`, so a 2-D summary keeps its bytes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LocationCounts {
-    /// Captures with two perpendicular blocked neighbours.
+    /// Captures blocked along every axis (2-D: two perpendicular blocked neighbours).
     pub corner: usize,
-    /// Captures with some other blocked neighbour.
+    /// 3-D: captures blocked along two of the three axes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edge: Option<usize>,
+    /// 3-D: captures blocked along one axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<usize>,
+    /// 2-D: captures with some other blocked neighbour.
     pub boundary: usize,
     /// Captures with no blocked neighbour.
     pub interior: usize,
+}
+
+impl LocationCounts {
+    /// No captures yet, for a game in `dims` dimensions.
+    pub fn empty(dims: usize) -> Self {
+        let three = (dims == 3).then_some(0);
+        Self { edge: three, face: three, ..Self::default() }
+    }
+
+    /// The captures at `location`.
+    pub fn count(&self, location: CaptureLocation) -> usize {
+        match location {
+            CaptureLocation::Corner => self.corner,
+            CaptureLocation::Edge => self.edge.unwrap_or(0),
+            CaptureLocation::Face => self.face.unwrap_or(0),
+            CaptureLocation::Boundary => self.boundary,
+            CaptureLocation::Interior => self.interior,
+        }
+    }
+
+    /// The locations these counts are of, in file order: 3-D's four when `edge` is present,
+    /// else 2-D's three.
+    pub fn locations(&self) -> &'static [CaptureLocation] {
+        CaptureLocation::of_dims(if self.edge.is_some() { 3 } else { 2 })
+    }
+
+    /// Counts one capture at `location`.
+    fn add(&mut self, location: CaptureLocation) {
+        match location {
+            CaptureLocation::Corner => self.corner += 1,
+            CaptureLocation::Edge => *self.edge.get_or_insert(0) += 1,
+            CaptureLocation::Face => *self.face.get_or_insert(0) += 1,
+            CaptureLocation::Boundary => self.boundary += 1,
+            CaptureLocation::Interior => self.interior += 1,
+        }
+    }
 }
 
 /// Outcome statistics of a set of games.
@@ -65,7 +109,7 @@ impl SummaryBuilder {
         Self {
             games: 0,
             by_steps: Vec::new(),
-            locations: LocationCounts::default(),
+            locations: LocationCounts::empty(if config.depth > 1 { 3 } else { 2 }),
             capturers: (0..config.n_pursuers).map(|i| (format!("pursuer_{i}"), 0)).collect(),
         }
     }
@@ -80,11 +124,8 @@ impl SummaryBuilder {
             self.by_steps.resize(t + 1, 0);
         }
         self.by_steps[t] += 1;
-        match g.outcome.capture_location {
-            Some(CaptureLocation::Corner) => self.locations.corner += 1,
-            Some(CaptureLocation::Boundary) => self.locations.boundary += 1,
-            Some(CaptureLocation::Interior) => self.locations.interior += 1,
-            None => {}
+        if let Some(location) = g.outcome.capture_location {
+            self.locations.add(location);
         }
         if let Some(c) = g.outcome.capturer {
             *self.capturers.entry(format!("pursuer_{c}")).or_default() += 1;
