@@ -153,6 +153,19 @@ impl AnalysisConfig {
     }
 }
 
+/// Whether the analysis takes `game`: a 2-D game, for now. The taxonomy of SPEC section 10 in
+/// 3-D (labels, traits, features and figures) is not built yet, and a 3-D game's records read
+/// as 2-D ones would give wrong labels without a word, so they are refused by name.
+pub fn check_game(game: &Game) -> Result<(), String> {
+    if game.dims() == 3 {
+        return Err(format!(
+            "the behaviour analysis takes a 2-D game for now (game.depth is {}): the taxonomy of SPEC section 10 in 3-D is not built yet",
+            game.depth()
+        ));
+    }
+    Ok(())
+}
+
 impl AnalysisConfig {
     /// An estimate (from above) of the bytes the analysis of `games` games of `game` takes: the
     /// labels of every step, the feature matrix with its reduced copy, the K-means work and

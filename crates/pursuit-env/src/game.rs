@@ -473,11 +473,22 @@ impl Game {
     /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.
     #[inline(always)]
     pub fn is_free(&self, p: Pos) -> bool {
+        if self.dims == 2 && p.z == 0 { self.is_free_d::<2>(p) } else { self.is_free_d::<3>(p) }
+    }
+
+    /// [`Game::is_free`] in a game of `D` dimensions (`D` is `self.dims`, or 3 for a cell off a
+    /// 2-D game's plane). The rules are written once, for any `D`, and compiled for each: in 2-D
+    /// every cell lies on the plane `z = 0`, so the third axis costs nothing there (measured:
+    /// checking it anyway slowed the 2-D step by a fifth).
+    #[inline(always)]
+    fn is_free_d<const D: usize>(&self, p: Pos) -> bool {
         let (px, py, pz) =
             (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32, p.z.wrapping_add(1) as u32);
         let (pw, ph, pd) = ((self.width + 2) as u32, (self.height + 2) as u32, (self.depth + 2) as u32);
-        if px < pw && py < ph && pz < pd {
-            return self.free_padded[((pz * ph + py) * pw + px) as usize];
+        // The plane z = 0 is layer 1 of the padded table.
+        let (layer, inside) = if D == 3 { (pz, pz < pd) } else { (1, true) };
+        if px < pw && py < ph && inside {
+            return self.free_padded[((layer * ph + py) * pw + px) as usize];
         }
         self.is_free_slow(p)
     }
@@ -510,17 +521,26 @@ impl Game {
 
     /// Where a move of `speed` cells in direction `m` from `p` ends: one cell at a time, stopping
     /// at the last free cell before a wall or an obstacle.
+    /// In a 2-D game, `ascend` and `descend` (which it does not offer, and its edges refuse)
+    /// leave an agent where it is: the plane has no third axis.
     #[inline(always)]
     pub fn moved(&self, p: Pos, m: Move, speed: u32) -> Pos {
+        if self.dims == 2 { self.moved_d::<2>(p, m, speed) } else { self.moved_d::<3>(p, m, speed) }
+    }
+
+    /// [`Game::moved`] in a game of `D = self.dims` dimensions.
+    #[inline(always)]
+    fn moved_d<const D: usize>(&self, p: Pos, m: Move, speed: u32) -> Pos {
         // Branch-free on purpose: with random or learned moves the direction is unpredictable,
         // and a mispredicted branch per agent costs more than the whole move. `stay` has delta
         // (0, 0, 0), so it ends where it starts; a blocked step leaves the agent in place, and
         // every later step of the same move is blocked in the same way.
         let [dx, dy, dz] = m.delta3();
+        let dz = if D == 3 { dz } else { 0 };
         let mut at = p;
         for _ in 0..speed {
             let next = Pos::new3(at.x + dx, at.y + dy, at.z + dz);
-            at = if self.is_free(next) { next } else { at };
+            at = if self.is_free_d::<D>(next) { next } else { at };
         }
         at
     }
@@ -690,17 +710,25 @@ impl Game {
         if state.status.is_done() {
             return state.status;
         }
+        if self.dims == 2 { self.step_d::<2>(state, moves) } else { self.step_d::<3>(state, moves) }
+    }
+
+    /// [`Game::step`] of a running game of `D = self.dims` dimensions.
+    #[inline(always)]
+    fn step_d<const D: usize>(&self, state: &mut State, moves: &[Move]) -> Status {
         // Move the evader first, then each pursuer, judging capture on the fly: the same result
         // as moving everyone and then calling `judge`, but without reading back positions just
         // written (a store-forwarding stall that cost a third of the step).
         let n = self.n_pursuers;
-        let e = self.moved_agent(n, state.positions[n], moves[n]);
+        let e = self.moved_d::<D>(state.positions[n], moves[n], self.speed(n));
         state.positions[n] = e;
         let (mut best_d, mut best_i) = (i32::MAX, 0);
         for (i, (p, &m)) in state.positions[..n].iter_mut().zip(moves).enumerate() {
-            let q = self.moved_agent(i, *p, m);
+            let q = self.moved_d::<D>(*p, m, self.speed(i));
             *p = q;
-            let d = q.l1(e);
+            // A 2-D game's cells all have z = 0.
+            let dz = if D == 3 { (q.z - e.z).abs() } else { 0 };
+            let d = (q.x - e.x).abs() + (q.y - e.y).abs() + dz;
             let nearer = d < best_d;
             best_d = if nearer { d } else { best_d };
             best_i = if nearer { i } else { best_i };

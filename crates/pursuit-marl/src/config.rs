@@ -256,6 +256,11 @@ pub enum TrainConfigError {
         "train.exploit_every measures exploitability with the exact solver, and {0}; set train.exploit_every = 0 for this game"
     )]
     ExploitNeedsSolver(String),
+    /// A 3-D game: its learned players (`3 n_agents` inputs, seven logits) are not built yet.
+    #[error(
+        "training takes a 2-D game for now (game.depth is {0}): learned players of a 3-D game, with seven moves, are not built yet; the game, its records, the random, greedy and exact players, solve and exploit work in 3-D"
+    )]
+    ThreeD(i32),
     /// The league could not build an opponent it needs (the exact solver failed).
     #[error("{0}")]
     League(String),
@@ -384,6 +389,9 @@ impl TrainConfig {
     /// tabulates beside them.
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
+        if game.dims() == 3 {
+            return Err(TrainConfigError::ThreeD(game.depth()));
+        }
         let l = &self.league;
         let league_solves = l.enabled && l.needs_solver();
         if league_solves {

@@ -167,6 +167,14 @@ impl Rules {
         let game = scenario.game.clone().validate().map_err(|e| {
             value_error(anyhow::Error::new(e).context(format!("invalid configuration {origin}")))
         })?;
+        if game.dims() == 3 {
+            // Refused by name rather than served with 2-D spaces (five actions, two coordinates
+            // per agent in the bounds) that would be wrong without a word.
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "{origin}: the Python environments take a 2-D game for now (depth is {}): their 3-D spaces (seven actions, three coordinates per agent) are not built yet",
+                game.depth()
+            )));
+        }
         Ok(Self { game, seed: scenario.seed, name: scenario.name })
     }
 

@@ -41,12 +41,13 @@ impl Brute<'_> {
         if let Some(&v) = self.memo.get(&(s.to_vec(), k)) {
             return v;
         }
+        let moves = self.game.moves();
         let joint: Vec<(Move, Move)> =
-            Move::PLANE.iter().flat_map(|&a| Move::PLANE.map(|b| (a, b))).collect();
+            moves.iter().flat_map(|&a| moves.iter().map(move |&b| (a, b))).collect();
         let v = if self.upper {
-            joint.iter().any(|&pm| Move::PLANE.iter().all(|&em| self.won(&self.after(s, pm, em), k - 1)))
+            joint.iter().any(|&pm| moves.iter().all(|&em| self.won(&self.after(s, pm, em), k - 1)))
         } else {
-            Move::PLANE.iter().all(|&em| joint.iter().any(|&pm| self.won(&self.after(s, pm, em), k - 1)))
+            moves.iter().all(|&em| joint.iter().any(|&pm| self.won(&self.after(s, pm, em), k - 1)))
         };
         self.memo.insert((s.to_vec(), k), v);
         v
@@ -109,6 +110,31 @@ fn agrees_with_brute_force_on_a_non_square_grid_with_a_fast_evader() {
         width: 5,
         height: 3,
         evader_speed: 2,
+        capture_radius: 0,
+        ..GameConfig::default()
+    });
+}
+
+#[test]
+fn agrees_with_brute_force_in_3d_on_a_3x3x3_cube_and_a_4x3x2_box_with_an_obstacle() {
+    agrees_with_brute_force(GameConfig { width: 3, height: 3, depth: 3, ..GameConfig::default() });
+    agrees_with_brute_force(GameConfig {
+        width: 4,
+        height: 3,
+        depth: 2,
+        capture_radius: 0,
+        obstacles: vec![Rect { x: 0, y: 2, z: 1, width: 1, height: 1, depth: 1 }],
+        ..GameConfig::default()
+    });
+}
+
+#[test]
+fn best_responses_agree_with_brute_force_in_3d() {
+    best_responses_agree_with_brute_force(GameConfig {
+        width: 3,
+        height: 2,
+        depth: 2,
+        max_steps: 6,
         capture_radius: 0,
         ..GameConfig::default()
     });
@@ -221,7 +247,8 @@ fn the_solution_does_not_depend_on_the_thread_count() {
 fn best_responses_agree_with_brute_force(config: GameConfig) {
     let game = config.validate().unwrap();
     let max = game.config().max_steps;
-    let joint: Vec<[Move; 2]> = Move::PLANE.iter().flat_map(|&a| Move::PLANE.map(|b| [a, b])).collect();
+    let moves = game.moves();
+    let joint: Vec<[Move; 2]> = moves.iter().flat_map(|&a| moves.iter().map(move |&b| [a, b])).collect();
     let captured = |s: &[Pos]| s[..2].iter().any(|&p| game.within_capture(p, s[2]));
     let after = |s: &[Pos], pm: [Move; 2], em: Move| {
         vec![
@@ -283,7 +310,7 @@ fn best_responses_agree_with_brute_force(config: GameConfig) {
             let mut pursuer_step = |s: &[Pos]| -> Vec<Vec<Pos>> {
                 let mut m = [Move::Stay; 2];
                 GreedyPursuers.act(&game, &state(s), &mut rng, &mut m);
-                Move::PLANE.iter().map(|&em| after(s, m, em)).collect()
+                moves.iter().map(|&em| after(s, m, em)).collect()
             };
             let want = rec(&mut memo_e, s.clone(), h, &mut pursuer_step, &captured, false);
             assert_eq!(

@@ -73,13 +73,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let s = writer.finish().map_err(super::records_error)?;
     let loc = s.capture_locations;
     crate::say(format!(
-        "{} test games: success {:.1}%, {} (corner {}, boundary {}, interior {}) -> {}",
+        "{} test games: success {:.1}%, {} ({}) -> {}",
         s.games,
         100.0 * s.success_rate,
         super::mean_capture(s.mean_capture_steps),
-        loc.corner,
-        loc.boundary,
-        loc.interior,
+        loc.describe(),
         args.out.display()
     ))?;
     Ok(())

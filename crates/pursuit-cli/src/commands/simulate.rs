@@ -80,14 +80,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mean = super::mean_capture(summary.mean_capture_steps);
     let loc = summary.capture_locations;
     crate::say(format!(
-        "{} games, {} vs {}: success {:.1}%, {mean} (corner {}, boundary {}, interior {}) -> {}",
+        "{} games, {} vs {}: success {:.1}%, {mean} ({}) -> {}",
         summary.games,
         p.name(),
         e.name(),
         100.0 * summary.success_rate,
-        loc.corner,
-        loc.boundary,
-        loc.interior,
+        loc.describe(),
         args.out.display()
     ))?;
     Ok(())

@@ -50,6 +50,19 @@ impl LocationCounts {
         CaptureLocation::of_dims(if self.edge.is_some() { 3 } else { 2 })
     }
 
+    /// Every capture counted.
+    pub fn total(&self) -> usize {
+        self.locations().iter().map(|&l| self.count(l)).sum()
+    }
+
+    /// In words, in file order: `corner 1, boundary 4, interior 20` (3-D:
+    /// `corner 1, edge 2, face 3, interior 20`).
+    pub fn describe(&self) -> String {
+        let parts: Vec<String> =
+            self.locations().iter().map(|&l| format!("{} {}", l.name(), self.count(l))).collect();
+        parts.join(", ")
+    }
+
     /// Counts one capture at `location`.
     fn add(&mut self, location: CaptureLocation) {
         match location {

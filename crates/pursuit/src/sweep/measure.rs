@@ -131,7 +131,7 @@ pub fn measure(job: &Job) -> anyhow::Result<Measured> {
         q.insert(Quantity::CaptureSteps, m);
     }
     let loc = test.capture_locations;
-    let caught = loc.corner + loc.boundary + loc.interior;
+    let caught = loc.total();
     if caught > 0 {
         q.insert(Quantity::Corner, share(loc.corner, caught));
         q.insert(Quantity::Boundary, share(loc.boundary, caught));
