@@ -605,7 +605,7 @@ fn fit_clusters(
         .zip(labs)
         .zip(chosen.iter().map(|&g| &spans[g]))
         .map(|((r, l), s)| {
-            let heading = evader_headings(r, game.evader()).first().copied().unwrap_or((0, 1));
+            let heading = evader_headings(r, game.evader()).first().copied().unwrap_or([0, 1, 0]);
             let shows = Behaviour::ALL.iter().map(|b| s.iter().any(|x| x.behaviour == *b)).collect();
             GameFacts::of(game, r, heading, l.lazy.iter().any(|&z| z), shows)
         })

@@ -1,11 +1,11 @@
 //! Labelling games step by step: each pursuer's single action, the pursuers' cooperative
 //! action, the lazy flag per pursuer, and the capture location (SPEC sections 4-6).
 
-use crate::taxonomy::{Action, classify, coop_name};
+use crate::taxonomy::{Action, classify_d, coop_name};
 use pursuit_env::{CaptureLocation, Game, GameRecord, Pos};
 
 /// Labelling settings. The single actions are computed exactly in integers
-/// ([`crate::taxonomy::classify`]), so SPEC's equality tolerance is not needed here; the float
+/// ([`crate::taxonomy::classify_d`], in 2-D and 3-D alike), so SPEC's equality tolerance is not needed here; the float
 /// form with a tolerance, [`crate::taxonomy::classify_float`], is kept and tested against it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -38,22 +38,23 @@ pub struct GameLabels {
     pub capture_location: Option<CaptureLocation>,
 }
 
-fn delta(a: Pos, b: Pos) -> (i32, i32) {
-    (b.x - a.x, b.y - a.y)
+fn delta(a: Pos, b: Pos) -> [i32; 3] {
+    [b.x - a.x, b.y - a.y, b.z - a.z]
 }
 
-/// The evader's heading at every step: its velocity, or the most recent non-zero one, or before
-/// it has moved the first future non-zero one, or `+y` if it never moves.
-pub fn evader_headings(record: &GameRecord, evader: usize) -> Vec<(i32, i32)> {
+/// The evader's heading at every step, `[x, y, z]` (`z` 0 in 2-D): its velocity, or the most
+/// recent non-zero one, or before it has moved the first future non-zero one, or `+y` if it
+/// never moves.
+pub fn evader_headings(record: &GameRecord, evader: usize) -> Vec<[i32; 3]> {
     let steps = record.steps();
-    let v: Vec<(i32, i32)> = (0..steps)
+    let v: Vec<[i32; 3]> = (0..steps)
         .map(|t| delta(record.positions_at(t)[evader], record.positions_at(t + 1)[evader]))
         .collect();
-    let first = v.iter().copied().find(|&d| d != (0, 0)).unwrap_or((0, 1));
+    let first = v.iter().copied().find(|&d| d != [0, 0, 0]).unwrap_or([0, 1, 0]);
     let mut last = first;
     v.into_iter()
         .map(|d| {
-            if d != (0, 0) {
+            if d != [0, 0, 0] {
                 last = d;
             }
             last
@@ -79,7 +80,7 @@ pub fn label_game(game: &Game, record: &GameRecord, config: &LabelConfig) -> Gam
         let (now, next) = (record.positions_at(t), record.positions_at(t + 1));
         let e = now[ev];
         let row: Vec<Action> =
-            (0..n).map(|k| classify(now[k], delta(now[k], next[k]), e, headings[t])).collect();
+            (0..n).map(|k| classify_d(now[k], delta(now[k], next[k]), e, headings[t])).collect();
         for k in 0..n {
             if next[k] == now[k] || next[k].l1(e) > now[k].l1(e) {
                 slack[k] += 1;

@@ -66,9 +66,15 @@ pub const PAPER_STRATEGIES: [&str; 4] = [
     "pincer flank attack",
 ];
 
-/// Which side of the evader's heading `p` lies on: +1 left, -1 right, 0 on the line.
-fn side(p: Pos, e: Pos, heading: (i32, i32)) -> i32 {
-    (heading.0 * (p.y - e.y) - heading.1 * (p.x - e.x)).signum()
+/// The lateral offset of `p` from the evader on `e` heading along `heading` (SPEC section 10):
+/// `u_perp = -d - (-d.h) h` with `d = p - e` and `h` the heading's unit axis vector. Two
+/// pursuers are on the same side of the heading when their offsets' dot product is positive
+/// (in 2-D: on the same side of the line), on opposite sides when it is negative.
+fn lateral(p: Pos, e: Pos, heading: [i32; 3]) -> [i64; 3] {
+    let h = heading.map(|c| i64::from(c.signum()));
+    let d = [p.x - e.x, p.y - e.y, p.z - e.z].map(i64::from);
+    let along = d[0] * h[0] + d[1] * h[1] + d[2] * h[2];
+    [0, 1, 2].map(|a| -(d[a] - along * h[a]))
 }
 
 /// The quadrant relation of two pursuers relative to the evader at the start: `same quadrant`,
@@ -118,16 +124,18 @@ impl GameFacts {
     pub fn of(
         game: &Game,
         record: &GameRecord,
-        heading: (i32, i32),
+        heading: [i32; 3],
         lazy: bool,
         behaviours: Vec<bool>,
     ) -> Self {
         let start = record.positions_at(0);
         let e = start[game.evader()];
         let pursuers = &start[..game.n_pursuers()];
-        // On the same side: no two pursuers strictly on opposite sides of the heading.
-        let sides: Vec<i32> = pursuers.iter().map(|&p| side(p, e, heading)).filter(|&s| s != 0).collect();
-        let same_side = sides.windows(2).all(|w| w[0] == w[1]);
+        // On the same side: no two pursuers strictly on opposite sides of the heading (a
+        // negative dot product of their lateral offsets; one on the line opposes nobody).
+        let offsets: Vec<[i64; 3]> = pursuers.iter().map(|&p| lateral(p, e, heading)).collect();
+        let dot = |a: &[i64; 3], b: &[i64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let same_side = offsets.iter().enumerate().all(|(i, a)| offsets[..i].iter().all(|b| dot(a, b) >= 0));
         let layout = match pursuers {
             [_] => "single pursuer",
             [p, q] => layout(*p, *q, e),
@@ -309,8 +317,48 @@ mod tests {
         assert_eq!(layout(Pos::new(1, 1), Pos::new(2, 2), e), "same quadrant");
         assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 2), e), "adjacent quadrants");
         assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 8), e), "opposite quadrants");
-        // Heading +y: x < e.x is the left side.
-        assert_eq!(side(Pos::new(2, 5), e, (0, 1)), 1);
-        assert_eq!(side(Pos::new(8, 5), e, (0, 1)), -1);
+        // Heading +y: the lateral offset is the x gap, pointing back at the evader.
+        assert_eq!(lateral(Pos::new(2, 7), e, [0, 1, 0]), [3, 0, 0]);
+        assert_eq!(lateral(Pos::new(8, 1), e, [0, 1, 0]), [-3, 0, 0]);
+        // Heading +z in 3-D: the offset lies in the x-y plane.
+        let e3 = Pos::new3(5, 5, 5);
+        assert_eq!(lateral(Pos::new3(2, 7, 9), e3, [0, 0, 1]), [3, -2, 0]);
+    }
+
+    #[test]
+    fn same_side_is_the_sign_of_the_lateral_offsets_dot_product_in_2d_and_3d() {
+        let facts = |game: &Game, start: Vec<Pos>, heading| {
+            let record = GameRecord {
+                seed: 0,
+                n_agents: start.len(),
+                positions: start,
+                moves: Vec::new(),
+                outcome: pursuit_env::Outcome {
+                    steps: 0,
+                    captured: false,
+                    capturer: None,
+                    capture_location: None,
+                },
+            };
+            GameFacts::of(game, &record, heading, false, Vec::new()).same_side
+        };
+        let flat = pursuit_env::GameConfig::default().validate().unwrap();
+        let e = Pos::new(5, 5);
+        assert!(facts(&flat, vec![Pos::new(1, 1), Pos::new(2, 8), e], [0, 1, 0]), "both left of +y");
+        assert!(!facts(&flat, vec![Pos::new(1, 1), Pos::new(8, 8), e], [0, 1, 0]), "left and right");
+        assert!(
+            facts(&flat, vec![Pos::new(5, 1), Pos::new(8, 8), e], [0, 1, 0]),
+            "one on the line opposes nobody"
+        );
+        let cube = pursuit_env::GameConfig { depth: 10, ..Default::default() }.validate().unwrap();
+        let e = Pos::new3(5, 5, 5);
+        // Heading +z: offsets (4, 0, 0) and (0, -3, 0) are perpendicular (dot 0): not opposite.
+        assert!(facts(&cube, vec![Pos::new3(1, 5, 0), Pos::new3(5, 8, 9), e], [0, 0, 1]));
+        // Offsets (4, 1, 0) and (-3, 2, 0): dot -10, opposite sides.
+        assert!(!facts(&cube, vec![Pos::new3(1, 4, 0), Pos::new3(8, 3, 2), e], [0, 0, 1]));
+        // Heading +x: both below the evader in y and above it in z, whatever their x: same
+        // side; one of them above it in y instead, opposite (offsets (0, 4, -3), (0, -4, -2)).
+        assert!(facts(&cube, vec![Pos::new3(0, 1, 8), Pos::new3(9, 1, 7), e], [1, 0, 0]));
+        assert!(!facts(&cube, vec![Pos::new3(0, 1, 8), Pos::new3(9, 9, 7), e], [1, 0, 0]));
     }
 }

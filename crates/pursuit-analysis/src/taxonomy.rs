@@ -16,12 +16,21 @@
 //! If the evader does not move at `t`, its most recent non-zero velocity is used; before it has
 //! moved, its first future non-zero velocity; if it never moves, `+y`.
 //!
+//! # In `D` dimensions (SPEC section 10)
+//!
+//! With `h` the evader's heading (a unit axis vector), `d = X_P - X_E` and `v = V_P`:
+//! `idle` if `v = 0`; `invalid` if the lateral parts `v_perp = v - (v.h) h` and
+//! `u_perp = -d - (-d.h) h` point apart, `v_perp . u_perp < 0`; ahead if `d.h > 0`, else behind
+//! (level counts as behind); then `s_v = v.h / |v|` against `s_d = -d.h / |d|` picks
+//! flank / engage / ambush ahead, drive / chase / intercept behind. In 2-D, `v_perp . u_perp`
+//! has the sign of `cos(theta) cos(phi + pi)` and `s_v`, `s_d` are `sin(theta)` and
+//! `sin(phi + pi)`: the rule above, so one function ([`classify_d`]) labels both games.
+//!
 //! On the grid every quantity is an integer vector, so the classification is done exactly in
-//! integers ([`classify`]): with `d = X_P - X_E` and `v = V_P` in the rotated frame,
-//! `cos(theta) cos(phi + pi) < 0` is `v_x d_x > 0`, ahead is `d_y > 0`, and
-//! `sin(theta)` versus `sin(phi + pi)` is `v_y |d|` versus `-d_y |v|`, compared by signs and
-//! squares. [`classify_float`] is the floating-point form with a tolerance for the equality,
-//! kept for comparison (the tests check they agree).
+//! integers: `v_perp . u_perp = (v.h)(d.h) - v.d`, and `s_v` versus `s_d` is `(v.h) |d|`
+//! versus `-(d.h) |v|`, compared by signs and squares. [`classify_float`] is the 2-D
+//! floating-point form of the paper's angles with a tolerance for the equality, kept for
+//! comparison (the tests check they agree).
 //!
 //! # Cooperative actions
 //!
@@ -122,20 +131,6 @@ pub fn coop_names() -> Vec<&'static str> {
     (0..6).flat_map(|i| (i..6).map(move |j| COOP[i][j])).collect()
 }
 
-/// Rotates `p` so that `heading` (a non-zero axis-aligned vector) becomes `+y`.
-fn rotate(p: (i64, i64), heading: (i64, i64)) -> (i64, i64) {
-    let (x, y) = p;
-    match (heading.0.signum(), heading.1.signum()) {
-        (0, 1) => (x, y),
-        (0, -1) => (-x, -y),
-        // Heading +x: rotate by +90 degrees, (x, y) -> (-y, x).
-        (1, 0) => (-y, x),
-        // Heading -x: rotate by -90 degrees, (x, y) -> (y, -x).
-        (-1, 0) => (y, -x),
-        _ => panic!("the evader's heading must be a non-zero axis-aligned vector"),
-    }
-}
-
 /// Compares `a * sqrt(p)` with `b * sqrt(q)` exactly (`p, q >= 0`).
 fn cmp_scaled_roots(a: i64, p: i64, b: i64, q: i64) -> Ordering {
     let (sa, sb) = (a.signum() * i64::from(p > 0), b.signum() * i64::from(q > 0));
@@ -161,24 +156,43 @@ fn branch(ahead: bool, order: Ordering) -> Action {
     }
 }
 
-/// The single action of a pursuer at `pursuer` moving by `velocity`, with the evader at
-/// `evader` heading along `heading` (non-zero, axis-aligned), exactly in integers.
+/// The single action of a pursuer of a 2-D game at `pursuer` moving by `velocity`, with the
+/// evader at `evader` heading along `heading` (non-zero, axis-aligned): [`classify_d`] on the
+/// plane.
 pub fn classify(pursuer: Pos, velocity: (i32, i32), evader: Pos, heading: (i32, i32)) -> Action {
-    if velocity == (0, 0) {
+    classify_d(pursuer, [velocity.0, velocity.1, 0], evader, [heading.0, heading.1, 0])
+}
+
+/// The single action of a pursuer at `pursuer` moving by `velocity`, with the evader at
+/// `evader` heading along `heading` (a non-zero vector along one axis), in any number of
+/// dimensions (SPEC section 10), exactly in integers.
+///
+/// # Panics
+/// If `heading` is zero or not along one axis (the labels derive it from the evader's moves,
+/// which always are).
+pub fn classify_d(pursuer: Pos, velocity: [i32; 3], evader: Pos, heading: [i32; 3]) -> Action {
+    if velocity == [0, 0, 0] {
         return Action::Idle;
     }
-    let h = (i64::from(heading.0), i64::from(heading.1));
-    let (dx, dy) = rotate((i64::from(pursuer.x - evader.x), i64::from(pursuer.y - evader.y)), h);
-    let (vx, vy) = rotate((i64::from(velocity.0), i64::from(velocity.1)), h);
-    if (dx, dy) == (0, 0) {
+    let h = heading.map(|c| i64::from(c.signum()));
+    assert!(
+        h.iter().map(|c| c.abs()).sum::<i64>() == 1,
+        "the evader's heading must be a non-zero axis-aligned vector"
+    );
+    let d = [pursuer.x - evader.x, pursuer.y - evader.y, pursuer.z - evader.z].map(i64::from);
+    let v = velocity.map(i64::from);
+    if d == [0, 0, 0] {
         return Action::Invalid; // on the evader's cell: no direction to it
     }
-    if vx * dx > 0 {
+    let dot = |a: [i64; 3], b: [i64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let (vh, dh) = (dot(v, h), dot(d, h));
+    // v_perp . u_perp = (v - vh h) . (-d + dh h) = vh dh - v . d (h . h = 1).
+    if vh * dh - dot(v, d) < 0 {
         return Action::Invalid;
     }
-    let ahead = dy > 0;
-    // sin(theta) = vy / |v|, sin(phi + pi) = -dy / |d|: compare vy |d| with -dy |v|.
-    let order = cmp_scaled_roots(vy, dx * dx + dy * dy, -dy, vx * vx + vy * vy);
+    let ahead = dh > 0;
+    // s_v = vh / |v| against s_d = -dh / |d|: compare vh |d| with -dh |v|.
+    let order = cmp_scaled_roots(vh, dot(d, d), -dh, dot(v, v));
     branch(ahead, order)
 }
 
@@ -224,6 +238,55 @@ mod tests {
 
     fn at(x: i32, y: i32) -> Pos {
         Pos::new(x, y)
+    }
+
+    /// The 2-D integer form as it was written before 3-D: the frame rotated so the heading is
+    /// `+y`, then `v_x d_x > 0` invalid, `d_y > 0` ahead, `v_y |d|` against `-d_y |v|`. The
+    /// `D`-dimensional rule must give its labels on every 2-D step.
+    fn classify_rotated(pursuer: Pos, velocity: (i32, i32), evader: Pos, heading: (i32, i32)) -> Action {
+        fn rotate(p: (i64, i64), heading: (i64, i64)) -> (i64, i64) {
+            let (x, y) = p;
+            match (heading.0.signum(), heading.1.signum()) {
+                (0, 1) => (x, y),
+                (0, -1) => (-x, -y),
+                (1, 0) => (-y, x),
+                (-1, 0) => (y, -x),
+                _ => panic!("axis-aligned heading"),
+            }
+        }
+        if velocity == (0, 0) {
+            return Action::Idle;
+        }
+        let h = (i64::from(heading.0), i64::from(heading.1));
+        let (dx, dy) = rotate((i64::from(pursuer.x - evader.x), i64::from(pursuer.y - evader.y)), h);
+        let (vx, vy) = rotate((i64::from(velocity.0), i64::from(velocity.1)), h);
+        if (dx, dy) == (0, 0) || vx * dx > 0 {
+            return Action::Invalid;
+        }
+        branch(dy > 0, cmp_scaled_roots(vy, dx * dx + dy * dy, -dy, vx * vx + vy * vy))
+    }
+
+    #[test]
+    fn each_single_action_in_3d_and_a_lateral_move_along_the_third_axis() {
+        let e = Pos::new3(0, 0, 0);
+        let at3 = |x, y, z| Pos::new3(x, y, z);
+        let (up, rise) = ([0, 1, 0], [0, 0, 1]);
+        // Heading +z (the evader climbs): behind is below, ahead above.
+        assert_eq!(classify_d(at3(0, 0, -3), [0, 0, 1], e, rise), Action::Chase);
+        assert_eq!(classify_d(at3(0, 0, 3), [0, 0, -1], e, rise), Action::Engage);
+        assert_eq!(classify_d(at3(-2, 0, -2), [1, 0, 0], e, rise), Action::Drive);
+        assert_eq!(classify_d(at3(0, -2, -2), [0, 0, 1], e, rise), Action::Intercept);
+        assert_eq!(classify_d(at3(2, 0, 2), [0, 0, -1], e, rise), Action::Flank);
+        assert_eq!(classify_d(at3(0, 2, 2), [0, -1, 0], e, rise), Action::Ambush);
+        assert_eq!(classify_d(at3(2, 2, 0), [0, 0, 0], e, rise), Action::Idle);
+        // Heading +y with the pursuer level and off to the side along z: a move along z towards
+        // the evader is lateral and closes (chase, the level case), one away from it is invalid.
+        assert_eq!(classify_d(at3(0, 0, 2), [0, 0, -1], e, up), Action::Chase);
+        assert_eq!(classify_d(at3(0, 0, 2), [0, 0, 1], e, up), Action::Invalid);
+        // Sideways along x while the evader is off along z: perpendicular laterals, not away.
+        assert_eq!(classify_d(at3(0, -2, 2), [1, 0, 0], e, up), Action::Drive);
+        // The same rule whatever the speed.
+        assert_eq!(classify_d(at3(0, -3, 0), [0, 2, 0], e, [0, 2, 0]), Action::Chase);
     }
 
     #[test]
@@ -301,6 +364,22 @@ mod tests {
             let heading = (dirs[h + 1].0 * hs, dirs[h + 1].1 * hs);
             let (p, e) = (at(px, py), at(ex, ey));
             prop_assert_eq!(classify(p, velocity, e, heading), classify_float(p, velocity, e, heading, 1e-9));
+            prop_assert_eq!(classify(p, velocity, e, heading), classify_rotated(p, velocity, e, heading));
+        }
+
+        #[test]
+        fn a_2d_step_lifted_to_any_plane_of_3d_keeps_its_label(
+            px in -9i32..10, py in -9i32..10, ex in -9i32..10, ey in -9i32..10, z in -5i32..5,
+            v in 0usize..5, speed in 1i32..3, h in 0usize..4, hs in 1i32..3,
+        ) {
+            let dirs = [(0, 0), (0, 1), (0, -1), (-1, 0), (1, 0)];
+            let velocity = (dirs[v].0 * speed, dirs[v].1 * speed);
+            let heading = (dirs[h + 1].0 * hs, dirs[h + 1].1 * hs);
+            let want = classify(at(px, py), velocity, at(ex, ey), heading);
+            let got = classify_d(
+                Pos::new3(px, py, z), [velocity.0, velocity.1, 0], Pos::new3(ex, ey, z), [heading.0, heading.1, 0],
+            );
+            prop_assert_eq!(got, want);
         }
     }
 }
