@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Absent, ok, p, pursuit, refused};
+use common::{Absent, SMALL_TRAINING, ok, p, pursuit, refused};
 use std::path::Path;
 
 /// A 4 x 3 x 3 game with a box: small enough to solve in a blink, every axis a different side.
@@ -100,12 +100,7 @@ fn bad_3d_settings_and_files_are_refused_in_one_line_with_nothing_written() {
         ]),
         &["covers the evader's start cell"],
     );
-    // Training and the analysis refuse a 3-D game by name (not built yet), before any work.
-    refused(
-        &pursuit(&["train", "--config", &cube, "--episodes", "10", "--out", &absent.arg()]),
-        &["training takes a 2-D game for now (game.depth is 3)"],
-    );
-    absent.check();
+    // The analysis refuses a 3-D game by name (not built yet), before any work.
     let g = dir.path().join("g");
     ok(&pursuit(&["simulate", "--config", &cube, "--games", "10", "--out", p(&g)]));
     refused(
@@ -146,4 +141,93 @@ fn bad_3d_settings_and_files_are_refused_in_one_line_with_nothing_written() {
         &["move 'ascend' is not one of stay, up, down, left, right (a 2-D game's moves)"],
     );
     absent.check();
+}
+
+#[test]
+fn a_3d_game_trains_resumes_to_the_same_bytes_and_its_players_are_measured_in_3d_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = write_cube(dir.path());
+    let train = |out: &Path, episodes: &str, resume: bool| {
+        let args: Vec<&str> = if resume {
+            vec!["train", "--resume", "--out", p(out), "--episodes", episodes]
+        } else {
+            [&["train", "--config", &cube, "--out", p(out), "--episodes", episodes][..], &SMALL_TRAINING]
+                .concat()
+        };
+        ok(&pursuit(&args))
+    };
+    let (whole, half) = (dir.path().join("whole"), dir.path().join("half"));
+    train(&whole, "300", false);
+    train(&half, "150", false);
+    train(&half, "300", true);
+    for f in ["weights.safetensors", "checkpoint.safetensors", "metrics.csv", "losses.csv"] {
+        let same = std::fs::read(whole.join(f)).unwrap() == std::fs::read(half.join(f)).unwrap();
+        assert!(same, "{f}: a resumed 3-D run differs from the whole run");
+    }
+    // Each actor is 9 inputs (three coordinates of three agents) -> 32 -> 32 -> 7 logits.
+    let header = std::fs::read(whole.join("weights.safetensors")).unwrap();
+    let len = u64::from_le_bytes(header[..8].try_into().unwrap()) as usize;
+    let meta: serde_json::Value = serde_json::from_slice(&header[8..8 + len]).unwrap();
+    let params = |sizes: &[u64]| sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum::<u64>();
+    assert_eq!(meta["actor.0"]["shape"], serde_json::json!([params(&[9, 32, 32, 7])]));
+    let learned = format!("learned:{}", p(&whole));
+    let g = dir.path().join("g");
+    ok(&pursuit(&[
+        "simulate",
+        "--config",
+        &cube,
+        "--pursuers",
+        &learned,
+        "--evader",
+        &learned,
+        "--games",
+        "30",
+        "--out",
+        p(&g),
+    ]));
+    let x = dir.path().join("x");
+    let said = ok(&pursuit(&[
+        "exploit",
+        "--pursuers",
+        &learned,
+        "--evader",
+        &learned,
+        "--starts",
+        p(&g),
+        "--out",
+        p(&x),
+    ]));
+    assert!(said.contains("pursuers vs best response from 30 starts"), "{said}");
+    // A 3-D run's players in a 2-D game, and the reverse, are refused by name.
+    let absent = Absent::new();
+    refused(
+        &pursuit(&[
+            "simulate",
+            "--config",
+            "configs/tiny.toml",
+            "--pursuers",
+            &learned,
+            "--out",
+            &absent.arg(),
+        ]),
+        &["trained on another game", "game.depth is 3 there"],
+    );
+    let flat = dir.path().join("flat");
+    train_flat(&flat);
+    let learned_flat = format!("learned:{}", p(&flat));
+    refused(
+        &pursuit(&["simulate", "--config", &cube, "--pursuers", &learned_flat, "--out", &absent.arg()]),
+        &["trained on another game"],
+    );
+    absent.check();
+}
+
+fn train_flat(out: &Path) {
+    ok(&pursuit(
+        &[
+            &["train", "--config", "configs/tiny.toml", "--episodes", "100", "--out", p(out)][..],
+            &SMALL_TRAINING,
+        ]
+        .concat(),
+    ));
 }

@@ -9,7 +9,7 @@
 //! 14.6 ms split by agents, 12.9 ms by blocks; 9.4-9.7 ms once the target actors also ran in
 //! parallel).
 
-use crate::ACTIONS;
+use crate::MAX_ACTIONS;
 use crate::adam::{Adam, clip_grad_norm, soft_update};
 use crate::config::TrainConfig;
 use crate::gumbel;
@@ -148,17 +148,19 @@ fn sum_into(total: &mut [f32], parts: impl Iterator<Item = impl AsRef<[f32]>>) {
 }
 
 impl Agent {
-    /// An agent with fresh networks (`obs_dim -> hidden -> hidden -> 5` actor,
-    /// `critic_in -> hidden -> hidden -> 1` critic); targets start as copies.
+    /// An agent with fresh networks (`obs_dim -> hidden -> hidden -> actions` actor, five
+    /// logits in 2-D and seven in 3-D; `critic_in -> hidden -> hidden -> 1` critic); targets
+    /// start as copies.
     pub fn new(
         obs_dim: usize,
+        actions: usize,
         critic_in: usize,
         config: &Valid<TrainConfig>,
         init: &mut GameRng,
         rng: GameRng,
     ) -> Self {
         let h = config.hidden;
-        let actor = Mlp::new(&[obs_dim, h, h, ACTIONS], init);
+        let actor = Mlp::new(&[obs_dim, h, h, actions], init);
         let critic = Mlp::new(&[critic_in, h, h, 1], init);
         let blocks = (0..CHUNKS)
             .map(|_| Block {
@@ -186,7 +188,7 @@ impl Agent {
         }
     }
 
-    /// The target actor's one-hot actions `a'_i` (`[size, 5]`) at the next states of agent `i`
+    /// The target actor's one-hot actions `a'_i` (`[size, actions]`) at the next states of agent `i`
     /// (`next_states` is `[size, state_dim]`), sampled with Gumbel noise from the agent's own
     /// stream (so the agents can do this in parallel).
     pub fn target_actions(
@@ -197,7 +199,8 @@ impl Agent {
         obs_dim: usize,
         tau: f32,
     ) -> &[f32] {
-        self.target_noise.resize(size * ACTIONS, 0.0);
+        let na = self.target_actor.outputs();
+        self.target_noise.resize(size * na, 0.0);
         gumbel::gumbel_noise(&mut self.rng, &mut self.target_noise);
         let noise = &self.target_noise;
         let sd = next_states.len() / size;
@@ -205,16 +208,16 @@ impl Agent {
         for r in 0..size {
             self.target_obs.extend_from_slice(&next_states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [size, obs_dim]
         }
-        let logits = self.target_actor.forward(&self.target_obs, size, &mut self.ws_rollout); // [size, 5]
-        self.target_action.resize(size * ACTIONS, 0.0);
-        let mut soft = [0.0f32; ACTIONS];
+        let logits = self.target_actor.forward(&self.target_obs, size, &mut self.ws_rollout); // [size, actions]
+        self.target_action.resize(size * na, 0.0);
+        let mut soft = [0.0f32; MAX_ACTIONS];
         for r in 0..size {
-            let s = r * ACTIONS..(r + 1) * ACTIONS;
+            let s = r * na..(r + 1) * na;
             gumbel::forward(
                 &logits[s.clone()],
                 &noise[s.clone()],
                 tau,
-                &mut soft,
+                &mut soft[..na],
                 &mut self.target_action[s],
             );
         }
@@ -240,14 +243,14 @@ impl Agent {
         config: &TrainConfig,
     ) -> UpdateStats {
         let mut noise = std::mem::take(&mut self.noise);
-        noise.resize(batch.size * ACTIONS, 0.0);
+        noise.resize(batch.size * self.actor.outputs(), 0.0);
         gumbel::gumbel_noise(&mut self.rng, &mut noise);
         let stats = self.update_with_noise(i, batch, term, obs_dim, config, &noise);
         self.noise = noise;
         stats
     }
 
-    /// The update of [`Agent::update`] with the Gumbel noise given (`[size, 5]`), in the
+    /// The update of [`Agent::update`] with the Gumbel noise given (`[size, actions]`), in the
     /// paper's order.
     pub fn update_with_noise(
         &mut self,
@@ -259,10 +262,11 @@ impl Agent {
         noise: &[f32],
     ) -> UpdateStats {
         let b = batch.size;
-        assert_eq!(noise.len(), b * ACTIONS, "noise is [size, 5]");
+        let na = self.actor.outputs(); // the game's moves: 5, or 7 in 3-D
+        assert_eq!(noise.len(), b * na, "noise is [size, actions]");
         let n = batch.rewards.len() / b;
         let sd = batch.states.len() / b;
-        let ci = self.critic.inputs(); // state_dim + 5 n
+        let ci = self.critic.inputs(); // state_dim + actions n
         let bf = b as f32;
         let rows = |k: usize| k * b / CHUNKS..(k + 1) * b / CHUNKS;
 
@@ -304,33 +308,33 @@ impl Agent {
             for r in rows.clone() {
                 blk.obs.extend_from_slice(&batch.states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [c, obs_dim]
             }
-            let logits = actor.forward(&blk.obs, c, &mut blk.ws_actor); // [c, 5]
+            let logits = actor.forward(&blk.obs, c, &mut blk.ws_actor); // [c, actions]
             blk.logits.clear();
             blk.logits.extend_from_slice(logits);
-            blk.soft.resize(c * ACTIONS, 0.0);
-            blk.hard.resize(c * ACTIONS, 0.0);
+            blk.soft.resize(c * na, 0.0);
+            blk.hard.resize(c * na, 0.0);
             for (j, r) in rows.clone().enumerate() {
-                let s = j * ACTIONS..(j + 1) * ACTIONS;
+                let s = j * na..(j + 1) * na;
                 let (soft, hard) = (&mut blk.soft[s.clone()], &mut blk.hard[s.clone()]);
-                gumbel::forward(&blk.logits[s], &noise[r * ACTIONS..(r + 1) * ACTIONS], tau, soft, hard);
+                gumbel::forward(&blk.logits[s], &noise[r * na..(r + 1) * na], tau, soft, hard);
             }
             // blk.critic_in still holds [s | a] for these rows: put the actor's action in.
             for j in 0..c {
-                let at = j * ci + sd + i * ACTIONS;
-                blk.critic_in[at..at + ACTIONS].copy_from_slice(&blk.hard[j * ACTIONS..(j + 1) * ACTIONS]);
+                let at = j * ci + sd + i * na;
+                blk.critic_in[at..at + na].copy_from_slice(&blk.hard[j * na..(j + 1) * na]);
             }
             let qa = critic.forward(&blk.critic_in, c, &mut blk.ws_critic); // [c, 1]
             let l2: f32 = blk.logits.iter().map(|l| l * l).sum();
-            blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * ACTIONS) as f32;
+            blk.loss = -qa.iter().sum::<f32>() / bf + reg * l2 / (b * na) as f32;
             blk.term_loss = 0.0;
             blk.dq.clear();
             blk.dq.resize(c, -1.0 / bf);
-            blk.d_action.resize(c * ACTIONS, 0.0);
-            let own = sd + i * ACTIONS..sd + (i + 1) * ACTIONS; // this agent's action columns of the critic input
-            critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some((&mut blk.d_action, own))); // [c, 5]
-            blk.d_logits.resize(c * ACTIONS, 0.0);
+            blk.d_action.resize(c * na, 0.0);
+            let own = sd + i * na..sd + (i + 1) * na; // this agent's action columns of the critic input
+            critic.backward(&blk.dq, c, &mut blk.ws_critic, None, Some((&mut blk.d_action, own))); // [c, actions]
+            blk.d_logits.resize(c * na, 0.0);
             for j in 0..c {
-                let s = j * ACTIONS..(j + 1) * ACTIONS;
+                let s = j * na..(j + 1) * na;
                 gumbel::backward(
                     &blk.soft[s.clone()],
                     &blk.d_action[s.clone()],
@@ -338,7 +342,7 @@ impl Agent {
                     &mut blk.d_logits[s.clone()],
                 );
                 for (d, &l) in blk.d_logits[s.clone()].iter_mut().zip(&blk.logits[s.clone()]) {
-                    *d += reg * 2.0 * l / (b * ACTIONS) as f32;
+                    *d += reg * 2.0 * l / (b * na) as f32;
                 }
                 // 3b. With an extra term (the exact solver teaching, crate::teacher): its
                 //     gradient on this row.
@@ -361,12 +365,12 @@ impl Agent {
             let own = t.own_rows(i);
             let m = own.len() / obs_dim;
             let blk = &mut self.blocks[0];
-            let logits = self.actor.forward(own, m, &mut blk.ws_actor); // [m, 5]
+            let logits = self.actor.forward(own, m, &mut blk.ws_actor); // [m, actions]
             blk.d_logits.clear();
-            blk.d_logits.resize(m * ACTIONS, 0.0);
+            blk.d_logits.resize(m * na, 0.0);
             let mut taught = 0.0;
             for r in 0..m {
-                let s = r * ACTIONS..(r + 1) * ACTIONS;
+                let s = r * na..(r + 1) * na;
                 taught += t.add_gradient(i, b + r, &logits[s.clone()], m, &mut blk.d_logits[s]);
             }
             term_loss = term_loss.map(|l| l + taught * t.weight() / m as f32);

@@ -256,11 +256,6 @@ pub enum TrainConfigError {
         "train.exploit_every measures exploitability with the exact solver, and {0}; set train.exploit_every = 0 for this game"
     )]
     ExploitNeedsSolver(String),
-    /// A 3-D game: its learned players (`3 n_agents` inputs, seven logits) are not built yet.
-    #[error(
-        "training takes a 2-D game for now (game.depth is {0}): learned players of a 3-D game, with seven moves, are not built yet; the game, its records, the random, greedy and exact players, solve and exploit work in 3-D"
-    )]
-    ThreeD(i32),
     /// The league could not build an opponent it needs (the exact solver failed).
     #[error("{0}")]
     League(String),
@@ -389,17 +384,16 @@ impl TrainConfig {
     /// tabulates beside them.
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
-        if game.dims() == 3 {
-            return Err(TrainConfigError::ThreeD(game.depth()));
-        }
         let l = &self.league;
         let league_solves = l.enabled && l.needs_solver();
         if league_solves {
             pursuit_solver::best_response::BestResponseEvader::check_size(game)
                 .map_err(|e| TrainConfigError::NeedsSolver(e.to_string()))?;
-            if l.teacher > 0.0 && game.n_pursuers() > 3 {
+            let most = pursuit_solver::players::most_pursuers_in_a_joint_set(game.dims());
+            if l.teacher > 0.0 && game.n_pursuers() > most {
                 return Err(TrainConfigError::NeedsSolver(format!(
-                    "its teacher takes at most 3 pursuers (game.n_pursuers is {})",
+                    "its teacher takes at most {most} pursuers in {}-D (game.n_pursuers is {})",
+                    game.dims(),
                     game.n_pursuers()
                 )));
             }
@@ -454,9 +448,9 @@ impl TrainConfig {
     fn teacher_batch_bytes(&self, game: &pursuit_env::Game) -> u64 {
         let (n, od) = (game.n_agents() as u64, game.obs_dim() as u64);
         let rows = (self.batch as u64).saturating_add(self.league.teacher_states as u64);
-        let actions = crate::ACTIONS as u64;
+        let actions = game.n_moves() as u64;
         let h = self.hidden as u64;
-        // Sets (u128 + u16), probabilities [rows, n, 5] f32, observations [extra, n, od] f32 and
+        // Sets (u128 + u16), probabilities [rows, n, actions] f32, observations [extra, n, od] f32 and
         // the per-agent input copy, and each actor's activations (two hidden layers and its
         // logits, f32) on all rows.
         let per_row = 18 + 4 * n * actions + 8 * n * od + 4 * n * (2 * h + 2 * actions);
@@ -469,7 +463,7 @@ impl TrainConfig {
     pub fn memory_bytes(&self, game: &pursuit_env::Game) -> u64 {
         let (n, od, sd) = (game.n_agents() as u64, game.obs_dim() as u64, game.state_dim() as u64);
         let (h, b, buf) = (self.hidden as u64, self.batch as u64, self.buffer as u64);
-        let actions = crate::ACTIONS as u64;
+        let actions = game.n_moves() as u64;
         let critic_in = sd + actions * n;
         // Transition: state and next state (f32), a reward per agent (f32), done (f32), an
         // action index per agent (u8).

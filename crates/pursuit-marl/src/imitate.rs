@@ -13,7 +13,7 @@
 use crate::adam::Adam;
 use crate::mlp::{Mlp, Workspace};
 use crate::set_loss::{set_loss, softmax};
-use crate::{ACTIONS, streams};
+use crate::streams;
 use pursuit_env::seed::stream_rng_id;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
@@ -33,7 +33,7 @@ pub const MAX_PURSUERS: usize = 3;
 pub enum ImitateError {
     /// More pursuers than the sets of optimal joint moves hold.
     #[error(
-        "the capacity check takes at most {MAX_PURSUERS} pursuers (its sets of optimal joint moves hold 5^3 = 125 of them); game.n_pursuers is {0}"
+        "the capacity check takes at most {MAX_PURSUERS} pursuers in 2-D, 2 in 3-D (its sets of optimal joint moves hold at most 128: 5^3 = 125, 7^2 = 49); game.n_pursuers is {0}"
     )]
     TooManyPursuers(usize),
     /// The exact solver or its best responses cannot serve the game.
@@ -49,7 +49,7 @@ pub enum ImitateError {
 /// at once within the memory budget (the solution, every state with its observations and
 /// optimal moves, and with `config.boost` the two best responses' tables).
 pub fn check(game: &Game, config: &ImitateConfig) -> Result<(), ImitateError> {
-    if game.n_pursuers() > MAX_PURSUERS {
+    if game.n_pursuers() > pursuit_solver::players::most_pursuers_in_a_joint_set(game.dims()) {
         return Err(ImitateError::TooManyPursuers(game.n_pursuers()));
     }
     pursuit_solver::best_response::BestResponseEvader::check_size(game)?;
@@ -229,7 +229,7 @@ pub fn imitate<E>(
     let mut init = stream_rng_id(config.seed, streams::INIT);
     let mut sizes = vec![od];
     sizes.extend(std::iter::repeat_n(config.hidden, config.layers));
-    sizes.push(crate::ACTIONS);
+    sizes.push(game.n_moves());
     let mut actors: Vec<Mlp> = (0..game.n_agents()).map(|_| Mlp::new(&sizes, &mut init)).collect();
     let mut opts: Vec<Adam> = actors.iter().map(|a| Adam::new(a.n_params(), config.lr)).collect();
     let n = data.len;
@@ -291,6 +291,7 @@ fn pass(
     sets: impl Fn(usize) -> Vec<u128>,
 ) -> f64 {
     let k = actors.len();
+    let na = actors[0].outputs(); // the game's moves
     let mut ws: Vec<Workspace> = (0..k).map(|_| Workspace::default()).collect();
     let mut grads: Vec<Vec<f32>> = actors.iter().map(|a| vec![0.0; a.n_params()]).collect();
     let mut x = Vec::new();
@@ -305,21 +306,21 @@ fn pass(
                 x.extend_from_slice(&data.obs[first + a][s * od..(s + 1) * od]); // [b, obs_dim]
             }
             logits[a].clear();
-            logits[a].extend_from_slice(actors[a].forward(&x, b, &mut ws[a])); // [b, 5]
-            d[a].resize(b * ACTIONS, 0.0);
+            logits[a].extend_from_slice(actors[a].forward(&x, b, &mut ws[a])); // [b, actions]
+            d[a].resize(b * na, 0.0);
         }
-        let mut probs = vec![[0.0f32; ACTIONS]; k];
+        let mut probs = vec![[0.0f32; crate::MAX_ACTIONS]; k];
         for (r, &s) in chunk.iter().enumerate() {
             for a in 0..k {
-                probs[a] = softmax(&logits[a][r * ACTIONS..(r + 1) * ACTIONS]);
+                probs[a] = softmax(&logits[a][r * na..(r + 1) * na]);
             }
             let mut rows: Vec<(usize, &mut [f32])> =
-                d.iter_mut().map(|g| &mut g[r * ACTIONS..(r + 1) * ACTIONS]).enumerate().collect();
+                d.iter_mut().map(|g| &mut g[r * na..(r + 1) * na]).enumerate().collect();
             for (_, row) in rows.iter_mut() {
                 row.fill(0.0);
             }
             for set in sets(s) {
-                total += set_loss::<f64>(&probs, set, 1.0 / b as f32, &mut rows);
+                total += set_loss::<f64>(&probs, na, set, 1.0 / b as f32, &mut rows);
             }
         }
         // Each actor's forward pass is redone before its backward pass, so its workspace holds
@@ -337,6 +338,7 @@ fn pass(
 /// pursuers' share of states where their joint argmax is an optimal joint move.
 pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f64>, f64) {
     let n = data.len;
+    let na = actors.first().map_or(1, Mlp::outputs); // the game's moves
     let chosen: Vec<Vec<u8>> = actors
         .par_iter()
         .zip(&data.obs)
@@ -346,19 +348,19 @@ pub fn accuracy(actors: &[Mlp], data: &Dataset, od: usize, np: usize) -> (Vec<f6
             for start in (0..n).step_by(4096) {
                 let end = (start + 4096).min(n);
                 let logits = actor.forward(&obs[start * od..end * od], end - start, &mut ws);
-                out.extend(logits.chunks_exact(ACTIONS).map(|l| crate::gumbel::argmax(l) as u8));
+                out.extend(logits.chunks_exact(na).map(|l| crate::gumbel::argmax(l) as u8));
             }
             out
         })
         .collect();
     let share = |c: usize| c as f64 / n.max(1) as f64;
-    let joint_code = |s: usize| (0..np).rev().fold(0usize, |c, a| c * ACTIONS + usize::from(chosen[a][s]));
+    let joint_code = |s: usize| (0..np).rev().fold(0usize, |c, a| c * na + usize::from(chosen[a][s]));
     let joint = share((0..n).filter(|&s| data.pursuers[s] >> joint_code(s) & 1 == 1).count());
     // A pursuer alone is right when some optimal joint move has its choice.
     let alone = |a: usize, s: usize| {
-        (0..ACTIONS.pow(np as u32))
+        (0..na.pow(np as u32))
             .filter(|&j| data.pursuers[s] >> j & 1 == 1)
-            .any(|j| (j / ACTIONS.pow(a as u32)) % ACTIONS == usize::from(chosen[a][s]))
+            .any(|j| (j / na.pow(a as u32)) % na == usize::from(chosen[a][s]))
     };
     let mut per_agent: Vec<f64> = (0..np).map(|a| share((0..n).filter(|&s| alone(a, s)).count())).collect();
     let broad = |s: usize| crate::teacher::evader_sets(data.evader[s]).0;

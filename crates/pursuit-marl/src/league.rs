@@ -383,7 +383,7 @@ impl League {
     /// probability `epsilon` a uniformly random move.
     pub fn greedy_move(&mut self, logits: &[f32]) -> u8 {
         if self.config.epsilon > 0.0 && self.rng.random::<f64>() < self.config.epsilon {
-            self.rng.random_range(0..crate::ACTIONS) as u8
+            self.rng.random_range(0..logits.len()) as u8
         } else {
             crate::gumbel::argmax(logits) as u8
         }

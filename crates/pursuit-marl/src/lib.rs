@@ -35,7 +35,8 @@ pub mod streams;
 pub mod teacher;
 pub mod trainer;
 
-/// Actions per agent: the game's moves (`stay`, `up`, `down`, `left`, `right`); every actor has
-/// this many logits and every one-hot action this many columns (shapes written `[rows, 5]` in
-/// comments are `[rows, ACTIONS]`).
-pub const ACTIONS: usize = pursuit_env::Move::PLANE.len();
+/// The most actions per agent: the moves of a 3-D game (`stay`, `up`, `down`, `left`, `right`,
+/// `ascend`, `descend`). A game's agents have `game.n_moves()` actions (five in 2-D): every actor
+/// has that many logits and every one-hot action that many columns (shapes are written
+/// `[rows, actions]` in comments); fixed-size rows hold up to this many.
+pub const MAX_ACTIONS: usize = pursuit_env::Move::MAX_COUNT;

@@ -39,7 +39,7 @@ impl Policy for LearnedPlayer {
             game.observe(&state.positions, agent, &mut self.obs);
             let logits = self.actors[agent].forward(&self.obs, 1, &mut self.ws);
             let best = crate::gumbel::argmax(logits);
-            moves[slot] = Move::from_index(best).expect("five logits");
+            moves[slot] = game.move_at(best).expect("one logit per move of the game (checked when loaded)");
         }
     }
 

@@ -20,7 +20,6 @@
 //! when it was taken ([`resume`]); learned players play only the game they were trained on
 //! ([`load_actors`]).
 
-use crate::ACTIONS;
 use crate::agent::UpdateStats;
 use crate::checkpoint::{self, CheckpointError};
 use crate::config::TrainConfig;
@@ -85,7 +84,7 @@ pub fn save_weights(dir: &Path, trainer: &Trainer) -> Result<(), CheckpointError
 }
 
 /// The actors of the run in `dir`, checked against `game`: one per agent, `obs_dim ->
-/// ACTIONS`, and trained on the same game (every rule but the explicit `start`, which only
+/// actions`, and trained on the same game (every rule but the explicit `start`, which only
 /// chooses where games begin). The game is read from the weights' header, or, for weights
 /// written before it was recorded there, from the run's `config.json`.
 pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError> {
@@ -112,7 +111,7 @@ pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError>
             "these actors were trained on another game: {field} is {there} there and {here} here"
         )));
     }
-    checkpoint::load_from(&r, "actor", game.n_agents(), game.obs_dim(), ACTIONS)
+    checkpoint::load_from(&r, "actor", game.n_agents(), game.obs_dim(), game.n_moves())
 }
 
 /// Why a run stopped with an error.

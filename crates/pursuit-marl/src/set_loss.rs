@@ -5,25 +5,30 @@
 //! A state usually has several optimal moves (ties in `V+` or `V-`), and any of them keeps the
 //! guarantee, so the loss asks for *an* optimal move: for agents `0..k` with move probabilities
 //! `p_a` (the softmax of their logits) and a set `S` of joint moves (bit `j` for the joint code
-//! `j = sum_a m_a 5^a`, agent 0 in the lowest digit),
+//! `j = sum_a m_a A^a` over the game's `A` moves, five in 2-D and seven in 3-D, agent 0 in the
+//! lowest digit),
 //!
 //! `L = -log P`, `P = sum over J in S of prod_a p_a(J_a)`,
 //!
 //! and with `q_a[m]` the mass of the joint moves of `S` in which agent `a` plays `m`, the
 //! gradient with respect to agent `a`'s logits is `dL/dz_a[m] = p_a[m] - q_a[m] / P`.
 
-use crate::ACTIONS;
+use crate::MAX_ACTIONS;
 
-/// The softmax of one row of logits.
-pub fn softmax(logits: &[f32]) -> [f32; ACTIONS] {
+/// One agent's move probabilities: the game's moves first, zeros beyond them.
+pub type Probs = [f32; MAX_ACTIONS];
+
+/// The softmax of one row of logits (one per move of the game, at most [`MAX_ACTIONS`]), with
+/// zeros after them.
+pub fn softmax(logits: &[f32]) -> Probs {
     let top = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut p = [0.0f32; ACTIONS];
+    let mut p = [0.0f32; MAX_ACTIONS];
     let mut sum = 0.0;
     for (q, &l) in p.iter_mut().zip(logits) {
         *q = (l - top).exp();
         sum += *q;
     }
-    for q in &mut p {
+    for q in &mut p[..logits.len()] {
         *q /= sum;
     }
     p
@@ -88,13 +93,14 @@ impl Mass for f64 {
     }
 }
 
-/// The set loss of `set` for agents with move probabilities `probs` (`[k][5]`, `k` at most
-/// the number of agents a `u128` of joint codes holds, 3), summed in precision `M`, and
-/// `scale` times its gradient added into the logit gradients of the agents listed in `grads`
-/// (`(agent, [5])`; the other agents' probabilities are held fixed). An empty set gives no
-/// loss and no gradient.
+/// The set loss of `set` for agents with move probabilities `probs` (`[k]` rows of the game's
+/// `actions` moves; `actions ^ k` at most 128, the joint codes a `u128` holds: three agents in
+/// 2-D, two in 3-D), summed in precision `M`, and `scale` times its gradient added into the
+/// logit gradients of the agents listed in `grads` (`(agent, [actions])`; the other agents'
+/// probabilities are held fixed). An empty set gives no loss and no gradient.
 pub fn set_loss<M: Mass>(
-    probs: &[[f32; ACTIONS]],
+    probs: &[Probs],
+    actions: usize,
     set: u128,
     scale: f32,
     grads: &mut [(usize, &mut [f32])],
@@ -104,14 +110,14 @@ pub fn set_loss<M: Mass>(
     }
     let k = probs.len();
     // q[a][m]: the mass of the optimal joint moves in which agent a plays m.
-    let mut q = vec![[M::ZERO; ACTIONS]; k];
+    let mut q = vec![[M::ZERO; MAX_ACTIONS]; k];
     let mut total = M::ZERO;
     let mut moves = vec![0usize; k];
-    for code in (0..ACTIONS.pow(k as u32)).filter(|&j| set >> j & 1 == 1) {
+    for code in (0..actions.pow(k as u32)).filter(|&j| set >> j & 1 == 1) {
         let (mut c, mut mass) = (code, M::ONE);
         for (a, slot) in moves.iter_mut().enumerate() {
-            *slot = c % ACTIONS;
-            c /= ACTIONS;
+            *slot = c % actions;
+            c /= actions;
             mass = mass * M::of(probs[a][*slot]);
         }
         total = total + mass;
@@ -121,7 +127,7 @@ pub fn set_loss<M: Mass>(
     }
     let total = total.max(M::FLOOR);
     for (a, d) in grads.iter_mut() {
-        for m in 0..ACTIONS {
+        for m in 0..actions {
             d[m] += scale * (probs[*a][m] - (q[*a][m] / total).to_f32());
         }
     }
@@ -141,13 +147,13 @@ mod tests {
         let team: u128 = [2 * 5, 1 + 2 * 5, 3, 4 + 4 * 5].iter().fold(0, |s, &j| s | 1 << j);
         let loss = |z: [f32; 5], alone: bool| -> f64 {
             let probs = if alone { vec![softmax(&z)] } else { vec![softmax(&z), other] };
-            set_loss::<f64>(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [])
+            set_loss::<f64>(&probs, 5, if alone { 0b10110 } else { team }, 1.0, &mut [])
         };
         for alone in [false, true] {
             let z = [0.5f32, -0.1, 0.2, 0.9, -0.4];
             let probs = if alone { vec![softmax(&z)] } else { vec![softmax(&z), other] };
             let mut d = [0.0f32; 5];
-            let l = set_loss::<f64>(&probs, if alone { 0b10110 } else { team }, 1.0, &mut [(0, &mut d)]);
+            let l = set_loss::<f64>(&probs, 5, if alone { 0b10110 } else { team }, 1.0, &mut [(0, &mut d)]);
             assert!(l > 0.0 && (l - loss(z, alone)).abs() < 1e-6);
             for m in 0..5 {
                 let h = 1e-3;
@@ -160,7 +166,7 @@ mod tests {
         }
         // No optimal move: no loss and no gradient.
         let mut d = [0.0f32; 5];
-        assert_eq!(set_loss::<f64>(&[softmax(&[0.0; 5]); 2], 0, 1.0, &mut [(0, &mut d)]), 0.0);
+        assert_eq!(set_loss::<f64>(&[softmax(&[0.0; 5]); 2], 5, 0, 1.0, &mut [(0, &mut d)]), 0.0);
         assert_eq!(d, [0.0; 5]);
     }
 
@@ -173,8 +179,8 @@ mod tests {
             softmax(&[0.0, 0.0, 0.0, 0.0, 2.0]),
         ];
         let set: u128 = (0..125).filter(|j| j / 25 == 4).fold(0, |s, j| s | 1 << j);
-        let l = set_loss::<f64>(&probs, set, 1.0, &mut []);
-        let single = set_loss::<f32>(&probs, set, 1.0, &mut []);
+        let l = set_loss::<f64>(&probs, 5, set, 1.0, &mut []);
+        let single = set_loss::<f32>(&probs, 5, set, 1.0, &mut []);
         assert!((l - single).abs() < 1e-5, "both precisions give the formula: {l} vs {single}");
         assert!((l + f64::from(probs[2][4]).ln()).abs() < 1e-6, "{l}");
     }

@@ -9,13 +9,12 @@
 //! | `actor.{i}`, `critic.{i}`, `target_actor.{i}`, `target_critic.{i}` | the networks |
 //! | `adam.actor.{i}.m`, `.v`; `adam.critic.{i}.m`, `.v` | Adam's moments |
 //! | `replay.states`, `replay.next_states`, `replay.rewards`, `replay.done` (f32), `replay.actions` (u8) | the filled rows of the buffer |
-//! | `envs.positions` (i32, `[n_envs, n_agents, 2]`), `envs.t` (i32), `envs.returns` (f32) | the games in progress |
+//! | `envs.positions` (i32, `[n_envs, n_agents, dims]`, `dims` 2 or 3), `envs.t` (i32), `envs.returns` (f32) | the games in progress |
 //!
 //! and in the header, under `trainer`: the counters, Adam's step counts, the buffer's fill and
 //! cursor, and every random stream as its ChaCha8 seed, stream id and word position. The
 //! networks use the same names as a weights file, so a checkpoint can also be played.
 
-use crate::ACTIONS;
 use crate::checkpoint::{CheckpointError, Reader, Writer};
 use crate::config::TrainConfig;
 use crate::trainer::Trainer;
@@ -83,8 +82,12 @@ impl Trainer {
         w.f32s("replay.rewards", &self.replay.rewards[..len * n]);
         w.f32s("replay.done", &self.replay.done[..len]);
         w.u8s("replay.actions", &self.replay.actions[..len * n]);
-        let positions: Vec<i32> =
-            self.envs.iter().flat_map(|s| s.positions.iter().flat_map(|p| [p.x, p.y])).collect();
+        let dims = self.game.dims();
+        let positions: Vec<i32> = self
+            .envs
+            .iter()
+            .flat_map(|s| s.positions.iter().flat_map(|p| p.coords()[..dims].to_vec()))
+            .collect();
         w.i32s("envs.positions", &positions);
         w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
         w.f32s("envs.returns", &self.returns.concat());
@@ -228,11 +231,13 @@ impl Trainer {
         t.replay.rewards[..len * n].copy_from_slice(&r.f32s("replay.rewards", Some(len * n))?);
         t.replay.done[..len].copy_from_slice(&r.f32s("replay.done", Some(len))?);
         t.replay.actions[..len * n].copy_from_slice(&r.u8s("replay.actions", len * n)?);
-        if t.replay.actions[..len * n].iter().any(|&a| usize::from(a) >= ACTIONS) {
-            return Err(r.corrupt("replay.actions holds an action index of 5 or more".into()));
+        let moves = t.game.n_moves();
+        if t.replay.actions[..len * n].iter().any(|&a| usize::from(a) >= moves) {
+            return Err(r.corrupt(format!("replay.actions holds an action index of {moves} or more")));
         }
         let g = t.envs.len();
-        let positions = r.i32s("envs.positions", g * n * 2).map_err(|e| match e {
+        let dims = t.game.dims();
+        let positions = r.i32s("envs.positions", g * n * dims).map_err(|e| match e {
             CheckpointError::Mismatch { .. } => {
                 r.mismatch(format!("the games in progress do not fit train.n_envs = {g} with {n} agents"))
             }
@@ -241,13 +246,16 @@ impl Trainer {
         let rounds = r.i32s("envs.t", g)?;
         let returns = r.f32s("envs.returns", Some(g * n))?;
         for e in 0..g {
-            let p = &positions[e * n * 2..(e + 1) * n * 2];
+            let p = &positions[e * n * dims..(e + 1) * n * dims];
             let t_e = u32::try_from(rounds[e])
                 .ok()
                 .filter(|&x| x < t.game.config().max_steps)
                 .ok_or_else(|| r.corrupt(format!("game {e} in progress is at round {}", rounds[e])))?;
             t.envs[e] = State {
-                positions: p.chunks_exact(2).map(|c| Pos::new(c[0], c[1])).collect(),
+                positions: p
+                    .chunks_exact(dims)
+                    .map(|c| Pos::new3(c[0], c[1], if dims == 3 { c[2] } else { 0 }))
+                    .collect(),
                 t: t_e,
                 status: Status::Running,
             };
@@ -289,7 +297,7 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
         }
     }
     let actors = |prefix: &str| -> Result<Vec<crate::mlp::Mlp>, CheckpointError> {
-        (0..n).map(|i| r.network(&format!("{prefix}.actor.{i}"), od, crate::ACTIONS)).collect()
+        (0..n).map(|i| r.network(&format!("{prefix}.actor.{i}"), od, t.game.n_moves())).collect()
     };
     let snapshots = count(r, lj, "snapshots")? as usize;
     let league = t.league.as_mut().expect("checked above");
@@ -321,7 +329,7 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
             Some(side) => Some(
                 side.agents(&t.game)
                     .map(|a| {
-                        pursuit_env::Move::from_index(usize::from(row[a])).ok_or_else(|| {
+                        t.game.move_at(usize::from(row[a])).ok_or_else(|| {
                             r.corrupt(format!("league.pending holds {} for game {e}, not a move", row[a]))
                         })
                     })

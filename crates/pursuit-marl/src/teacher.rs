@@ -13,10 +13,9 @@
 //! The states of the replay include the league's games against the exact best responses: the
 //! learners are taught hardest where they are exploited (DAgger's idea).
 
-use crate::ACTIONS;
 use crate::agent::{Agent, Batch};
 use crate::replay::Replay;
-use crate::set_loss::{set_loss, softmax};
+use crate::set_loss::{Probs, set_loss, softmax};
 use pursuit_env::seed::GameRng;
 use pursuit_env::{Game, Pos, State, Status};
 use pursuit_solver::Solution;
@@ -34,9 +33,9 @@ pub struct Teacher {
     states: OrderedStates,
     /// `pursuers[code]`: the optimal joint pursuer moves (bit `j` for joint code `j`).
     pub pursuers: Vec<u128>,
-    /// `evader[code]`: two sets of evader moves packed in 10 bits (see [`evader_sets`]): those
-    /// that keep `V-` (bits 0-4), and among them those that survive longest against the
-    /// optimal pursuers (bits 5-9).
+    /// `evader[code]`: two sets of evader moves packed in 16 bits (see [`evader_sets`]): those
+    /// that keep `V-` (the low byte, bit `m` for move `m`), and among them those that survive
+    /// longest against the optimal pursuers (the high byte).
     pub evader: Vec<u16>,
 }
 
@@ -49,14 +48,13 @@ pub fn optimal_sets(
     state: &State,
 ) -> (u128, u16) {
     let (broad, narrow) = evader.move_sets(game, state);
-    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << ACTIONS)
+    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << 8)
 }
 
 /// The two evader sets packed in one [`Teacher::evader`] entry: `(keeps V-, and survives
 /// longest against the optimal pursuers)`.
 pub fn evader_sets(packed: u16) -> (u8, u8) {
-    let set = (1u16 << ACTIONS) - 1; // one bit per move
-    ((packed & set) as u8, (packed >> ACTIONS & set) as u8)
+    (packed as u8, (packed >> 8) as u8)
 }
 
 /// The bytes the teacher's tables take for `game`: a `u128` and a `u16` for every ordered state.
@@ -125,8 +123,11 @@ impl Teacher {
         out: &mut TeacherBatch,
     ) {
         let (n, od, sd, b) = (game.n_agents(), game.obs_dim(), game.state_dim(), batch.size);
+        let na = game.n_moves();
         out.weight = weight;
         out.n_pursuers = game.n_pursuers();
+        out.actions = na;
+        out.obs_dim = od;
         out.pursuers.clear();
         out.evader.clear();
         for &k in idx {
@@ -148,7 +149,7 @@ impl Teacher {
             }
         }
         let rows = b + extra;
-        out.probs.resize(rows * n * ACTIONS, 0.0);
+        out.probs.resize(rows * n * na, 0.0);
         let states = &batch.states;
         let extra_obs = &out.extra_obs;
         let probs: Vec<Vec<f32>> = agents
@@ -159,14 +160,13 @@ impl Teacher {
                     .flat_map(|r| states[r * sd + i * od..r * sd + (i + 1) * od].iter().copied())
                     .collect(); // [b, obs_dim]
                 obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
-                let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, 5]
-                logits.chunks_exact(ACTIONS).flat_map(softmax).collect()
+                let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, actions]
+                logits.chunks_exact(na).flat_map(|l| softmax(l).into_iter().take(na)).collect()
             })
             .collect();
         for (i, p) in probs.iter().enumerate() {
             for r in 0..rows {
-                out.probs[(r * n + i) * ACTIONS..(r * n + i + 1) * ACTIONS]
-                    .copy_from_slice(&p[r * ACTIONS..(r + 1) * ACTIONS]);
+                out.probs[(r * n + i) * na..(r * n + i + 1) * na].copy_from_slice(&p[r * na..(r + 1) * na]);
             }
         }
     }
@@ -183,10 +183,14 @@ pub struct TeacherBatch {
     /// `[size]`: the evader's two sets of each row, packed as [`Teacher::evader`] (0: no
     /// teacher).
     pub evader: Vec<u16>,
-    /// `[size + extra, n_agents, 5]`: each agent's softmax at its observation.
+    /// `[size + extra, n_agents, actions]`: each agent's softmax at its observation.
     pub probs: Vec<f32>,
     /// Pursuers.
     pub n_pursuers: usize,
+    /// The game's moves per agent: 5, or 7 in 3-D.
+    pub actions: usize,
+    /// The length of one agent's observation.
+    pub obs_dim: usize,
     /// States of the whole game drawn uniformly besides the replay's rows (`sets` and `probs`
     /// hold them after the replay's): per agent, their observations `[extra, obs_dim]`.
     pub extra_obs: Vec<Vec<f32>>,
@@ -199,7 +203,7 @@ impl TeacherBatch {
     }
 
     fn obs_dim(&self) -> usize {
-        2 * (self.n_pursuers + 1)
+        self.obs_dim
     }
 }
 
@@ -221,7 +225,7 @@ impl crate::agent::ActorTerm for TeacherBatch {
         size: usize,
         d_logits: &mut [f32],
     ) -> f32 {
-        let np = self.n_pursuers;
+        let (np, na) = (self.n_pursuers, self.actions);
         let n = np + 1;
         let mine = softmax(logits);
         let scale = self.weight / size as f32;
@@ -231,21 +235,23 @@ impl crate::agent::ActorTerm for TeacherBatch {
             let (broad, narrow) = evader_sets(self.evader[row]);
             let mut loss = 0.0f32;
             for set in [broad, narrow] {
-                loss += set_loss::<f32>(&[mine], u128::from(set), scale, &mut [(0, d_logits)]) as f32;
+                loss += set_loss::<f32>(&[mine], na, u128::from(set), scale, &mut [(0, d_logits)]) as f32;
             }
             return loss;
         }
-        let team: Vec<[f32; ACTIONS]> = (0..np)
+        let team: Vec<Probs> = (0..np)
             .map(|k| {
                 if k == agent {
                     mine
                 } else {
-                    let at = (row * n + k) * ACTIONS;
-                    self.probs[at..at + ACTIONS].try_into().expect("a row of ACTIONS")
+                    let at = (row * n + k) * na;
+                    let mut p = [0.0; crate::MAX_ACTIONS];
+                    p[..na].copy_from_slice(&self.probs[at..at + na]);
+                    p
                 }
             })
             .collect();
-        set_loss::<f64>(&team, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
+        set_loss::<f64>(&team, na, self.pursuers[row], scale, &mut [(agent, d_logits)]) as f32
     }
 
     fn own_rows(&self, agent: usize) -> &[f32] {
@@ -267,9 +273,11 @@ mod tests {
         let batch = |set_p: u128, set_e: u8| TeacherBatch {
             weight: 1.0,
             pursuers: vec![set_p],
-            evader: vec![u16::from(set_e) | u16::from(set_e & 0b00110) << 5],
-            probs: [[0.0f32; 5], other, evader].concat(),
+            evader: vec![u16::from(set_e) | u16::from(set_e & 0b00110) << 8],
+            probs: [&[0.0f32; 5][..], &other[..5], &evader[..5]].concat(),
             n_pursuers: 2,
+            actions: 5,
+            obs_dim: 6,
             extra_obs: Vec::new(),
         };
         // Optimal joint moves: (0, 2), (1, 2), (3, 0), (4, 4) as codes a0 + 5 a1.

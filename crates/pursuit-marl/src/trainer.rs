@@ -14,8 +14,8 @@ use crate::config::{TrainConfig, TrainConfigError};
 use crate::gumbel;
 use crate::league::{League, LeagueError, Matchup, Opponents, SelfPlay};
 use crate::replay::{NEXT_LEARNER, Replay};
+use crate::streams;
 use crate::teacher::{Teacher, TeacherBatch};
-use crate::{ACTIONS, streams};
 use pursuit_env::Valid;
 use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, State};
@@ -118,13 +118,14 @@ impl Trainer {
         config.check_for(&game)?;
         let config = Valid::new(config)?;
         let n = game.n_agents();
-        let (od, sd) = (game.obs_dim(), game.state_dim());
+        let (od, sd, na) = (game.obs_dim(), game.state_dim(), game.n_moves());
         let mut init = stream_rng_id(seed, streams::INIT);
         let agents = (0..n)
             .map(|i| {
                 Agent::new(
                     od,
-                    sd + ACTIONS * n,
+                    na,
+                    sd + na * n,
                     &config,
                     &mut init,
                     stream_rng_id(seed, streams::AGENT + i as u64),
@@ -186,7 +187,7 @@ impl Trainer {
             obs: Vec::new(),
             states: vec![0.0; config.n_envs * sd],
             next: vec![0.0; sd],
-            noise: vec![0.0; ACTIONS],
+            noise: vec![0.0; na],
             agents,
             config,
             game,
@@ -200,6 +201,7 @@ impl Trainer {
         let t0 = std::time::Instant::now();
         let (g, n, od, sd) =
             (self.envs.len(), self.game.n_agents(), self.game.obs_dim(), self.game.state_dim());
+        let na = self.game.n_moves();
         let opponents: &mut dyn Opponents = match &mut self.league {
             Some(league) => league,
             None => &mut SelfPlay,
@@ -207,7 +209,7 @@ impl Trainer {
         for (e, state) in self.envs.iter().enumerate() {
             self.game.observe_all(&state.positions, &mut self.states[e * sd..(e + 1) * sd]);
         }
-        // Batched inference: each actor on its observation from every game, [g, od] -> [g, 5].
+        // Batched inference: each actor on its observation from every game, [g, od] -> [g, actions].
         let mut moves = vec![0u8; g * n];
         for (i, agent) in self.agents.iter_mut().enumerate() {
             self.obs.clear();
@@ -218,12 +220,11 @@ impl Trainer {
             for e in 0..g {
                 // Gumbel-max: the argmax of logits plus Gumbel noise samples softmax(logits).
                 gumbel::gumbel_noise(&mut self.env_rng, &mut self.noise);
-                for (g, &l) in self.noise.iter_mut().zip(&logits[e * ACTIONS..(e + 1) * ACTIONS]) {
+                for (g, &l) in self.noise.iter_mut().zip(&logits[e * na..(e + 1) * na]) {
                     *g += l;
                 }
                 let sampled = gumbel::argmax(&self.noise) as u8;
-                moves[e * n + i] =
-                    opponents.learner_move(e, &logits[e * ACTIONS..(e + 1) * ACTIONS], sampled);
+                moves[e * n + i] = opponents.learner_move(e, &logits[e * na..(e + 1) * na], sampled);
             }
         }
         let mut finished = Vec::new();
@@ -234,7 +235,7 @@ impl Trainer {
             // A fixed opponent plays its side instead of the learner.
             opponents.fixed_moves(&self.game, e, &self.envs[e], &mut moves[e * n..(e + 1) * n]);
             for (m, &a) in joint.iter_mut().zip(&moves[e * n..(e + 1) * n]) {
-                *m = Move::from_index(usize::from(a)).expect("an action index below 5");
+                *m = self.game.move_at(usize::from(a)).expect("an action index of the game's moves");
             }
             let code = self.teacher.as_ref().map(|t| t.code(&self.envs[e].positions));
             let status = self.game.step(&mut self.envs[e], &joint);
@@ -309,6 +310,7 @@ impl Trainer {
         }
         let (n, od, sd, b) =
             (self.game.n_agents(), self.game.obs_dim(), self.game.state_dim(), self.config.batch);
+        let na = self.game.n_moves();
         // Sample a random minibatch of S transitions (s, a, r, s') from the replay.
         self.replay.sample(&mut self.sample_rng, b, &mut self.idx);
         let bt = &mut self.batch;
@@ -318,14 +320,14 @@ impl Trainer {
         bt.rewards.clear();
         bt.done.clear();
         bt.actions.clear();
-        bt.actions.resize(b * n * ACTIONS, 0.0);
+        bt.actions.resize(b * n * na, 0.0);
         for (r, &k) in self.idx.iter().enumerate() {
             bt.states.extend_from_slice(&self.replay.states[k * sd..(k + 1) * sd]);
             bt.next_states.extend_from_slice(&self.replay.next_states[k * sd..(k + 1) * sd]);
             bt.rewards.extend_from_slice(&self.replay.rewards[k * n..(k + 1) * n]);
             bt.done.push(self.replay.done[k]);
             for j in 0..n {
-                bt.actions[r * n * ACTIONS + j * ACTIONS + usize::from(self.replay.actions[k * n + j])] = 1.0;
+                bt.actions[r * n * na + j * na + usize::from(self.replay.actions[k * n + j])] = 1.0;
             }
         }
         // The target actors' actions at s' (shared by every agent's target, Eq. 17), the actors
@@ -336,13 +338,13 @@ impl Trainer {
             .agents
             .par_iter_mut()
             .enumerate()
-            .map(|(j, agent)| agent.target_actions(j, next_states, b, od, tau)) // [b, 5] each
+            .map(|(j, agent)| agent.target_actions(j, next_states, b, od, tau)) // [b, actions] each
             .collect();
-        bt.next_actions.resize(b * n * ACTIONS, 0.0);
+        bt.next_actions.resize(b * n * na, 0.0);
         for (j, a) in chosen.iter().enumerate() {
             for r in 0..b {
-                bt.next_actions[r * n * ACTIONS + j * ACTIONS..r * n * ACTIONS + (j + 1) * ACTIONS]
-                    .copy_from_slice(&a[r * ACTIONS..(r + 1) * ACTIONS]);
+                bt.next_actions[r * n * na + j * na..r * n * na + (j + 1) * na]
+                    .copy_from_slice(&a[r * na..(r + 1) * na]);
             }
         }
         // Where a fixed opponent played, the action it takes at s' (one-hot) instead.
@@ -351,8 +353,7 @@ impl Trainer {
                 for j in 0..n {
                     let fixed = self.replay.next_fixed[k * n + j];
                     if fixed != NEXT_LEARNER {
-                        let row = &mut bt.next_actions
-                            [r * n * ACTIONS + j * ACTIONS..r * n * ACTIONS + (j + 1) * ACTIONS];
+                        let row = &mut bt.next_actions[r * n * na + j * na..r * n * na + (j + 1) * na];
                         row.fill(0.0);
                         row[usize::from(fixed)] = 1.0;
                     }

@@ -71,10 +71,10 @@ fn one_update_matches_pytorch() {
     let r = reference();
     let (n, od, hidden, b, i) = (3usize, 6usize, 16usize, 8usize, 1usize);
     let sd = n * od;
-    let ci = sd + pursuit_marl::ACTIONS * n;
+    let ci = sd + 5 * n;
     let config = pursuit_env::Valid::new(TrainConfig { hidden, ..TrainConfig::default() }).unwrap();
     let mut init = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-    let mut agent = Agent::new(od, ci, &config, &mut init, rand_chacha::ChaCha8Rng::seed_from_u64(0));
+    let mut agent = Agent::new(od, 5, ci, &config, &mut init, rand_chacha::ChaCha8Rng::seed_from_u64(0));
     // Parameter k of each network = 0.2 sin(0.37 k + phase).
     let set = |net: &mut Mlp, phase: f64| {
         let k = net.n_params();

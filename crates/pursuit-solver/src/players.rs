@@ -22,6 +22,12 @@ pub(crate) fn joint_count(game: &Game) -> usize {
     game.n_moves().pow(game.n_pursuers() as u32)
 }
 
+/// The most pursuers whose joint moves a bit set of 128 holds ([`OptimalPursuers::optimal_joint_moves`],
+/// the teacher and the capacity check): 3 in 2-D (`5^3 = 125`), 2 in 3-D (`7^2 = 49`).
+pub const fn most_pursuers_in_a_joint_set(dims: usize) -> usize {
+    if dims == 3 { 2 } else { 3 }
+}
+
 fn worse(v: u16) -> u32 {
     // UNREACHABLE compares as the worst (largest) value.
     if v == UNREACHABLE { u32::MAX } else { u32::from(v) }

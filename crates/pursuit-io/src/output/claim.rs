@@ -135,6 +135,22 @@ fn clean_siblings(dir: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// Finishes what a killed writer of the folder `dir` left beside it, under the folder's lock:
+/// a complete new copy that was not yet renamed into place is put there (or the old copy of an
+/// interrupted replacement, when no new one was complete), and every other leftover sibling is
+/// removed. A caller that decides what to run from whether `dir` exists (`pursuit reproduce`
+/// choosing between a fresh step, `--resume` and `--overwrite`) settles it first, so that the
+/// claim it then makes finds the folder as it decided (measured: a suite killed between a run's
+/// marker and its rename, then started again, was refused "already exists" otherwise).
+pub fn settle(dir: &Path) -> Result<(), OutputError> {
+    let (parent, name) = split(dir);
+    if name.is_empty() || !parent.is_dir() {
+        return Ok(());
+    }
+    let _lock = Lock::acquire(&parent.join(format!(".{name}.pursuit-lock")), dir, "settle")?;
+    clean_siblings(dir)
+}
+
 /// Removes the temporary files of atomic file writes that killed writers left inside `dir`
 /// (`.X.tmp-PID` of a file `X` its marker lists).
 fn clean_inside(dir: &Path) -> Result<(), OutputError> {
@@ -681,6 +697,28 @@ mod tests {
         let _claim = OutputDir::create(&out, &TEST, "test", true, &[]).unwrap();
         assert!(out.join("old-file").exists(), "the old folder is put back");
         assert!(!old.exists());
+    }
+
+    #[test]
+    fn settling_puts_a_killed_writers_complete_copy_in_place_so_a_later_claim_sees_it() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        let done = root.path().join(".out.tmp-999997");
+        fill(&done, &["result"]);
+        Marker::new(&TEST, "test", vec!["result".into()]).write(&done).unwrap();
+        settle(&out).unwrap();
+        assert!(out.join("result").exists() && !done.exists(), "the complete copy is in place");
+        // The claim a caller then makes sees the folder it decided on: without --overwrite it
+        // is refused at once, with it the folder is replaced.
+        assert!(matches!(
+            OutputDir::create(&out, &TEST, "test", false, &[]),
+            Err(OutputError::AlreadyExists(_))
+        ));
+        assert!(OutputDir::create(&out, &TEST, "test", true, &[]).is_ok());
+        // Nothing beside a folder, or no parent at all: nothing to do.
+        settle(&root.path().join("none")).unwrap();
+        settle(&root.path().join("no/parent")).unwrap();
+        assert!(!root.path().join("no").exists());
     }
 
     #[test]

@@ -35,7 +35,7 @@ pub mod lock;
 pub mod marker;
 pub mod names;
 
-pub use claim::{OutputDir, add_to_marker, check_replaceable};
+pub use claim::{OutputDir, add_to_marker, check_replaceable, settle};
 pub use marker::{INNER_LOCK, Kind, MARKER, Marker};
 pub use names::resolve;
 

@@ -549,6 +549,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (k, step) in steps.iter().enumerate() {
         let label = format!("[{}/{}] {}: {}", k + 1, steps.len(), step.experiment, step.name);
         bar.set_message(label.clone());
+        if step.name == StepName::Train {
+            // A killed start may have left the run beside its place (complete, but not yet
+            // renamed): put it there before deciding whether the step is done, to resume or to
+            // start over.
+            let run = args.out.join(&step.experiment).join("run");
+            pursuit_io::output::settle(&run).map_err(crate::commands::out_error)?;
+        }
         if step.done.exists() {
             position += step.cost;
             bar.set_position((position * 10.0) as u64);
