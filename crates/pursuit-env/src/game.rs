@@ -169,6 +169,8 @@ pub struct Game {
     /// `free` can an agent stand beyond it. A 2-D game's layers `z = -1` and `z = 1` are blocked
     /// whatever the boundary: the plane has no third axis.
     free_padded: Vec<bool>,
+    /// Where the plane `z = 0` starts in `free_padded`: `(width + 2) * (height + 2)`.
+    free_plane: usize,
     /// Every free cell of the box, row-major, bottom layer first: where pursuers start.
     free_cells: Vec<Pos>,
     /// The central 2 x 2 cells (3-D: 2 x 2 x 2): where the evader starts.
@@ -315,6 +317,7 @@ impl Game {
         let obs_scale = 1.0 / (width.max(height).max(depth) - 1) as f32;
         let mut game = Self {
             free_padded: Vec::new(),
+            free_plane: ((width + 2) * (height + 2)) as usize,
             n_pursuers,
             width,
             height,
@@ -485,10 +488,13 @@ impl Game {
         let (px, py, pz) =
             (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32, p.z.wrapping_add(1) as u32);
         let (pw, ph, pd) = ((self.width + 2) as u32, (self.height + 2) as u32, (self.depth + 2) as u32);
-        // The plane z = 0 is layer 1 of the padded table.
-        let (layer, inside) = if D == 3 { (pz, pz < pd) } else { (1, true) };
-        if px < pw && py < ph && inside {
-            return self.free_padded[((layer * ph + py) * pw + px) as usize];
+        if D == 2 {
+            // The plane z = 0 is layer 1 of the padded table, `free_plane` entries in.
+            if px < pw && py < ph {
+                return self.free_padded[self.free_plane + (py * pw + px) as usize];
+            }
+        } else if px < pw && py < ph && pz < pd {
+            return self.free_padded[((pz * ph + py) * pw + px) as usize];
         }
         self.is_free_slow(p)
     }
@@ -710,7 +716,14 @@ impl Game {
         if state.status.is_done() {
             return state.status;
         }
-        if self.dims == 2 { self.step_d::<2>(state, moves) } else { self.step_d::<3>(state, moves) }
+        if self.dims == 2 { self.step_d::<2>(state, moves) } else { self.step_3d(state, moves) }
+    }
+
+    /// [`Game::step_d`] in 3-D, kept out of line so the 2-D step inlined into a caller's loop
+    /// carries none of it (measured: with both inlined, the 2-D environment step lost a tenth).
+    #[inline(never)]
+    fn step_3d(&self, state: &mut State, moves: &[Move]) -> Status {
+        self.step_d::<3>(state, moves)
     }
 
     /// [`Game::step`] of a running game of `D = self.dims` dimensions.
@@ -777,29 +790,37 @@ impl Game {
     /// `[x_i, y_i, z_i, dx_1, dy_1, dz_1, ...]`.
     #[inline]
     pub fn observe(&self, positions: &[Pos], agent: usize, out: &mut [f32]) {
+        if self.dims == 2 {
+            self.observe_d::<2>(positions, agent, out)
+        } else {
+            self.observe_3d(positions, agent, out)
+        }
+    }
+
+    /// [`Game::observe_d`] in 3-D, out of line (see [`Game::step_3d`]).
+    #[inline(never)]
+    fn observe_3d(&self, positions: &[Pos], agent: usize, out: &mut [f32]) {
+        self.observe_d::<3>(positions, agent, out)
+    }
+
+    /// [`Game::observe`] in a game of `D = self.dims` dimensions: `D` coordinates per agent.
+    #[inline(always)]
+    fn observe_d<const D: usize>(&self, positions: &[Pos], agent: usize, out: &mut [f32]) {
         let s = self.obs_scale;
         let me = positions[agent];
-        if self.dims == 3 {
-            out[..3].copy_from_slice(&[me.x as f32 * s, me.y as f32 * s, me.z as f32 * s]);
-            let mut k = 3;
-            for (j, p) in positions.iter().enumerate() {
-                if j != agent {
-                    out[k] = (p.x - me.x) as f32 * s;
-                    out[k + 1] = (p.y - me.y) as f32 * s;
-                    out[k + 2] = (p.z - me.z) as f32 * s;
-                    k += 3;
-                }
-            }
-            return;
-        }
         out[0] = me.x as f32 * s;
         out[1] = me.y as f32 * s;
-        let mut k = 2;
-        for (j, p) in positions.iter().enumerate() {
-            if j != agent {
-                out[k] = (p.x - me.x) as f32 * s;
-                out[k + 1] = (p.y - me.y) as f32 * s;
-                k += 2;
+        if D == 3 {
+            out[2] = me.z as f32 * s;
+        }
+        // The others' offsets, `D` values each, written through fixed-size chunks so that each
+        // is one vector operation.
+        let others = positions.iter().enumerate().filter(|&(j, _)| j != agent).map(|(_, p)| p);
+        for (o, p) in out[D..].chunks_exact_mut(D).zip(others) {
+            let o: &mut [f32; D] = o.try_into().expect("chunks of D");
+            let d = [p.x - me.x, p.y - me.y, p.z - me.z];
+            for a in 0..D {
+                o[a] = d[a] as f32 * s;
             }
         }
     }
