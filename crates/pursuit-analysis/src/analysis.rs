@@ -153,19 +153,6 @@ impl AnalysisConfig {
     }
 }
 
-/// Whether the analysis takes `game`: a 2-D game, for now. The taxonomy of SPEC section 10 in
-/// 3-D (labels, traits, features and figures) is not built yet, and a 3-D game's records read
-/// as 2-D ones would give wrong labels without a word, so they are refused by name.
-pub fn check_game(game: &Game) -> Result<(), String> {
-    if game.dims() == 3 {
-        return Err(format!(
-            "the behaviour analysis takes a 2-D game for now (game.depth is {}): the taxonomy of SPEC section 10 in 3-D is not built yet",
-            game.depth()
-        ));
-    }
-    Ok(())
-}
-
 impl AnalysisConfig {
     /// An estimate (from above) of the bytes the analysis of `games` games of `game` takes: the
     /// labels of every step, the feature matrix with its reduced copy, the K-means work and
@@ -173,7 +160,7 @@ impl AnalysisConfig {
     pub fn memory_bytes(&self, game: &Game, games: usize) -> u64 {
         let (n, max) = (game.n_pursuers() as u64, u64::from(game.config().max_steps));
         let games = games as u64;
-        let per_step = 8 * n + 5;
+        let per_step = 8 * n + game.n_moves() as u64;
         let dims = match self.features {
             FeatureSet::Sequence => max * per_step,
             FeatureSet::Histogram => per_step + 64,
@@ -614,7 +601,7 @@ fn fit_clusters(
         .map(|c| {
             let members: Vec<&GameFacts> =
                 inliers.iter().filter(|&&i| labels_all[i] == c).map(|&i| &facts[i]).collect();
-            strategies::traits(&members)
+            strategies::traits(&members, game.dims())
         })
         .collect();
     let strategies = strategies::name_clusters(traits, config.min_strategy_score);

@@ -197,13 +197,14 @@ pub fn evader_behaviours(game: &Game, record: &GameRecord, config: &BehaviourCon
             continue;
         }
         let start = t;
-        let mut last: Option<(i32, i32)> = None;
+        let mut last: Option<[i32; 3]> = None;
         let mut reversals = 0;
         while t + 1 < path.len() && on_boundary(path[t]) && on_boundary(path[t + 1]) {
-            let d = (path[t + 1].x - path[t].x, path[t + 1].y - path[t].y);
-            if d != (0, 0) {
+            let (a, b) = (path[t], path[t + 1]);
+            let d = [b.x - a.x, b.y - a.y, b.z - a.z];
+            if d != [0, 0, 0] {
                 if let Some(l) = last
-                    && (l.0 * d.0 + l.1 * d.1) < 0
+                    && (l[0] * d[0] + l[1] * d[1] + l[2] * d[2]) < 0
                 {
                     reversals += 1;
                 }

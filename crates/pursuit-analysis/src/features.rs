@@ -3,8 +3,8 @@
 //!
 //! | set | per game | dimensions (paper's game) |
 //! |---|---|---|
-//! | `sequence` (the paper's) | per step: one-hot single action of each pursuer (8 labels) and one-hot evader move (5), zero-padded to `max_steps` | `50 x (8 + 8 + 5) = 1050` |
-//! | `histogram` | each pursuer's label shares (8 each), the evader's move shares (5), each pair of pursuers' cooperative action shares (21 each, pairs in [`crate::labels::pursuer_pairs`] order), game length / `max_steps`, capture location one-hot (corner, boundary, interior, escaped) | `8 + 8 + 5 + 21 + 1 + 4 = 47` |
+//! | `sequence` (the paper's) | per step: one-hot single action of each pursuer (8 labels) and one-hot evader move (5; 7 in 3-D), zero-padded to `max_steps` | `50 x (8 + 8 + 5) = 1050` |
+//! | `histogram` | each pursuer's label shares (8 each), the evader's move shares (5; 7 in 3-D), each pair of pursuers' cooperative action shares (21 each, pairs in [`crate::labels::pursuer_pairs`] order), game length / `max_steps`, capture location one-hot (corner, boundary, interior, escaped; in 3-D corner, edge, face, interior, escaped) | `8 + 8 + 5 + 21 + 1 + 4 = 47` |
 //!
 //! `sequence` keeps the order of actions, as the paper's `x_i = [a_P1, a_P2, a_E]`; `histogram`
 //! is order-free and much smaller, so it clusters games by their mix of actions.
@@ -12,7 +12,7 @@
 use crate::labels::GameLabels;
 use crate::taxonomy::coop_names;
 use ndarray::Array2;
-use pursuit_env::{CaptureLocation, Game, GameRecord};
+use pursuit_env::{Game, GameRecord};
 use serde::{Deserialize, Serialize};
 
 /// A named feature set.
@@ -46,12 +46,14 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
     let n = game.n_pursuers();
     let max = game.config().max_steps as usize;
     let ev = game.evader();
-    let per_step = 8 * n + 5;
+    let moves = game.n_moves();
+    let per_step = 8 * n + moves;
     let coop = coop_names();
     let pairs = n * n.saturating_sub(1) / 2;
+    let locations = game.capture_locations();
     let dims = match set {
         FeatureSet::Sequence => max * per_step,
-        FeatureSet::Histogram => 8 * n + 5 + coop.len() * pairs + 1 + 4,
+        FeatureSet::Histogram => 8 * n + moves + coop.len() * pairs + 1 + locations.len() + 1,
     };
     let mut x = Array2::<f64>::zeros((records.len(), dims));
     for (g, (record, lab)) in records.iter().zip(labels).enumerate() {
@@ -78,18 +80,18 @@ pub fn features(set: FeatureSet, game: &Game, records: &[GameRecord], labels: &[
                     for (p, c) in lab.coop[t].iter().enumerate() {
                         if let Some(c) = c {
                             let i = coop.iter().position(|name| name == c).expect("a known name");
-                            row[8 * n + 5 + coop.len() * p + i] += w;
+                            row[8 * n + moves + coop.len() * p + i] += w;
                         }
                     }
                 }
-                let base = 8 * n + 5 + coop.len() * pairs;
+                let base = 8 * n + moves + coop.len() * pairs;
                 row[base] = steps as f64 / max as f64;
-                let loc = match record.outcome.capture_location {
-                    Some(CaptureLocation::Corner | CaptureLocation::Edge) => 0,
-                    Some(CaptureLocation::Boundary | CaptureLocation::Face) => 1,
-                    Some(CaptureLocation::Interior) => 2,
-                    None => 3,
-                };
+                // The game's locations in file order, then escaped.
+                let loc = record
+                    .outcome
+                    .capture_location
+                    .and_then(|l| locations.iter().position(|&x| x == l))
+                    .unwrap_or(locations.len());
                 row[base + 1 + loc] = 1.0;
             }
         }

@@ -69,7 +69,13 @@ pub struct Headline {
     pub captured: usize,
     /// Captures in corners, at boundaries, in the interior.
     pub corner: usize,
-    /// See `corner`.
+    /// 3-D: captures on an edge (absent in 2-D).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edge: Option<usize>,
+    /// 3-D: captures on a face (absent in 2-D).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<usize>,
+    /// See `corner` (2-D only: 0 in 3-D).
     pub boundary: usize,
     /// See `corner`.
     pub interior: usize,
@@ -133,10 +139,11 @@ fn pair_name(game: &Game, p: &PairTable) -> String {
     format!("{} and {}", game.agent_id(p.pair.0), game.agent_id(p.pair.1))
 }
 
-/// The headline numbers of an analysis.
-pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
+/// The headline numbers of an analysis of games of a game in `dims` (2 or 3) dimensions.
+pub fn headline(records: &[GameRecord], a: &Analysis, dims: usize) -> Headline {
     use pursuit_env::CaptureLocation::*;
     let count = |l| records.iter().filter(|r| r.outcome.capture_location == Some(l)).count();
+    let three = dims == 3;
     let total: u64 = a.action_counts.iter().sum::<u64>().max(1);
     let mut top = coop_totals(a);
     top.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
@@ -146,6 +153,8 @@ pub fn headline(records: &[GameRecord], a: &Analysis) -> Headline {
         games: records.len(),
         captured: records.iter().filter(|r| r.outcome.captured).count(),
         corner: count(Corner),
+        edge: three.then(|| count(Edge)),
+        face: three.then(|| count(Face)),
         boundary: count(Boundary),
         interior: count(Interior),
         lazy_games: a.lazy_games,
@@ -348,7 +357,7 @@ pub fn write_report(
         }
     }
 
-    let head = headline(records, a);
+    let head = headline(records, a, game.dims());
     let mut json = serde_json::to_string_pretty(&head).expect("serialisable");
     json.push('\n');
     write(dir, "analysis.json", &json)?;
@@ -361,17 +370,19 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
     let _ = writeln!(m, "# Analysis of {source}\n");
     let _ = writeln!(
         m,
-        "{} games on a {} x {} grid ({} pursuers, {} boundary, {} obstacles): {} captured ({}), {} in corners, {} at boundaries, {} in the interior. Games with a lazy pursuer: {} ({}).\n",
+        "{} games on a {} grid ({} pursuers, {} boundary, {} obstacles): {} captured ({}), {} in corners, {}, {} in the interior. Games with a lazy pursuer: {} ({}).\n",
         h.games,
-        game.width(),
-        game.height(),
+        game.size_text(),
         game.n_pursuers(),
         game.config().boundary,
         game.config().obstacles.len(),
         h.captured,
         pct(h.captured as f64 / h.games.max(1) as f64),
         h.corner,
-        h.boundary,
+        match (h.edge, h.face) {
+            (Some(e), Some(f)) => format!("{e} on edges, {f} on faces"),
+            _ => format!("{} at boundaries", h.boundary),
+        },
         h.interior,
         h.lazy_games,
         pct(h.lazy_games as f64 / h.games.max(1) as f64)
@@ -493,12 +504,19 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
                 sse = c.sse_inliers,
                 ari_inits = c.ari_inits
             );
+            let three = game.dims() == 3;
             let _ = writeln!(
                 m,
-                "## Strategies (Table 4, Figs. 9-13)\n\n| # | strategy | games | success | corner | boundary | interior | lazy | same side | mean steps | typical start |\n|---|---|---|---|---|---|---|---|---|---|---|"
+                "## Strategies (Table 4, Figs. 9-13)\n\n| # | strategy | games | success | corner | {} | interior | lazy | same side | mean steps | typical start |\n|---|---|---|---|---|---|---|---|---|---|---|{}",
+                if three { "edge | face" } else { "boundary" },
+                if three { "---|" } else { "" }
             );
             for s in &c.strategies {
                 let t = &s.traits;
+                let partly = match (t.edge, t.face) {
+                    (Some(e), Some(f)) => format!("{} | {}", pct(e), pct(f)),
+                    _ => pct(t.boundary),
+                };
                 let _ = writeln!(
                     m,
                     "| {} | {}{} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} |",
@@ -508,7 +526,7 @@ fn markdown(game: &Game, a: &Analysis, config: &AnalysisConfig, source: &str, h:
                     t.games,
                     pct(t.success),
                     pct(t.corner),
-                    pct(t.boundary),
+                    partly,
                     pct(t.interior),
                     pct(t.lazy),
                     pct(t.same_side),

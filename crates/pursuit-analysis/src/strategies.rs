@@ -15,6 +15,13 @@
 //! Names are given greedily, best score first, one cluster per name, when the score is at least
 //! `min_score`; other clusters get a descriptive name from their dominant traits, e.g.
 //! "boundary capture, opposite-side start, parallel approach".
+//!
+//! In 3-D (SPEC section 10) a capture is in a corner (blocked along all three axes), on an edge
+//! (two), on a face (one) or in the interior. The scores read `corner` as the corner share and
+//! `boundary` as the partly blocked rest, edge and face together (in 2-D too `boundary` is the
+//! share blocked along some axis but not all), and a descriptive name takes the dominant of
+//! the four, e.g. "face capture, same-side start". The same and opposite sides are those of the
+//! pursuers' lateral offsets from the evader's heading.
 
 use crate::behaviours::Behaviour;
 use pursuit_env::{CaptureLocation, Game, GameRecord, Pos};
@@ -29,7 +36,14 @@ pub struct Traits {
     pub success: f64,
     /// Share of captures in a corner.
     pub corner: f64,
-    /// Share of captures at a boundary.
+    /// 3-D: share of captures on an edge (blocked along two axes); absent in 2-D.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub edge: Option<f64>,
+    /// 3-D: share of captures on a face (blocked along one axis); absent in 2-D.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face: Option<f64>,
+    /// Share of captures blocked along some axis but not all: at a boundary in 2-D, on an edge
+    /// or a face in 3-D.
     pub boundary: f64,
     /// Share of captures in the interior.
     pub interior: f64,
@@ -152,8 +166,8 @@ impl GameFacts {
     }
 }
 
-/// The traits of a set of games.
-pub fn traits(facts: &[&GameFacts]) -> Traits {
+/// The traits of a set of games of a game in `dims` (2 or 3) dimensions.
+pub fn traits(facts: &[&GameFacts], dims: usize) -> Traits {
     let n = facts.len().max(1) as f64;
     let caught: Vec<&&GameFacts> = facts.iter().filter(|f| f.location.is_some()).collect();
     let c = caught.len().max(1) as f64;
@@ -166,11 +180,18 @@ pub fn traits(facts: &[&GameFacts]) -> Traits {
         }
     }
     layouts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    let (edge, face) =
+        (dims == 3).then(|| (share(CaptureLocation::Edge), share(CaptureLocation::Face))).unzip();
     Traits {
         games: facts.len(),
         success: caught.len() as f64 / n,
         corner: share(CaptureLocation::Corner),
-        boundary: share(CaptureLocation::Boundary),
+        edge,
+        face,
+        boundary: match (edge, face) {
+            (Some(e), Some(f)) => e + f,
+            _ => share(CaptureLocation::Boundary),
+        },
         interior: share(CaptureLocation::Interior),
         lazy: facts.iter().filter(|f| f.lazy).count() as f64 / n,
         same_side: facts.iter().filter(|f| f.same_side).count() as f64 / n,
@@ -197,10 +218,11 @@ pub fn paper_scores(t: &Traits) -> [f64; 4] {
 }
 
 fn descriptive(t: &Traits) -> String {
-    let loc = [(t.corner, "corner"), (t.boundary, "boundary"), (t.interior, "interior")]
-        .into_iter()
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map_or("no", |x| x.1);
+    let classes = match (t.edge, t.face) {
+        (Some(e), Some(f)) => vec![(t.corner, "corner"), (e, "edge"), (f, "face"), (t.interior, "interior")],
+        _ => vec![(t.corner, "corner"), (t.boundary, "boundary"), (t.interior, "interior")],
+    };
+    let loc = classes.into_iter().max_by(|a, b| a.0.total_cmp(&b.0)).map_or("no", |x| x.1);
     let sides = if t.same_side >= 0.5 { "same-side" } else { "opposite-side" };
     // The most common pursuit behaviour (the first on ties), if any game shows one.
     let mut best: Option<(f64, Behaviour)> = None;
@@ -272,6 +294,8 @@ mod tests {
             games: 10,
             success: 1.0,
             corner,
+            edge: None,
+            face: None,
             boundary,
             interior: 1.0 - corner - boundary,
             lazy,

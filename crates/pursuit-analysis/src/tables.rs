@@ -22,7 +22,8 @@ use std::path::Path;
 /// wrong.
 pub use pursuit_io::files::FileError as TableError;
 
-/// The columns of `strategies.csv` before the behaviours' shares.
+/// The columns of `strategies.csv` before the behaviours' shares; a 3-D game's file has `edge`
+/// and `face` after `corner` ([`STRATEGY_COLUMNS_3D`]).
 pub const STRATEGY_COLUMNS: [&str; 12] = [
     "cluster",
     "strategy",
@@ -38,24 +39,48 @@ pub const STRATEGY_COLUMNS: [&str; 12] = [
     "typical_start",
 ];
 
+/// [`STRATEGY_COLUMNS`] of a 3-D game: `edge` and `face` after `corner`.
+pub const STRATEGY_COLUMNS_3D: [&str; 14] = [
+    "cluster",
+    "strategy",
+    "paper_name",
+    "games",
+    "success",
+    "corner",
+    "edge",
+    "face",
+    "boundary",
+    "interior",
+    "lazy",
+    "same_side",
+    "mean_steps",
+    "typical_start",
+];
+
 /// The column of a behaviour's share in `strategies.csv`: its name with `_` for spaces.
 pub fn behaviour_column(b: Behaviour) -> String {
     b.name().replace(' ', "_")
 }
 
-fn strategy_header() -> Vec<String> {
-    STRATEGY_COLUMNS.iter().map(|c| (*c).to_owned()).chain(Behaviour::ALL.map(behaviour_column)).collect()
+fn strategy_header(three: bool) -> Vec<String> {
+    let columns: &[&str] = if three { &STRATEGY_COLUMNS_3D } else { &STRATEGY_COLUMNS };
+    columns.iter().map(|c| (*c).to_owned()).chain(Behaviour::ALL.map(behaviour_column)).collect()
 }
 
-/// `strategies.csv` of `strategies`.
+/// `strategies.csv` of `strategies` (of a 3-D game when their traits have edge shares).
 pub fn strategies_csv(strategies: &[Strategy]) -> String {
-    let mut out = strategy_header().join(",");
+    let three = strategies.iter().any(|s| s.traits.edge.is_some());
+    let mut out = strategy_header(three).join(",");
     out.push('\n');
     for s in strategies {
         let t = &s.traits;
+        let edge_face = match (t.edge, t.face) {
+            (Some(e), Some(f)) => format!("{e:.4},{f:.4},"),
+            _ => String::new(),
+        };
         let _ = write!(
             out,
-            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{}",
+            "{},{},{},{},{:.4},{:.4},{edge_face}{:.4},{:.4},{:.4},{:.4},{:.2},{}",
             s.cluster + 1,
             csv_field(&s.name),
             s.paper_name,
@@ -81,9 +106,12 @@ pub fn strategies_csv(strategies: &[Strategy]) -> String {
 /// steps 2; clusters numbered from 0 as in [`Strategy::cluster`]).
 pub fn read_strategies(dir: &Path) -> Result<Vec<Strategy>, TableError> {
     let path = dir.join("strategies.csv");
-    let header = strategy_header();
-    records(&path, &header)?
-        .into_iter()
+    // A 3-D game's file names `edge` and `face` after `corner`: its later columns sit two on.
+    let headers = [strategy_header(false), strategy_header(true)];
+    let (which, rows) = records_of_either(&path, &headers)?;
+    let (three, header) = (which == 1, &headers[which]);
+    let k = if three { 2 } else { 0 };
+    rows.into_iter()
         .map(|(line, f)| {
             let num = |i: usize| f[i].parse::<f64>().ok();
             let strategy = (|| {
@@ -96,13 +124,15 @@ pub fn read_strategies(dir: &Path) -> Result<Vec<Strategy>, TableError> {
                         games: f[3].parse().ok()?,
                         success: num(4)?,
                         corner: num(5)?,
-                        boundary: num(6)?,
-                        interior: num(7)?,
-                        lazy: num(8)?,
-                        same_side: num(9)?,
-                        mean_steps: num(10)?,
-                        typical_start: f[11].clone(),
-                        behaviours: (12..header.len()).map(num).collect::<Option<_>>()?,
+                        edge: if three { Some(num(6)?) } else { None },
+                        face: if three { Some(num(7)?) } else { None },
+                        boundary: num(6 + k)?,
+                        interior: num(7 + k)?,
+                        lazy: num(8 + k)?,
+                        same_side: num(9 + k)?,
+                        mean_steps: num(10 + k)?,
+                        typical_start: f[11 + k].clone(),
+                        behaviours: (12 + k..header.len()).map(num).collect::<Option<_>>()?,
                     },
                 })
             })();
@@ -226,16 +256,28 @@ impl Headline {
     }
 }
 
+/// A CSV file's rows: each row's line number and fields.
+type Rows = Vec<(u64, Vec<String>)>;
+
 /// The rows of CSV file `path` with their line numbers, its header checked to be `header` and
 /// every row of its width.
-fn records(path: &Path, header: &[String]) -> Result<Vec<(u64, Vec<String>)>, TableError> {
+fn records(path: &Path, header: &[String]) -> Result<Rows, TableError> {
+    records_of_either(path, std::slice::from_ref(&header.to_vec())).map(|(_, rows)| rows)
+}
+
+/// [`records`] of a file whose header is one of `headers`: which one, and the rows.
+fn records_of_either(
+    path: &Path,
+    headers: &[Vec<String>],
+) -> Result<(usize, Rows), TableError> {
     let file = std::fs::File::open(path).map_err(|source| TableError::io(path, source))?;
     let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
     let head = reader.headers().map_err(|e| malformed(path, 1, &e.to_string()))?;
-    if head.iter().ne(header.iter().map(String::as_str)) {
-        return Err(malformed(path, 1, &format!("the header should be '{}'", header.join(","))));
-    }
-    reader
+    let Some(which) = headers.iter().position(|h| head.iter().eq(h.iter().map(String::as_str))) else {
+        let wanted: Vec<String> = headers.iter().map(|h| format!("'{}'", h.join(","))).collect();
+        return Err(malformed(path, 1, &format!("the header should be {}", wanted.join(" or "))));
+    };
+    let rows = reader
         .records()
         .map(|r| {
             let r = r.map_err(|e| {
@@ -245,7 +287,8 @@ fn records(path: &Path, header: &[String]) -> Result<Vec<(u64, Vec<String>)>, Ta
             let line = r.position().map_or(0, |p| p.line());
             Ok((line, r.iter().map(str::to_owned).collect()))
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok((which, rows))
 }
 
 fn malformed(path: &Path, line: u64, what: &str) -> TableError {

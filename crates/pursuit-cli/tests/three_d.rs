@@ -62,9 +62,41 @@ fn a_3d_game_is_recorded_with_z_read_back_whole_solved_and_exploited() {
     let csv = std::fs::read_to_string(s.join("values.csv")).unwrap();
     assert!(csv.starts_with("p1x,p1y,p1z,p2x,p2y,p2z,ex,ey,ez,v_upper,v_lower\n"));
     assert_eq!(csv.lines().count() - 1, 34 * 34 * 34);
-    // The ASCII view draws every layer.
+    // The ASCII view draws every layer; the picture is the view from above, and says so.
     let frames = ok(&pursuit(&["render", p(&g), "--ascii", "--game", "0", "--delay-ms", "0"]));
     assert!(frames.contains("z = 2\n") && frames.contains("z = 0\n"), "{frames}");
+    let picture = dir.path().join("picture");
+    ok(&pursuit(&["render", p(&g), "--game", "0", "--out", p(&picture)]));
+    let svg = std::fs::read_to_string(picture.with_extension("svg")).unwrap();
+    assert!(svg.contains("(3-D, seen from above)"), "the picture says it is a projection");
+    // The behaviour analysis in 3-D: four capture classes, the labels of SPEC 10, and the
+    // strategies' table with edge and face shares.
+    ok(&pursuit(&["analyze", p(&g)]));
+    let a = g.join("analysis");
+    let head: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("analysis.json")).unwrap()).unwrap();
+    let classes: u64 = ["corner", "edge", "face", "interior"].iter().map(|k| head[k].as_u64().unwrap()).sum();
+    assert_eq!(classes, head["captured"].as_u64().unwrap(), "{head}");
+    let md = std::fs::read_to_string(a.join("analysis.md")).unwrap();
+    assert!(
+        md.contains("on a 4 x 3 x 3 grid") && md.contains(" on edges, ") && md.contains(" on faces, "),
+        "{md}"
+    );
+    let table = std::fs::read_to_string(a.join("strategies.csv")).unwrap();
+    assert!(
+        table.starts_with("cluster,strategy,paper_name,games,success,corner,edge,face,boundary,"),
+        "{table}"
+    );
+    let strategies = pursuit_analysis::tables::read_strategies(&a).unwrap();
+    assert!(
+        !strategies.is_empty()
+            && strategies.iter().all(|s| s.traits.edge.is_some() && s.traits.face.is_some())
+    );
+    for s in &strategies {
+        let t = &s.traits;
+        let sum = t.corner + t.edge.unwrap() + t.face.unwrap() + t.interior;
+        assert!((sum - t.success.min(1.0)).abs() < 2e-3 || (sum - 1.0).abs() < 2e-3, "{s:?}");
+    }
 }
 
 #[test]
@@ -100,15 +132,8 @@ fn bad_3d_settings_and_files_are_refused_in_one_line_with_nothing_written() {
         ]),
         &["covers the evader's start cell"],
     );
-    // The analysis refuses a 3-D game by name (not built yet), before any work.
     let g = dir.path().join("g");
     ok(&pursuit(&["simulate", "--config", &cube, "--games", "10", "--out", p(&g)]));
-    refused(
-        &pursuit(&["analyze", p(&g), "--out", &absent.arg()]),
-        &["the behaviour analysis takes a 2-D game for now (game.depth is 3)"],
-    );
-    refused(&pursuit(&["render", p(&g), "--out", &absent.arg()]), &["is drawn with --ascii for now"]);
-    absent.check();
     // A 3-D folder whose rows lack z.
     let traj = g.join("trajectories.csv");
     let text = std::fs::read_to_string(&traj).unwrap();

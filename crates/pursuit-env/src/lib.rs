@@ -26,6 +26,19 @@
 //! blocked cells inside the grid ([`Rect`]); the paper's obstacle scenario is
 //! [`GameConfig::paper_obstacles`].
 //!
+//! ## Three dimensions (SPEC section 10)
+//!
+//! `depth` above 1 makes the game 3-D: cells `(x, y, z)` with `z in 0..depth`, seven moves (the
+//! five above keep their indices, then `5 ascend (+z)`, `6 descend (-z)`; [`Game::moves`]),
+//! obstacles as boxes (`z`, `depth` beside `x, y, width, height`; a rectangle is a box of depth
+//! 1 at `z = 0`), the boundary mode on every axis (`semi`: walls at `x >= 0`, `y >= 0`,
+//! `z >= 0`), capture at L1 distance over the three axes, the evader's start on the central
+//! 2 x 2 x 2 cells, and three coordinates per agent in an observation, scaled by
+//! `1 / (max(width, height, depth) - 1)` (length `3 * n_agents`). A capture location counts the
+//! axes along which a neighbour is blocked: `interior`, `face`, `edge`, `corner`
+//! ([`CaptureLocation`]). A game of depth 1 is the 2-D game: one implementation, compiled for
+//! each dimension, and the same bytes as before the third axis existed.
+//!
 //! ## Capture and the end of a game
 //!
 //! After each round the evader is captured when some pursuer is within L1 (grid-line) distance
@@ -78,6 +91,7 @@
 //! | field | default | rule |
 //! |---|---|---|
 //! | `width`, `height` | 10, 10 | 2 ..= 4096 |
+//! | `depth` | 1 (2-D) | 1, or 2 ..= 4096 (3-D); at most 2^24 cells in all |
 //! | `n_pursuers` | 2 | 1 ..= 64 |
 //! | `pursuer_speed`, `evader_speed` | 1, 1 | 1 ..= 4096 |
 //! | `boundary` | `bounded` | `bounded`, `semi`, `free` |
@@ -95,7 +109,9 @@
 //!
 //! ## Versions
 //!
-//! - 1: the rules above.
+//! - 1: the rules above, in the plane.
+//! - 2: the third axis (`depth`, SPEC section 10). Every game of depth 1 plays exactly as under
+//!   version 1, to the byte.
 //!
 //! ## Example
 //!
@@ -138,4 +154,4 @@ pub use records::{RecordError, RecordSet, RunInfo, Summary};
 pub use valid::{Rules, Valid};
 
 /// The version of the rules above; bumped, with a line under "Versions", whenever they change.
-pub const RULES_VERSION: u32 = 1;
+pub const RULES_VERSION: u32 = 2;

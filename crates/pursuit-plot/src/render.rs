@@ -74,9 +74,12 @@ pub fn draw<DB: DrawingBackend>(
     let (x1, y1) = (x0 + span, y0 + span);
     let xr = f64::from(x0) - 0.5..f64::from(x1) + 0.5;
     let yr = f64::from(y0) - 0.5..f64::from(y1) + 0.5;
+    // A 3-D game is drawn from above (its x-y projection) until its own pictures exist: the
+    // title says so, and a column blocked in some layers only is shaded lighter.
+    let title = if game.dims() == 3 { format!("{title} (3-D, seen from above)") } else { title.to_owned() };
     let mut chart = ChartBuilder::on(&plot_area)
         .margin(if small { 6 } else { 16 })
-        .caption(title, ("sans-serif", if small { 13 } else { 20 }))
+        .caption(&title, ("sans-serif", if small { 13 } else { 20 }))
         .x_label_area_size(if small { 18 } else { 30 })
         .y_label_area_size(if small { 18 } else { 30 })
         .build_cartesian_2d(xr, yr)
@@ -114,12 +117,15 @@ pub fn draw<DB: DrawingBackend>(
         for x in x0..=x1 {
             let p = Pos::new(x, y);
             let cell = [(f64::from(x) - 0.5, f64::from(y) - 0.5), (f64::from(x) + 0.5, f64::from(y) + 0.5)];
-            let style = if game.is_free(p) {
+            let blocked = (0..game.depth()).filter(|&z| !game.is_free(Pos::new3(x, y, z))).count();
+            let style = if blocked == 0 {
                 ShapeStyle::from(&line)
-            } else if game.in_grid(p) {
-                grey.filled()
-            } else {
+            } else if !game.in_grid(p) {
                 RGBColor(235, 235, 235).filled()
+            } else if blocked < game.depth() as usize {
+                RGBColor(205, 205, 205).filled()
+            } else {
+                grey.filled()
             };
             chart.draw_series(std::iter::once(Rectangle::new(cell, style))).map_err(e)?;
         }

@@ -29,7 +29,6 @@ pub fn analyze_folder(dir: &Path, config: &AnalysisConfig, out: OutputDir) -> an
     let t0 = Instant::now();
     let set = read_folder(dir).context("reading the games")?;
     let game = set.game.clone().validate()?;
-    pursuit_analysis::analysis::check_game(&game).map_err(anyhow::Error::msg)?;
     pursuit_io::limits::check_memory(
         format!("the analysis of {} games", set.games.len()),
         config.memory_bytes(&game, set.games.len()),

@@ -163,7 +163,6 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 config.read(Uses { command: "bench analyze", game: true, analysis: true, train: false })?;
             super::check_games(games)?;
             let game = scenario.game.clone().validate()?;
-            pursuit_analysis::analysis::check_game(&game).map_err(anyhow::Error::msg)?;
             pursuit_io::limits::check_memory(
                 format!("the analysis of {games} games"),
                 // The games themselves (a position and a move per agent and round), then the

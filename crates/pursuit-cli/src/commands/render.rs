@@ -49,13 +49,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
     })?;
     let game = set.game.clone().validate()?;
-    if game.dims() == 3 && !args.ascii {
-        bail!(
-            "{}: a 3-D game (game.depth {}) is drawn with --ascii for now, layer by layer; its pictures (a perspective view and three projections) are not built yet",
-            args.dir.display(),
-            game.depth()
-        );
-    }
     let outcome = record.outcome.describe(&game);
     let title = format!("game {}: {} vs {}, {outcome}", args.game, set.run.pursuers, set.run.evader);
     if args.ascii {
