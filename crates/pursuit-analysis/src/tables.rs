@@ -23,7 +23,7 @@ use std::path::Path;
 pub use pursuit_io::files::FileError as TableError;
 
 /// The columns of `strategies.csv` before the behaviours' shares; a 3-D game's file has `edge`
-/// and `face` after `corner` ([`STRATEGY_COLUMNS_3D`]).
+/// and `face` after `corner`.
 pub const STRATEGY_COLUMNS: [&str; 12] = [
     "cluster",
     "strategy",
@@ -39,32 +39,19 @@ pub const STRATEGY_COLUMNS: [&str; 12] = [
     "typical_start",
 ];
 
-/// [`STRATEGY_COLUMNS`] of a 3-D game: `edge` and `face` after `corner`.
-pub const STRATEGY_COLUMNS_3D: [&str; 14] = [
-    "cluster",
-    "strategy",
-    "paper_name",
-    "games",
-    "success",
-    "corner",
-    "edge",
-    "face",
-    "boundary",
-    "interior",
-    "lazy",
-    "same_side",
-    "mean_steps",
-    "typical_start",
-];
-
 /// The column of a behaviour's share in `strategies.csv`: its name with `_` for spaces.
 pub fn behaviour_column(b: Behaviour) -> String {
     b.name().replace(' ', "_")
 }
 
 fn strategy_header(three: bool) -> Vec<String> {
-    let columns: &[&str] = if three { &STRATEGY_COLUMNS_3D } else { &STRATEGY_COLUMNS };
-    columns.iter().map(|c| (*c).to_owned()).chain(Behaviour::ALL.map(behaviour_column)).collect()
+    let mut columns: Vec<String> = STRATEGY_COLUMNS.iter().map(|c| (*c).to_owned()).collect();
+    if three {
+        let at = columns.iter().position(|c| c == "corner").expect("a corner column") + 1;
+        columns.splice(at..at, ["edge".to_owned(), "face".to_owned()]);
+    }
+    columns.extend(Behaviour::ALL.map(behaviour_column));
+    columns
 }
 
 /// `strategies.csv` of `strategies` (of a 3-D game when their traits have edge shares).
@@ -266,10 +253,7 @@ fn records(path: &Path, header: &[String]) -> Result<Rows, TableError> {
 }
 
 /// [`records`] of a file whose header is one of `headers`: which one, and the rows.
-fn records_of_either(
-    path: &Path,
-    headers: &[Vec<String>],
-) -> Result<(usize, Rows), TableError> {
+fn records_of_either(path: &Path, headers: &[Vec<String>]) -> Result<(usize, Rows), TableError> {
     let file = std::fs::File::open(path).map_err(|source| TableError::io(path, source))?;
     let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
     let head = reader.headers().map_err(|e| malformed(path, 1, &e.to_string()))?;

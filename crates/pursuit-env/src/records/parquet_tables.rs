@@ -28,27 +28,21 @@ const GAMES_SCHEMA: &str = "message games {
     OPTIONAL BYTE_ARRAY capture_location (UTF8);
 }";
 
-const TRAJECTORIES_SCHEMA: &str = "message trajectories {
+/// The trajectories' schema: `z` after `y` in a 3-D game, as in its CSV table.
+fn trajectories_schema(three: bool) -> String {
+    format!(
+        "message trajectories {{
     REQUIRED INT64 game;
     REQUIRED INT32 step;
     REQUIRED BYTE_ARRAY agent (UTF8);
     REQUIRED BYTE_ARRAY role (UTF8);
     REQUIRED INT32 x;
-    REQUIRED INT32 y;
+    REQUIRED INT32 y;{}
     OPTIONAL BYTE_ARRAY move (UTF8);
-}";
-
-/// A 3-D game's trajectories: `z` after `y`, as in its CSV table.
-const TRAJECTORIES_SCHEMA_3D: &str = "message trajectories {
-    REQUIRED INT64 game;
-    REQUIRED INT32 step;
-    REQUIRED BYTE_ARRAY agent (UTF8);
-    REQUIRED BYTE_ARRAY role (UTF8);
-    REQUIRED INT32 x;
-    REQUIRED INT32 y;
-    REQUIRED INT32 z;
-    OPTIONAL BYTE_ARRAY move (UTF8);
-}";
+}}",
+        if three { "\n    REQUIRED INT32 z;" } else { "" }
+    )
+}
 
 /// One column's values, with definition levels for the optional ones.
 enum Column {
@@ -131,7 +125,7 @@ impl ParquetWriter {
             games: Table::create(&dir.join("games.parquet"), GAMES_SCHEMA)?,
             trajectories: Table::create(
                 &dir.join("trajectories.parquet"),
-                if game.dims() == 3 { TRAJECTORIES_SCHEMA_3D } else { TRAJECTORIES_SCHEMA },
+                &trajectories_schema(game.dims() == 3),
             )?,
             ids: (0..game.n_agents()).map(|a| ByteArray::from(game.agent_id(a).as_str())).collect(),
             roles: (0..game.n_agents()).map(|a| ByteArray::from(game.role(a).name())).collect(),
