@@ -9,6 +9,7 @@ use pursuit_env::seed::{Stream, stream_rng};
 use pursuit_env::{Game, GameRecord, Move, Outcome, Pos, StartConfig, State};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 /// One game: its state, the game so far (for rendering and records), and the games finished
 /// since the last `take_games` when recording.
@@ -160,10 +161,11 @@ impl Core {
         self.state.t
     }
 
-    /// The current positions, `[[x, y], ...]` in agent order.
+    /// The current positions, `[(x, y), ...]` in agent order (`(x, y, z)` in a 3-D game).
     #[getter]
-    fn positions(&self) -> Vec<(i32, i32)> {
-        self.state.positions.iter().map(|p| (p.x, p.y)).collect()
+    fn positions(&self, py: Python<'_>) -> PyResult<Vec<Py<PyTuple>>> {
+        let d = self.game.dims();
+        self.state.positions.iter().map(|p| Ok(PyTuple::new(py, &p.coords()[..d])?.unbind())).collect()
     }
 
     /// The seed of this game.

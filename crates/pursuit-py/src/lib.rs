@@ -57,5 +57,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::job_finished, m)?)?;
     m.add("RULES_VERSION", pursuit_env::RULES_VERSION)?;
     m.add("MOVES", pursuit_env::Move::PLANE.iter().map(|m| m.name()).collect::<Vec<_>>())?;
+    m.add("MOVES_3D", pursuit_env::Move::SPACE.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())
 }

@@ -148,7 +148,7 @@ impl Player {
 fn reachable(game: &Game, p: Pos) -> bool {
     match game.config().boundary {
         Boundary::Bounded => game.in_grid(p) && game.is_free(p),
-        Boundary::Semi => p.x >= 0 && p.y >= 0 && (!game.in_grid(p) || game.is_free(p)),
+        Boundary::Semi => p.x >= 0 && p.y >= 0 && p.z >= 0 && (!game.in_grid(p) || game.is_free(p)),
         Boundary::Free => !game.in_grid(p) || game.is_free(p),
     }
 }

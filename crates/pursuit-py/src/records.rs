@@ -101,13 +101,14 @@ impl Games {
     ) -> PyResult<()> {
         // Each argument named with its form when it is not of it (an OverflowError or a
         // TypeError of the conversion said neither).
-        let start: Vec<[i32; 2]> = crate::settings::extract("start", "a list of [x, y] cells", start)?;
-        let moves: Vec<Vec<i64>> = crate::settings::extract("moves", "a list of rows of actions 0-4", moves)?;
+        let start: Vec<Vec<i32>> = crate::settings::extract("start", "a list of [x, y] cells", start)?;
+        let moves: Vec<Vec<i64>> =
+            crate::settings::extract("moves", "a list of rows of actions (0-4, 0-6 in 3-D)", moves)?;
         let seed: u64 = match seed {
             Some(s) => crate::settings::extract("seed", "an integer from 0 to 2**64 - 1", s)?,
             None => 0,
         };
-        let positions: Option<Vec<Vec<[i32; 2]>>> = positions
+        let positions: Option<Vec<Vec<Vec<i32>>>> = positions
             .map(|p| crate::settings::extract("positions", "a list of steps of [x, y] cells", p))
             .transpose()?;
         let n_agents = self.game.n_agents();
@@ -139,9 +140,17 @@ impl Games {
         let g = &self.game;
         let index = self.records.len();
         let here = |what: String| PyValueError::new_err(format!("game {index}: {what}"));
-        let mut state = g
-            .state_at(start.iter().map(|&[x, y]| Pos::new(x, y)).collect())
-            .map_err(|e| here(format!("start {e}")))?;
+        // A cell is [x, y], or [x, y, z] in a 3-D game.
+        let d = g.dims();
+        let cell = |c: &[i32], what: &str| -> PyResult<Pos> {
+            match *c {
+                [x, y] if d == 2 => Ok(Pos::new(x, y)),
+                [x, y, z] if d == 3 => Ok(Pos::new3(x, y, z)),
+                _ => Err(here(format!("{what} {c:?} is not a cell of a {d}-D game ({d} numbers)"))),
+            }
+        };
+        let start_cells: Vec<Pos> = start.iter().map(|c| cell(c, "start cell")).collect::<PyResult<_>>()?;
+        let mut state = g.state_at(start_cells).map_err(|e| here(format!("start {e}")))?;
         let n = g.n_agents();
         let mut replayed = state.positions.clone();
         let mut joint = vec![Move::Stay; n];
@@ -163,10 +172,11 @@ impl Games {
             g.step(&mut state, &joint);
             all_moves.extend_from_slice(&joint);
             if let Some(given) = positions.as_ref().and_then(|p| p.get(t + 1)) {
-                for (i, (&q, &[x, y])) in state.positions.iter().zip(given).enumerate() {
-                    if q != Pos::new(x, y) {
+                for (i, (&q, c)) in state.positions.iter().zip(given).enumerate() {
+                    let p = cell(c, "a cell of positions")?;
+                    if q != p {
                         return Err(here(format!(
-                            "step {}: {} is at ({x}, {y}) in the table, but its moves take it to {q}",
+                            "step {}: {} is at {p} in the table, but its moves take it to {q}",
                             t + 1,
                             g.agent_id(i)
                         )));

@@ -167,14 +167,6 @@ impl Rules {
         let game = scenario.game.clone().validate().map_err(|e| {
             value_error(anyhow::Error::new(e).context(format!("invalid configuration {origin}")))
         })?;
-        if game.dims() == 3 {
-            // Refused by name rather than served with 2-D spaces (five actions, two coordinates
-            // per agent in the bounds) that would be wrong without a word.
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "{origin}: the Python environments take a 2-D game for now (depth is {}): their 3-D spaces (seven actions, three coordinates per agent) are not built yet",
-                game.depth()
-            )));
-        }
         Ok(Self { game, seed: scenario.seed, name: scenario.name })
     }
 
@@ -200,6 +192,18 @@ impl Rules {
     #[getter]
     fn n_pursuers(&self) -> usize {
         self.game.n_pursuers()
+    }
+
+    /// The number of moves, each agent's number of actions: 5, or 7 in a 3-D game.
+    #[getter]
+    fn n_moves(&self) -> usize {
+        self.game.n_moves()
+    }
+
+    /// The coordinates per agent: 2, or 3 in a 3-D game (`depth` above 1).
+    #[getter]
+    fn dims(&self) -> usize {
+        self.game.dims()
     }
 
     /// Length of one agent's observation.
@@ -238,20 +242,23 @@ impl Rules {
         }
         let reach = i64::from(g.config().max_steps)
             * i64::from(g.config().pursuer_speed.max(g.config().evader_speed));
-        let (w, h) = (i64::from(g.width()) - 1, i64::from(g.height()) - 1);
-        let (lo, hi_x, hi_y) = match g.config().boundary {
-            Boundary::Bounded => (0, w, h),
-            Boundary::Semi => (0, w + reach, h + reach),
-            Boundary::Free => (-reach, w + reach, h + reach),
+        // Per axis (two, or three in 3-D): the last cell of the box, and beyond an open side as
+        // far as the agents can go.
+        let sides = [g.width(), g.height(), g.depth()];
+        let (lo, open) = match g.config().boundary {
+            Boundary::Bounded => (0, 0),
+            Boundary::Semi => (0, reach),
+            Boundary::Free => (-reach, reach),
         };
+        let hi: Vec<i64> = sides[..g.dims()].iter().map(|&side| i64::from(side) - 1 + open).collect();
         // The same arithmetic as the observation's, so that every observation is inside.
-        let s = 1.0 / (g.width().max(g.height()) - 1) as f32;
+        let s = 1.0 / (sides.iter().copied().max().unwrap_or(2) - 1) as f32;
         let c = |v: i64| v as i32 as f32 * s;
-        let mut low = vec![c(lo), c(lo)];
-        let mut high = vec![c(hi_x), c(hi_y)];
+        let mut low: Vec<f32> = hi.iter().map(|_| c(lo)).collect();
+        let mut high: Vec<f32> = hi.iter().map(|&h| c(h)).collect();
         for _ in 1..g.n_agents() {
-            low.extend([c(lo - hi_x), c(lo - hi_y)]);
-            high.extend([c(hi_x - lo), c(hi_y - lo)]);
+            low.extend(hi.iter().map(|&h| c(lo - h)));
+            high.extend(hi.iter().map(|&h| c(h - lo)));
         }
         Ok((low, high))
     }

@@ -68,7 +68,7 @@ class ParallelEnv(_PettingZooParallelEnv):
             self._observation_spaces[agent] = spaces.Box(low, high, dtype=np.float32)
             lows.append(low)
             highs.append(high)
-        self._action_spaces = {agent: spaces.Discrete(len(_native.MOVES)) for agent in self.possible_agents}
+        self._action_spaces = {agent: spaces.Discrete(self.rules.n_moves) for agent in self.possible_agents}
         self.state_space = spaces.Box(np.concatenate(lows), np.concatenate(highs), dtype=np.float32)
         self._master: int | None = None
         self._games = 0
@@ -109,12 +109,14 @@ class ParallelEnv(_PettingZooParallelEnv):
         unknown = [a for a in actions if a not in agents]
         if unknown:
             raise ValueError(f"actions for {unknown}, not agents of this game ({agents})")
+        top = self.rules.n_moves - 1
+        order = ", ".join(f"{i} {name}" for i, name in enumerate(_native.MOVES_3D[: top + 1]))
         for agent, m in zip(agents, moves):
             a = np.asarray(m)
             if a.ndim != 0 or a.dtype.kind not in "iu":
-                raise TypeError(f"the action of {agent} must be an integer 0-4, got {type(m).__name__} {m!r}")
-            if not 0 <= int(a) < len(_native.MOVES):
-                raise ValueError(f"the action of {agent} must be 0 to 4 (0 stay, 1 up, 2 down, 3 left, 4 right), got {int(a)}")
+                raise TypeError(f"the action of {agent} must be an integer 0-{top}, got {type(m).__name__} {m!r}")
+            if not 0 <= int(a) <= top:
+                raise ValueError(f"the action of {agent} must be 0 to {top} ({order}), got {int(a)}")
         moves = [int(m) for m in moves]
         obs, rewards, done = self._core.step(moves)
         observations = dict(zip(agents, obs))

@@ -13,6 +13,7 @@ step        step, 0 = the start                                       int32
 agent       ``pursuer_0`` ... ``evader``                              category
 role        ``pursuer`` or ``evader``                                 category
 x, y        the agent's cell                                          int32
+z           the cell's layer, only in a 3-D game (``depth`` above 1)   int32
 move        the move chosen at this step; missing on the last step    category
 ==========  ========================================================  ==============
 
@@ -27,6 +28,7 @@ steps             rounds played                                        int32
 captured          whether the evader was caught                        bool
 capturer          the capturing pursuer; missing on an escape          category
 capture_location  ``corner``, ``boundary`` or ``interior``; missing     category
+                  on an escape (3-D: corner, edge, face, interior)
 ================  ===================================================  ==============
 
 With ``backend="polars"`` the same columns come as polars DataFrames with the same integer
@@ -54,17 +56,30 @@ from pursuit._settings import check_seed, load_rules
 
 MOVES = list(_native.MOVES)
 LOCATIONS = ["corner", "boundary", "interior"]
+#: The moves and capture locations of a 3-D game (``depth`` above 1): the plane's five moves,
+#: then ``ascend`` (+z) and ``descend`` (-z); a capture in a corner, on an edge or a face, or in
+#: the interior. Its trajectories have a ``z`` column after ``y``.
+MOVES_3D = list(_native.MOVES_3D)
+LOCATIONS_3D = ["corner", "edge", "face", "interior"]
 
 _TRAJECTORY_INTS = {"game": "int64", "step": "int32", "x": "int32", "y": "int32"}
+
+
+def _three(game: dict) -> bool:
+    return game.get("depth", 1) > 1
+
+
+def _trajectory_ints(game: dict) -> dict:
+    return {**_TRAJECTORY_INTS, "z": "int32"} if _three(game) else _TRAJECTORY_INTS
 _GAME_INTS = {"game": "int64", "seed": "uint64", "steps": "int32"}
 
 
-def _polars_typed(traj, games):
+def _polars_typed(traj, games, game):
     """The documented dtypes for polars frames, whether they came from CSV or Parquet."""
     import polars as pl
 
     ints = {"int64": pl.Int64, "int32": pl.Int32, "uint64": pl.UInt64}
-    traj = traj.with_columns([pl.col(c).cast(ints[t]) for c, t in _TRAJECTORY_INTS.items()])
+    traj = traj.with_columns([pl.col(c).cast(ints[t]) for c, t in _trajectory_ints(game).items()])
     games = games.with_columns([pl.col(c).cast(ints[t]) for c, t in _GAME_INTS.items()] + [pl.col("captured").cast(pl.Boolean)])
     strings = {"agent", "role", "move", "capturer", "capture_location"}
     traj = traj.with_columns([pl.col(c).cast(pl.Utf8) for c in traj.columns if c in strings])
@@ -88,15 +103,17 @@ def _categories(game: dict) -> list[str]:
 
 def _typed(traj: pd.DataFrame, games: pd.DataFrame, game: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
     agents = _categories(game)
-    traj = traj.astype(_TRAJECTORY_INTS)
+    three = _three(game)
+    traj = traj.astype(_trajectory_ints(game))
     traj["agent"] = pd.Categorical(traj["agent"], categories=agents)
     traj["role"] = pd.Categorical(traj["role"], categories=["pursuer", "evader"])
-    traj["move"] = pd.Categorical(traj["move"], categories=MOVES)
+    traj["move"] = pd.Categorical(traj["move"], categories=MOVES_3D if three else MOVES)
     games = games.astype(_GAME_INTS)
     games["captured"] = games["captured"].astype(bool)
     games["capturer"] = pd.Categorical(games["capturer"], categories=agents[:-1])
-    games["capture_location"] = pd.Categorical(games["capture_location"], categories=LOCATIONS)
-    return traj[["game", "step", "agent", "role", "x", "y", "move"]], games[
+    games["capture_location"] = pd.Categorical(games["capture_location"], categories=LOCATIONS_3D if three else LOCATIONS)
+    coords = ["x", "y", "z"] if three else ["x", "y"]
+    return traj[["game", "step", "agent", "role", *coords, "move"]], games[
         ["game", "seed", "steps", "captured", "capturer", "capture_location"]
     ]
 
@@ -128,7 +145,7 @@ def load(folder: str | os.PathLike, backend: str = "pandas") -> Records:
             empty = [c for c in ("move", "capturer", "capture_location") if c in traj.columns or c in games.columns]
             traj = traj.with_columns([pl.when(pl.col(c) == "").then(None).otherwise(pl.col(c)).alias(c) for c in empty if c in traj.columns])
             games = games.with_columns([pl.when(pl.col(c) == "").then(None).otherwise(pl.col(c)).alias(c) for c in empty if c in games.columns])
-        traj, games = _polars_typed(traj, games)
+        traj, games = _polars_typed(traj, games, game)
         return Records(traj, games, run, game)
     if parquet:
         traj = pd.read_parquet(folder / "trajectories.parquet")
@@ -157,10 +174,12 @@ def games_from_trajectories(
     selection of games, say) is refused unless ``renumber=True``, which numbers them in order."""
     rules = load_rules(config, **settings)
     agents = list(rules.agents)
-    missing = {"game", "step", "agent", "x", "y", "move"} - set(trajectories.columns)
+    coords = ["x", "y", "z"][: rules.dims]
+    moves_of_game = MOVES_3D if rules.dims == 3 else MOVES
+    missing = {"game", "step", "agent", *coords, "move"} - set(trajectories.columns)
     if missing:
         raise ValueError(f"trajectories: missing columns {sorted(missing)}")
-    for column in ("game", "step", "x", "y"):
+    for column in ("game", "step", *coords):
         values = pd.to_numeric(trajectories[column], errors="coerce")
         bad = values.isna() | ~np.isfinite(values.astype("float64")) | (values != values.round())
         if bad.any():
@@ -178,7 +197,7 @@ def games_from_trajectories(
             raise ValueError(f"seeds: {len(seeds)} seeds for {len(ids)} games (one per game, in game order)")
         seeds = [check_seed(f"seeds[{k}]", s) for k, s in enumerate(seeds)]
     out = _native.Games(rules)
-    move_index = {m: i for i, m in enumerate(MOVES)}
+    move_index = {m: i for i, m in enumerate(moves_of_game)}
     order = {a: i for i, a in enumerate(agents)}
     frame = trajectories.assign(_agent=trajectories["agent"].astype(str).map(order))
     if frame["_agent"].isna().any():
@@ -189,12 +208,12 @@ def games_from_trajectories(
         n = len(agents)
         if len(rows) % n:
             raise ValueError(f"trajectories: game {g} has {len(rows)} rows, not one per agent and step")
-        xy = rows[["x", "y"]].to_numpy(dtype=np.int64).reshape(-1, n, 2)
+        xy = rows[coords].to_numpy(dtype=np.int64).reshape(-1, n, len(coords))
         names = rows["move"].to_numpy().reshape(-1, n)[:-1]
         try:
             moves = [[move_index[str(m)] for m in row] for row in names]
         except KeyError as bad:
-            raise ValueError(f"trajectories: game {g}: move {bad.args[0]!r} is not one of {MOVES}") from None
+            raise ValueError(f"trajectories: game {g}: move {bad.args[0]!r} is not one of {moves_of_game}") from None
         seed = 0 if seeds is None else seeds[k]
         out.append(xy[0].tolist(), moves, seed, xy.tolist())
     return out

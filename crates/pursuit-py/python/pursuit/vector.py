@@ -10,7 +10,7 @@ observations              ``(num_envs, n_agents, obs_dim)``    float32
 rewards                   ``(num_envs, n_agents)``             float32
 terminations              ``(num_envs,)``                      bool
 truncations               ``(num_envs,)``                      bool (always False)
-actions (given)           ``(num_envs, n_agents)``             integer, 0-4
+actions (given)           ``(num_envs, n_agents)``             integer, 0-4 (0-6 in 3-D)
 ========================  ===================================  =======
 
 Agents are in agent order along the second axis (``pursuer_0 ... pursuer_{n-1}``, then
@@ -78,7 +78,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         self.single_observation_space = spaces.Box(
             np.array(lows, dtype=np.float32), np.array(highs, dtype=np.float32), dtype=np.float32
         )
-        self.single_action_space = spaces.MultiDiscrete([len(_native.MOVES)] * self.n_agents)
+        self.single_action_space = spaces.MultiDiscrete([self.rules.n_moves] * self.n_agents)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.copy = copy
@@ -105,13 +105,14 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         """One round in every env; ``actions`` is ``(num_envs, n_agents)`` integers 0-4 (floats
         and bools are refused, not cast)."""
         actions = np.asarray(actions)
+        top = self.rules.n_moves - 1
         if actions.dtype.kind not in "iu":
-            raise TypeError(f"actions must be integers 0-4, got an array of {actions.dtype}")
+            raise TypeError(f"actions must be integers 0-{top}, got an array of {actions.dtype}")
         if actions.shape != (self.num_envs, self.n_agents):
             raise ValueError(f"actions must have shape ({self.num_envs}, {self.n_agents}) (num_envs, n_agents), got {actions.shape}")
-        if actions.dtype.kind == "u" and (actions > 4).any():
-            env, agent = np.argwhere(actions > 4)[0]
-            raise ValueError(f"actions[{env}, {agent}]: the action of {self.agents[agent]} must be 0 to 4, got {actions[env, agent]}")
+        if actions.dtype.kind == "u" and (actions > top).any():
+            env, agent = np.argwhere(actions > top)[0]
+            raise ValueError(f"actions[{env}, {agent}]: the action of {self.agents[agent]} must be 0 to {top}, got {actions[env, agent]}")
         if actions.dtype != np.int64 or not actions.flags.c_contiguous:
             actions = np.ascontiguousarray(actions, dtype=np.int64)
         self._core.step(actions)
