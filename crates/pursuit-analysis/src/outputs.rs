@@ -307,7 +307,7 @@ pub fn write_report(
         }
         write(dir, "elbow.csv", &elbow)?;
         write(dir, "clusters.csv", &crate::tables::clusters_csv(c))?;
-        write(dir, "strategies.csv", &crate::tables::strategies_csv(&c.strategies))?;
+        write(dir, "strategies.csv", &crate::tables::strategies_csv(&c.strategies, game.dims()))?;
 
         save(
             &Elbow {

@@ -54,9 +54,9 @@ fn strategy_header(three: bool) -> Vec<String> {
     columns
 }
 
-/// `strategies.csv` of `strategies` (of a 3-D game when their traits have edge shares).
-pub fn strategies_csv(strategies: &[Strategy]) -> String {
-    let three = strategies.iter().any(|s| s.traits.edge.is_some());
+/// `strategies.csv` of `strategies` of a game in `dims` (2 or 3) dimensions.
+pub fn strategies_csv(strategies: &[Strategy], dims: usize) -> String {
+    let three = dims == 3;
     let mut out = strategy_header(three).join(",");
     out.push('\n');
     for s in strategies {

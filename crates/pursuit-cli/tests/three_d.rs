@@ -132,6 +132,15 @@ fn bad_3d_settings_and_files_are_refused_in_one_line_with_nothing_written() {
         ]),
         &["covers the evader's start cell"],
     );
+    // A 3-D experiment in a suite: its report has no 3-D section yet.
+    let suite = dir.path().join("suite");
+    std::fs::create_dir_all(&suite).unwrap();
+    std::fs::write(suite.join("cube.toml"), CUBE).unwrap();
+    refused(
+        &pursuit(&["reproduce", "--configs", p(&suite), "--out", &absent.arg()]),
+        &["cube.toml: a 3-D game (game.depth 3) is not yet an experiment of the suite"],
+    );
+    absent.check();
     let g = dir.path().join("g");
     ok(&pursuit(&["simulate", "--config", &cube, "--games", "10", "--out", p(&g)]));
     // A 3-D folder whose rows lack z.

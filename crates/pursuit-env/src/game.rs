@@ -166,11 +166,9 @@ pub struct Game {
     /// `free_padded[((z + 1) * (height + 2) + (y + 1)) * (width + 2) + (x + 1)]`: the hot path of
     /// every move is one look-up here, since a move from inside the box stops at the first
     /// blocked cell and so never looks further out than the padding. Only under `semi` and
-    /// `free` can an agent stand beyond it. A 2-D game's layers `z = -1` and `z = 1` are blocked
-    /// whatever the boundary: the plane has no third axis.
+    /// `free` can an agent stand beyond it. A 2-D game pads only its plane (`z = 0`): it has no
+    /// cell off it.
     free_padded: Vec<bool>,
-    /// Where the plane `z = 0` starts in `free_padded`: `(width + 2) * (height + 2)`.
-    free_plane: usize,
     /// Every free cell of the box, row-major, bottom layer first: where pursuers start.
     free_cells: Vec<Pos>,
     /// The central 2 x 2 cells (3-D: 2 x 2 x 2): where the evader starts.
@@ -317,7 +315,6 @@ impl Game {
         let obs_scale = 1.0 / (width.max(height).max(depth) - 1) as f32;
         let mut game = Self {
             free_padded: Vec::new(),
-            free_plane: ((width + 2) * (height + 2)) as usize,
             n_pursuers,
             width,
             height,
@@ -330,7 +327,8 @@ impl Game {
             obs_scale,
             config,
         };
-        game.free_padded = (-1..=depth)
+        let layers = if dims == 3 { -1..=depth } else { 0..=0 };
+        game.free_padded = layers
             .flat_map(|z| (-1..=height).flat_map(move |y| (-1..=width).map(move |x| Pos::new3(x, y, z))))
             .map(|p| game.is_free_slow(p))
             .collect();
@@ -476,11 +474,12 @@ impl Game {
     /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.
     #[inline(always)]
     pub fn is_free(&self, p: Pos) -> bool {
-        if self.dims == 2 && p.z == 0 { self.is_free_d::<2>(p) } else { self.is_free_d::<3>(p) }
+        // A 2-D game has no cell off its plane.
+        if self.dims == 2 { p.z == 0 && self.is_free_d::<2>(p) } else { self.is_free_d::<3>(p) }
     }
 
-    /// [`Game::is_free`] in a game of `D` dimensions (`D` is `self.dims`, or 3 for a cell off a
-    /// 2-D game's plane). The rules are written once, for any `D`, and compiled for each: in 2-D
+    /// [`Game::is_free`] in a game of `D = self.dims` dimensions (in 2-D, of a cell on the
+    /// plane). The rules are written once, for any `D`, and compiled for each: in 2-D
     /// every cell lies on the plane `z = 0`, so the third axis costs nothing there (measured:
     /// checking it anyway slowed the 2-D step by a fifth).
     #[inline(always)]
@@ -489,9 +488,9 @@ impl Game {
             (p.x.wrapping_add(1) as u32, p.y.wrapping_add(1) as u32, p.z.wrapping_add(1) as u32);
         let (pw, ph, pd) = ((self.width + 2) as u32, (self.height + 2) as u32, (self.depth + 2) as u32);
         if D == 2 {
-            // The plane z = 0 is layer 1 of the padded table, `free_plane` entries in.
+            // A 2-D game's padded table is its one plane.
             if px < pw && py < ph {
-                return self.free_padded[self.free_plane + (py * pw + px) as usize];
+                return self.free_padded[(py * pw + px) as usize];
             }
         } else if px < pw && py < ph && pz < pd {
             return self.free_padded[((pz * ph + py) * pw + px) as usize];

@@ -119,7 +119,7 @@ pub struct Dataset {
     pub pursuers: Vec<u128>,
     /// Per state, the evader's moves that keep `V-` and, among them, those that survive
     /// longest against the optimal pursuers, packed as [`crate::teacher::Teacher::evader`]
-    /// (bit `m` for `Move::PLANE[m]`). The evader learns both: any of the first, one of the
+    /// (bit `m` for the game's move `m`). The evader learns both: any of the first, one of the
     /// second if it can.
     pub evader: Vec<u16>,
     /// The game's ordered states and their codes ([`pursuit_solver::ordered`]).

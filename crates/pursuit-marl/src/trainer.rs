@@ -149,7 +149,10 @@ impl Trainer {
         let teacher = league
             .as_ref()
             .and_then(League::solution)
-            .filter(|_| config.league.teacher > 0.0 && game.n_pursuers() <= 3)
+            .filter(|_| {
+                config.league.teacher > 0.0
+                    && game.n_pursuers() <= pursuit_solver::players::most_pursuers_in_a_joint_set(game.dims())
+            })
             .map(|s| Teacher::new(&game, s));
         let mut replay = if league.is_some() {
             Replay::with_fixed_opponents(config.buffer, sd, n)

@@ -124,6 +124,13 @@ pub fn measure(job: &Job) -> anyhow::Result<Measured> {
     let set =
         pursuit_env::records::read_folder(&d.join("test")).with_context(|| format!("{}", d.display()))?;
     let game = set.game.clone().validate()?;
+    // The quantities are the plane's (three capture classes, near-wall counts in x and y).
+    anyhow::ensure!(
+        game.dims() == 2,
+        "{}: a sweep measures 2-D games for now (game.depth is {}): its capture shares of a 3-D game are not built yet",
+        d.display(),
+        game.depth()
+    );
     let mut q = BTreeMap::new();
     q.insert(Quantity::Success, test.success_rate);
     q.insert(Quantity::SuccessGreedy, greedy.success_rate);

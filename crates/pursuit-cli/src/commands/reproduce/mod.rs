@@ -497,6 +497,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     super::check_games(games)?;
     let exps = experiments(&args)?;
+    // The report's sections, figures and replay are the plane's: a 3-D experiment would be
+    // flattened into them without a word.
+    if let Some(e) = exps.iter().find(|e| e.game.dims() == 3) {
+        bail!(
+            "{}: a 3-D game (game.depth {}) is not yet an experiment of the suite, whose report has no section for it; give it suite = false and run its steps by hand (see configs/e6-cube.toml)",
+            e.file.display(),
+            e.game.depth()
+        );
+    }
     let settings = Suite::of(&args, episodes, games, &exps);
     let claim = OutputDir::open(&args.out, &SUITE, "reproduce", true, |d| {
         d.join("suite.json").is_file() // a suite folder of an older version
