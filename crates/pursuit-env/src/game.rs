@@ -7,7 +7,7 @@ use crate::config::{
     ConfigError, GameConfig, MAX_CELLS, MAX_DEPTH, MAX_OBSTACLES, MAX_PURSUERS, MAX_REWARD, MAX_SIDE,
     MAX_SPEED, MAX_STEPS, RewardMode, StartError,
 };
-use crate::geometry::{Boundary, Move, Pos};
+use crate::geometry::{Boundary, Extent, Move, Pos};
 use rand::Rng;
 
 /// Whole random starts drawn before [`Game::random_start`] samples the valid starts directly.
@@ -246,8 +246,8 @@ impl Game {
                 "the {what} cover {area} cells in all, more than four times the grid's {cells}"
             )));
         }
-        let grid =
-            if dims == 3 { format!("{width} x {height} x {depth}") } else { format!("{width} x {height}") };
+        let extent = Extent { width, height, depth };
+        let grid = extent.text();
         let mut blocked = vec![false; cells as usize];
         for (index, r) in config.obstacles.iter().enumerate() {
             let (size, place) = if dims == 3 || r.z != 0 || r.depth != 1 {
@@ -270,7 +270,7 @@ impl Game {
             for z in r.z..r.z + r.depth as i32 {
                 for y in r.y..r.y + r.height as i32 {
                     for x in r.x..r.x + r.width as i32 {
-                        blocked[((z * height + y) * width + x) as usize] = true;
+                        blocked[extent.index(Pos::new3(x, y, z)).expect("a box inside the grid")] = true;
                     }
                 }
             }
@@ -292,7 +292,7 @@ impl Game {
         }
         let free_cells: Vec<Pos> = (0..depth)
             .flat_map(|z| (0..height).flat_map(move |y| (0..width).map(move |x| Pos::new3(x, y, z))))
-            .filter(|p| !blocked[((p.z * height + p.y) * width + p.x) as usize])
+            .filter(|&p| !blocked[extent.index(p).expect("a cell of the box")])
             .collect();
         let n_pursuers = config.n_pursuers as usize;
         if free_cells.len() < n_pursuers + 1 {
@@ -389,16 +389,18 @@ impl Game {
 
     /// The grid's size in words: `10 x 10`, or `6 x 6 x 6` in 3-D.
     pub fn size_text(&self) -> String {
-        if self.dims == 3 {
-            format!("{} x {} x {}", self.width, self.height, self.depth)
-        } else {
-            format!("{} x {}", self.width, self.height)
-        }
+        self.extent().text()
     }
 
     /// The number of cells of the box, `width * height * depth`.
     pub fn n_cells(&self) -> usize {
-        (self.width * self.height * self.depth) as usize
+        self.extent().cells()
+    }
+
+    /// The box and its cell indices.
+    #[inline]
+    pub fn extent(&self) -> Extent {
+        Extent { width: self.width, height: self.height, depth: self.depth }
     }
 
     /// Number of pursuers.
@@ -461,14 +463,14 @@ impl Game {
     /// Whether `p` lies in the box (`z = 0` in a 2-D game).
     #[inline]
     pub fn in_grid(&self, p: Pos) -> bool {
-        p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < self.width && p.y < self.height && p.z < self.depth
+        self.extent().contains(p)
     }
 
     /// The index of a cell of the box in row-major order, bottom layer first (the order of
     /// [`Game::free_cells`] among the free ones); `None` outside the box.
     #[inline]
     pub fn cell_index(&self, p: Pos) -> Option<usize> {
-        self.in_grid(p).then(|| ((p.z * self.height + p.y) * self.width + p.x) as usize)
+        self.extent().index(p)
     }
 
     /// Whether an agent may stand on `p`: not an obstacle, and not beyond a wall.

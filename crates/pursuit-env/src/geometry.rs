@@ -64,6 +64,47 @@ impl fmt::Display for Pos {
     }
 }
 
+/// The box of a game: `width x height x depth` cells (`depth` 1 in 2-D), and its cells' indices
+/// in row-major order, bottom layer first. The one indexing of every table over the box's cells
+/// (the game's blocked and padded cells, the exact solver's cells).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Extent {
+    /// Columns.
+    pub width: i32,
+    /// Rows.
+    pub height: i32,
+    /// Layers: 1 in 2-D.
+    pub depth: i32,
+}
+
+impl Extent {
+    /// Whether `p` lies in the box.
+    #[inline]
+    pub fn contains(self, p: Pos) -> bool {
+        p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < self.width && p.y < self.height && p.z < self.depth
+    }
+
+    /// The index of the cell `p`, `(z * height + y) * width + x`; `None` outside the box.
+    #[inline]
+    pub fn index(self, p: Pos) -> Option<usize> {
+        self.contains(p).then(|| ((p.z * self.height + p.y) * self.width + p.x) as usize)
+    }
+
+    /// The number of cells.
+    pub fn cells(self) -> usize {
+        (self.width * self.height * self.depth) as usize
+    }
+
+    /// The size in words: `10 x 10`, or `6 x 6 x 6` with a third side.
+    pub fn text(self) -> String {
+        if self.depth > 1 {
+            format!("{} x {} x {}", self.width, self.height, self.depth)
+        } else {
+            format!("{} x {}", self.width, self.height)
+        }
+    }
+}
+
 /// One of the moves of Eqs. 2-3, and of SPEC section 10 in 3-D. The discriminant is the action
 /// index used by one-hot encodings and by the learned actors' logits: `stay, up, down, left,
 /// right` (the five of a 2-D game, [`Move::PLANE`]), then `ascend, descend` (`+z`, `-z`), offered

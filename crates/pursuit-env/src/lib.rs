@@ -145,7 +145,7 @@ pub mod valid;
 
 pub use config::{ConfigError, GameConfig, Rect, RewardMode, StartConfig, StartError};
 pub use game::{CaptureLocation, Game, Role, State, Status};
-pub use geometry::{Boundary, Move, Pos};
+pub use geometry::{Boundary, Extent, Move, Pos};
 pub use play::{play, play_from, simulate, simulate_range};
 pub use players::{Policy, Side};
 pub use record::{GameRecord, Outcome};

@@ -7,7 +7,7 @@
 //! and the evader the least: `code = (((c_0 F + c_1) F + ...) F + c_e`. So `code % F` is the
 //! evader's cell, and `code / F` the pursuers' part, their *pursuer code*.
 
-use pursuit_env::{Game, Pos};
+use pursuit_env::{Extent, Game, Pos};
 
 /// The ordered states of one bounded game and their codes.
 #[derive(Clone, Debug)]
@@ -17,8 +17,8 @@ pub struct OrderedStates {
     /// `index[(z * height + y) * width + x]`: the index of a free cell, `u32::MAX` for a blocked
     /// one.
     index: Vec<u32>,
-    /// `[width, height, depth]`.
-    sides: [i32; 3],
+    /// The box, whose cell indices `index` is over.
+    extent: Extent,
     agents: usize,
     /// `F^agents`, the number of codes.
     states: usize,
@@ -34,8 +34,7 @@ impl OrderedStates {
         }
         let agents = game.n_agents();
         let states = cells.len().checked_pow(agents as u32)?;
-        let sides = [game.width(), game.height(), game.depth()];
-        Some(Self { cells, index, sides, agents, states })
+        Some(Self { cells, index, extent: game.extent(), agents, states })
     }
 
     /// Free cells `F`.
@@ -55,11 +54,7 @@ impl OrderedStates {
 
     /// The index of the free cell `p`, if it is one.
     pub fn cell(&self, p: Pos) -> Option<usize> {
-        let [w, h, d] = self.sides;
-        if p.x < 0 || p.y < 0 || p.z < 0 || p.x >= w || p.y >= h || p.z >= d {
-            return None;
-        }
-        let i = *self.index.get(((p.z * h + p.y) * w + p.x) as usize)?;
+        let i = *self.index.get(self.extent.index(p)?)?;
         (i != u32::MAX).then_some(i as usize)
     }
 

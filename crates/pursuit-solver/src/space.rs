@@ -2,7 +2,7 @@
 //! interchangeability, and the move tables every sweep of the solver reads.
 
 use crate::SolveError;
-use pursuit_env::{Boundary, Game, Move, Pos};
+use pursuit_env::{Boundary, Extent, Game, Move, Pos};
 
 /// Binomial coefficient `C(n, k)` (0 when `k > n`), saturating.
 fn binom(n: u64, k: u64) -> u64 {
@@ -30,8 +30,8 @@ pub struct Space {
     pub cells: Vec<Pos>,
     /// `cell_of[game.cell_index(p)]`: index of a free cell, `u16::MAX` for a blocked one.
     cell_of: Vec<u16>,
-    /// The sides of the box, `[width, height, depth]`.
-    sides: [i32; 3],
+    /// The box, whose cell indices `cell_of` is over.
+    extent: Extent,
     /// The game's moves: five in 2-D, seven in 3-D.
     pub moves: &'static [Move],
     /// Number of pursuers.
@@ -83,7 +83,7 @@ impl Space {
         let mut space = Space {
             cells,
             cell_of,
-            sides: [game.width(), game.height(), game.depth()],
+            extent: game.extent(),
             moves,
             n,
             placements,
@@ -178,9 +178,7 @@ impl Space {
 
     /// The index of the free cell `p`, if it is one.
     pub fn try_cell(&self, p: Pos) -> Option<u16> {
-        let [w, h, d] = self.sides;
-        let in_box = p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < w && p.y < h && p.z < d;
-        in_box.then(|| self.cell_of[((p.z * h + p.y) * w + p.x) as usize]).filter(|&c| c != u16::MAX)
+        self.extent.index(p).map(|i| self.cell_of[i]).filter(|&c| c != u16::MAX)
     }
 
     /// The number of moves each agent has: five in 2-D, seven in 3-D.
