@@ -372,8 +372,20 @@ impl OutputDir {
         };
         fs::create_dir_all(&dir).map_err(io_at(path))?;
         this.inner = Some(Lock::acquire(&dir.join(INNER_LOCK), path, command)?);
-        let empty =
-            fs::read_dir(&dir).map(|d| d.flatten().all(|e| e.file_name() == INNER_LOCK)).unwrap_or(true);
+        // Empty but for the lock and a marker that a writer killed while marking it left
+        // half-written (`..pursuit-output.json.tmp-PID`): measured, a suite killed in that
+        // window was refused as "not pursuit's" on its next start.
+        let half_marker = |e: &fs::DirEntry| {
+            temporary_of(&e.file_name().to_string_lossy()).is_some_and(|(target, _)| target == MARKER)
+        };
+        let empty = fs::read_dir(&dir)
+            .map(|d| d.flatten().all(|e| e.file_name() == INNER_LOCK || half_marker(&e)))
+            .unwrap_or(true);
+        if empty {
+            for e in fs::read_dir(&dir).map_err(io_at(path))?.flatten().filter(|e| half_marker(e)) {
+                remove_any(&e.path())?;
+            }
+        }
         match Marker::read(&dir) {
             Some(m) if m.kind() == kind.name => {}
             Some(m) => {
@@ -697,6 +709,25 @@ mod tests {
         let _claim = OutputDir::create(&out, &TEST, "test", true, &[]).unwrap();
         assert!(out.join("old-file").exists(), "the old folder is put back");
         assert!(!old.exists());
+    }
+
+    #[test]
+    fn a_folder_left_with_a_half_written_marker_is_taken_up_and_one_with_a_users_file_is_not() {
+        const SUITE: Kind = Kind::in_place("suite-test", &[]);
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        fs::create_dir(&out).unwrap();
+        fs::write(out.join(format!(".{MARKER}.tmp-999996")), "{\"prog").unwrap();
+        OutputDir::open(&out, &SUITE, "test", true, |_| false).unwrap();
+        assert!(Marker::read(&out).is_some(), "marked as the suite's");
+        assert!(!out.join(format!(".{MARKER}.tmp-999996")).exists(), "the half-written marker is gone");
+        let mine = root.path().join("mine");
+        fs::create_dir(&mine).unwrap();
+        fs::write(mine.join("notes.txt"), "x").unwrap();
+        assert!(matches!(
+            OutputDir::open(&mine, &SUITE, "test", true, |_| false),
+            Err(OutputError::NotOurs(_))
+        ));
     }
 
     #[test]
