@@ -62,13 +62,16 @@ fn a_3d_game_is_recorded_with_z_read_back_whole_solved_and_exploited() {
     let csv = std::fs::read_to_string(s.join("values.csv")).unwrap();
     assert!(csv.starts_with("p1x,p1y,p1z,p2x,p2y,p2z,ex,ey,ez,v_upper,v_lower\n"));
     assert_eq!(csv.lines().count() - 1, 34 * 34 * 34);
-    // The ASCII view draws every layer; the picture is the view from above, and says so.
+    // The ASCII view draws every layer; the picture is the perspective view beside the three
+    // projections (their drawing is checked in pursuit-plot's render test).
     let frames = ok(&pursuit(&["render", p(&g), "--ascii", "--game", "0", "--delay-ms", "0"]));
     assert!(frames.contains("z = 2\n") && frames.contains("z = 0\n"), "{frames}");
     let picture = dir.path().join("picture");
     ok(&pursuit(&["render", p(&g), "--game", "0", "--out", p(&picture)]));
     let svg = std::fs::read_to_string(picture.with_extension("svg")).unwrap();
-    assert!(svg.contains("(3-D, seen from above)"), "the picture says it is a projection");
+    for panel in ["x-y, from above", "x-z, from the front", "y-z, from the side", "drop to floor"] {
+        assert!(svg.contains(panel), "the picture lacks {panel}");
+    }
     // The behaviour analysis in 3-D: four capture classes, the labels of SPEC 10, and the
     // strategies' table with edge and face shares.
     ok(&pursuit(&["analyze", p(&g)]));

@@ -1,5 +1,6 @@
 //! Figures for every crate: one [`figure::Figure`] mechanism that writes PNG and SVG (fonts
-//! embedded), the colours all figures share, one game drawn as the paper draws trajectories,
+//! embedded), the colours all figures share, one game drawn as the paper draws trajectories (a 3-D game in perspective beside its
+//! three projections),
 //! the learning curves of a training run and the exploitability figure.
 //!
 //! It depends on the game crate only, so training, the solver's commands and the analysis
@@ -13,3 +14,4 @@ pub mod exploit;
 pub mod figure;
 pub mod inspect;
 pub mod render;
+pub mod render3d;
