@@ -176,7 +176,15 @@
   playButton.addEventListener("click", play);
   slider.addEventListener("input", function () { stop(); go(Number(slider.value)); });
   select.addEventListener("change", function () { stop(); g = Number(select.value); go(0); });
+  // The arrow keys step this replay unless the pointer or the focus was last in the 3-D one
+  // (replay3d.js), which sets window.pursuitReplayKeys to "3d".
+  function mine() { window.pursuitReplayKeys = "2d"; }
+  root.addEventListener("pointerenter", mine);
+  root.addEventListener("focusin", mine);
   document.addEventListener("keydown", function (e) {
+    if (window.pursuitReplayKeys === "3d") {
+      return;
+    }
     if (e.key === "ArrowRight") { stop(); go(t + 1); }
     if (e.key === "ArrowLeft") { stop(); go(t - 1); }
   });

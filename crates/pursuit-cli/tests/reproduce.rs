@@ -295,10 +295,22 @@ fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_
         assert_eq!(r["labels"].as_array().unwrap().len(), record.steps(), "{title}: a label row per move");
     }
     // In the browser the page drives every control and checks each frame against that data.
+    let body = selftest(&chromium, &page, &dir.path().join("profile"));
+    let result = attribute(&body, "data-selftest");
+    let want = format!("ok ({} games, ", replays.len());
+    assert!(result.starts_with(&want), "the replay self-test: {result}");
+    let discs: usize =
+        result.split(" frames, ").nth(1).and_then(|d| d.split(' ').next()).unwrap().parse().unwrap();
+    assert!(discs >= 2 * 12 * replays.len(), "every agent of every checked frame: {result}");
+}
+
+/// The page `page` opened as `#selftest` in headless chromium: the attributes of its body once
+/// the replays' self-tests have run (script errors fail here).
+fn selftest(chromium: &Path, page: &Path, profile: &Path) -> String {
     let dom = Command::new(chromium)
         .args(["--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=10000", "--dump-dom"])
         .arg(format!("file://{}#selftest", page.display()))
-        .arg(format!("--user-data-dir={}", dir.path().join("profile").display()))
+        .arg(format!("--user-data-dir={}", profile.display()))
         .output()
         .unwrap();
     let dom = String::from_utf8_lossy(&dom.stdout);
@@ -306,18 +318,134 @@ fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_
         .split("<body")
         .nth(1)
         .and_then(|b| b.split('>').next())
-        .unwrap_or_else(|| panic!("no page: {dom}"));
+        .unwrap_or_else(|| panic!("no page: {dom}"))
+        .to_owned();
     assert!(!body.contains("data-errors"), "script errors: {body}");
-    let result = body
-        .split("data-selftest=\"")
+    body
+}
+
+/// The value of attribute `name` in the attributes `body`.
+fn attribute(body: &str, name: &str) -> String {
+    body.split(&format!("{name}=\""))
         .nth(1)
         .and_then(|r| r.split('"').next())
-        .unwrap_or_else(|| panic!("the self-test did not finish: {body}"));
-    let want = format!("ok ({} games, ", replays.len());
-    assert!(result.starts_with(&want), "the replay self-test: {result}");
-    let discs: usize =
-        result.split(" frames, ").nth(1).and_then(|d| d.split(' ').next()).unwrap().parse().unwrap();
-    assert!(discs >= 2 * 12 * replays.len(), "every agent of every checked frame: {result}");
+        .unwrap_or_else(|| panic!("the self-test did not finish ({name}): {body}"))
+        .to_owned()
+}
+
+/// The JSON of `<script id="ID">` in `html`.
+fn script_data(html: &str, id: &str) -> Vec<serde_json::Value> {
+    let data = html
+        .split(&format!("<script id=\"{id}\" type=\"application/json\">"))
+        .nth(1)
+        .and_then(|d| d.split("</script>").next())
+        .unwrap_or_else(|| panic!("no {id}"));
+    serde_json::from_str(data).unwrap()
+}
+
+/// A suite with a 3-D experiment (a 4 x 4 x 3 box of cells with one blocked cell, the tiny
+/// game lifted) beside the tiny 2-D one: `reproduce` runs every step of both, the report's
+/// "Three dimensions" section sets each quantity of the cube beside the square's, draws their
+/// V+, and its rotatable replay holds the cube's test games, position for position, and passes
+/// its self-test in a headless browser (every control, a drag that turns the view, reset view,
+/// every agent drawn where the view puts its record), beside the 2-D replay's.
+#[test]
+fn a_3d_experiment_is_reproduced_reported_beside_its_2d_counterpart_and_replayed_in_3d() {
+    let dir = tempfile::tempdir().unwrap();
+    let configs = dir.path().join("configs");
+    std::fs::create_dir_all(&configs).unwrap();
+    let tiny = std::fs::read_to_string(root().join("configs/tiny.toml"))
+        .unwrap()
+        .replace("suite = false", "suite = true");
+    std::fs::write(configs.join("e1-tiny.toml"), tiny.replace("name = \"tiny\"", "name = \"e1-tiny\""))
+        .unwrap();
+    let cube = tiny
+        .replace("name = \"tiny\"", "name = \"cube-tiny\"")
+        .replace("width = 5", "width = 4")
+        .replace("height = 4", "height = 4\ndepth = 3")
+        .replace("{ x = 4, y = 0,", "{ x = 3, y = 0, z = 2,");
+    std::fs::write(configs.join("e6-cube-tiny.toml"), cube).unwrap();
+    let out = dir.path().join("out");
+    ok(&pursuit(&args(&configs, &out, "300")));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Three dimensions"), "no 3-D section");
+    assert!(md.contains("### e6-cube-tiny beside e1-tiny"), "the cube beside its 2-D counterpart");
+    // Each row of the section gives the square's and the cube's own outputs.
+    let read = |name: &str, file: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name).join(file)).unwrap()).unwrap()
+    };
+    let section = md.split("### e6-cube-tiny beside e1-tiny").nth(1).unwrap();
+    let row = |what: &str| -> Vec<String> {
+        let line = section
+            .lines()
+            .find(|l| l.starts_with(&format!("| {what} |")))
+            .unwrap_or_else(|| panic!("no row {what}"));
+        line.trim_matches('|').split(" | ").map(|c| c.trim().to_owned()).collect()
+    };
+    let locations = |name: &str| -> String {
+        let s = read(name, "test/summary.json");
+        let l: pursuit_env::records::LocationCounts =
+            serde_json::from_value(s["capture_locations"].clone()).unwrap();
+        l.describe()
+    };
+    let captures = row("captures of the co-trained evader");
+    assert_eq!(captures[1..], [locations("e1-tiny"), locations("e6-cube-tiny")]);
+    assert!(captures[1].contains("boundary") && captures[2].contains("face") && captures[2].contains("edge"));
+    let success = row("success vs the best-response evader");
+    for (cell, name) in success[1..].iter().zip(["e1-tiny", "e6-cube-tiny"]) {
+        let rate = read(name, "exploit/exploit.json")["pursuers"]["success_rate"].as_f64().unwrap();
+        assert_eq!(cell, &format!("{:.1}%", 100.0 * rate), "{name}");
+    }
+    let k = row("number of strategies K (knee)");
+    let k3 = read("e6-cube-tiny", "test/analysis/analysis.json")["k"].clone();
+    assert!(k[2].starts_with(&k3.to_string()), "{k:?} {k3}");
+    assert!(md.contains("three-d/v-upper.png") && out.join("three-d/v-upper.png").is_file());
+    // The V+ figure counts every test start of both experiments.
+    let svg = std::fs::read_to_string(out.join("three-d/v-upper.svg")).unwrap();
+    assert!(svg.contains("e6-cube-tiny (3-D") && svg.contains("e1-tiny (2-D"));
+
+    // The 3-D replay holds the cube's test games with z; the 2-D one the square's only.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let flat = script_data(&html, "replay-data");
+    assert!(flat.iter().all(|r| r["title"].as_str().unwrap().starts_with("e1-tiny")));
+    let replays = script_data(&html, "replay3d-data");
+    assert!(replays.len() >= 2, "captured and escaped games at least: {}", replays.len());
+    let set = pursuit_env::records::read_folder(&out.join("e6-cube-tiny/test")).unwrap();
+    for r in &replays {
+        let title = r["title"].as_str().unwrap();
+        let rest = title.strip_prefix("e6-cube-tiny: game ").unwrap_or_else(|| panic!("title '{title}'"));
+        let index: usize = rest.split(' ').next().unwrap().parse().unwrap();
+        let record = &set.games[index];
+        assert_eq!(
+            (r["width"].as_u64(), r["height"].as_u64(), r["depth"].as_u64()),
+            (Some(4), Some(4), Some(3))
+        );
+        let obstacles: Vec<[i64; 6]> = serde_json::from_value(r["obstacles"].clone()).unwrap();
+        assert_eq!(obstacles, vec![[3, 0, 2, 1, 1, 1]], "{title}");
+        let positions: Vec<Vec<[i32; 3]>> = serde_json::from_value(r["positions"].clone()).unwrap();
+        assert_eq!(positions.len(), record.steps() + 1, "{title}: every step");
+        for (t, step) in positions.iter().enumerate() {
+            let recorded: Vec<[i32; 3]> = record.positions_at(t).iter().map(|p| [p.x, p.y, p.z]).collect();
+            assert_eq!(step, &recorded, "{title}: step {t}");
+        }
+    }
+    let Some(chromium) = browser() else {
+        assert!(
+            std::env::var_os("PURSUIT_REQUIRE_BROWSER").is_none(),
+            "PURSUIT_REQUIRE_BROWSER is set but no chromium"
+        );
+        eprintln!("skipped the browser: no chromium on PATH");
+        return;
+    };
+    let body =
+        selftest(&chromium, &out.join("report.html").canonicalize().unwrap(), &dir.path().join("profile"));
+    for (name, games) in [("data-selftest3d", replays.len()), ("data-selftest", flat.len())] {
+        let result = attribute(&body, name);
+        assert!(result.starts_with(&format!("ok ({games} games, ")), "{name}: {result}");
+        let discs: usize =
+            result.split(" frames, ").nth(1).and_then(|d| d.split(' ').next()).unwrap().parse().unwrap();
+        assert!(discs >= 12 * games, "{name}: agents of every checked frame: {result}");
+    }
 }
 
 /// A robust experiment (`r*.toml`: the league, the solver as teacher, exploitability measured

@@ -10,6 +10,7 @@
 pub mod bars;
 pub mod colours;
 pub mod curves;
+pub mod distribution;
 pub mod exploit;
 pub mod figure;
 pub mod inspect;

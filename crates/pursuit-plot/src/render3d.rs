@@ -166,7 +166,7 @@ pub fn draw<DB: DrawingBackend>(
     let font_size = if small { 13 } else { 20 };
     let centred = Anchor::new(HPos::Center, VPos::Top);
     let caption = TextStyle::from(("sans-serif", font_size).into_font()).pos(centred);
-    let caption_x = if small { size.0 / 2 } else { (size.0 - PROJECTIONS_WIDTH) / 2 };
+    let caption_x = size.0 / 2;
     root.draw(&Text::new(title.to_owned(), (caption_x as i32, if small { 4 } else { 12 }), caption))
         .map_err(e)?;
     perspective(root, game, record, camera(game, record, size), small)?;

@@ -1,6 +1,7 @@
 //! The figures the suite draws itself, as steps of the plan: each experiment's example games
 //! (the paper's Figs. 16 and 17) into `NAME/examples/`, and Fig. 14 (the same starts under
-//! shared and individual reward) into `fig14/`. Each step draws into its folder and writes
+//! shared and individual reward) into `fig14/`, the 3-D experiments' V+ beside their 2-D
+//! counterparts' into `three-d/`. Each step draws into its folder and writes
 //! the folder's marker last, which marks the step done.
 
 use super::results::Results;
@@ -61,6 +62,50 @@ pub(crate) fn draw_fig14(out: &Path, shared: &Results, individual: &Results) -> 
             let png = fig14_png(out, g, tag);
             pursuit_plot::render::render_game(&r.game, record, &title, &png, &png.with_extension("svg"))?;
         }
+    }
+    mark(&folder)
+}
+
+/// The figure of the V+ of the 3-D experiments' test starts beside their 2-D counterparts'.
+pub(crate) fn v_upper_png(out: &Path) -> PathBuf {
+    out.join(super::THREE_D).join("v-upper.png")
+}
+
+/// The sets of [`v_upper_png`]: each 3-D experiment's and its 2-D counterpart's V+ of the test
+/// starts (from the exploitability step, which solves them), each experiment once, the 3-D one
+/// first; experiments without it are left out.
+pub(crate) fn v_upper_sets(exps: &[super::Experiment], results: &[Results]) -> Vec<(String, Vec<u32>)> {
+    let mut sets: Vec<(String, Vec<u32>)> = Vec::new();
+    for i in (0..exps.len()).filter(|&i| exps[i].game.dims() == 3) {
+        for k in std::iter::once(i).chain(super::plane_counterpart(exps, i)) {
+            let Some(p) = results[k].exploit_pursuers() else { continue };
+            let (e, dims) = (&exps[k], exps[k].game.dims());
+            let name = format!("{} ({dims}-D, {})", e.name, super::sections::describe(e.game.config()));
+            if sets.iter().all(|(n, _)| *n != name) {
+                sets.push((name, p.starts.iter().filter_map(|s| s.v_upper).map(u32::from).collect()));
+            }
+        }
+    }
+    sets
+}
+
+/// Draws the 3-D figures into `out/three-d/`.
+pub(crate) fn draw_three_d(
+    out: &Path,
+    exps: &[super::Experiment],
+    results: &[Results],
+) -> anyhow::Result<()> {
+    let folder = out.join(super::THREE_D);
+    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display()))?;
+    let sets = v_upper_sets(exps, results);
+    if !sets.is_empty() {
+        let png = v_upper_png(out);
+        pursuit_plot::distribution::Distributions {
+            title: "The exact capture time V+ of the test starts, 3-D beside 2-D",
+            x_label: "V+ (rounds to capture under optimal play)",
+            sets: &sets,
+        }
+        .save(&png, &png.with_extension("svg"))?;
     }
     mark(&folder)
 }

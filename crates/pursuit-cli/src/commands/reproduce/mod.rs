@@ -16,7 +16,9 @@
 //! | examples | (drawn by the suite) | `examples/`: the first captured and the first escaped test game |
 //!
 //! and the suite one more, `fig14/`: the same starts under shared and individual reward (the
-//! first two experiments whose games differ only in the reward mode; drawn by the suite).
+//! first two experiments whose games differ only in the reward mode; drawn by the suite), and
+//! with 3-D experiments `three-d/`: the exact capture time V+ of their test starts beside
+//! their 2-D counterparts' ([`plane_counterpart`]).
 //!
 //! A step is done when its output exists (every command writes atomically, a training run is
 //! done when its `summary.json` is written, a folder of figures when its marker is), so a
@@ -102,6 +104,9 @@ pub(crate) struct Step {
 /// The `experiment` of the suite's Fig. 14 step (its timing's key is `fig14/Fig. 14 games`).
 pub(crate) const FIG14: &str = "fig14";
 
+/// The `experiment` of the suite's 3-D figures step (`three-d/3-D figures`).
+pub(crate) const THREE_D: &str = "three-d";
+
 /// The steps of an experiment, in plan order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum StepName {
@@ -115,6 +120,7 @@ pub(crate) enum StepName {
     CapacityExploit,
     Examples,
     Fig14,
+    ThreeD,
 }
 
 impl StepName {
@@ -131,6 +137,7 @@ impl StepName {
             StepName::CapacityExploit => "capacity exploitability",
             StepName::Examples => "example games",
             StepName::Fig14 => "Fig. 14 games",
+            StepName::ThreeD => "3-D figures",
         }
     }
 }
@@ -149,6 +156,8 @@ pub(crate) enum Action {
     Examples,
     /// Draw Fig. 14 from these two experiments (indices: shared, individual reward).
     Fig14(usize, usize),
+    /// Draw the 3-D experiments' figures ([`figures::draw_three_d`]).
+    ThreeD,
 }
 
 impl Step {
@@ -158,6 +167,7 @@ impl Step {
             Action::Command(args) => format!("`pursuit {}`", args.join(" ")),
             Action::Examples => "(drawn by reproduce into examples/)".into(),
             Action::Fig14(..) => "(drawn by reproduce into fig14/)".into(),
+            Action::ThreeD => "(drawn by reproduce into three-d/)".into(),
         }
     }
 }
@@ -243,8 +253,10 @@ impl Suite {
 
 /// A suite folder of `pursuit reproduce`: the files it writes at the top (each experiment's folder has its own
 /// marker).
-pub const SUITE: Kind =
-    Kind::in_place("suite", &["suite.json", "timings.json", "report.md", "report.html", "fig14/"]);
+pub const SUITE: Kind = Kind::in_place(
+    "suite",
+    &["suite.json", "timings.json", "report.md", "report.html", "fig14/", "three-d/"],
+);
 
 /// An experiment's folder in a suite: the files `reproduce` writes there itself (the steps'
 /// outputs are folders with markers of their own).
@@ -377,7 +389,7 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             let mut solve = vec!["solve".to_owned(), "--config".into(), s(&e.file), "--summary-only".into()];
             solve.extend(sets_for(&args.set, Uses::game("solve")));
             solve.extend(["--out".into(), s(&e.dir.join("solve"))]);
-            let cells = f64::from(e.game.config().width * e.game.config().height);
+            let cells = f64::from(e.game.config().width * e.game.config().height * e.game.config().depth);
             steps.push(Step {
                 experiment: e.name.clone(),
                 name: StepName::Solve,
@@ -466,7 +478,36 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             cost: 0.5,
         });
     }
+    if exps.iter().any(|e| e.game.dims() == 3) {
+        steps.push(Step {
+            experiment: THREE_D.into(),
+            name: StepName::ThreeD,
+            action: Action::ThreeD,
+            done: figures::done(&args.out.join(THREE_D)),
+            cost: 0.5,
+        });
+    }
     steps
+}
+
+/// The 2-D experiment a 3-D experiment `exps[i]` is compared with in the report's "Three
+/// dimensions" section: the first of the suite trained the same way (league or not, the
+/// league's teacher or not) on a 2-D game with the same pursuers, speeds, boundary, capture
+/// radius and reward, with obstacles if and only if the 3-D game has some (E6's is E1, R6's is
+/// R1, the cube with a box's is E3). The grid's size and `max_steps` may differ: a cube of 6^3
+/// cells is compared with the paper's 10 x 10 square, whose largest V+ is the same.
+pub(crate) fn plane_counterpart(exps: &[Experiment], i: usize) -> Option<usize> {
+    let (cube, c) = (&exps[i], exps[i].game.config());
+    let trained = |e: &Experiment| (e.scenario.train.league.enabled, e.scenario.train.league.teacher > 0.0);
+    exps.iter().position(|e| {
+        let p = e.game.config();
+        e.game.dims() == 2
+            && trained(e) == trained(cube)
+            && (p.n_pursuers, p.pursuer_speed, p.evader_speed)
+                == (c.n_pursuers, c.pursuer_speed, c.evader_speed)
+            && (p.boundary, p.capture_radius, p.reward_mode) == (c.boundary, c.capture_radius, c.reward_mode)
+            && p.obstacles.is_empty() == c.obstacles.is_empty()
+    })
 }
 
 /// The first experiments `(shared, individual)` whose games are the same but for the reward
@@ -497,15 +538,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     super::check_games(games)?;
     let exps = experiments(&args)?;
-    // The report's sections, figures and replay are the plane's: a 3-D experiment would be
-    // flattened into them without a word.
-    if let Some(e) = exps.iter().find(|e| e.game.dims() == 3) {
-        bail!(
-            "{}: a 3-D game (game.depth {}) is not yet an experiment of the suite, whose report has no section for it; give it suite = false and run its steps by hand (see configs/e6-cube.toml)",
-            e.file.display(),
-            e.game.depth()
-        );
-    }
     let settings = Suite::of(&args, episodes, games, &exps);
     let claim = OutputDir::open(&args.out, &SUITE, "reproduce", true, |d| {
         d.join("suite.json").is_file() // a suite folder of an older version
@@ -609,6 +641,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 let read = |e: &Experiment| results::Results::read(e, &steps).with_context(|| label.clone());
                 figures::draw_fig14(&args.out, &read(&exps[i])?, &read(&exps[j])?)
                     .with_context(|| label.clone())?;
+            }
+            Action::ThreeD => {
+                let results = exps
+                    .iter()
+                    .map(|e| results::Results::read(e, &steps))
+                    .collect::<anyhow::Result<Vec<_>>>()
+                    .with_context(|| label.clone())?;
+                figures::draw_three_d(&args.out, &exps, &results).with_context(|| label.clone())?;
             }
         }
         timings.insert(format!("{}/{}", step.experiment, step.name), started.elapsed().as_secs_f64());

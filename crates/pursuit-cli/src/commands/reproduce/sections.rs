@@ -38,9 +38,17 @@ fn worst(s: &Option<Stats>) -> Option<f64> {
     s.as_ref().map(|s| s.worst)
 }
 
-/// `boundary / corner / interior`.
+/// `boundary / corner / interior` (3-D: `face / edge / corner / interior`, SPEC section 10).
 fn locations(l: &LocationCounts) -> String {
-    format!("{} / {} / {}", l.boundary, l.corner, l.interior)
+    match (l.face, l.edge) {
+        (Some(face), Some(edge)) => format!("{face} / {edge} / {} / {}", l.corner, l.interior),
+        _ => format!("{} / {} / {}", l.boundary, l.corner, l.interior),
+    }
+}
+
+/// The names of [`locations`]' counts for a game of `dims` dimensions.
+fn location_names(dims: usize) -> &'static str {
+    if dims == 3 { "face / edge / corner / interior" } else { "boundary / corner / interior" }
 }
 
 /// `K (knee K)` as the analysis found them (`null` when the clustering was skipped).
@@ -103,17 +111,14 @@ pub(crate) fn write(
         compare((&exps[i1], &results[i1]), (&exps[i2], &results[i2]), out, &mut b);
     }
 
-    // The replay.
-    b.push(Block::Heading(2, "Replay of representative games".into(), "replay-games".into()));
-    let data = replay_data(exps, results);
-    let data = serde_json::to_string(&data)?.replace("</", "<\\/");
-    b.push(Block::Html(
-        format!(
-            "<div id=\"replay\"><div><canvas width=\"560\" height=\"560\"></canvas></div><div><p><select aria-label=\"game\"></select></p><p class=\"controls\"><button data-do=\"first\" title=\"first step\">\u{23EE}</button> <button data-do=\"back\" title=\"step back (left arrow)\">\u{25C0}</button> <button data-do=\"play\" title=\"play or pause\">\u{25B6}</button> <button data-do=\"forward\" title=\"step forward (right arrow)\">\u{25B6}\u{25B6}</button> <button data-do=\"last\" title=\"last step\">\u{23ED}</button></p><p><input type=\"range\" min=\"0\" max=\"0\" value=\"0\" aria-label=\"step\"></p><div class=\"info\"></div></div></div>\n<script id=\"replay-data\" type=\"application/json\">{data}</script>"
-        ),
-        "The interactive replay of representative games is in report.html.".into(),
-    ));
-    b.push(Block::Para("Representative games of every experiment: for E1 the first game of each strategy, for the others the first captured and the first escaped game. Labels are the single actions of each pursuer and their cooperative action (SPEC section 5).".into()));
+    // The replay of the 2-D games (the 3-D ones are in their own section).
+    let data = replay_data(exps, results, 2);
+    if !data.is_empty() {
+        b.push(Block::Heading(2, "Replay of representative games".into(), "replay-games".into()));
+        b.push(replay_widget("replay", (560, 560), "", &data)?);
+        b.push(Block::Para("Representative games of every experiment: for E1 the first game of each strategy, for the others the first captured and the first escaped game. Labels are the single actions of each pursuer and their cooperative action (SPEC section 5).".into()));
+    }
+    three_d_section(exps, results, out, &mut b)?;
 
     // Per experiment.
     for (e, r) in exps.iter().zip(results) {
@@ -123,10 +128,32 @@ pub(crate) fn write(
     let (md, html) = (out.join("report.md"), out.join("report.html"));
     write_file(&md, doc.markdown(out))?;
     let page = doc
-        .html(include_str!("../../../assets/report.css"), include_str!("../../../assets/replay.js"))
+        .html(
+            include_str!("../../../assets/report.css"),
+            concat!(include_str!("../../../assets/replay.js"), include_str!("../../../assets/replay3d.js")),
+        )
         .context("building report.html")?;
     write_file(&html, page)?;
     Ok((md, html))
+}
+
+/// A replay of `games` in report.html: the canvas, the game list, the step controls (and
+/// `extra` ones), the slider and the labels, with the games as JSON beside it; `id` is the
+/// element the script (`assets/replay.js` or `replay3d.js`) looks for, and its data's
+/// `ID-data`.
+fn replay_widget(
+    id: &str,
+    (width, height): (u32, u32),
+    extra: &str,
+    games: &[ReplayGame<'_>],
+) -> anyhow::Result<Block> {
+    let data = serde_json::to_string(games)?.replace("</", "<\\/");
+    Ok(Block::Html(
+        format!(
+            "<div id=\"{id}\" class=\"replay\"><div><canvas width=\"{width}\" height=\"{height}\"></canvas></div><div><p><select aria-label=\"game\"></select></p><p class=\"controls\"><button data-do=\"first\" title=\"first step\">\u{23EE}</button> <button data-do=\"back\" title=\"step back (left arrow)\">\u{25C0}</button> <button data-do=\"play\" title=\"play or pause\">\u{25B6}</button> <button data-do=\"forward\" title=\"step forward (right arrow)\">\u{25B6}\u{25B6}</button> <button data-do=\"last\" title=\"last step\">\u{23ED}</button>{extra}</p><p><input type=\"range\" min=\"0\" max=\"0\" value=\"0\" aria-label=\"step\"></p><div class=\"info\"></div></div></div>\n<script id=\"{id}-data\" type=\"application/json\">{data}</script>"
+        ),
+        format!("The interactive replay of these games ({}) is in report.html.", games.len()),
+    ))
 }
 
 /// What the headline's interior counts are in the paper: it gives none, so the files' value is
@@ -243,12 +270,8 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
             ("success vs the best-response evader", |x| {
                 opt_pct(x.exploit_pursuers().map(|p| p.success_rate))
             }),
-            ("captures of the co-trained evader: boundary / corner / interior", |x| {
-                locations(&x.test.capture_locations)
-            }),
-            ("captures of the greedy evader: boundary / corner / interior", |x| {
-                locations(&x.greedy.capture_locations)
-            }),
+            ("captures of the co-trained evader", |x| x.test.capture_locations.describe()),
+            ("captures of the greedy evader", |x| x.greedy.capture_locations.describe()),
             ("number of strategies K (knee)", |x| {
                 let (k, knee) = k_and_knee(x);
                 format!("{k} ({knee})")
@@ -272,6 +295,98 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
     b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
 }
 
+/// Three dimensions (SPEC section 10): each 3-D experiment beside its 2-D counterpart
+/// ([`super::plane_counterpart`]) on the same quantities, the V+ of their test starts, and the
+/// rotatable replay of 3-D games.
+fn three_d_section(
+    exps: &[Experiment],
+    results: &[Results],
+    out: &Path,
+    b: &mut Vec<Block>,
+) -> anyhow::Result<()> {
+    let cubes: Vec<usize> = (0..exps.len()).filter(|&i| exps[i].game.dims() == 3).collect();
+    if cubes.is_empty() {
+        return Ok(());
+    }
+    b.push(Block::Heading(2, "Three dimensions".into(), "three-d".into()));
+    b.push(Block::Para("The paper's future work (SPEC section 10): the game in a box of cells, seven moves (the plane's five, and up and down along z), capture at L1 distance over the three axes, and a capture located on a face, an edge or a corner of the blocked cells around it, or in the interior. Each 3-D experiment stands beside its 2-D counterpart, the first experiment of the suite on a 2-D game trained the same way, with the same pursuers, speeds, boundary, capture radius and reward, and with obstacles if and only if the 3-D game has them. Every quantity is measured as in 2-D: success on the test starts against each evader, both sides against their exact best responses, where the captures happen (four classes in 3-D, three in 2-D), the strategies the behaviour analysis finds and the lazy pursuers.".into()));
+    let quantities: [Quantity; 13] = [
+        ("game", |x| describe(x.game.config())),
+        ("success vs the co-trained evader", |x| {
+            format!("{} (mean {} steps)", pct(x.test.success_rate), num(x.test.mean_capture_steps, 2))
+        }),
+        ("success vs the greedy evader", |x| {
+            format!("{} (mean {} steps)", pct(x.greedy.success_rate), num(x.greedy.mean_capture_steps, 2))
+        }),
+        ("success vs the best-response evader", |x| opt_pct(x.exploit_pursuers().map(|p| p.success_rate))),
+        ("pursuers' capture time / V+ against it (1 is optimal)", |x| {
+            num(x.exploit_pursuers().and_then(|p| mean(&p.ratio_to_v_upper)), 2)
+        }),
+        ("evader vs its best-response pursuers: time / V- (1 is optimal)", |x| {
+            num(x.exploit_evader().and_then(|v| mean(&v.ratio_to_v_lower)), 2)
+        }),
+        ("evader vs the optimal pursuers: time / V+ (1 is optimal)", |x| {
+            num(x.exploit_evader().and_then(|v| mean(&v.ratio_to_v_upper)), 2)
+        }),
+        ("captures of the co-trained evader", |x| x.test.capture_locations.describe()),
+        ("captures of the greedy evader", |x| x.greedy.capture_locations.describe()),
+        ("exact optimum over random starts", |x| match &x.solve {
+            Some(s) => format!(
+                "capture guaranteed from {}; mean V+ {:.2}, largest {}",
+                pct(s.guaranteed_share),
+                s.mean_v_upper_random_starts,
+                s.max_v_upper
+            ),
+            None => "-".into(),
+        }),
+        ("number of strategies K (knee)", |x| {
+            let (k, knee) = k_and_knee(x);
+            format!("{k} ({knee})")
+        }),
+        ("strategies", strategy_names),
+        ("lazy pursuers", lazy_share),
+    ];
+    for &i in &cubes {
+        let twin = super::plane_counterpart(exps, i);
+        let mut header = vec!["quantity".to_owned()];
+        let (title, id) = match twin {
+            Some(j) => {
+                header.push(format!("2-D: {}", exps[j].name));
+                (format!("{} beside {}", exps[i].name, exps[j].name), format!("three-d-{}", exps[i].name))
+            }
+            None => (
+                format!("{} (no 2-D counterpart in the suite)", exps[i].name),
+                format!("three-d-{}", exps[i].name),
+            ),
+        };
+        header.push(format!("3-D: {}", exps[i].name));
+        let rows = quantities
+            .iter()
+            .map(|(what, f)| {
+                std::iter::once((*what).to_owned())
+                    .chain(twin.map(|j| f(&results[j])))
+                    .chain(std::iter::once(f(&results[i])))
+                    .collect()
+            })
+            .collect();
+        b.push(Block::Heading(3, title, id));
+        b.push(Block::Table(header, rows));
+    }
+    figure(
+        super::figures::v_upper_png(out),
+        "The exact capture time V+ of the test starts (shares of each experiment's starts): each 3-D experiment beside its 2-D counterpart",
+        b,
+    );
+    let data = replay_data(exps, results, 3);
+    if !data.is_empty() {
+        b.push(Block::Heading(3, "Replay of 3-D games".into(), "replay-3d".into()));
+        let reset = " <button data-do=\"reset\" title=\"turn the view back\">reset view</button>";
+        b.push(replay_widget("replay3d", (640, 560), reset, &data)?);
+        b.push(Block::Para("Drag on the view to turn it; the step controls and the arrow keys are the 2-D replay's. The floor is shaded, each path casts its shadow on it, a dashed line drops from each agent to the floor, and nearer agents are drawn larger. Representative games: of the first 3-D experiment the first game of each strategy, of every one the first captured and the first escaped game.".into()));
+    }
+    Ok(())
+}
+
 /// The share of test games with a lazy pursuer.
 fn lazy_share(r: &Results) -> String {
     let (l, g) = (r.analysis.lazy_games, r.analysis.games);
@@ -286,7 +401,9 @@ fn lazy_share(r: &Results) -> String {
 pub(crate) fn describe(config: &pursuit_env::GameConfig) -> String {
     let d = pursuit_env::GameConfig::default();
     let mut parts = Vec::new();
-    if (config.width, config.height) != (d.width, d.height) {
+    if config.depth > 1 {
+        parts.push(format!("grid {} x {} x {}", config.width, config.height, config.depth));
+    } else if (config.width, config.height) != (d.width, d.height) {
         parts.push(format!("grid {} x {}", config.width, config.height));
     }
     if config.n_pursuers != d.n_pursuers {
@@ -457,9 +574,12 @@ fn experiment_section(
     b.push(Block::Heading(2, format!("Experiment {}", e.name), e.name.clone()));
     let c = e.game.config();
     b.push(Block::Para(format!(
-        "{} x {} grid, {} pursuers, {} boundary, speeds {}/{}, {} obstacles, {} reward, max {} steps. Trained {} episodes ({} updates) in {} s; success over the last 1000 training episodes {}.",
-        c.width,
-        c.height,
+        "{} grid, {} pursuers, {} boundary, speeds {}/{}, {} obstacles, {} reward, max {} steps. Trained {} episodes ({} updates) in {} s; success over the last 1000 training episodes {}.",
+        if c.depth > 1 {
+            format!("{} x {} x {}", c.width, c.height, c.depth)
+        } else {
+            format!("{} x {}", c.width, c.height)
+        },
         c.n_pursuers,
         c.boundary,
         c.pursuer_speed,
@@ -478,7 +598,7 @@ fn experiment_section(
             "test".into(),
             "success".into(),
             "mean capture (steps)".into(),
-            "boundary / corner / interior".into(),
+            location_names(e.game.dims()).into(),
         ],
         vec![
             vec![
@@ -702,31 +822,37 @@ fn experiment_id(e: &Experiment) -> String {
     e.scenario.paper.as_ref().map_or(e.name.clone(), |p| p.experiment.id().to_owned())
 }
 
-/// One game of the replay, as `assets/replay.js` reads it (fields in alphabetical order, as
-/// the report's pages written before this type have them).
+/// One game of the replay, as `assets/replay.js` (2-D) and `assets/replay3d.js` read it
+/// (fields in alphabetical order, as the report's pages written before this type have them).
 #[derive(serde::Serialize)]
 struct ReplayGame<'a> {
     /// Agent ids, pursuers then the evader.
     agents: Vec<String>,
+    /// The grid's depth (3-D only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    depth: Option<u32>,
     height: u32,
     /// Per move: each pursuer's single action, then each pair's cooperative action.
     labels: Vec<Vec<&'a str>>,
-    /// `[x, y, width, height]` per obstacle.
-    obstacles: Vec<[u32; 4]>,
+    /// `[x, y, width, height]` per obstacle (3-D: `[x, y, z, width, height, depth]`).
+    obstacles: Vec<Vec<i64>>,
     outcome: String,
     /// The pairs' names, with more than one pair of pursuers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pairs: Option<Vec<String>>,
-    /// Per step, `[x, y]` per agent.
-    positions: Vec<Vec<[i32; 2]>>,
+    /// Per step, `[x, y]` per agent (3-D: `[x, y, z]`).
+    positions: Vec<Vec<Vec<i32>>>,
     title: String,
     width: u32,
 }
 
-/// Representative games for the replay.
-fn replay_data<'a>(exps: &[Experiment], results: &'a [Results]) -> Vec<ReplayGame<'a>> {
+/// Representative games of the experiments in `dims` dimensions for their replay: of the
+/// first such experiment (and of E1) the first game of each strategy, of every one the first
+/// captured and the first escaped game.
+fn replay_data<'a>(exps: &[Experiment], results: &'a [Results], dims: usize) -> Vec<ReplayGame<'a>> {
     let mut out = Vec::new();
-    for (k, (e, r)) in exps.iter().zip(results).enumerate() {
+    let of_dims = exps.iter().zip(results).filter(|(e, _)| e.game.dims() == dims);
+    for (k, (e, r)) in of_dims.enumerate() {
         let (set, game) = (&r.games, &r.game);
         let mut picks: Vec<(usize, String)> = Vec::new();
         if k == 0 || e.is(PaperExperiment::E1) {
@@ -743,6 +869,7 @@ fn replay_data<'a>(exps: &[Experiment], results: &'a [Results]) -> Vec<ReplayGam
             picks.push((g, "escaped".into()));
         }
         picks.dedup_by_key(|p| p.0);
+        let three = dims == 3;
         for (g, what) in picks {
             let record = &set.games[g];
             let l = pursuit_analysis::labels::label_game(game, record, &e.scenario.analysis.labels);
@@ -754,15 +881,30 @@ fn replay_data<'a>(exps: &[Experiment], results: &'a [Results]) -> Vec<ReplayGam
                     step
                 })
                 .collect();
-            let positions: Vec<Vec<[i32; 2]>> = (0..=record.steps())
-                .map(|t| record.positions_at(t).iter().map(|p| [p.x, p.y]).collect())
+            let positions: Vec<Vec<Vec<i32>>> = (0..=record.steps())
+                .map(|t| {
+                    record
+                        .positions_at(t)
+                        .iter()
+                        .map(|p| if three { vec![p.x, p.y, p.z] } else { vec![p.x, p.y] })
+                        .collect()
+                })
                 .collect();
-            let obstacles: Vec<[u32; 4]> =
-                game.config().obstacles.iter().map(|o| [o.x as u32, o.y as u32, o.width, o.height]).collect();
+            let obstacles: Vec<Vec<i64>> = game
+                .config()
+                .obstacles
+                .iter()
+                .map(|o| {
+                    let (x, y, z) = (i64::from(o.x), i64::from(o.y), i64::from(o.z));
+                    let (w, h, d) = (i64::from(o.width), i64::from(o.height), i64::from(o.depth));
+                    if three { vec![x, y, z, w, h, d] } else { vec![x, y, w, h] }
+                })
+                .collect();
             // With more than one pair of pursuers, the pairs' names for the cooperative labels.
             let pairs = pursuit_analysis::labels::pursuer_pairs(game.n_pursuers());
             out.push(ReplayGame {
                 agents: (0..game.n_agents()).map(|a| game.agent_id(a)).collect(),
+                depth: three.then_some(game.config().depth),
                 height: game.config().height,
                 labels: game_labels,
                 obstacles,
