@@ -549,9 +549,11 @@ fn a_robust_experiment_meets_its_league_and_is_measured_on_both_sides() {
     assert_eq!(cells[2], pct(learned.pursuers.as_ref().unwrap().success_rate), "{cells:?}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(e.join("test-greedy/summary.json")).unwrap()).unwrap();
-    let l = &summary["capture_locations"];
+    let l: pursuit_env::records::LocationCounts =
+        serde_json::from_value(summary["capture_locations"].clone()).unwrap();
     let cells = row("e1-tiny / r1-tiny: captures of the greedy evader");
-    assert_eq!(cells[2], format!("{} / {} / {}", l["boundary"], l["corner"], l["interior"]), "{cells:?}");
+    assert_eq!(cells[2], l.describe(), "{cells:?}");
+    assert!(cells[2].contains(&format!("boundary {}", l.boundary)), "{cells:?}");
 }
 
 fn read_from(out: &Path, experiment: &str) -> pursuit_solver::exploit::ExploitFile {
