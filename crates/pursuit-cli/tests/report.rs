@@ -395,3 +395,56 @@ fn a_folder_without_finished_jobs_or_a_sweep_file_is_refused() {
         );
     }
 }
+
+/// A sweep of a 3-D experiment (the tiny game lifted to a 4 x 4 x 3 box): each seed's capture
+/// shares are the cube's four classes, read from its own summary, with no 2-D boundary share;
+/// the figure of where captures happen shows the face and edge shares beside the square's.
+#[test]
+fn a_sweep_of_a_3d_experiment_measures_its_four_capture_classes() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = std::fs::read_to_string(root().join("configs/tiny.toml"))
+        .unwrap()
+        .replace("suite = false", "suite = true")
+        .replace("name = \"tiny\"", "name = \"cube-tiny\"")
+        .replace("width = 5", "width = 4")
+        .replace("height = 4", "height = 4\ndepth = 3")
+        .replace("{ x = 4, y = 0,", "{ x = 3, y = 0, z = 2,");
+    std::fs::create_dir_all(dir.path().join("configs")).unwrap();
+    std::fs::write(dir.path().join("configs/cube-tiny.toml"), cube).unwrap();
+    let text = "name = \"cube\"\nconfigs = \"configs\"\nexperiments = [\"e1-tiny\", \"cube-tiny\"]\nseeds = [1, 2]\nargs = [\"--episodes\", \"300\", \"--games\", \"40\"]\n";
+    let jobs = run_sweep(dir.path(), text);
+    let out = dir.path().join("out");
+    ok(&pursuit(&["report", p(&out), "--configs", p(&dir.path().join("configs")), "--reps", "200"]));
+    let report: SweepReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report/seeds.json")).unwrap()).unwrap();
+    let e = report.experiments.iter().find(|e| e.experiment == "cube-tiny").expect("the cube");
+    let mut checked = 0;
+    for job in jobs.iter().filter(|j| j.experiment == "cube-tiny") {
+        let l = &json(&job.experiment_dir().join("test/summary.json"))["capture_locations"];
+        let n = |k: &str| l[k].as_f64().unwrap();
+        let caught = n("corner") + n("edge") + n("face") + n("interior");
+        if caught == 0.0 {
+            continue;
+        }
+        for (q, k) in [
+            (Quantity::Corner, "corner"),
+            (Quantity::Edge, "edge"),
+            (Quantity::Face, "face"),
+            (Quantity::Interior, "interior"),
+        ] {
+            assert_eq!(e.value(q, job.seed), Some(n(k) / caught), "seed {}: {k}", job.seed);
+        }
+        checked += 1;
+    }
+    assert!(checked > 0, "a seed with captures");
+    assert!(!e.quantities.contains_key(&Quantity::Boundary), "no 2-D boundary share in 3-D");
+    let square = report.experiments.iter().find(|e| e.experiment == "e1-tiny").unwrap();
+    assert!(
+        square.quantities.contains_key(&Quantity::Boundary)
+            && !square.quantities.contains_key(&Quantity::Face)
+    );
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(md.contains("captures on a face cell (3-D)"), "the cube's table");
+    let svg = std::fs::read_to_string(out.join("report/figures/captures-on-cells.svg")).unwrap();
+    assert!(svg.contains(Quantity::Face.label()) && svg.contains(Quantity::Boundary.label()));
+}

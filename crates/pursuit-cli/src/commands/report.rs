@@ -371,11 +371,18 @@ fn write(dir: &Path, report: &SweepReport) -> anyhow::Result<()> {
         "success rate",
         &[Quantity::Success, Quantity::SuccessGreedy, Quantity::SuccessBestResponse],
     )?;
+    // 3-D experiments' face and edge shares beside 2-D's boundary, where the sweep has any.
+    let three = report.experiments.iter().any(|e| e.quantities.contains_key(&Quantity::Face));
+    let classes: &[Quantity] = if three {
+        &[Quantity::Boundary, Quantity::Face, Quantity::Edge, Quantity::Corner, Quantity::Interior]
+    } else {
+        &[Quantity::Boundary, Quantity::Corner, Quantity::Interior]
+    };
     let cells = chart(
         "captures-on-cells",
         "where captures happen: the cell's blocked neighbours",
         "share of captures",
-        &[Quantity::Boundary, Quantity::Corner, Quantity::Interior],
+        classes,
     )?;
     let near = chart(
         "captures-near-edge",

@@ -27,15 +27,21 @@ pub enum Quantity {
     CaptureSteps,
     /// Mean capture time / `V+` over the captured test games.
     RatioToOptimum,
-    /// Share of captures in a corner cell (two perpendicular neighbours blocked).
+    /// Share of captures in a corner cell (blocked along every axis: in 2-D two perpendicular
+    /// neighbours blocked).
     Corner,
-    /// Share of captures on a boundary cell (a neighbour blocked, not a corner).
+    /// 3-D: share of captures on an edge cell (blocked along two of the three axes).
+    Edge,
+    /// 3-D: share of captures on a face cell (blocked along one axis).
+    Face,
+    /// 2-D: share of captures on a boundary cell (a neighbour blocked, not a corner).
     Boundary,
     /// Share of captures with no neighbour blocked.
     Interior,
-    /// Share of captures within one cell of a corner of the grid.
+    /// Share of captures within one cell of a corner of the grid (of the box, in 3-D).
     NearCorner,
-    /// Share of captures within one cell of the grid's edge, not near a corner.
+    /// Share of captures within one cell of the grid's edge (the box's faces, in 3-D), not
+    /// near a corner.
     NearBoundary,
     /// Share of captures farther than one cell from the edge.
     NearInterior,
@@ -47,13 +53,15 @@ pub enum Quantity {
 
 impl Quantity {
     /// Every quantity, in the report's order.
-    pub const ALL: [Quantity; 13] = [
+    pub const ALL: [Quantity; 15] = [
         Quantity::Success,
         Quantity::SuccessGreedy,
         Quantity::SuccessBestResponse,
         Quantity::CaptureSteps,
         Quantity::RatioToOptimum,
         Quantity::Corner,
+        Quantity::Edge,
+        Quantity::Face,
         Quantity::Boundary,
         Quantity::Interior,
         Quantity::NearCorner,
@@ -72,6 +80,8 @@ impl Quantity {
             Quantity::CaptureSteps => "mean capture steps",
             Quantity::RatioToOptimum => "capture time / V+ (mean)",
             Quantity::Corner => "captures on a corner cell",
+            Quantity::Edge => "captures on an edge cell (3-D)",
+            Quantity::Face => "captures on a face cell (3-D)",
             Quantity::Boundary => "captures on a boundary cell",
             Quantity::Interior => "captures on an interior cell",
             Quantity::NearCorner => "captures within one cell of a corner",
@@ -124,13 +134,6 @@ pub fn measure(job: &Job) -> anyhow::Result<Measured> {
     let set =
         pursuit_env::records::read_folder(&d.join("test")).with_context(|| format!("{}", d.display()))?;
     let game = set.game.clone().validate()?;
-    // The quantities are the plane's (three capture classes, near-wall counts in x and y).
-    anyhow::ensure!(
-        game.dims() == 2,
-        "{}: a sweep measures 2-D games for now (game.depth is {}): its capture shares of a 3-D game are not built yet",
-        d.display(),
-        game.depth()
-    );
     let mut q = BTreeMap::new();
     q.insert(Quantity::Success, test.success_rate);
     q.insert(Quantity::SuccessGreedy, greedy.success_rate);
@@ -140,8 +143,17 @@ pub fn measure(job: &Job) -> anyhow::Result<Measured> {
     let loc = test.capture_locations;
     let caught = loc.total();
     if caught > 0 {
+        // The game's own classes: 2-D's three, or 3-D's four (SPEC section 10).
         q.insert(Quantity::Corner, share(loc.corner, caught));
-        q.insert(Quantity::Boundary, share(loc.boundary, caught));
+        match (loc.edge, loc.face) {
+            (Some(edge), Some(face)) => {
+                q.insert(Quantity::Edge, share(edge, caught));
+                q.insert(Quantity::Face, share(face, caught));
+            }
+            _ => {
+                q.insert(Quantity::Boundary, share(loc.boundary, caught));
+            }
+        }
         q.insert(Quantity::Interior, share(loc.interior, caught));
         let (near_corner, near_edge) = near_edge_counts(&game, &set.games);
         q.insert(Quantity::NearCorner, share(near_corner, caught));
@@ -206,15 +218,19 @@ fn exploitability(job: &Job, games: &[GameRecord], q: &mut BTreeMap<Quantity, f6
 }
 
 /// Captured games whose evader ends within one cell of a corner of the grid, and within one
-/// cell of its edge (corners included): the "near the boundary" reading of the paper.
+/// cell of its edge (corners included): the "near the boundary" reading of the paper. In 3-D
+/// the same over the three axes: near a corner of the box is within one cell of a wall on
+/// every axis, near its edge within one cell of a wall on some axis.
 pub fn near_edge_counts(game: &Game, games: &[GameRecord]) -> (usize, usize) {
-    let (w, h) = (game.width(), game.height());
+    let sides = [game.width(), game.height(), game.depth()];
+    let axes = game.dims();
     let (mut corner, mut edge) = (0, 0);
     for g in games.iter().filter(|g| g.outcome.captured) {
         let e = g.positions_at(g.steps())[game.evader()];
-        let (dx, dy) = (e.x.min(w - 1 - e.x), e.y.min(h - 1 - e.y));
-        corner += usize::from(dx <= 1 && dy <= 1);
-        edge += usize::from(dx.min(dy) <= 1);
+        let near: Vec<bool> =
+            [e.x, e.y, e.z].iter().zip(sides).take(axes).map(|(&v, n)| v.min(n - 1 - v) <= 1).collect();
+        corner += usize::from(near.iter().all(|&n| n));
+        edge += usize::from(near.iter().any(|&n| n));
     }
     (corner, edge)
 }
