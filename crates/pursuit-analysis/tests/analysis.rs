@@ -530,3 +530,99 @@ fn a_failed_side_comparison_keeps_the_clustering() {
         "{md}"
     );
 }
+
+/// A game record from hand-built paths of `(x, y, z)` cells (3-D), as [`record`] builds 2-D ones.
+fn record3(game: &Game, paths: &[&[[i32; 3]]]) -> GameRecord {
+    let steps = paths[0].len() - 1;
+    let mut positions = Vec::new();
+    let mut moves = Vec::new();
+    for t in 0..=steps {
+        positions.extend(paths.iter().map(|p| Pos::new3(p[t][0], p[t][1], p[t][2])));
+        if t < steps {
+            for p in paths {
+                let d = [0, 1, 2].map(|i| (p[t + 1][i] - p[t][i]).signum());
+                moves.push(Move::SPACE.into_iter().find(|m| m.delta3() == d).unwrap_or(Move::Stay));
+            }
+        }
+    }
+    let mut r = GameRecord {
+        seed: 0,
+        n_agents: paths.len(),
+        positions,
+        moves,
+        outcome: Outcome { steps: steps as u32, captured: false, capturer: None, capture_location: None },
+    };
+    let last = r.state_at(game, steps);
+    r.outcome = Outcome::of(game, &last);
+    r
+}
+
+/// Three planted strategies in a 10 x 10 x 6 box, built as the 2-D ones are and using the
+/// third axis, each from five rows and five variants (the evader pushing into its wall at none
+/// or one of its first steps):
+/// - the capturer drops from above onto an evader on the right wall while the other stands
+///   (5 steps);
+/// - both run right, the capturer on the evader's row and layer, the other five layers above
+///   it (8 steps);
+/// - the capturer runs right while the other climbs, away from the evader (8 steps).
+fn planted_3d() -> (Game, Vec<GameRecord>, Vec<usize>) {
+    let g = GameConfig { depth: 6, ..GameConfig::default() }.validate().unwrap();
+    let (mut records, mut truth) = (Vec::new(), Vec::new());
+    let path = |from: [i32; 3], step: [i32; 3], steps: i32| {
+        (0..=steps).map(|t| [0, 1, 2].map(|i| from[i] + step[i] * t)).collect::<Vec<_>>()
+    };
+    for strategy in 0..3 {
+        for y in 0..5 {
+            for push in [None, Some(0), Some(1), Some(2), Some(3)] {
+                let (steps, capturer, other) = match strategy {
+                    0 => (5, path([9, y, 5], [0, 0, -1], 5), path([0, y + 5, 0], [0; 3], 5)),
+                    1 => (8, path([0, y, 0], [1, 0, 0], 8), path([1, y, 5], [1, 0, 0], 8)),
+                    _ => (8, path([0, y, 0], [1, 0, 0], 8), path([5, y + 5, 0], [0, 0, 1], 5)),
+                };
+                // The climber stops at the ceiling (z = 5) after five steps.
+                let other: Vec<[i32; 3]> =
+                    (0..=steps as usize).map(|t| other[t.min(other.len() - 1)]).collect();
+                let evader = path([9, y, 0], [0; 3], steps);
+                let mut r = record3(&g, &[&capturer, &other, &evader]);
+                assert!(
+                    r.outcome.captured && r.outcome.capturer == Some(0),
+                    "{strategy} {y}: {:?}",
+                    r.outcome
+                );
+                if let Some(t) = push {
+                    r.moves[t * 3 + 2] = Move::Right; // into the wall: the evader stays
+                }
+                records.push(r);
+                truth.push(strategy);
+            }
+        }
+    }
+    (g, records, truth)
+}
+
+#[test]
+fn the_pipeline_finds_the_planted_strategies_in_3d() {
+    let (g, records, truth) = planted_3d();
+    let pursuers = |r: &GameRecord| label_game(&g, r, &LabelConfig::default()).actions;
+    for (r, &s) in records.iter().zip(&truth) {
+        assert_eq!(pursuers(r), pursuers(&records[25 * s]), "a game of strategy {s}");
+    }
+    // The three strategies' pursuers act differently, the third axis included.
+    assert!(
+        pursuers(&records[0]) != pursuers(&records[25]) && pursuers(&records[25]) != pursuers(&records[50])
+    );
+    let a = analyze(&g, &records, &Valid::new(AnalysisConfig::default()).unwrap());
+    let c = a.clustering.as_ref().expect("75 captured games are clustered");
+    eprintln!("elbow {:?}, knee {:?}, K {}", c.sse, c.knee, c.k);
+    assert_eq!(c.k, 3, "the elbow's K; SSE {:?}", c.sse);
+    let found: Vec<usize> = c.games.iter().map(|&i| truth[i]).collect();
+    let ari = pursuit_analysis::cluster::adjusted_rand(&c.labels, &found);
+    assert!(ari > 0.99, "the clusters are the planted strategies: ARI {ari}");
+    // Every strategy's traits are the cube's: the evader waits on the floor at the right wall,
+    // on an edge of the box (in a corner on row 0), so four fifths of the captures are on an
+    // edge and a fifth in a corner, none on a face.
+    for s in &c.strategies {
+        assert_eq!((s.traits.edge, s.traits.face), (Some(0.8), Some(0.0)), "{}: 3-D traits", s.name);
+        assert!((s.traits.corner - 0.2).abs() < 1e-12, "{}", s.name);
+    }
+}
