@@ -91,28 +91,45 @@ fn lateral(p: Pos, e: Pos, heading: [i32; 3]) -> [i64; 3] {
     [0, 1, 2].map(|a| -(d[a] - along * h[a]))
 }
 
-/// The quadrant relation of two pursuers relative to the evader at the start: `same quadrant`,
-/// `adjacent quadrants` or `opposite quadrants`.
-fn layout(p: Pos, q: Pos, e: Pos) -> &'static str {
-    let quad = |a: Pos| ((a.x >= e.x) as i32, (a.y >= e.y) as i32);
-    let (a, b) = (quad(p), quad(q));
-    match (a.0 != b.0) as i32 + (a.1 != b.1) as i32 {
-        0 => "same quadrant",
-        1 => "adjacent quadrants",
+/// Which of the evader's quadrants (3-D: octants) `a` is in: a bit per axis, set where `a` is
+/// at or beyond the evader.
+fn orthant(a: Pos, e: Pos, dims: usize) -> u8 {
+    let (p, q) = (a.coords(), e.coords());
+    (0..dims).fold(0, |m, i| m | u8::from(p[i] >= q[i]) << i)
+}
+
+/// The relation of two pursuers' quadrants around the evader at the start: `same quadrant`,
+/// `adjacent quadrants` or `opposite quadrants`; in 3-D of their octants: `same octant`,
+/// `adjacent octants` (across a face), `octants across an edge` or `opposite octants`.
+fn layout(p: Pos, q: Pos, e: Pos, dims: usize) -> &'static str {
+    let apart = (orthant(p, e, dims) ^ orthant(q, e, dims)).count_ones();
+    match (dims, apart) {
+        (3, 0) => "same octant",
+        (3, 1) => "adjacent octants",
+        (3, 2) => "octants across an edge",
+        (3, _) => "opposite octants",
+        (_, 0) => "same quadrant",
+        (_, 1) => "adjacent quadrants",
         _ => "opposite quadrants",
     }
 }
 
-/// The start layout of three or more pursuers: how many of the evader's quadrants they are in.
-fn quadrants(pursuers: &[Pos], e: Pos) -> &'static str {
-    let quad = |a: &Pos| ((a.x >= e.x) as u8) << 1 | (a.y >= e.y) as u8;
-    let used = pursuers.iter().fold(0u8, |m, p| m | 1 << quad(p)).count_ones();
-    match used {
-        1 => "same quadrant",
-        2 => "two quadrants",
-        3 => "three quadrants",
-        _ => "four quadrants",
-    }
+/// The start layout of three or more pursuers: how many of the evader's quadrants (3-D:
+/// octants) they are in.
+fn quadrants(pursuers: &[Pos], e: Pos, dims: usize) -> &'static str {
+    let used = pursuers.iter().fold(0u8, |m, &p| m | 1 << orthant(p, e, dims)).count_ones() as usize;
+    const QUADRANTS: [&str; 4] = ["same quadrant", "two quadrants", "three quadrants", "four quadrants"];
+    const OCTANTS: [&str; 8] = [
+        "same octant",
+        "two octants",
+        "three octants",
+        "four octants",
+        "five octants",
+        "six octants",
+        "seven octants",
+        "eight octants",
+    ];
+    if dims == 3 { OCTANTS[used - 1] } else { QUADRANTS[used - 1] }
 }
 
 /// Per-game facts the traits are computed from.
@@ -152,8 +169,8 @@ impl GameFacts {
         let same_side = offsets.iter().enumerate().all(|(i, a)| offsets[..i].iter().all(|b| dot(a, b) >= 0));
         let layout = match pursuers {
             [_] => "single pursuer",
-            [p, q] => layout(*p, *q, e),
-            more => quadrants(more, e),
+            [p, q] => layout(*p, *q, e, game.dims()),
+            more => quadrants(more, e, game.dims()),
         };
         Self {
             location: record.outcome.capture_location,
@@ -338,9 +355,18 @@ mod tests {
     #[test]
     fn layouts_and_sides() {
         let e = Pos::new(5, 5);
-        assert_eq!(layout(Pos::new(1, 1), Pos::new(2, 2), e), "same quadrant");
-        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 2), e), "adjacent quadrants");
-        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 8), e), "opposite quadrants");
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(2, 2), e, 2), "same quadrant");
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 2), e, 2), "adjacent quadrants");
+        assert_eq!(layout(Pos::new(1, 1), Pos::new(8, 8), e, 2), "opposite quadrants");
+        assert_eq!(quadrants(&[Pos::new(1, 1), Pos::new(8, 2), Pos::new(2, 2)], e, 2), "two quadrants");
+        // In 3-D, octants: across a face, an edge, or opposite.
+        let c = Pos::new3(5, 5, 5);
+        assert_eq!(layout(Pos::new3(1, 1, 1), Pos::new3(2, 2, 2), c, 3), "same octant");
+        assert_eq!(layout(Pos::new3(1, 1, 1), Pos::new3(2, 2, 8), c, 3), "adjacent octants");
+        assert_eq!(layout(Pos::new3(1, 1, 1), Pos::new3(8, 2, 8), c, 3), "octants across an edge");
+        assert_eq!(layout(Pos::new3(1, 1, 1), Pos::new3(8, 8, 8), c, 3), "opposite octants");
+        let three = [Pos::new3(1, 1, 1), Pos::new3(1, 1, 8), Pos::new3(8, 8, 8)];
+        assert_eq!(quadrants(&three, c, 3), "three octants");
         // Heading +y: the lateral offset is the x gap, pointing back at the evader.
         assert_eq!(lateral(Pos::new(2, 7), e, [0, 1, 0]), [3, 0, 0]);
         assert_eq!(lateral(Pos::new(8, 1), e, [0, 1, 0]), [-3, 0, 0]);
