@@ -135,14 +135,6 @@ fn bad_3d_settings_and_files_are_refused_in_one_line_with_nothing_written() {
         ]),
         &["covers the evader's start cell"],
     );
-    // A 3-D experiment in a suite: its report has no 3-D section yet.
-    let suite = dir.path().join("suite");
-    std::fs::create_dir_all(&suite).unwrap();
-    std::fs::write(suite.join("cube.toml"), CUBE).unwrap();
-    refused(
-        &pursuit(&["reproduce", "--configs", p(&suite), "--out", &absent.arg()]),
-        &["cube.toml: a 3-D game (game.depth 3) is not yet an experiment of the suite"],
-    );
     absent.check();
     let g = dir.path().join("g");
     ok(&pursuit(&["simulate", "--config", &cube, "--games", "10", "--out", p(&g)]));
@@ -247,14 +239,14 @@ fn a_3d_game_trains_resumes_to_the_same_bytes_and_its_players_are_measured_in_3d
             "--out",
             &absent.arg(),
         ]),
-        &["trained on another game", "game.depth is 3 there"],
+        &["trained on a 3-D game and this one is 2-D: game.depth is 3 there and 1 here"],
     );
     let flat = dir.path().join("flat");
     train_flat(&flat);
     let learned_flat = format!("learned:{}", p(&flat));
     refused(
         &pursuit(&["simulate", "--config", &cube, "--pursuers", &learned_flat, "--out", &absent.arg()]),
-        &["trained on another game"],
+        &["trained on a 2-D game and this one is 3-D: game.depth is 1 there and 3 here"],
     );
     absent.check();
 }

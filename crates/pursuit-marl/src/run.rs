@@ -106,6 +106,17 @@ pub fn load_actors(dir: &Path, game: &Game) -> Result<Vec<Mlp>, CheckpointError>
         ));
     };
     trained.start.clone_from(&game.config().start);
+    // The depth first, in numbers: a 2-D game's files leave it out (it is 1).
+    if trained.depth != game.config().depth {
+        let dims = |d: u32| if d > 1 { "3-D" } else { "2-D" };
+        return Err(r.mismatch(format!(
+            "these actors were trained on a {} game and this one is {}: game.depth is {} there and {} here",
+            dims(trained.depth),
+            dims(game.config().depth),
+            trained.depth,
+            game.config().depth
+        )));
+    }
     if let Some((field, there, here)) = pursuit_env::load::first_difference(&trained, game.config(), "game") {
         return Err(r.mismatch(format!(
             "these actors were trained on another game: {field} is {there} there and {here} here"

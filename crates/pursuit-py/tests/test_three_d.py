@@ -100,5 +100,5 @@ def test_learned_and_exact_players_of_a_3d_game(fresh):
         player = pursuit.players.load(name, side, config)
         moves = player.act(obs, rounds=np.zeros(4, dtype=np.int64))
         assert moves.shape == (4, 2 if side == "pursuers" else 1) and moves.min() >= 0 and moves.max() < 7
-    with pytest.raises(ValueError, match="trained on another game"):
+    with pytest.raises(ValueError, match="trained on a 3-D game and this one is 2-D"):
         pursuit.players.load(f"learned:{out}", "pursuers")
