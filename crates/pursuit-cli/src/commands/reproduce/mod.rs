@@ -419,8 +419,9 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             });
             // The capacity check of the robust experiments: actors of the same size imitating
             // the exact optimal players, measured the same way.
-            if e.scenario.train.league.enabled {
-                let (epochs, boost) = capacity_passes(&e.game, args.quick);
+            if let Some((epochs, boost)) =
+                capacity_passes(&e.game, args.quick).filter(|_| e.scenario.train.league.enabled)
+            {
                 let imitate = e.dir.join("imitate");
                 let mut line = vec!["imitate".to_owned(), "--config".into(), s(&e.file)];
                 line.extend(sets_for(&args.set, Uses::game("imitate")));
@@ -490,16 +491,30 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
     steps
 }
 
+/// The ordered states of a game above which the quick preset leaves the capacity check out:
+/// one pass over them costs more than the quick preset's three over the paper's board.
+pub(crate) const QUICK_CAPACITY_STATES: f64 = 3e6;
+
+/// The ordered states of `game` (every agent on a free cell).
+pub(crate) fn ordered_states(game: &Game) -> f64 {
+    (game.free_cells().len() as f64).powi(game.n_agents() as i32)
+}
+
 /// The passes (epochs) and the boost of the capacity check of `game`: the preset's (3 and 10
 /// quick, 40 and 40 at the paper's scale) on a game of at most the paper's board's 10^6 ordered
 /// states, and on a larger game as many passes over its states as visit that many states in
-/// all, at least one (the R6 cube's 10^7 states: 4 passes at the paper's scale, 1 quick), so
-/// that a check costs about what R1's does.
-fn capacity_passes(game: &Game, quick: bool) -> (usize, usize) {
+/// all, at least one (the R6 cube's 10^7 states: 4 passes at the paper's scale), so that a
+/// check costs about what R1's does. The quick preset leaves it out above
+/// [`QUICK_CAPACITY_STATES`] (one pass over R6's cube took 290 s on 2 cores, beside R6's
+/// quick training of 220 s); the report says so.
+fn capacity_passes(game: &Game, quick: bool) -> Option<(usize, usize)> {
     let (epochs, boost) = if quick { (3, 10) } else { (40, 40) };
-    let states = (game.free_cells().len() as f64).powi(game.n_agents() as i32);
+    let states = ordered_states(game);
+    if quick && states > QUICK_CAPACITY_STATES {
+        return None;
+    }
     let passes = (epochs as f64 * 1e6 / states).round() as usize;
-    (passes.clamp(1, epochs), boost)
+    Some((passes.clamp(1, epochs), boost))
 }
 
 /// The 2-D experiment a 3-D experiment `exps[i]` is compared with in the report's "Three
@@ -693,10 +708,13 @@ mod tests {
     #[test]
     fn the_capacity_check_visits_about_as_many_states_on_a_larger_game_as_on_the_papers_board() {
         let paper = GameConfig::default().validate().unwrap();
-        assert_eq!((capacity_passes(&paper, false), capacity_passes(&paper, true)), ((40, 40), (3, 10)));
+        assert_eq!(
+            (capacity_passes(&paper, false), capacity_passes(&paper, true)),
+            (Some((40, 40)), Some((3, 10)))
+        );
         let cube = GameConfig { width: 6, height: 6, depth: 6, ..GameConfig::default() }.validate().unwrap();
-        assert_eq!((capacity_passes(&cube, false), capacity_passes(&cube, true)), ((4, 40), (1, 10)));
+        assert_eq!((capacity_passes(&cube, false), capacity_passes(&cube, true)), (Some((4, 40)), None));
         let small = GameConfig { width: 5, height: 4, ..GameConfig::default() }.validate().unwrap();
-        assert_eq!(capacity_passes(&small, false), (40, 40), "never more than the preset's");
+        assert_eq!(capacity_passes(&small, false), Some((40, 40)), "never more than the preset's");
     }
 }

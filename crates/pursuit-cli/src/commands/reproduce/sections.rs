@@ -103,7 +103,7 @@ pub(crate) fn write(
         interior_note(exps)
     )));
 
-    robust_section(exps, results, &mut b);
+    robust_section(exps, results, settings, &mut b);
     strong_play_section(exps, results, &mut b);
 
     // Fig. 14: shared against individual reward from identical starts.
@@ -206,7 +206,7 @@ fn training(e: &Experiment) -> &'static str {
 
 /// Robust agents: the exploitability of both sides of every bounded experiment, the league's
 /// beside plain self-play, and the capacity check of the league experiments.
-fn robust_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b: &mut Vec<Block>) {
     let rows: Vec<Vec<String>> = exps
         .iter()
         .zip(results)
@@ -226,6 +226,21 @@ fn robust_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) 
     }
     b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
     b.push(Block::Para("From the test starts of each bounded experiment, measured exactly: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
+    // League experiments without their capacity check: the quick preset leaves it out on
+    // large games.
+    let unchecked: Vec<String> = exps
+        .iter()
+        .zip(results)
+        .filter(|(e, r)| e.scenario.train.league.enabled && r.exploit.is_some() && r.imitated.is_none())
+        .map(|(e, _)| format!("{} ({:.1} M ordered states)", e.name, super::ordered_states(&e.game) / 1e6))
+        .collect();
+    if !unchecked.is_empty() && settings.preset == "quick" {
+        b.push(Block::Para(format!(
+            "The quick preset leaves out the capacity check of {}: one pass over more than {:.0} M states costs more than the whole check on the paper's board. It runs at the paper's scale.",
+            unchecked.join(", "),
+            super::QUICK_CAPACITY_STATES / 1e6
+        )));
+    }
     b.push(Block::Table(
         vec![
             "experiment (training; game)".into(),
