@@ -6,28 +6,18 @@
 // shaded floor, each path's shadow on it and a drop line from each agent to it, discs sized by
 // their distance from the eye. Dragging on the view turns it (left-right around the vertical
 // axis, up-down to look from higher or lower); "reset view" turns it back. The step controls
-// are the 2-D replay's. Opened as report.html#selftest the page drives every control itself
-// (the game list, first, back, forward, last, the slider, the arrow keys, a drag, reset view,
-// play and pause), checks after each the step shown and that every agent's disc is drawn where
-// the data and the view put it, and writes the result into the body attribute
-// data-selftest3d, and every script error into data-errors.
+// and the self-test are replay-controls.js's; this file adds to the self-test a drag, which
+// must turn the view by what it says and keep the step and every disc where the new view puts
+// it, and reset view, which must give back the frame before the drag (data-selftest-3d).
 (function () {
   "use strict";
   var root = document.getElementById("replay3d");
   if (!root) {
     return;
   }
-  window.addEventListener("error", function (e) {
-    var before = document.body.getAttribute("data-errors");
-    document.body.setAttribute("data-errors", (before ? before + " | " : "") + String(e.message));
-  });
   var games = JSON.parse(document.getElementById("replay3d-data").textContent);
   var canvas = root.querySelector("canvas");
   var ctx = canvas.getContext("2d");
-  var select = root.querySelector("select");
-  var slider = root.querySelector("input[type=range]");
-  var info = root.querySelector(".info");
-  var playButton = root.querySelector("[data-do=play]");
   var colours = ["#d62728", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
   var evaderColour = "#2ca02c";
   // The view of the pictures: turned -0.55 rad around z, looking down 0.5 rad, the eye 2.4
@@ -35,16 +25,6 @@
   var YAW = -0.55;
   var PITCH = 0.5;
   var view = { yaw: YAW, pitch: PITCH };
-  var g = 0;
-  var t = 0;
-  var timer = null;
-
-  games.forEach(function (game, i) {
-    var o = document.createElement("option");
-    o.value = String(i);
-    o.textContent = game.title;
-    select.appendChild(o);
-  });
 
   function colourOf(game, a) {
     return a === game.agents.length - 1 ? evaderColour : colours[a % colours.length];
@@ -111,8 +91,7 @@
     ctx.stroke();
   }
 
-  function draw() {
-    var game = games[g];
+  function draw(game, t) {
     var cam = camera(game);
     var lo = cam.lo, hi = cam.hi, floor = lo[2];
     ctx.fillStyle = "#ffffff";
@@ -224,54 +203,52 @@
       ctx.textBaseline = "bottom";
       ctx.fillText(a === n - 1 ? "E" : "P" + (a + 1), d.x + d.r * 0.8, d.y - d.r * 0.8);
     });
-    var steps = game.positions.length - 1;
-    var lines = ["step " + t + " of " + steps, ""];
-    if (t > 0 && game.labels.length >= t) {
-      var l = game.labels[t - 1];
-      for (var m = 0; m < l.length; m++) {
-        var who = m < n - 1 ? game.agents[m] : game.pairs ? "cooperative, " + game.pairs[m - (n - 1)] : "cooperative";
-        lines.push(who + ": " + l[m]);
+  }
+
+  // A point inside each agent's disc that no nearer disc (or its name) overlaps, below the
+  // disc's centre (the name is up and right of it).
+  function samples(game, t) {
+    var cam = camera(game);
+    var n = game.agents.length;
+    var out = [];
+    for (var a = 0; a < n; a++) {
+      var d = disc(game, cam, t, a);
+      var hidden = false;
+      for (var b = 0; b < n; b++) {
+        var o = disc(game, cam, t, b);
+        var nearer = o.depth < d.depth || (o.depth === d.depth && b > a);
+        hidden = hidden || (b !== a && nearer && Math.hypot(o.x - d.x, o.y - d.y) < o.r + d.r * 0.5 + 14);
+      }
+      if (!hidden) {
+        out.push({ agent: a, x: d.x, y: d.y + d.r * 0.4, colour: colourOf(game, a) });
       }
     }
-    if (t === steps) {
-      lines.push("", game.outcome);
-    }
-    info.textContent = lines.join("\n");
-    slider.max = String(steps);
-    slider.value = String(t);
+    return out;
   }
 
-  function stop() {
-    if (timer !== null) {
-      clearInterval(timer);
-      timer = null;
+  // A drag turns the view by what it says, keeps the step, and reset view turns it back.
+  function selftest(check) {
+    function pointer(type, x, y, target) {
+      var r = canvas.getBoundingClientRect();
+      target.dispatchEvent(new PointerEvent(type, { clientX: r.left + x, clientY: r.top + y, bubbles: true, pointerId: 1 }));
     }
-    playButton.textContent = "\u25B6";
+    pointer("pointerdown", 200, 200, canvas);
+    pointer("pointermove", 260, 220, window);
+    pointer("pointerup", 260, 220, window);
+    if (Math.abs(view.yaw - (YAW + 0.6)) > 1e-9 || Math.abs(view.pitch - (PITCH + 0.2)) > 1e-9) {
+      check.problems.push(check.title + ": a drag of (60, 20) pixels turned the view to " + view.yaw + ", " + view.pitch);
+    }
+    if (canvas.toDataURL() === check.frame) {
+      check.problems.push(check.title + ": turning the view did not change the frame");
+    }
+    check.expect("after turning the view", check.step);
+    root.querySelector("[data-do=reset]").click();
+    if (canvas.toDataURL() !== check.frame) {
+      check.problems.push(check.title + ": reset view did not restore the frame");
+    }
   }
 
-  function go(step) {
-    var steps = games[g].positions.length - 1;
-    t = Math.max(0, Math.min(steps, step));
-    draw();
-  }
-
-  function play() {
-    if (timer !== null) {
-      stop();
-      return;
-    }
-    if (t >= games[g].positions.length - 1) {
-      t = 0;
-    }
-    playButton.textContent = "\u23F8";
-    timer = setInterval(function () {
-      if (t >= games[g].positions.length - 1) {
-        stop();
-      } else {
-        go(t + 1);
-      }
-    }, 350);
-  }
+  var controls = pursuitReplay(root, games, { draw: draw, samples: samples, selftest: selftest }, "3d");
 
   // Turning the view: a drag of one pixel turns it by 0.01 rad, the height kept between
   // looking almost level and almost straight down.
@@ -287,179 +264,12 @@
     view.yaw += (e.clientX - drag.x) * 0.01;
     view.pitch = Math.max(0.05, Math.min(1.5, view.pitch + (e.clientY - drag.y) * 0.01));
     drag = { x: e.clientX, y: e.clientY };
-    draw();
+    controls.redraw();
   });
   window.addEventListener("pointerup", function () { drag = null; });
-
-  root.querySelector("[data-do=first]").addEventListener("click", function () { stop(); go(0); });
-  root.querySelector("[data-do=back]").addEventListener("click", function () { stop(); go(t - 1); });
-  root.querySelector("[data-do=forward]").addEventListener("click", function () { stop(); go(t + 1); });
-  root.querySelector("[data-do=last]").addEventListener("click", function () { stop(); go(games[g].positions.length); });
   root.querySelector("[data-do=reset]").addEventListener("click", function () {
     view.yaw = YAW;
     view.pitch = PITCH;
-    draw();
+    controls.redraw();
   });
-  playButton.addEventListener("click", play);
-  slider.addEventListener("input", function () { stop(); go(Number(slider.value)); });
-  select.addEventListener("change", function () { stop(); g = Number(select.value); go(0); });
-  // The arrow keys step the replay the pointer or the focus was last in (the 2-D one, in
-  // replay.js, by default).
-  function mine() { window.pursuitReplayKeys = "3d"; }
-  root.addEventListener("pointerenter", mine);
-  root.addEventListener("focusin", mine);
-  document.addEventListener("keydown", function (e) {
-    if (window.pursuitReplayKeys !== "3d" && document.getElementById("replay")) {
-      return;
-    }
-    if (e.key === "ArrowRight") { stop(); go(t + 1); }
-    if (e.key === "ArrowLeft") { stop(); go(t - 1); }
-  });
-  go(0);
-
-  if (window.location.hash === "#selftest") {
-    selftest();
-  }
-
-  function selftest() {
-    var problems = [];
-    var discs = 0;
-    var frames = 0;
-    function rgb(hex) {
-      return [1, 3, 5].map(function (i) { return parseInt(hex.substr(i, 2), 16); });
-    }
-    // The step the page shows, in its text, its slider and its state, is `step`, and each agent
-    // whose disc no nearer disc overlaps is a disc of its colour where the view puts it.
-    function expect(what, step) {
-      frames += 1;
-      var head = info.textContent.split("\n")[0];
-      if (head.indexOf("step " + step + " of ") !== 0 || t !== step || Number(slider.value) !== step) {
-        problems.push(games[g].title + ", " + what + ": shows '" + head + "', expected step " + step);
-        return;
-      }
-      var game = games[g];
-      var cam = camera(game);
-      var n = game.agents.length;
-      for (var a = 0; a < n; a++) {
-        var d = disc(game, cam, step, a);
-        var hidden = false;
-        for (var b = 0; b < n; b++) {
-          var o = disc(game, cam, step, b);
-          var nearer = o.depth < d.depth || (o.depth === d.depth && b > a);
-          hidden = hidden || (b !== a && nearer && Math.hypot(o.x - d.x, o.y - d.y) < o.r + d.r * 0.5 + 14);
-        }
-        if (hidden) {
-          continue;
-        }
-        // A point inside the disc, below its centre (the name is up and right of it).
-        var pixel = ctx.getImageData(Math.round(d.x), Math.round(d.y + d.r * 0.4), 1, 1).data;
-        var want = rgb(colourOf(game, a));
-        var off = Math.max(Math.abs(pixel[0] - want[0]), Math.abs(pixel[1] - want[1]), Math.abs(pixel[2] - want[2]));
-        if (off > 8) {
-          problems.push(game.title + ", " + what + ": agent " + a + " is not drawn at (" + game.positions[step][a] + ") at step " + step);
-        }
-        discs += 1;
-      }
-    }
-    function click(name) {
-      root.querySelector("[data-do=" + name + "]").click();
-    }
-    function key(name) {
-      document.dispatchEvent(new KeyboardEvent("keydown", { key: name }));
-    }
-    function pointer(type, x, y, target) {
-      var r = canvas.getBoundingClientRect();
-      target.dispatchEvent(new PointerEvent(type, { clientX: r.left + x, clientY: r.top + y, bubbles: true, pointerId: 1 }));
-    }
-    root.dispatchEvent(new PointerEvent("pointerenter"));
-    for (var i = 0; i < games.length; i++) {
-      select.value = String(i);
-      select.dispatchEvent(new Event("change"));
-      var steps = games[i].positions.length - 1;
-      var at = 0;
-      var move = function (s) { at = Math.max(0, Math.min(steps, s)); return at; };
-      expect("choosing the game", 0);
-      var first = canvas.toDataURL();
-      click("back");
-      expect("back at the first step", move(at - 1));
-      click("forward");
-      click("forward");
-      expect("forward twice", move(at + 2));
-      var second = canvas.toDataURL();
-      if (steps >= 2 && second === first) {
-        problems.push(games[i].title + ": stepping forward did not change the frame");
-      }
-      // A drag turns the view by what it says, keeps the step, and reset view turns it back.
-      pointer("pointerdown", 200, 200, canvas);
-      pointer("pointermove", 260, 220, window);
-      pointer("pointerup", 260, 220, window);
-      if (Math.abs(view.yaw - (YAW + 0.6)) > 1e-9 || Math.abs(view.pitch - (PITCH + 0.2)) > 1e-9) {
-        problems.push(games[i].title + ": a drag of (60, 20) pixels turned the view to " + view.yaw + ", " + view.pitch);
-      }
-      if (canvas.toDataURL() === second) {
-        problems.push(games[i].title + ": turning the view did not change the frame");
-      }
-      expect("after turning the view", at);
-      click("reset");
-      if (canvas.toDataURL() !== second) {
-        problems.push(games[i].title + ": reset view did not restore the frame");
-      }
-      click("back");
-      expect("back", move(at - 1));
-      click("last");
-      expect("last", move(steps));
-      if (info.textContent.indexOf(games[i].outcome) < 0) {
-        problems.push(games[i].title + ": the last step does not show the outcome");
-      }
-      click("forward");
-      expect("forward at the last step", move(at + 1));
-      click("first");
-      expect("first", move(0));
-      if (canvas.toDataURL() !== first) {
-        problems.push(games[i].title + ": first did not restore the first frame");
-      }
-      slider.value = String(Math.min(steps, 2));
-      slider.dispatchEvent(new Event("input"));
-      expect("the slider", move(2));
-      if (canvas.toDataURL() !== second) {
-        problems.push(games[i].title + ": the slider's frame is not the one stepping gives");
-      }
-      key("ArrowRight");
-      expect("the right arrow", move(at + 1));
-      key("ArrowLeft");
-      key("ArrowLeft");
-      expect("the left arrow", move(at - 2));
-    }
-    var longest = 0;
-    games.forEach(function (game, i) {
-      if (game.positions.length > games[longest].positions.length) {
-        longest = i;
-      }
-    });
-    select.value = String(longest);
-    select.dispatchEvent(new Event("change"));
-    if (games[longest].positions.length < 3) {
-      problems.push("no game of two steps or more to play and pause");
-    }
-    click("play");
-    setTimeout(function () {
-      if (t !== 1 || timer === null) {
-        problems.push("play did not step once in 400 ms (step " + t + ")");
-      }
-      expect("playing", t);
-      click("play");
-      var paused = t;
-      setTimeout(function () {
-        if (t !== paused || timer !== null) {
-          problems.push("pause did not hold the replay (step " + paused + ", then " + t + ")");
-        }
-        expect("paused", paused);
-        var result = problems.length === 0 ? "ok" : problems.join(" | ");
-        document.body.setAttribute(
-          "data-selftest3d",
-          result + " (" + games.length + " games, " + frames + " frames, " + discs + " discs checked)"
-        );
-      }, 1000);
-    }, 400);
-  }
 })();

@@ -296,7 +296,7 @@ fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_
     }
     // In the browser the page drives every control and checks each frame against that data.
     let body = selftest(&chromium, &page, &dir.path().join("profile"));
-    let result = attribute(&body, "data-selftest");
+    let result = attribute(&body, "data-selftest-2d");
     let want = format!("ok ({} games, ", replays.len());
     assert!(result.starts_with(&want), "the replay self-test: {result}");
     let discs: usize =
@@ -439,7 +439,7 @@ fn a_3d_experiment_is_reproduced_reported_beside_its_2d_counterpart_and_replayed
     };
     let body =
         selftest(&chromium, &out.join("report.html").canonicalize().unwrap(), &dir.path().join("profile"));
-    for (name, games) in [("data-selftest3d", replays.len()), ("data-selftest", flat.len())] {
+    for (name, games) in [("data-selftest-3d", replays.len()), ("data-selftest-2d", flat.len())] {
         let result = attribute(&body, name);
         assert!(result.starts_with(&format!("ok ({games} games, ")), "{name}: {result}");
         let discs: usize =

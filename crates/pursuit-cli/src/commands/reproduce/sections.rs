@@ -130,7 +130,11 @@ pub(crate) fn write(
     let page = doc
         .html(
             include_str!("../../../assets/report.css"),
-            concat!(include_str!("../../../assets/replay.js"), include_str!("../../../assets/replay3d.js")),
+            concat!(
+                include_str!("../../../assets/replay-controls.js"),
+                include_str!("../../../assets/replay.js"),
+                include_str!("../../../assets/replay3d.js")
+            ),
         )
         .context("building report.html")?;
     write_file(&html, page)?;
