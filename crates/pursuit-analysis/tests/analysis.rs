@@ -12,31 +12,10 @@ use pursuit_env::{Game, GameConfig, GameRecord, Move, Outcome, Pos, simulate};
 /// A record from explicit paths (pursuers, then the evader), all of the same length; moves are
 /// read off the displacements. The outcome is whatever the rules say of the last positions.
 fn record(game: &Game, paths: &[&[(i32, i32)]]) -> GameRecord {
-    let steps = paths[0].len() - 1;
-    let n = paths.len();
-    let mut positions = Vec::new();
-    let mut moves = Vec::new();
-    for t in 0..=steps {
-        for p in paths {
-            positions.push(Pos::new(p[t].0, p[t].1));
-        }
-        if t < steps {
-            for p in paths {
-                let d = ((p[t + 1].0 - p[t].0).signum(), (p[t + 1].1 - p[t].1).signum());
-                moves.push(Move::PLANE.into_iter().find(|m| m.delta() == d).unwrap_or(Move::Stay));
-            }
-        }
-    }
-    let mut r = GameRecord {
-        seed: 0,
-        n_agents: n,
-        positions,
-        moves,
-        outcome: Outcome { steps: steps as u32, captured: false, capturer: None, capture_location: None },
-    };
-    let last = r.state_at(game, steps);
-    r.outcome = Outcome::of(game, &last);
-    r
+    let lifted: Vec<Vec<[i32; 3]>> =
+        paths.iter().map(|p| p.iter().map(|&(x, y)| [x, y, 0]).collect()).collect();
+    let lifted: Vec<&[[i32; 3]]> = lifted.iter().map(Vec::as_slice).collect();
+    record3(game, &lifted)
 }
 
 fn game() -> Game {
@@ -531,7 +510,8 @@ fn a_failed_side_comparison_keeps_the_clustering() {
     );
 }
 
-/// A game record from hand-built paths of `(x, y, z)` cells (3-D), as [`record`] builds 2-D ones.
+/// A game record from hand-built paths of `(x, y, z)` cells, each move the one between two
+/// consecutive cells (a 2-D game's [`record`] lifts its paths to `z = 0`).
 fn record3(game: &Game, paths: &[&[[i32; 3]]]) -> GameRecord {
     let steps = paths[0].len() - 1;
     let mut positions = Vec::new();

@@ -264,12 +264,7 @@ fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_
     let page = out.join("report.html").canonicalize().unwrap();
     // The replay's games are the test games they name, position for position.
     let html = std::fs::read_to_string(&page).unwrap();
-    let data = html
-        .split("<script id=\"replay-data\" type=\"application/json\">")
-        .nth(1)
-        .and_then(|d| d.split("</script>").next())
-        .expect("the replay data");
-    let replays: Vec<serde_json::Value> = serde_json::from_str(data).unwrap();
+    let replays = script_data(&html, "replay-data");
     assert!(replays.len() >= 4, "representative games of both experiments: {}", replays.len());
     for r in &replays {
         let title = r["title"].as_str().unwrap();

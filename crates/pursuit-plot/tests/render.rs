@@ -29,28 +29,18 @@ fn draws_every_agent_where_its_record_puts_it() {
     // its small shift), its start a disc on the first cell and its end a square on the last,
     // all under one map from cells to pixels.
     let n = game.n_agents();
-    let mut points: Vec<Drawn> = Vec::new();
+    let mut vertices: Vec<Drawn> = Vec::new();
     let mut marks = Vec::new();
     for agent in 0..n {
         let RGBColor(r, g, b) = agent_colour(&game, agent);
         let colour = format!("#{r:02X}{g:02X}{b:02X}");
         let lines = elements(&text, "polyline", "stroke", &colour);
         let path = lines.iter().find(|l| get(l, "stroke-width") == 3.0).expect("the path");
-        let pixels: Vec<(f64, f64)> = path
-            .iter()
-            .find(|(k, _)| *k == "points")
-            .unwrap()
-            .1
-            .split_whitespace()
-            .map(|xy| {
-                let (x, y) = xy.split_once(',').unwrap();
-                (x.parse().unwrap(), y.parse().unwrap())
-            })
-            .collect();
+        let pixels = points(path);
         assert_eq!(pixels.len(), record.steps() + 1, "agent {agent}: a vertex per step");
         let off = (agent as f64 - (n as f64 - 1.0) / 2.0) * 0.08;
         for (p, px) in record.path(agent).zip(&pixels) {
-            points.push((f64::from(p.x) + off, f64::from(p.y) + off, px.0, px.1));
+            vertices.push((f64::from(p.x) + off, f64::from(p.y) + off, px.0, px.1));
         }
         let start = elements(&text, "circle", "fill", &colour);
         assert_eq!(start.len(), 1, "agent {agent}: one start disc");
@@ -66,8 +56,8 @@ fn draws_every_agent_where_its_record_puts_it() {
     }
     // The map from the two extreme cells, then every vertex checked against it.
     let fit = |c: fn(&Drawn) -> (f64, f64)| {
-        let lo = points.iter().map(c).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
-        let hi = points.iter().map(c).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        let lo = vertices.iter().map(c).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        let hi = vertices.iter().map(c).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
         let scale = (hi.1 - lo.1) / (hi.0 - lo.0);
         (scale, lo.1 - scale * lo.0)
     };
@@ -76,7 +66,7 @@ fn draws_every_agent_where_its_record_puts_it() {
     assert!(sx > 20.0 && sy < -20.0, "x to the right, y up: {sx} {sy}");
     // Nearly square cells (the caption takes some of the height).
     assert!((sx + sy).abs() < 0.1 * sx, "cells of {sx} x {sy} pixels");
-    for &(x, y, px, py) in &points {
+    for &(x, y, px, py) in &vertices {
         assert!(
             (ax + sx * x - px).abs() <= 1.5 && (ay + sy * y - py).abs() <= 1.5,
             "cell ({x}, {y}) drawn at ({px}, {py})"
