@@ -94,7 +94,7 @@ impl Plane {
 
 /// Coordinate `axis` (0 = x, 1 = y, 2 = z) of `p`.
 pub fn coord(p: Pos, axis: usize) -> i32 {
-    [p.x, p.y, p.z][axis]
+    p.coords()[axis]
 }
 
 /// The position with coordinate `a` on axis `axes.0`, `b` on `axes.1`, `c` on `axes.2`.

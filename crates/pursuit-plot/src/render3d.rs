@@ -108,7 +108,7 @@ fn view(game: &Game, record: &GameRecord) -> ([i32; 3], [i32; 3]) {
     let mut lo = [0, 0, 0];
     let mut hi = [game.width() - 1, game.height() - 1, game.depth() - 1];
     for p in &record.positions {
-        for (i, v) in [p.x, p.y, p.z].into_iter().enumerate() {
+        for (i, v) in p.coords().into_iter().enumerate() {
             lo[i] = lo[i].min(v);
             hi[i] = hi[i].max(v);
         }
@@ -232,10 +232,11 @@ fn perspective<DB: DrawingBackend>(
             let from = [0, 1, 2].map(|i| g[k >> i & 1][i]);
             let mut to = from;
             to[axis] = g[1][axis];
-            // A semi boundary stops the agents on the low sides only (as in 2-D).
+            // A semi boundary stops the agents on the low sides only (as in 2-D): an edge is
+            // a wall's where it lies on a low face.
             let walled = match game.config().boundary {
                 Boundary::Bounded => true,
-                Boundary::Semi => (0..3).all(|i| i == axis || k >> i & 1 == 0),
+                Boundary::Semi => (0..3).any(|i| i != axis && k >> i & 1 == 0),
                 Boundary::Free => false,
             };
             let points = vec![px(from), px(to)];

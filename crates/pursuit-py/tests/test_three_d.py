@@ -11,7 +11,15 @@ import numpy as np
 import pytest
 from conftest import run
 from gymnasium import spaces
-from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, parallel_seed_test, seed_test, state_test
+from pettingzoo.test import (
+    api_test,
+    max_cycles_test,
+    parallel_api_test,
+    parallel_seed_test,
+    render_test,
+    seed_test,
+    state_test,
+)
 
 import pursuit
 from pursuit import records
@@ -42,6 +50,18 @@ def test_max_cycles_in_3d():
         parallel_env=lambda **kw: pursuit.parallel_env(**far, **kw), env=lambda **kw: pursuit.env(**far, **kw)
     )
     max_cycles_test(mod)
+
+
+def test_render_in_3d_draws_the_perspective_view_and_its_projections():
+    render_test(lambda render_mode=None: pursuit.env(**CUBE, render_mode=render_mode))
+    env = pursuit.parallel_env(**CUBE, render_mode="rgb_array")
+    env.reset(seed=1)
+    image = env.render()
+    # The 3-D figure (pursuit_plot::render::SIZE_3D): the perspective view beside the three
+    # projections, with the agents' colours drawn.
+    assert image.shape == (900, 1300, 3) and image.dtype == np.uint8
+    colours = {tuple(c) for c in image.reshape(-1, 3)[::7]}
+    assert (214, 39, 40) in colours and (44, 160, 44) in colours, "pursuer_0 red and the evader green are drawn"
 
 
 def test_the_spaces_have_seven_moves_and_three_coordinates_per_agent():
