@@ -270,20 +270,36 @@ fn the_evader_shuttling_along_a_wall_and_wandering_in_a_corner() {
 /// tell those apart: they are two strategies, not one.
 fn planted() -> (Game, Vec<GameRecord>, Vec<usize>) {
     let g = game();
-    let (mut records, mut truth) = (Vec::new(), Vec::new());
     let line =
-        |x0: i32, dx: i32, y: i32, steps: i32| (0..=steps).map(|t| (x0 + dx * t, y)).collect::<Vec<_>>();
+        |x0: i32, dx: i32, y: i32, steps: i32| (0..=steps).map(|t| [x0 + dx * t, y, 0]).collect::<Vec<_>>();
+    let (records, truth) = plant(&g, |strategy, y| {
+        let other_row = y + 5;
+        let (capturer, other) = match strategy {
+            0 => (line(3, 1, y, 5), line(0, 0, other_row, 5)),
+            1 => (line(0, 1, y, 8), line(1, 1, other_row, 8)),
+            _ => (line(0, 1, y, 8), line(9, -1, other_row, 8)),
+        };
+        (capturer, other, [9, y, 0])
+    });
+    (g, records, truth)
+}
+
+/// The games of three planted strategies, 25 each: for every strategy and row `y` in 0..5,
+/// `paths(strategy, y)` gives the capturer's path (pursuer_0, who must capture), the other
+/// pursuer's of the same length and the evader's cell, where it waits; each in five variants,
+/// the evader pushing into its wall at none or one of its first four steps. Returns the games
+/// and each one's strategy.
+fn plant(
+    g: &Game,
+    paths: impl Fn(usize, i32) -> (Vec<[i32; 3]>, Vec<[i32; 3]>, [i32; 3]),
+) -> (Vec<GameRecord>, Vec<usize>) {
+    let (mut records, mut truth) = (Vec::new(), Vec::new());
     for strategy in 0..3 {
         for y in 0..5 {
             for push in [None, Some(0), Some(1), Some(2), Some(3)] {
-                let other_row = y + 5;
-                let (steps, capturer, other) = match strategy {
-                    0 => (5, line(3, 1, y, 5), line(0, 0, other_row, 5)),
-                    1 => (8, line(0, 1, y, 8), line(1, 1, other_row, 8)),
-                    _ => (8, line(0, 1, y, 8), line(9, -1, other_row, 8)),
-                };
-                let evader = line(9, 0, y, steps);
-                let mut r = record(&g, &[&capturer, &other, &evader]);
+                let (capturer, other, evader) = paths(strategy, y);
+                let evader = vec![evader; capturer.len()];
+                let mut r = record3(g, &[&capturer, &other, &evader]);
                 assert!(
                     r.outcome.captured && r.outcome.capturer == Some(0),
                     "{strategy} {y}: {:?}",
@@ -297,7 +313,7 @@ fn planted() -> (Game, Vec<GameRecord>, Vec<usize>) {
             }
         }
     }
-    (g, records, truth)
+    (records, truth)
 }
 
 #[test]
@@ -547,36 +563,19 @@ fn record3(game: &Game, paths: &[&[[i32; 3]]]) -> GameRecord {
 /// - the capturer runs right while the other climbs, away from the evader (8 steps).
 fn planted_3d() -> (Game, Vec<GameRecord>, Vec<usize>) {
     let g = GameConfig { depth: 6, ..GameConfig::default() }.validate().unwrap();
-    let (mut records, mut truth) = (Vec::new(), Vec::new());
     let path = |from: [i32; 3], step: [i32; 3], steps: i32| {
         (0..=steps).map(|t| [0, 1, 2].map(|i| from[i] + step[i] * t)).collect::<Vec<_>>()
     };
-    for strategy in 0..3 {
-        for y in 0..5 {
-            for push in [None, Some(0), Some(1), Some(2), Some(3)] {
-                let (steps, capturer, other) = match strategy {
-                    0 => (5, path([9, y, 5], [0, 0, -1], 5), path([0, y + 5, 0], [0; 3], 5)),
-                    1 => (8, path([0, y, 0], [1, 0, 0], 8), path([1, y, 5], [1, 0, 0], 8)),
-                    _ => (8, path([0, y, 0], [1, 0, 0], 8), path([5, y + 5, 0], [0, 0, 1], 5)),
-                };
-                // The climber stops at the ceiling (z = 5) after five steps.
-                let other: Vec<[i32; 3]> =
-                    (0..=steps as usize).map(|t| other[t.min(other.len() - 1)]).collect();
-                let evader = path([9, y, 0], [0; 3], steps);
-                let mut r = record3(&g, &[&capturer, &other, &evader]);
-                assert!(
-                    r.outcome.captured && r.outcome.capturer == Some(0),
-                    "{strategy} {y}: {:?}",
-                    r.outcome
-                );
-                if let Some(t) = push {
-                    r.moves[t * 3 + 2] = Move::Right; // into the wall: the evader stays
-                }
-                records.push(r);
-                truth.push(strategy);
-            }
-        }
-    }
+    let (records, truth) = plant(&g, |strategy, y| {
+        let (steps, capturer, other) = match strategy {
+            0 => (5, path([9, y, 5], [0, 0, -1], 5), path([0, y + 5, 0], [0; 3], 5)),
+            1 => (8, path([0, y, 0], [1, 0, 0], 8), path([1, y, 5], [1, 0, 0], 8)),
+            _ => (8, path([0, y, 0], [1, 0, 0], 8), path([5, y + 5, 0], [0, 0, 1], 5)),
+        };
+        // The climber stops at the ceiling (z = 5) after five steps.
+        let other = (0..=steps as usize).map(|t| other[t.min(other.len() - 1)]).collect();
+        (capturer, other, [9, y, 0])
+    });
     (g, records, truth)
 }
 

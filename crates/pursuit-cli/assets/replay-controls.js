@@ -7,7 +7,8 @@
 // agents, and with more than one pair of pursuers, pairs). The view draws: view.draw(game, t)
 // draws step t on the canvas, view.samples(game, t) names a pixel inside each agent's disc that
 // no other disc covers ([{agent, x, y, colour}]), and view.selftest(check), if given, adds its
-// own checks to the self-test after its first steps. The arrow keys step the replay the pointer
+// own checks to the self-test after its first steps; pursuitReplay.colour(game, a) is agent
+// a's colour. The arrow keys step the replay the pointer
 // or the focus was last in (the first replay of the page until then). Opened as
 // report.html#selftest each replay drives every control itself, checks after each the step
 // shown and every agent's disc, and writes the result into the body attribute
@@ -22,8 +23,11 @@ var pursuitReplay = (function () {
   // The replay the arrow keys step until the pointer or the focus enters another.
   var firstReplay = null;
   var keysTo = null;
+  // The colours of the figures (pursuit_plot::colours): pursuers in order, the evader green.
+  var colours = ["#d62728", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
+  var evaderColour = "#2ca02c";
 
-  return function (root, games, view, name) {
+  var replay = function (root, games, view, name) {
     var canvas = root.querySelector("canvas");
     var ctx = canvas.getContext("2d");
     var select = root.querySelector("select");
@@ -237,4 +241,9 @@ var pursuitReplay = (function () {
 
     return { redraw: draw };
   };
+  // The colour of agent `a` of `game` (the evader is the last agent), for the views.
+  replay.colour = function (game, a) {
+    return a === game.agents.length - 1 ? evaderColour : colours[a % colours.length];
+  };
+  return replay;
 })();

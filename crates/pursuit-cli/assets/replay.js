@@ -14,9 +14,6 @@
   var games = JSON.parse(document.getElementById("replay-data").textContent);
   var canvas = root.querySelector("canvas");
   var ctx = canvas.getContext("2d");
-  // The colours of the figures (pursuit_plot::colours).
-  var colours = ["#d62728", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
-  var evaderColour = "#2ca02c";
   // Where the last frame put the grid: its lowest column, highest row and cell size in pixels.
   var layout = null;
 
@@ -71,7 +68,7 @@
     });
     var n = game.agents.length;
     for (var a = 0; a < n; a++) {
-      var colour = a === n - 1 ? evaderColour : colours[a % colours.length];
+      var colour = pursuitReplay.colour(game, a);
       ctx.strokeStyle = colour;
       ctx.lineWidth = 3;
       ctx.globalAlpha = 0.5;
@@ -116,7 +113,7 @@
           agent: a,
           x: 1 + (at[a][0] - layout.x0 + 0.5 + 0.22) * layout.cell,
           y: 1 + (layout.y1 - at[a][1] + 0.5 - 0.24) * layout.cell,
-          colour: a === at.length - 1 ? evaderColour : colours[a % colours.length],
+          colour: pursuitReplay.colour(game, a),
         });
       }
     }

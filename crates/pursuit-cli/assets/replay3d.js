@@ -18,17 +18,11 @@
   var games = JSON.parse(document.getElementById("replay3d-data").textContent);
   var canvas = root.querySelector("canvas");
   var ctx = canvas.getContext("2d");
-  var colours = ["#d62728", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
-  var evaderColour = "#2ca02c";
   // The view of the pictures: turned -0.55 rad around z, looking down 0.5 rad, the eye 2.4
   // view diagonals from the centre.
   var YAW = -0.55;
   var PITCH = 0.5;
   var view = { yaw: YAW, pitch: PITCH };
-
-  function colourOf(game, a) {
-    return a === game.agents.length - 1 ? evaderColour : colours[a % colours.length];
-  }
 
   // The box of cells shown: the grid, grown to show any agent that left it.
   function bounds(game) {
@@ -167,7 +161,7 @@
     var n = game.agents.length;
     for (var a = 0; a < n; a++) {
       var off = (a - (n - 1) / 2) * 0.08;
-      ctx.strokeStyle = colourOf(game, a);
+      ctx.strokeStyle = pursuitReplay.colour(game, a);
       for (var pass = 0; pass < 2; pass++) {
         ctx.globalAlpha = pass === 0 ? 0.25 : 0.55;
         ctx.lineWidth = pass === 0 ? 2 : 3;
@@ -194,7 +188,7 @@
     order.sort(function (p, q) { return discs[q].depth - discs[p].depth; });
     order.forEach(function (a) {
       var d = discs[a];
-      ctx.fillStyle = colourOf(game, a);
+      ctx.fillStyle = pursuitReplay.colour(game, a);
       ctx.beginPath();
       ctx.arc(d.x, d.y, d.r, 0, 2 * Math.PI);
       ctx.fill();
@@ -220,7 +214,7 @@
         hidden = hidden || (b !== a && nearer && Math.hypot(o.x - d.x, o.y - d.y) < o.r + d.r * 0.5 + 14);
       }
       if (!hidden) {
-        out.push({ agent: a, x: d.x, y: d.y + d.r * 0.4, colour: colourOf(game, a) });
+        out.push({ agent: a, x: d.x, y: d.y + d.r * 0.4, colour: pursuitReplay.colour(game, a) });
       }
     }
     return out;

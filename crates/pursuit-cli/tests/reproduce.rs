@@ -238,25 +238,27 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
 }
 
 /// Chromium's name on Debian, or another common one, if installed.
+/// CI installs chromium and sets PURSUIT_REQUIRE_BROWSER, so there a browser test cannot skip;
+/// elsewhere it skips, saying so.
 fn browser() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    ["chromium", "chromium-browser", "google-chrome"]
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let found = ["chromium", "chromium-browser", "google-chrome"]
         .iter()
         .flat_map(|b| std::env::split_paths(&path).map(move |d| d.join(b)))
-        .find(|c| c.is_file())
-}
-
-#[test]
-fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_browser() {
-    let Some(chromium) = browser() else {
-        // CI installs chromium and sets PURSUIT_REQUIRE_BROWSER, so there the test cannot skip.
+        .find(|c| c.is_file());
+    if found.is_none() {
         assert!(
             std::env::var_os("PURSUIT_REQUIRE_BROWSER").is_none(),
             "PURSUIT_REQUIRE_BROWSER is set but no chromium"
         );
-        eprintln!("skipped: no chromium on PATH");
-        return;
-    };
+        eprintln!("skipped the browser: no chromium on PATH");
+    }
+    found
+}
+
+#[test]
+fn the_report_replay_shows_the_test_games_and_every_control_works_in_a_headless_browser() {
+    let Some(chromium) = browser() else { return };
     let dir = tempfile::tempdir().unwrap();
     let configs = suite(dir.path());
     let out = dir.path().join("out");
@@ -424,14 +426,7 @@ fn a_3d_experiment_is_reproduced_reported_beside_its_2d_counterpart_and_replayed
             assert_eq!(step, &recorded, "{title}: step {t}");
         }
     }
-    let Some(chromium) = browser() else {
-        assert!(
-            std::env::var_os("PURSUIT_REQUIRE_BROWSER").is_none(),
-            "PURSUIT_REQUIRE_BROWSER is set but no chromium"
-        );
-        eprintln!("skipped the browser: no chromium on PATH");
-        return;
-    };
+    let Some(chromium) = browser() else { return };
     let body =
         selftest(&chromium, &out.join("report.html").canonicalize().unwrap(), &dir.path().join("profile"));
     for (name, games) in [("data-selftest-3d", replays.len()), ("data-selftest-2d", flat.len())] {

@@ -104,6 +104,20 @@ fn unproject((i, j, k): (usize, usize, usize), a: i32, b: i32, c: i32) -> Pos {
     Pos::new3(v[0], v[1], v[2])
 }
 
+/// The box of cells a drawing of `record` shows, lowest and highest cell per axis: the grid,
+/// grown to show any agent that left it (semi and free boundaries). A 2-D game's z is 0.
+pub(crate) fn view_box(game: &Game, record: &GameRecord) -> ([i32; 3], [i32; 3]) {
+    let mut lo = [0, 0, 0];
+    let mut hi = [game.width() - 1, game.height() - 1, game.depth() - 1];
+    for p in &record.positions {
+        for (i, v) in p.coords().into_iter().enumerate() {
+            lo[i] = lo[i].min(v);
+            hi[i] = hi[i].max(v);
+        }
+    }
+    (lo, hi)
+}
+
 /// Draws the game into any plotters drawing area: a 2-D game as a square plot on the left
 /// and, with `legend`, the legend in the space to its right; a 3-D game as its perspective
 /// view beside its three orthographic projections ([`crate::render3d`]).
@@ -141,14 +155,9 @@ pub fn draw_plane<DB: DrawingBackend>(
     let sizes = [game.width(), game.height(), game.depth()];
     let (width, height, across) = (sizes[axes.0], sizes[axes.1], sizes[axes.2]);
 
-    // The view: the grid, grown to show any agent that left it (semi and free boundaries).
-    let (mut x0, mut y0, mut x1, mut y1) = (0, 0, width - 1, height - 1);
-    for &p in &record.positions {
-        x0 = x0.min(u(p));
-        y0 = y0.min(v(p));
-        x1 = x1.max(u(p));
-        y1 = y1.max(v(p));
-    }
+    // The view: the grid, grown to show any agent that left it, on the two axes shown.
+    let (lo, hi) = view_box(game, record);
+    let (x0, y0, x1, y1) = (lo[axes.0], lo[axes.1], hi[axes.0], hi[axes.1]);
     let span = (x1 - x0).max(y1 - y0);
     let (x1, y1) = (x0 + span, y0 + span);
     let xr = f64::from(x0) - 0.5..f64::from(x1) + 0.5;

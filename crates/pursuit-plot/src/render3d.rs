@@ -9,7 +9,7 @@
 //! left and above.
 
 use crate::colours::agent_colour;
-use crate::render::{Plane, draw_plane};
+use crate::render::{Plane, draw_plane, view_box};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -103,19 +103,6 @@ fn small(size: (u32, u32)) -> bool {
     size.1 < 400
 }
 
-/// The box of cells the view shows: the grid, grown to show any agent that left it.
-fn view(game: &Game, record: &GameRecord) -> ([i32; 3], [i32; 3]) {
-    let mut lo = [0, 0, 0];
-    let mut hi = [game.width() - 1, game.height() - 1, game.depth() - 1];
-    for p in &record.positions {
-        for (i, v) in p.coords().into_iter().enumerate() {
-            lo[i] = lo[i].min(v);
-            hi[i] = hi[i].max(v);
-        }
-    }
-    (lo, hi)
-}
-
 /// The pixels of the perspective view in a figure of `size` pixels.
 fn perspective_area(size: (u32, u32)) -> (f64, f64, f64, f64) {
     let (w, h) = (f64::from(size.0), f64::from(size.1));
@@ -130,7 +117,7 @@ fn perspective_area(size: (u32, u32)) -> (f64, f64, f64, f64) {
 /// The camera of the perspective view of `record` in a figure of `size` pixels (the one
 /// [`draw`] uses; public for the tests that check where things are drawn).
 pub fn camera(game: &Game, record: &GameRecord, size: (u32, u32)) -> Camera {
-    let (lo, hi) = view(game, record);
+    let (lo, hi) = view_box(game, record);
     // Room for the axis ticks and names beside the floor.
     let pad = if small(size) { 0.0 } else { 1.8 };
     Camera::fit(lo, hi, pad, perspective_area(size))
@@ -195,7 +182,7 @@ fn perspective<DB: DrawingBackend>(
     small: bool,
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let (lo, hi) = view(game, record);
+    let (lo, hi) = view_box(game, record);
     let (a, b) = (lo.map(|v| f64::from(v) - 0.5), hi.map(|v| f64::from(v) + 0.5));
     let floor = a[2];
     let px = |p: [f64; 3]| cam.pixel(p);
