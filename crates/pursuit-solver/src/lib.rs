@@ -59,16 +59,14 @@ pub enum SolveError {
         /// The limit.
         limit: usize,
     },
-    /// The best response's table would be too large.
+    /// More pursuer codes than the best responses' `u32` codes hold.
     #[error(
-        "the best response tabulates {states} ordered states x {rounds} rounds, more than its limit of {limit} entries"
+        "the best response codes the pursuers' cells in 32 bits: the game has {codes} pursuer codes (free cells ^ pursuers), more than its limit of {limit}"
     )]
-    TableTooLarge {
-        /// Ordered states (pursuers in order, and the evader).
-        states: u64,
-        /// Rounds tabulated (`max_steps + 1`).
-        rounds: u64,
-        /// The limit on states x rounds.
+    TooManyCodes {
+        /// Pursuer codes, `free cells ^ n_pursuers`.
+        codes: u64,
+        /// The limit.
         limit: u64,
     },
     /// More rounds than the best response's one-byte capture times hold.

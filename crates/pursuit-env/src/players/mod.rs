@@ -59,6 +59,21 @@ pub trait Policy: Send + Sync {
     /// Chooses the side's moves in `state`.
     fn act(&mut self, game: &Game, state: &State, rng: &mut dyn RngCore, moves: &mut [crate::Move]);
 
+    /// The side's moves in many states at once, for tables over every state of a game (the
+    /// exact best responses): `positions` holds `batch` states of `n_agents` positions each
+    /// (round 0), `moves` gets `batch` rows of this side's moves. The default asks
+    /// [`Policy::act`] state by state; a player with a faster batched path (a learned actor's
+    /// one forward pass over a batch) overrides it, and must give the moves `act` gives.
+    fn act_many(&mut self, game: &Game, positions: &[crate::Pos], rng: &mut dyn RngCore, moves: &mut [crate::Move]) {
+        let (agents, side) = (game.n_agents(), self.side().agents(game).len());
+        let mut state = State { positions: Vec::with_capacity(agents), t: 0, status: crate::Status::Running };
+        for (s, out) in positions.chunks_exact(agents).zip(moves.chunks_exact_mut(side)) {
+            state.positions.clear();
+            state.positions.extend_from_slice(s);
+            self.act(game, &state, rng, out);
+        }
+    }
+
     /// A copy ready for a new game (players with memory start afresh). Sets of games are played
     /// in parallel, each with its own copy.
     fn fresh(&self) -> Box<dyn Policy>;
