@@ -59,8 +59,9 @@ impl Policy for LearnedPlayer {
             let logits = self.actors[agent].forward(&self.obs[..batch * od], batch, &mut self.ws); // [batch, moves]
             let na = self.actors[agent].outputs();
             for (r, l) in logits.chunks_exact(na).enumerate() {
-                moves[r * width + slot] =
-                    game.move_at(crate::gumbel::argmax(l)).expect("one logit per move of the game (checked when loaded)");
+                moves[r * width + slot] = game
+                    .move_at(crate::gumbel::argmax(l))
+                    .expect("one logit per move of the game (checked when loaded)");
             }
         }
     }

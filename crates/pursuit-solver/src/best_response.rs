@@ -39,9 +39,9 @@
 //! `s = p * F + e` over the `F` free cells, `p` the pursuer code (pursuer 0 its most
 //! significant digit).
 
+use crate::SolveError;
 use crate::ordered::OrderedStates;
 use crate::players::{joint_count, joint_move};
-use crate::SolveError;
 use pursuit_env::{Boundary, Game, Move, Policy, Pos, Side, State, Status};
 use rand::RngCore;
 use rayon::prelude::*;
@@ -146,8 +146,9 @@ impl Ordered {
                     .collect()
             })
             .collect();
-        let bit_of: Vec<u32> =
-            (0..f).map(|i| game.cell_index(codes.cell_at(i)).expect("a free cell is in the box") as u32).collect();
+        let bit_of: Vec<u32> = (0..f)
+            .map(|i| game.cell_index(codes.cell_at(i)).expect("a free cell is in the box") as u32)
+            .collect();
         let mut free_of = vec![u32::MAX; game.n_cells()];
         let words = game.n_cells().div_ceil(64);
         let mut free = vec![0u64; words];
@@ -257,7 +258,13 @@ impl Ordered {
         };
         let broken = std::sync::atomic::AtomicBool::new(false);
         out.par_chunks_mut(CHUNK).enumerate().for_each_init(
-            || (fixed.fresh(), pursuit_env::seed::stream_rng(0, stream), pursuit_env::seed::stream_rng(1, stream)),
+            || {
+                (
+                    fixed.fresh(),
+                    pursuit_env::seed::stream_rng(0, stream),
+                    pursuit_env::seed::stream_rng(1, stream),
+                )
+            },
             |(policy, rng, other_rng), (c, vals)| {
                 let mut one = Vec::with_capacity(agents);
                 let mut positions = Vec::with_capacity(vals.len() * agents);
@@ -276,7 +283,8 @@ impl Ordered {
                 policy.act_many(game, &positions, rng, &mut moves);
                 let mut again = vec![Move::Stay; width];
                 for (r, &i) in asked.iter().enumerate() {
-                    let (state, chosen) = (&positions[r * agents..(r + 1) * agents], &moves[r * width..(r + 1) * width]);
+                    let (state, chosen) =
+                        (&positions[r * agents..(r + 1) * agents], &moves[r * width..(r + 1) * width]);
                     if (c * CHUNK + i) % 61 == 0 {
                         let state = State {
                             positions: state.to_vec(),
@@ -559,7 +567,8 @@ impl BestResponsePursuers {
         let mut levels = o.initial_levels(&won);
         let ev = game.evader();
         let next_e = o.over_states(game, evader, &won, |positions, moves| {
-            o.codes.cell(game.moved_agent(ev, positions[o.n], moves[0])).expect("a move ends on a free cell") as u16
+            o.codes.cell(game.moved_agent(ev, positions[o.n], moves[0])).expect("a move ends on a free cell")
+                as u16
         })?;
         // Each pursuer's distinct cells one move away, by cell: the codes one joint move
         // reaches are their products.

@@ -64,7 +64,13 @@ pub trait Policy: Send + Sync {
     /// (round 0), `moves` gets `batch` rows of this side's moves. The default asks
     /// [`Policy::act`] state by state; a player with a faster batched path (a learned actor's
     /// one forward pass over a batch) overrides it, and must give the moves `act` gives.
-    fn act_many(&mut self, game: &Game, positions: &[crate::Pos], rng: &mut dyn RngCore, moves: &mut [crate::Move]) {
+    fn act_many(
+        &mut self,
+        game: &Game,
+        positions: &[crate::Pos],
+        rng: &mut dyn RngCore,
+        moves: &mut [crate::Move],
+    ) {
         let (agents, side) = (game.n_agents(), self.side().agents(game).len());
         let mut state = State { positions: Vec::with_capacity(agents), t: 0, status: crate::Status::Running };
         for (s, out) in positions.chunks_exact(agents).zip(moves.chunks_exact_mut(side)) {
