@@ -110,3 +110,24 @@ def test_a_buffer_made_read_only_is_refused_not_a_crash():
     obs.flags.writeable = False
     with pytest.raises(RuntimeError, match="must stay writable"):
         venv.step(np.zeros((2, 3), np.int64))
+
+
+def test_optimal_players_with_random_ties_are_seeded_and_varied():
+    # `optimal:random-ties` breaks ties among the optimal moves from the player's seed: the same
+    # seed gives the same moves, another seed other moves somewhere.
+    tiny = CONFIGS / "tiny.toml"
+    env = pursuit.parallel_env(tiny)
+    obs = []
+    for seed in range(40):
+        o, _ = env.reset(seed=seed)
+        obs.append(np.stack([o[a] for a in env.possible_agents]))
+    obs = np.stack(obs)
+    for side in ("pursuers", "evader"):
+        one = pursuit.players.load("optimal:random-ties", side, tiny, seed=1)
+        same = pursuit.players.load("optimal:random-ties", side, tiny, seed=1)
+        other = pursuit.players.load("optimal:random-ties", side, tiny, seed=2)
+        a = one.act(obs)
+        assert np.array_equal(a, same.act(obs))
+        assert not np.array_equal(a, other.act(obs)), side
+    with pytest.raises(ValueError, match="the one it takes is random-ties"):
+        pursuit.players.load("optimal:random", "pursuers", tiny)

@@ -40,6 +40,7 @@
 //! significant digit).
 
 use crate::SolveError;
+use crate::rows::{Rows, bit};
 use crate::ordered::OrderedStates;
 use crate::players::{joint_count, joint_move};
 use pursuit_env::{Boundary, Game, Move, Policy, Pos, Side, State, Status};
@@ -54,19 +55,6 @@ const ESCAPES: u8 = u8::MAX;
 #[inline]
 fn within(level: u8, h: usize) -> u8 {
     if usize::from(level) <= h { level } else { ESCAPES }
-}
-
-#[inline]
-fn bit(row: &[u64], b: usize) -> bool {
-    row[b / 64] >> (b % 64) & 1 == 1
-}
-
-/// The 64 bits of `row` from bit `start` on (bits outside the row read as 0).
-#[inline]
-fn bits_from(row: &[u64], start: isize) -> u64 {
-    let word = |w: isize| if (0..row.len() as isize).contains(&w) { row[w as usize] } else { 0 };
-    let (w, off) = (start.div_euclid(64), start.rem_euclid(64) as u32);
-    if off == 0 { word(w) } else { word(w) >> off | word(w + 1) << (64 - off) }
 }
 
 /// The ordered states of a game, each agent's moves over its free cells, and the bit sets over
@@ -86,14 +74,8 @@ struct Ordered {
     moves: &'static [Move],
     /// `dest[k][i * moves + m]`: agent `k`'s free cell after move `m` from free cell `i`.
     dest: Vec<Vec<u32>>,
-    /// `bit_of[i]`: the box index of free cell `i`, its bit in a row.
-    bit_of: Vec<u32>,
-    /// `free_of[b]`: the free cell at box index `b`, `u32::MAX` for a blocked one.
-    free_of: Vec<u32>,
-    /// The free cells as a row.
-    free: Vec<u64>,
-    /// `u64` words per row.
-    words: usize,
+    /// The sweeps' rows: bit sets over the box's cells.
+    rows: Rows,
 }
 
 impl Ordered {
@@ -138,7 +120,7 @@ impl Ordered {
         let codes = OrderedStates::new(game).expect("counted above");
         let moves = game.moves();
         let cell = |p: Pos| codes.cell(p).expect("a move ends on a free cell") as u32;
-        let dest = (0..game.n_agents())
+        let dest: Vec<Vec<u32>> = (0..game.n_agents())
             .map(|k| {
                 (0..f)
                     .flat_map(|i| moves.iter().map(move |&m| (i, m)))
@@ -146,16 +128,8 @@ impl Ordered {
                     .collect()
             })
             .collect();
-        let bit_of: Vec<u32> = (0..f)
-            .map(|i| game.cell_index(codes.cell_at(i)).expect("a free cell is in the box") as u32)
-            .collect();
-        let mut free_of = vec![u32::MAX; game.n_cells()];
-        let words = game.n_cells().div_ceil(64);
-        let mut free = vec![0u64; words];
-        for (i, &b) in bit_of.iter().enumerate() {
-            free_of[b as usize] = i as u32;
-            free[b as usize / 64] |= 1 << (b % 64);
-        }
+        let ev = game.evader();
+        let rows = Rows::new(game, game.free_cells(), |i, m| dest[ev][i * moves.len() + m] as usize);
         Ok(Self {
             f,
             n,
@@ -164,10 +138,7 @@ impl Ordered {
             max_steps,
             moves,
             dest,
-            bit_of,
-            free_of,
-            free,
-            words,
+            rows,
             codes,
         })
     }
@@ -191,13 +162,12 @@ impl Ordered {
     /// The captured states as rows: `W_0(p)` holds the cells within the capture radius of a
     /// pursuer of code `p`.
     fn captured_rows(&self, game: &Game) -> Vec<u64> {
-        let (f, w) = (self.f, self.words);
+        let (f, w) = (self.f, self.rows.words);
         let mut near = vec![0u64; f * w];
         for c in 0..f {
             for e in 0..f {
                 if game.within_capture(self.codes.cell_at(c), self.codes.cell_at(e)) {
-                    let b = self.bit_of[e] as usize;
-                    near[c * w + b / 64] |= 1 << (b % 64);
+                    self.rows.put(&mut near[c * w..(c + 1) * w], e);
                 }
             }
         }
@@ -218,9 +188,9 @@ impl Ordered {
     /// The levels of the captured states (0) and of the rest ("escapes" until found).
     fn initial_levels(&self, won: &[u64]) -> Vec<u8> {
         let mut levels = vec![ESCAPES; self.states];
-        levels.par_chunks_mut(self.f).zip(won.par_chunks(self.words)).for_each(|(l, row)| {
+        levels.par_chunks_mut(self.f).zip(won.par_chunks(self.rows.words)).for_each(|(l, row)| {
             for (i, v) in l.iter_mut().enumerate() {
-                if bit(row, self.bit_of[i] as usize) {
+                if self.rows.has(row, i) {
                     *v = 0;
                 }
             }
@@ -272,7 +242,8 @@ impl Ordered {
                 for i in 0..vals.len() {
                     let s = c * CHUNK + i;
                     let (p, e) = (s / self.f, s % self.f);
-                    if bit(&won[p * self.words..(p + 1) * self.words], self.bit_of[e] as usize) {
+                    let w = self.rows.words;
+                    if self.rows.has(&won[p * w..(p + 1) * w], e) {
                         continue;
                     }
                     self.decode(s, &mut one);
@@ -324,7 +295,7 @@ impl Ordered {
         reach: impl Fn(usize, &[u64], &mut [u64]) + Sync,
         target: impl Fn(usize) -> usize + Sync,
     ) -> usize {
-        let w = self.words;
+        let w = self.rows.words;
         let mut scratch = vec![0u64; won.len()];
         let mut next = vec![0u64; won.len()];
         for k in 1..=self.max_steps {
@@ -342,11 +313,11 @@ impl Ordered {
                     row.copy_from_slice(&prev[p * w..(p + 1) * w]);
                     let mut grew = false;
                     for j in 0..w {
-                        let mut open = self.free[j] & !row[j];
+                        let mut open = self.rows.free[j] & !row[j];
                         while open != 0 {
                             let b = j * 64 + open.trailing_zeros() as usize;
                             open &= open - 1;
-                            let i = self.free_of[b] as usize;
+                            let i = self.rows.free_of[b] as usize;
                             let t = target(p * self.f + i);
                             if bit(&scratch[t / (64 * w) * w..], t % (64 * w)) {
                                 row[j] |= 1 << (b % 64);
@@ -440,47 +411,14 @@ impl BestResponseEvader {
             }
             code as u32
         })?;
-        // Each evader move as shifts of a row: `(d, mask)` for the cells (in `mask`) whose
-        // move `m` goes `d` bits along, a wall's stop included (`d = 0`).
-        let ev = o.n;
-        let shifts: Vec<Vec<(isize, Vec<u64>)>> = (0..o.moves.len())
-            .map(|m| {
-                let mut groups: Vec<(isize, Vec<u64>)> = Vec::new();
-                for i in 0..o.f {
-                    let b = o.bit_of[i] as usize;
-                    let d = o.bit_of[o.moved(ev, i, m)] as isize - b as isize;
-                    let at = match groups.iter().position(|g| g.0 == d) {
-                        Some(at) => at,
-                        None => {
-                            groups.push((d, vec![0u64; o.words]));
-                            groups.len() - 1
-                        }
-                    };
-                    groups[at].1[b / 64] |= 1 << (b % 64);
-                }
-                groups
-            })
-            .collect();
-        let w = o.words;
+        let w = o.rows.words;
         let row_bits = 64 * w;
         o.sweeps(
             &mut won,
             &mut levels,
             // H(q): the cells all of whose moves land in W(q).
-            |q, prev, out| {
-                let row = &prev[q * w..(q + 1) * w];
-                out.copy_from_slice(&o.free);
-                for groups in &shifts {
-                    for (j, o_) in out.iter_mut().enumerate() {
-                        let mut any = 0u64;
-                        for (d, mask) in groups {
-                            any |= bits_from(row, (j * 64) as isize + d) & mask[j];
-                        }
-                        *o_ &= any;
-                    }
-                }
-            },
-            |s| next_p[s] as usize * row_bits + o.bit_of[s % o.f] as usize,
+            |q, prev, out| o.rows.all_moves_in(&prev[q * w..(q + 1) * w], out),
+            |s| next_p[s] as usize * row_bits + o.rows.bit_of[s % o.f] as usize,
         );
         Ok(Self { table: Arc::new(EvaderTable { ordered: o, pursuers: pursuers.name(), next_p, levels }) })
     }
@@ -584,7 +522,7 @@ impl BestResponsePursuers {
                     .collect()
             })
             .collect();
-        let (w, f, n) = (o.words, o.f, o.n);
+        let (w, f, n) = (o.rows.words, o.f, o.n);
         let row_bits = 64 * w;
         o.sweeps(
             &mut won,
@@ -620,7 +558,7 @@ impl BestResponsePursuers {
                     }
                 }
             },
-            |s| (s / f) * row_bits + o.bit_of[next_e[s] as usize] as usize,
+            |s| (s / f) * row_bits + o.rows.bit_of[next_e[s] as usize] as usize,
         );
         Ok(Self { table: Arc::new(PursuerTable { ordered: o, evader: evader.name(), next_e, levels }) })
     }

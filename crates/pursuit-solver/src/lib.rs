@@ -27,6 +27,7 @@ pub mod exploit;
 pub mod ordered;
 pub mod output;
 pub mod players;
+pub mod rows;
 pub mod solve;
 pub mod space;
 

@@ -4,8 +4,24 @@
 use crate::Solution;
 use crate::solve::UNREACHABLE;
 use pursuit_env::{Game, Move, Policy, Pos, Side, State};
-use rand::RngCore;
+use rand::{Rng, RngCore};
 use std::sync::Arc;
+
+/// How an optimal player chooses among its optimal moves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Ties {
+    /// A fixed rule (for the pursuers the least distance to the evader, for the evader the
+    /// longest survival against the optimal pursuers, then the farthest from them; then the
+    /// first move in order): the moves are a function of the positions, so a best response
+    /// can answer them.
+    #[default]
+    Fixed,
+    /// Uniformly at random among the optimal moves, from the side's random stream of the game
+    /// (SPEC section 2): varied games that are still optimal (the pursuers capture within `V+`,
+    /// the evader lasts at least `V-`), the same for the same seed. The evader's optimal moves
+    /// are all those that keep `V-`. Not deterministic in the best response's sense.
+    Random,
+}
 
 /// The joint pursuer move with code `code` over the game's `moves` (base 5 in 2-D, 7 in 3-D;
 /// pursuer 0 in the lowest digit).
@@ -39,12 +55,18 @@ fn worse(v: u16) -> u32 {
 #[derive(Clone)]
 pub struct OptimalPursuers {
     solution: Arc<Solution>,
+    ties: Ties,
 }
 
 impl OptimalPursuers {
-    /// Optimal pursuers from a solution.
+    /// Optimal pursuers from a solution, with the fixed tie-break.
     pub fn new(solution: Arc<Solution>) -> Self {
-        Self { solution }
+        Self { solution, ties: Ties::Fixed }
+    }
+
+    /// Optimal pursuers that break ties as `ties` says.
+    pub fn with_ties(solution: Arc<Solution>, ties: Ties) -> Self {
+        Self { solution, ties }
     }
 
     /// For every joint move (code `j`, base 5 or 7, pursuer 0 in the lowest digit): the worst `V+`
@@ -93,17 +115,26 @@ impl OptimalPursuers {
 }
 
 impl Policy for OptimalPursuers {
-    fn name(&self) -> String {
-        "optimal".to_owned()
-    }
-
     fn side(&self) -> Side {
         Side::Pursuers
     }
 
-    fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
+    fn name(&self) -> String {
+        optimal_name(self.ties)
+    }
+
+    fn act(&mut self, game: &Game, state: &State, rng: &mut dyn RngCore, moves: &mut [Move]) {
         let scores = self.joint_scores(game, state);
-        let best = (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0);
+        let best = match self.ties {
+            Ties::Fixed => (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0),
+            Ties::Random => {
+                // Any number of joint moves (3-D with three pursuers has 343): a list, not a
+                // 128-bit set.
+                let least = scores.iter().map(|s| s.0).min().unwrap_or(0);
+                let optimal: Vec<usize> = (0..scores.len()).filter(|&j| scores[j].0 == least).collect();
+                optimal[rng.random_range(0..optimal.len())]
+            }
+        };
         joint_move(best, game.moves(), game.n_pursuers(), moves);
     }
 
@@ -112,7 +143,7 @@ impl Policy for OptimalPursuers {
     }
 
     fn is_deterministic(&self) -> bool {
-        true
+        self.ties == Ties::Fixed
     }
 }
 
@@ -131,14 +162,27 @@ pub struct OptimalEvader {
     pursuers: OptimalPursuers,
     /// The evader's best response to the optimal pursuers, for the tie-break.
     against: Option<crate::best_response::BestResponseEvader>,
+    ties: Ties,
 }
 
 impl OptimalEvader {
-    /// The optimal evader of `game` from its solution.
+    /// The optimal evader of `game` from its solution, with the fixed tie-break.
     pub fn new(game: &Game, solution: Arc<Solution>) -> Self {
         let pursuers = OptimalPursuers::new(Arc::clone(&solution));
         let against = crate::best_response::BestResponseEvader::new(game, &pursuers).ok();
-        Self { solution, pursuers, against }
+        Self { solution, pursuers, against, ties: Ties::Fixed }
+    }
+
+    /// The optimal evader that breaks ties as `ties` says (at random it needs no best
+    /// response for its tie-break, so none is built).
+    pub fn with_ties(game: &Game, solution: Arc<Solution>, ties: Ties) -> Self {
+        match ties {
+            Ties::Fixed => Self::new(game, solution),
+            Ties::Random => {
+                let pursuers = OptimalPursuers::new(Arc::clone(&solution));
+                Self { solution, pursuers, against: None, ties }
+            }
+        }
     }
 
     /// Per move of the game, in action-index order: the least `V-` the pursuers can answer it with, how long
@@ -230,14 +274,21 @@ impl OptimalEvader {
 
 impl Policy for OptimalEvader {
     fn name(&self) -> String {
-        "optimal".to_owned()
+        optimal_name(self.ties)
     }
 
     fn side(&self) -> Side {
         Side::Evader
     }
 
-    fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
+    fn act(&mut self, game: &Game, state: &State, rng: &mut dyn RngCore, moves: &mut [Move]) {
+        if self.ties == Ties::Random {
+            let scores = self.move_scores(game, state);
+            let most = scores.iter().map(|r| r.0).max().unwrap_or(0);
+            let keep: Vec<usize> = (0..scores.len()).filter(|&m| scores[m].0 == most).collect();
+            moves[0] = game.moves()[keep[rng.random_range(0..keep.len())]];
+            return;
+        }
         let ranked = self.ranked(game, state);
         let mut best = (0u32, 0u32, i32::MIN, Move::Stay);
         for (m, &(least, survival, nearest)) in game.moves().iter().zip(&ranked) {
@@ -253,6 +304,14 @@ impl Policy for OptimalEvader {
     }
 
     fn is_deterministic(&self) -> bool {
-        true
+        self.ties == Ties::Fixed
+    }
+}
+
+/// An optimal player's name, as the command line gives it.
+fn optimal_name(ties: Ties) -> String {
+    match ties {
+        Ties::Fixed => "optimal".to_owned(),
+        Ties::Random => "optimal:random-ties".to_owned(),
     }
 }

@@ -31,35 +31,15 @@ pub enum Order {
     EvaderFirst,
 }
 
-#[inline]
-fn bit(set: &[u64], i: usize) -> bool {
-    set[i / 64] >> (i % 64) & 1 == 1
-}
-
-/// For each cell `e`, whether every evader move from `e` lands in `src`.
-fn all_moves_in(space: &Space, src: &[u64], dst: &mut [u64]) {
-    dst.fill(0);
-    for e in 0..space.n_cells() {
-        let k = space.n_moves();
-        let dest = &space.evader_dest[e * k..(e + 1) * k];
-        if dest.iter().all(|&d| bit(src, d as usize)) {
-            dst[e / 64] |= 1 << (e % 64);
-        }
-    }
-}
-
 /// Computes one value for every state: `values[placement * n_cells + e]`, in rounds, or
 /// [`UNREACHABLE`]. Returns the values and the number of sweeps.
 pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
     let (f, w, np) = (space.n_cells(), space.words, space.placements);
     let mut values = vec![UNREACHABLE; np * f];
     let mut won = space.captured.clone();
+    let rows = &space.rows;
     for p in 0..np {
-        for e in 0..f {
-            if bit(&won[p * w..], e) {
-                values[p * f + e] = 0;
-            }
-        }
+        rows.for_each(&won[p * w..(p + 1) * w], |e| values[p * f + e] = 0);
     }
     let mut scratch = vec![0u64; np * w];
     let mut next = vec![0u64; np * w];
@@ -73,7 +53,7 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
                 scratch
                     .par_chunks_mut(w)
                     .enumerate()
-                    .for_each(|(p, h)| all_moves_in(space, &won[p * w..(p + 1) * w], h));
+                    .for_each(|(p, h)| rows.all_moves_in(&won[p * w..(p + 1) * w], h));
                 // W(P) | OR over the pursuers' moves of H(P').
                 next.par_chunks_mut(w).enumerate().for_each(|(p, out)| {
                     out.copy_from_slice(&won[p * w..(p + 1) * w]);
@@ -98,7 +78,7 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
                 });
                 // W(P) | AND over the evader's moves of A(P).
                 next.par_chunks_mut(w).enumerate().for_each(|(p, out)| {
-                    all_moves_in(space, &scratch[p * w..(p + 1) * w], out);
+                    rows.all_moves_in(&scratch[p * w..(p + 1) * w], out);
                     for (o, &x) in out.iter_mut().zip(&won[p * w..(p + 1) * w]) {
                         *o |= x;
                     }
@@ -108,16 +88,13 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
         // Record the states that joined at this level.
         let level = k.min(u32::from(UNREACHABLE) - 1) as u16;
         let mut grew = false;
+        let mut new = vec![0u64; w];
         for p in 0..np {
-            for j in 0..w {
-                let mut new = next[p * w + j] & !won[p * w + j];
-                grew |= new != 0;
-                while new != 0 {
-                    let e = j * 64 + new.trailing_zeros() as usize;
-                    values[p * f + e] = level;
-                    new &= new - 1;
-                }
+            for (j, x) in new.iter_mut().enumerate() {
+                *x = next[p * w + j] & !won[p * w + j];
+                grew |= *x != 0;
             }
+            rows.for_each(&new, |e| values[p * f + e] = level);
         }
         std::mem::swap(&mut won, &mut next);
         if !grew {

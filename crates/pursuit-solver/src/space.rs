@@ -2,6 +2,7 @@
 //! interchangeability, and the move tables every sweep of the solver reads.
 
 use crate::SolveError;
+use crate::rows::Rows;
 use pursuit_env::{Boundary, Extent, Game, Move, Pos};
 
 /// Binomial coefficient `C(n, k)` (0 when `k > n`), saturating.
@@ -38,8 +39,10 @@ pub struct Space {
     pub n: usize,
     /// Number of placements, `C(cells + n - 1, n)`.
     pub placements: usize,
-    /// `u64` words per bit set over the evader's cells.
+    /// `u64` words per bit set over the evader's cells ([`Rows`]).
     pub words: usize,
+    /// The layout of those bit sets: one bit per cell of the box.
+    pub rows: Rows,
     /// `evader_dest[e * n_moves + m]`: the evader's cell after move `m` from cell `e`.
     pub evader_dest: Vec<u16>,
     /// The distinct placements one joint pursuer move can reach from each placement, in CSR
@@ -47,8 +50,8 @@ pub struct Space {
     pub succ_start: Vec<u32>,
     /// See `succ_start`.
     pub succ: Vec<u32>,
-    /// `captured[p * words..][e]`: some pursuer of placement `p` is within the capture radius of
-    /// cell `e`.
+    /// `captured[p * words..]`: the row of the cells within the capture radius of some pursuer
+    /// of placement `p`.
     pub captured: Vec<u64>,
 }
 
@@ -72,7 +75,7 @@ impl Space {
         let moves = game.moves();
         pursuit_io::limits::check_memory(
             format!("solving this game exactly ({n} pursuers on {f} free cells: {placements} placements)"),
-            Self::memory_bytes(placements, f, n, moves.len()),
+            Self::memory_bytes(placements, f, game.n_cells(), n, moves.len()),
             "solve a smaller grid or fewer pursuers",
         )?;
         let placements = placements as usize;
@@ -87,7 +90,8 @@ impl Space {
             moves,
             n,
             placements,
-            words: f.div_ceil(64),
+            words: 0,
+            rows: Rows::new(game, &[], |_, _| 0),
             evader_dest: Vec::new(),
             succ_start: Vec::new(),
             succ: Vec::new(),
@@ -98,6 +102,9 @@ impl Space {
             .flat_map(|e| moves.iter().map(move |&m| (e, m)))
             .map(|(e, m)| space.cell(game.moved_agent(ev, space.cells[e], m)))
             .collect();
+        let k_moves = moves.len();
+        space.rows = Rows::new(game, &space.cells, |e, m| space.evader_dest[e * k_moves + m] as usize);
+        space.words = space.rows.words;
 
         // Successor placements and capture sets, placement by placement. A placement is a
         // multiset of cells (pursuers are interchangeable), so member `k` moves as pursuer `k`
@@ -110,7 +117,6 @@ impl Space {
         );
         let mut members = vec![0u16; n];
         let mut next = vec![0u16; n];
-        let k_moves = moves.len();
         let joint = k_moves.pow(n as u32);
         space.succ_start.reserve(placements + 1);
         space.captured = vec![0u64; placements * space.words];
@@ -134,7 +140,7 @@ impl Space {
             let bits = &mut space.captured[p * space.words..(p + 1) * space.words];
             for e in 0..f {
                 if members.iter().any(|&c| game.within_capture(space.cells[c as usize], space.cells[e])) {
-                    bits[e / 64] |= 1 << (e % 64);
+                    space.rows.put(bits, e);
                 }
             }
         }
@@ -145,15 +151,15 @@ impl Space {
     /// The bytes solving `game` takes ([`Space::memory_bytes`]), without building anything.
     pub fn estimate_bytes(game: &Game) -> u64 {
         let (f, n) = (game.free_cells().len(), game.n_pursuers());
-        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, n, game.n_moves())
+        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, game.n_cells(), n, game.n_moves())
     }
 
     /// An estimate (from above) of the bytes a solve takes: the space (capture sets, successor
     /// lists), both value tables, and the three bit-set work arrays of a sweep, for `n` pursuers
-    /// with `moves` moves each.
-    pub fn memory_bytes(placements: u64, cells: usize, n: usize, moves: usize) -> u64 {
+    /// with `moves` moves each on `cells` free cells of a box of `box_cells` (the rows' bits).
+    pub fn memory_bytes(placements: u64, cells: usize, box_cells: usize, n: usize, moves: usize) -> u64 {
         let (p, f) = (placements, cells as u64);
-        let words = f.div_ceil(64);
+        let words = (box_cells as u64).div_ceil(64);
         let joint = (moves as u64).saturating_pow(n as u32).min(p);
         let space = p.saturating_mul(8 * words + 4 * joint + 4);
         let values = p.saturating_mul(f).saturating_mul(2 * 2);

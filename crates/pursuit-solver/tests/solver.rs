@@ -4,7 +4,7 @@ use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::seed::{Stream, game_seed, stream_rng};
 use pursuit_env::{Game, GameConfig, Move, Policy, Pos, Rect, Side, play_from};
 use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
-use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use pursuit_solver::players::{OptimalEvader, OptimalPursuers, Ties};
 use pursuit_solver::{UNREACHABLE, solve};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -193,6 +193,36 @@ fn optimal_pursuers_capture_within_v_upper_against_every_evader() {
             }
         }
     }
+}
+
+#[test]
+fn optimal_players_with_random_ties_keep_both_guarantees_vary_their_games_and_repeat_them_for_a_seed() {
+    let game = paper_game();
+    let solution = Arc::new(solve(&game).unwrap());
+    let pursuers = OptimalPursuers::with_ties(solution.clone(), Ties::Random);
+    let evader = OptimalEvader::with_ties(&game, solution.clone(), Ties::Random);
+    assert!(!pursuers.is_deterministic() && !evader.is_deterministic(), "a best response cannot answer them");
+    assert_eq!((pursuers.name(), evader.name()), ("optimal:random-ties".into(), "optimal:random-ties".into()));
+    let fixed_p = OptimalPursuers::new(solution.clone());
+    let fixed_e = OptimalEvader::new(&game, solution.clone());
+    let mut varied = 0;
+    for g in 0..40 {
+        let seed = game_seed(9, g);
+        let start = game.reset(&mut stream_rng(seed, Stream::Start));
+        let (vu, vl) = solution.value(&start.positions);
+        let play = |p: &dyn Policy, e: &dyn Policy, seed: u64| {
+            play_from(&game, start.clone(), p.fresh().as_mut(), e.fresh().as_mut(), seed)
+        };
+        for (p, e) in [(&pursuers as &dyn Policy, &evader as &dyn Policy), (&pursuers, &fixed_e), (&fixed_p, &evader)] {
+            let r = play(p, e, seed);
+            assert!(r.outcome.captured && r.outcome.steps <= u32::from(vu), "{} vs {}: V+ {vu}", p.name(), e.name());
+            assert!(r.outcome.steps >= u32::from(vl), "{} vs {}: V- {vl}", p.name(), e.name());
+        }
+        let (a, b) = (play(&pursuers, &evader, seed), play(&pursuers, &evader, seed));
+        assert_eq!(a, b, "the same seed gives the same game");
+        varied += usize::from(play(&pursuers, &evader, seed ^ 1).moves != a.moves);
+    }
+    assert!(varied >= 20, "another seed gives another game from most starts ({varied} of 40)");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
 use pursuit_env::{Game, Policy, Side};
 use pursuit_marl::player::LearnedPlayer;
 use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
-use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use pursuit_solver::players::{OptimalEvader, OptimalPursuers, Ties};
 use std::fmt;
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -25,8 +25,9 @@ pub enum FixedPlayer {
     /// `greedy`: the greedy pursuers or greedy evader of SPEC section 2 (`pursuit-env`).
     Greedy,
     /// `optimal`: the exact solver's optimal pursuers (from `V+`) or optimal evader (from `V-`)
-    /// (`pursuit-solver`).
-    Optimal,
+    /// (`pursuit-solver`); `optimal:random-ties` breaks ties among the optimal moves at random
+    /// (seeded by the game), for varied optimal games.
+    Optimal(Ties),
     /// `learned:RUN_DIR`: the actors of a training run, argmax (`pursuit-marl`).
     Learned(PathBuf),
 }
@@ -42,7 +43,7 @@ pub enum PlayerSpec {
 }
 
 /// The player kinds [`PlayerSpec`] accepts, for error messages.
-pub const PLAYER_KINDS: &str = "random, greedy, optimal, best-response, learned:RUN_DIR";
+pub const PLAYER_KINDS: &str = "random, greedy, optimal, optimal:random-ties, best-response, learned:RUN_DIR";
 
 /// A player name that [`PlayerSpec`] does not accept.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
@@ -76,6 +77,9 @@ impl FromStr for PlayerSpec {
             Some((k, a)) => (k, Some(a)),
             None => (s, None),
         };
+        if s == "optimal:random-ties" {
+            return Ok(PlayerSpec::Fixed(FixedPlayer::Optimal(Ties::Random)));
+        }
         if kind == "learned" {
             return match arg {
                 Some(dir) if !dir.is_empty() => Ok(PlayerSpec::Fixed(FixedPlayer::Learned(dir.into()))),
@@ -85,7 +89,13 @@ impl FromStr for PlayerSpec {
         let spec = match kind {
             "random" => PlayerSpec::Fixed(FixedPlayer::Random),
             "greedy" => PlayerSpec::Fixed(FixedPlayer::Greedy),
-            "optimal" => PlayerSpec::Fixed(FixedPlayer::Optimal),
+            "optimal" if arg.is_some() => {
+                return Err(PlayerSpecError::UnexpectedArgument {
+                    kind: "optimal".into(),
+                    arg: format!("{} (the one it takes is random-ties)", arg.unwrap_or_default()),
+                });
+            }
+            "optimal" => PlayerSpec::Fixed(FixedPlayer::Optimal(Ties::Fixed)),
             "best-response" => PlayerSpec::BestResponse,
             _ => return Err(PlayerSpecError::Unknown(s.to_owned())),
         };
@@ -101,7 +111,8 @@ impl fmt::Display for FixedPlayer {
         match self {
             FixedPlayer::Random => f.write_str("random"),
             FixedPlayer::Greedy => f.write_str("greedy"),
-            FixedPlayer::Optimal => f.write_str("optimal"),
+            FixedPlayer::Optimal(Ties::Fixed) => f.write_str("optimal"),
+            FixedPlayer::Optimal(Ties::Random) => f.write_str("optimal:random-ties"),
             FixedPlayer::Learned(dir) => write!(f, "learned:{}", dir.display()),
         }
     }
@@ -154,8 +165,12 @@ impl<'a> Builder<'a> {
             (FixedPlayer::Random, side) => Box::new(RandomPlayer::new(side)),
             (FixedPlayer::Greedy, Side::Pursuers) => Box::new(GreedyPursuers),
             (FixedPlayer::Greedy, Side::Evader) => Box::new(GreedyEvader),
-            (FixedPlayer::Optimal, Side::Pursuers) => Box::new(OptimalPursuers::new(self.solved()?)),
-            (FixedPlayer::Optimal, Side::Evader) => Box::new(OptimalEvader::new(game, self.solved()?)),
+            (FixedPlayer::Optimal(ties), Side::Pursuers) => {
+                Box::new(OptimalPursuers::with_ties(self.solved()?, *ties))
+            }
+            (FixedPlayer::Optimal(ties), Side::Evader) => {
+                Box::new(OptimalEvader::with_ties(game, self.solved()?, *ties))
+            }
             (FixedPlayer::Learned(dir), side) => {
                 let actors = pursuit_marl::run::load_actors(dir, game)
                     .with_context(|| format!("loading the learned players of {}", dir.display()))?;
@@ -247,12 +262,14 @@ mod tests {
 
     #[test]
     fn player_names_parse_and_print() {
-        for name in ["random", "greedy", "optimal", "best-response", "learned:runs/e1"] {
+        for name in ["random", "greedy", "optimal", "optimal:random-ties", "best-response", "learned:runs/e1"] {
             assert_eq!(name.parse::<PlayerSpec>().unwrap().to_string(), name);
         }
         let err = "smart".parse::<PlayerSpec>().unwrap_err();
         assert!(err.to_string().contains("unknown player 'smart'"), "{err}");
-        assert!(err.to_string().contains("random, greedy, optimal, best-response, learned:RUN_DIR"), "{err}");
+        assert!(err.to_string().contains(PLAYER_KINDS), "{err}");
+        let err = "optimal:random".parse::<PlayerSpec>().unwrap_err().to_string();
+        assert!(err.contains("(got 'random (the one it takes is random-ties)')"), "{err}");
         assert!(matches!("greedy:x".parse::<PlayerSpec>(), Err(PlayerSpecError::UnexpectedArgument { .. })));
         assert!(matches!("learned".parse::<PlayerSpec>(), Err(PlayerSpecError::MissingArgument { .. })));
     }
@@ -265,6 +282,7 @@ mod tests {
         for (p, e) in [
             ("random", "greedy"),
             ("optimal", "optimal"),
+            ("optimal:random-ties", "optimal:random-ties"),
             ("greedy", "best-response"),
             ("best-response", "optimal"),
         ] {
