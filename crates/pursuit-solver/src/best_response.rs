@@ -40,9 +40,9 @@
 //! significant digit).
 
 use crate::SolveError;
-use crate::rows::{Rows, bit};
 use crate::ordered::OrderedStates;
 use crate::players::{joint_count, joint_move};
+use crate::rows::{Rows, bit};
 use pursuit_env::{Boundary, Game, Move, Policy, Pos, Side, State, Status};
 use rand::RngCore;
 use rayon::prelude::*;
@@ -338,6 +338,17 @@ impl Ordered {
     }
 }
 
+/// Where the time of building a best response went.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildTime {
+    /// Asking the answered player for its moves in every state, seconds.
+    pub moves_seconds: f64,
+    /// The sweeps that find every state's level, seconds.
+    pub sweeps_seconds: f64,
+    /// Sweeps that added states.
+    pub sweeps: usize,
+}
+
 /// A side in words, as a policy of it is named: `pursuer` or `evader`.
 fn side_name(side: Side) -> &'static str {
     match side {
@@ -382,6 +393,7 @@ struct EvaderTable {
     next_p: Vec<u32>,
     /// `levels[s] = L(s)`.
     levels: Vec<u8>,
+    time: BuildTime,
 }
 
 impl BestResponseEvader {
@@ -400,6 +412,7 @@ impl BestResponseEvader {
     /// The best response of the evader of `game` to `pursuers`.
     pub fn new(game: &Game, pursuers: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(pursuers, Side::Pursuers, "the evader's best response")?;
+        let t0 = std::time::Instant::now();
         let o = Ordered::of(game, EVADER_PER_STATE)?;
         let mut won = o.captured_rows(game);
         let mut levels = o.initial_levels(&won);
@@ -411,16 +424,24 @@ impl BestResponseEvader {
             }
             code as u32
         })?;
+        let t1 = std::time::Instant::now();
         let w = o.rows.words;
         let row_bits = 64 * w;
-        o.sweeps(
+        let sweeps = o.sweeps(
             &mut won,
             &mut levels,
             // H(q): the cells all of whose moves land in W(q).
             |q, prev, out| o.rows.all_moves_in(&prev[q * w..(q + 1) * w], out),
             |s| next_p[s] as usize * row_bits + o.rows.bit_of[s % o.f] as usize,
         );
-        Ok(Self { table: Arc::new(EvaderTable { ordered: o, pursuers: pursuers.name(), next_p, levels }) })
+        let time = BuildTime {
+            moves_seconds: (t1 - t0).as_secs_f64(),
+            sweeps_seconds: t1.elapsed().as_secs_f64(),
+            sweeps,
+        };
+        Ok(Self {
+            table: Arc::new(EvaderTable { ordered: o, pursuers: pursuers.name(), next_p, levels, time }),
+        })
     }
 
     /// The capture time the best response achieves from `positions` at round `t`, or `None`
@@ -435,6 +456,11 @@ impl BestResponseEvader {
     /// The pursuer player this evader answers.
     pub fn answers(&self) -> &str {
         &self.table.pursuers
+    }
+
+    /// Where the time of building it went.
+    pub fn build_time(&self) -> BuildTime {
+        self.table.time
     }
 }
 
@@ -489,6 +515,7 @@ struct PursuerTable {
     /// `next_e[s]`: the evader's free cell after its move from `s` (0 for a captured state).
     next_e: Vec<u16>,
     levels: Vec<u8>,
+    time: BuildTime,
 }
 
 impl BestResponsePursuers {
@@ -500,6 +527,7 @@ impl BestResponsePursuers {
     /// The best response of the pursuers of `game` to `evader`.
     pub fn new(game: &Game, evader: &dyn Policy) -> Result<Self, SolveError> {
         check_fixed(evader, Side::Evader, "the pursuers' best response")?;
+        let t0 = std::time::Instant::now();
         let o = Ordered::of(game, PURSUERS_PER_STATE)?;
         let mut won = o.captured_rows(game);
         let mut levels = o.initial_levels(&won);
@@ -522,9 +550,10 @@ impl BestResponsePursuers {
                     .collect()
             })
             .collect();
+        let t1 = std::time::Instant::now();
         let (w, f, n) = (o.rows.words, o.f, o.n);
         let row_bits = 64 * w;
-        o.sweeps(
+        let sweeps = o.sweeps(
             &mut won,
             &mut levels,
             // A(p): the union of W over the codes one joint move reaches.
@@ -560,7 +589,12 @@ impl BestResponsePursuers {
             },
             |s| (s / f) * row_bits + o.rows.bit_of[next_e[s] as usize] as usize,
         );
-        Ok(Self { table: Arc::new(PursuerTable { ordered: o, evader: evader.name(), next_e, levels }) })
+        let time = BuildTime {
+            moves_seconds: (t1 - t0).as_secs_f64(),
+            sweeps_seconds: t1.elapsed().as_secs_f64(),
+            sweeps,
+        };
+        Ok(Self { table: Arc::new(PursuerTable { ordered: o, evader: evader.name(), next_e, levels, time }) })
     }
 
     /// The capture time these pursuers achieve from `positions` at round `t`, or `None` if the
@@ -575,6 +609,11 @@ impl BestResponsePursuers {
     /// The evader player these pursuers answer.
     pub fn answers(&self) -> &str {
         &self.table.evader
+    }
+
+    /// Where the time of building it went.
+    pub fn build_time(&self) -> BuildTime {
+        self.table.time
     }
 }
 

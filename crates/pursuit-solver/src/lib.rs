@@ -30,6 +30,7 @@ pub mod players;
 pub mod rows;
 pub mod solve;
 pub mod space;
+pub mod symmetry;
 
 pub use solve::{Order, UNREACHABLE};
 pub use space::Space;
@@ -101,9 +102,9 @@ pub enum SolveError {
 pub struct Solution {
     /// The state space the values index.
     pub space: Space,
-    /// `V+[placement * n_cells + e]`.
+    /// `V+[r * n_cells + e]` over the representatives `r` ([`Space::table_index`]).
     pub v_upper: Vec<u16>,
-    /// `V-[placement * n_cells + e]`.
+    /// `V-[r * n_cells + e]`.
     pub v_lower: Vec<u16>,
     /// Sweeps until the upper sets stopped growing.
     pub sweeps_upper: u32,
@@ -120,15 +121,21 @@ impl Solution {
     /// If an agent is not on a free cell.
     pub fn value(&self, positions: &[Pos]) -> (u16, u16) {
         let (p, e) = self.space.state_of(positions).expect("agents on free cells");
-        let i = p * self.space.n_cells() + e as usize;
+        let i = self.space.table_index(p, e as usize);
         (self.v_upper[i], self.v_lower[i])
     }
 }
 
-/// Solves `game`: both values of every state.
+/// Solves `game`: both values of every state, tabulated over the board's symmetries.
 pub fn solve(game: &Game) -> Result<Solution, SolveError> {
+    solve_with(game, symmetry::Symmetries::of(game))
+}
+
+/// Solves `game` with tables over `symmetries` ([`symmetry::Symmetries::identity`]: one entry
+/// per placement, as a check of the reduced tables).
+pub fn solve_with(game: &Game, symmetries: symmetry::Symmetries) -> Result<Solution, SolveError> {
     let t0 = Instant::now();
-    let space = Space::new(game)?;
+    let space = Space::with_symmetries(game, symmetries)?;
     let (v_upper, sweeps_upper) = solve::values(&space, Order::PursuersFirst);
     let (v_lower, sweeps_lower) = solve::values(&space, Order::EvaderFirst);
     Ok(Solution { space, v_upper, v_lower, sweeps_upper, sweeps_lower, seconds: t0.elapsed().as_secs_f64() })

@@ -93,9 +93,10 @@ fn for_each_state(solution: &Solution, mut f: impl FnMut(&[u16], u16, u16, u16))
             c /= nc;
         }
         sorted.copy_from_slice(&cells);
-        let p = space.rank_unsorted(&mut sorted);
+        let (r, g) = space.canonical(space.rank_unsorted(&mut sorted));
+        let map = &space.symmetries.maps[g];
         for e in 0..nc {
-            let i = p * nc + e;
+            let i = r * nc + map[e] as usize;
             f(&cells, e as u16, solution.v_upper[i], solution.v_lower[i]);
         }
     }

@@ -74,7 +74,6 @@ impl OptimalPursuers {
     fn joint_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
         let space = &self.solution.space;
         let n = game.n_pursuers();
-        let f = space.n_cells();
         let e = space.cell(state.evader()) as usize;
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
@@ -91,7 +90,7 @@ impl OptimalPursuers {
                 let p = space.rank_unsorted(&mut cells);
                 let worst = space.evader_dest[e * k_moves..(e + 1) * k_moves]
                     .iter()
-                    .map(|&d| worse(self.solution.v_upper[p * f + d as usize]))
+                    .map(|&d| worse(self.solution.v_upper[space.table_index(p, d as usize)]))
                     .max()
                     .unwrap_or(0);
                 (worst, dist)
@@ -227,7 +226,6 @@ impl OptimalEvader {
     fn move_scores(&self, game: &Game, state: &State) -> Vec<(u32, i32)> {
         let space = &self.solution.space;
         let n = game.n_pursuers();
-        let f = space.n_cells();
         // The placements the pursuers can reach, once.
         let mut cells = vec![0u16; n];
         let mut joint = vec![Move::Stay; n];
@@ -245,7 +243,11 @@ impl OptimalEvader {
             .map(|&m| {
                 let q = game.moved_agent(ev, state.evader(), m);
                 let d = space.cell(q) as usize;
-                let least = reach.iter().map(|&p| worse(self.solution.v_lower[p * f + d])).min().unwrap_or(0);
+                let least = reach
+                    .iter()
+                    .map(|&p| worse(self.solution.v_lower[space.table_index(p, d)]))
+                    .min()
+                    .unwrap_or(0);
                 let nearest = state.pursuers().iter().map(|p| p.l1(q)).min().unwrap_or(0);
                 (least, nearest)
             })

@@ -123,7 +123,12 @@ mod tests {
     #[test]
     fn all_moves_in_is_the_lookup_per_cell_and_move() {
         for config in [
-            GameConfig { width: 7, height: 5, obstacles: vec![Rect::new(1, 1, 2, 2)], ..GameConfig::default() },
+            GameConfig {
+                width: 7,
+                height: 5,
+                obstacles: vec![Rect::new(1, 1, 2, 2)],
+                ..GameConfig::default()
+            },
             GameConfig { width: 11, height: 9, evader_speed: 2, ..GameConfig::default() },
             GameConfig { width: 4, height: 3, depth: 5, ..GameConfig::default() },
         ] {

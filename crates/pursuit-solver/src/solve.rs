@@ -13,7 +13,16 @@
 //! cells per pursuer placement, so a sweep is two passes of word operations:
 //! upper: `H(P') = AND_{m} W(P')[dest(e, m)]`, then `W(P) |= OR_{P' in N(P)} H(P')`;
 //! lower: `A(P) = OR_{P' in N(P)} W(P')`, then `W(P)[e] |= AND_{m} A(P)[dest(e, m)]`.
-//! Placements are split over the cores with rayon; every pass is a pure function of the
+//!
+//! The sets are tabulated for one placement of each orbit of the board's symmetries, its
+//! representative `R` ([`Space`]): the row of a placement `Q = g^-1 R` is the representative's
+//! row permuted, `W(Q)[e] = W(R)[g e]`. So the sweeps keep, beside each representative's row
+//! (`H` for the upper value, `W` for the lower), its images under every symmetry, and the union
+//! over the successors reads the image each successor needs. The images grow by the states that
+//! joined at the last sweep alone, so permuting bits costs one write per state and symmetry
+//! over the whole solve, not per sweep.
+//!
+//! Representatives are split over the cores with rayon; every pass is a pure function of the
 //! previous sets, so the result does not depend on the thread count.
 
 use crate::space::Space;
@@ -31,71 +40,111 @@ pub enum Order {
     EvaderFirst,
 }
 
-/// Computes one value for every state: `values[placement * n_cells + e]`, in rounds, or
-/// [`UNREACHABLE`]. Returns the values and the number of sweeps.
-pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
-    let (f, w, np) = (space.n_cells(), space.words, space.placements);
-    let mut values = vec![UNREACHABLE; np * f];
-    let mut won = space.captured.clone();
-    let rows = &space.rows;
-    for p in 0..np {
-        rows.for_each(&won[p * w..(p + 1) * w], |e| values[p * f + e] = 0);
+/// Puts the images of the cells of `new` under every symmetry into `images` (symmetry `g`'s
+/// row at `g * words`): the image row of `g` has cell `e` where the row has `g e`.
+fn add_images(space: &Space, new: &[u64], images: &mut [u64]) {
+    let w = space.words;
+    for (o, &x) in images[..w].iter_mut().zip(new) {
+        *o |= x; // the identity
     }
-    let mut scratch = vec![0u64; np * w];
-    let mut next = vec![0u64; np * w];
+    if space.symmetries.len() > 1 {
+        space.rows.for_each(new, |c| {
+            for (g, inverse) in space.symmetries.inverse.iter().enumerate().skip(1) {
+                space.rows.put(&mut images[g * w..(g + 1) * w], inverse[c] as usize);
+            }
+        });
+    }
+}
+
+/// Computes one value for every state of a representative: `values[r * n_cells + e]`, in
+/// rounds, or [`UNREACHABLE`] ([`Space::table_index`] finds any state's). Returns the values
+/// and the number of sweeps.
+pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
+    let (f, w, nr, ng) = (space.n_cells(), space.words, space.reps.len(), space.symmetries.len());
+    let rows = &space.rows;
+    let mut values = vec![UNREACHABLE; nr * f];
+    let mut won = space.captured.clone();
+    values.par_chunks_mut(f).zip(won.par_chunks(w)).for_each(|(v, row)| rows.for_each(row, |e| v[e] = 0));
+    // images[(r * ng + g) * w..]: the row (H or W) of the placement that `g` takes to `r`.
+    let mut images = vec![0u64; nr * ng * w];
+    if order == Order::EvaderFirst {
+        images.par_chunks_mut(ng * w).zip(won.par_chunks(w)).for_each(|(im, row)| add_images(space, row, im));
+    }
+    let mut scratch = vec![0u64; nr * w];
+    let mut next = vec![0u64; nr * w];
     let mut k: u32 = 0;
+    let succ = |r: usize| &space.succ[space.succ_start[r] as usize..space.succ_start[r + 1] as usize];
+    // The union of the images of the successors of `r` into `out`.
+    let union = |images: &[u64], r: usize, out: &mut [u64]| {
+        for &qg in succ(r) {
+            let at = ((qg / 64) as usize * ng + (qg % 64) as usize) * w;
+            for (o, &x) in out.iter_mut().zip(&images[at..at + w]) {
+                *o |= x;
+            }
+        }
+    };
     loop {
         k += 1;
-        let succ = |p: usize| &space.succ[space.succ_start[p] as usize..space.succ_start[p + 1] as usize];
         match order {
             Order::PursuersFirst => {
-                // H(P') = AND over the evader's moves of W(P').
-                scratch
-                    .par_chunks_mut(w)
-                    .enumerate()
-                    .for_each(|(p, h)| rows.all_moves_in(&won[p * w..(p + 1) * w], h));
-                // W(P) | OR over the pursuers' moves of H(P').
-                next.par_chunks_mut(w).enumerate().for_each(|(p, out)| {
-                    out.copy_from_slice(&won[p * w..(p + 1) * w]);
-                    for &q in succ(p) {
-                        let q = q as usize;
-                        for (o, &h) in out.iter_mut().zip(&scratch[q * w..(q + 1) * w]) {
-                            *o |= h;
+                // H(R) = AND over the evader's moves of W(R), and its images, grown by its new
+                // cells.
+                images.par_chunks_mut(ng * w).zip(scratch.par_chunks_mut(w)).enumerate().for_each(
+                    |(r, (im, h))| {
+                        rows.all_moves_in(&won[r * w..(r + 1) * w], h);
+                        for (x, &old) in h.iter_mut().zip(&im[..w]) {
+                            *x &= !old;
                         }
-                    }
+                        add_images(space, h, im);
+                    },
+                );
+                // W(R) | OR over the pursuers' moves of H(Q).
+                next.par_chunks_mut(w).enumerate().for_each(|(r, out)| {
+                    out.copy_from_slice(&won[r * w..(r + 1) * w]);
+                    union(&images, r, out);
                 });
             }
             Order::EvaderFirst => {
-                // A(P) = OR over the pursuers' moves of W(P').
-                scratch.par_chunks_mut(w).enumerate().for_each(|(p, a)| {
+                // A(R) = OR over the pursuers' moves of W(Q).
+                scratch.par_chunks_mut(w).enumerate().for_each(|(r, a)| {
                     a.fill(0);
-                    for &q in succ(p) {
-                        let q = q as usize;
-                        for (o, &x) in a.iter_mut().zip(&won[q * w..(q + 1) * w]) {
-                            *o |= x;
-                        }
-                    }
+                    union(&images, r, a);
                 });
-                // W(P) | AND over the evader's moves of A(P).
-                next.par_chunks_mut(w).enumerate().for_each(|(p, out)| {
-                    rows.all_moves_in(&scratch[p * w..(p + 1) * w], out);
-                    for (o, &x) in out.iter_mut().zip(&won[p * w..(p + 1) * w]) {
+                // W(R) | AND over the evader's moves of A(R).
+                next.par_chunks_mut(w).enumerate().for_each(|(r, out)| {
+                    rows.all_moves_in(&scratch[r * w..(r + 1) * w], out);
+                    for (o, &x) in out.iter_mut().zip(&won[r * w..(r + 1) * w]) {
                         *o |= x;
                     }
                 });
             }
         }
-        // Record the states that joined at this level.
+        // Record the states that joined at this level (and, for the lower value, add them to
+        // W's images).
         let level = k.min(u32::from(UNREACHABLE) - 1) as u16;
-        let mut grew = false;
-        let mut new = vec![0u64; w];
-        for p in 0..np {
-            for (j, x) in new.iter_mut().enumerate() {
-                *x = next[p * w + j] & !won[p * w + j];
-                grew |= *x != 0;
-            }
-            rows.for_each(&new, |e| values[p * f + e] = level);
-        }
+        let lower = order == Order::EvaderFirst;
+        let grew = values
+            .par_chunks_mut(f)
+            .zip(images.par_chunks_mut(ng * w))
+            .enumerate()
+            .map_init(
+                || vec![0u64; w],
+                |new, (r, (v, im))| {
+                    let mut grew = false;
+                    for (j, x) in new.iter_mut().enumerate() {
+                        *x = next[r * w + j] & !won[r * w + j];
+                        grew |= *x != 0;
+                    }
+                    if grew {
+                        rows.for_each(new, |e| v[e] = level);
+                        if lower {
+                            add_images(space, new, im);
+                        }
+                    }
+                    grew
+                },
+            )
+            .reduce(|| false, |a, b| a || b);
         std::mem::swap(&mut won, &mut next);
         if !grew {
             return (values, k);

@@ -3,7 +3,9 @@
 
 use crate::SolveError;
 use crate::rows::Rows;
+use crate::symmetry::Symmetries;
 use pursuit_env::{Boundary, Extent, Game, Move, Pos};
+use rayon::prelude::*;
 
 /// Binomial coefficient `C(n, k)` (0 when `k > n`), saturating.
 fn binom(n: u64, k: u64) -> u64 {
@@ -24,6 +26,11 @@ pub const MAX_PLACEMENTS: u64 = 1 << 22;
 /// The state space: a state is a *placement* of the pursuers (a multiset of free cells, since
 /// pursuers are interchangeable and the values do not depend on their order) and the evader's
 /// free cell.
+///
+/// The tables hold one placement of each orbit of the board's symmetries ([`Symmetries`]):
+/// its *representative*, the one of least rank. A state `(P, e)` has the values of
+/// `(g P, g e)`, where `g` takes `P` to its representative ([`Space::canonical`]). So a
+/// square's tables are about an eighth, a cube's a 48th, of one entry per placement.
 #[derive(Clone, Debug)]
 pub struct Space {
     /// Free cells in row-major order, bottom layer first; cells are referred to by their index
@@ -39,25 +46,39 @@ pub struct Space {
     pub n: usize,
     /// Number of placements, `C(cells + n - 1, n)`.
     pub placements: usize,
+    /// The board's symmetries the tables use.
+    pub symmetries: Symmetries,
+    /// `reps[r]`: the placement (rank) of representative `r`, in increasing rank.
+    pub reps: Vec<u32>,
+    /// `rep_of[p] = r * 64 + g`: placement `p`'s representative `r`, and the symmetry `g` that
+    /// takes `p` to it.
+    rep_of: Vec<u32>,
     /// `u64` words per bit set over the evader's cells ([`Rows`]).
     pub words: usize,
     /// The layout of those bit sets: one bit per cell of the box.
     pub rows: Rows,
     /// `evader_dest[e * n_moves + m]`: the evader's cell after move `m` from cell `e`.
     pub evader_dest: Vec<u16>,
-    /// The distinct placements one joint pursuer move can reach from each placement, in CSR
-    /// form: `succ[succ_start[p]..succ_start[p + 1]]`.
+    /// What one joint pursuer move can reach from each representative, in CSR form
+    /// (`succ[succ_start[r]..succ_start[r + 1]]`): the distinct placements, each as its
+    /// representative and the symmetry that takes it there, `q * 64 + g`.
     pub succ_start: Vec<u32>,
     /// See `succ_start`.
     pub succ: Vec<u32>,
-    /// `captured[p * words..]`: the row of the cells within the capture radius of some pursuer
-    /// of placement `p`.
+    /// `captured[r * words..]`: the row of the cells within the capture radius of some pursuer
+    /// of representative `r`.
     pub captured: Vec<u64>,
 }
 
 impl Space {
-    /// Builds the space of `game`. Needs a bounded grid.
+    /// Builds the space of `game`, its tables over the board's symmetries. Needs a bounded grid.
     pub fn new(game: &Game) -> Result<Self, SolveError> {
+        Self::with_symmetries(game, Symmetries::of(game))
+    }
+
+    /// Builds the space of `game` with tables over `symmetries` (of the game:
+    /// [`Symmetries::of`], or [`Symmetries::identity`] for one entry per placement).
+    pub fn with_symmetries(game: &Game, symmetries: Symmetries) -> Result<Self, SolveError> {
         if game.config().boundary != Boundary::Bounded {
             return Err(SolveError::Unbounded(game.config().boundary));
         }
@@ -73,9 +94,12 @@ impl Space {
             return Err(SolveError::TooManyCells { cells: f, limit: usize::from(u16::MAX) - 1 });
         }
         let moves = game.moves();
+        let g = symmetries.len();
         pursuit_io::limits::check_memory(
-            format!("solving this game exactly ({n} pursuers on {f} free cells: {placements} placements)"),
-            Self::memory_bytes(placements, f, game.n_cells(), n, moves.len()),
+            format!(
+                "solving this game exactly ({n} pursuers on {f} free cells: {placements} placements, {g} symmetries)"
+            ),
+            Self::memory_bytes(placements, f, game.n_cells(), n, moves.len(), g),
             "solve a smaller grid or fewer pursuers",
         )?;
         let placements = placements as usize;
@@ -90,6 +114,9 @@ impl Space {
             moves,
             n,
             placements,
+            symmetries,
+            reps: Vec::new(),
+            rep_of: Vec::new(),
             words: 0,
             rows: Rows::new(game, &[], |_, _| 0),
             evader_dest: Vec::new(),
@@ -105,8 +132,9 @@ impl Space {
         let k_moves = moves.len();
         space.rows = Rows::new(game, &space.cells, |e, m| space.evader_dest[e * k_moves + m] as usize);
         space.words = space.rows.words;
+        space.representatives();
 
-        // Successor placements and capture sets, placement by placement. A placement is a
+        // Successors and capture sets, representative by representative. A placement is a
         // multiset of cells (pursuers are interchangeable), so member `k` moves as pursuer `k`
         // would: that needs every pursuer to move alike, which the rules give (one
         // `game.pursuer_speed` for all; SPEC section 1). A rule that gave pursuers their own
@@ -115,55 +143,123 @@ impl Space {
             (0..n).all(|k| game.speed(k) == game.speed(0)),
             "the solver's placements need pursuers that all move alike"
         );
-        let mut members = vec![0u16; n];
-        let mut next = vec![0u16; n];
         let joint = k_moves.pow(n as u32);
-        space.succ_start.reserve(placements + 1);
-        space.captured = vec![0u64; placements * space.words];
-        let mut list = Vec::with_capacity(joint);
-        for p in 0..placements {
-            space.unrank(p, &mut members);
+        let w = space.words;
+        let per_rep: Vec<(Vec<u32>, Vec<u64>)> = space
+            .reps
+            .par_iter()
+            .map(|&p| {
+                let mut members = vec![0u16; n];
+                let mut next = vec![0u16; n];
+                space.unrank(p as usize, &mut members);
+                let mut list = Vec::with_capacity(joint);
+                for j in 0..joint {
+                    let mut code = j;
+                    for (k, &c) in members.iter().enumerate() {
+                        let m = moves[code % k_moves];
+                        code /= k_moves;
+                        next[k] = space.cell(game.moved_agent(k, space.cells[c as usize], m));
+                    }
+                    list.push(space.rep_of[space.rank_unsorted(&mut next)]);
+                }
+                list.sort_unstable();
+                list.dedup();
+                let mut bits = vec![0u64; w];
+                for e in 0..f {
+                    if members.iter().any(|&c| game.within_capture(space.cells[c as usize], space.cells[e])) {
+                        space.rows.put(&mut bits, e);
+                    }
+                }
+                (list, bits)
+            })
+            .collect();
+        space.succ_start.reserve(space.reps.len() + 1);
+        space.captured.reserve(space.reps.len() * w);
+        for (list, bits) in per_rep {
             space.succ_start.push(space.succ.len() as u32);
-            list.clear();
-            for j in 0..joint {
-                let mut code = j;
-                for (k, &c) in members.iter().enumerate() {
-                    let m = moves[code % k_moves];
-                    code /= k_moves;
-                    next[k] = space.cell(game.moved_agent(k, space.cells[c as usize], m));
-                }
-                list.push(space.rank_unsorted(&mut next) as u32);
-            }
-            list.sort_unstable();
-            list.dedup();
             space.succ.extend_from_slice(&list);
-            let bits = &mut space.captured[p * space.words..(p + 1) * space.words];
-            for e in 0..f {
-                if members.iter().any(|&c| game.within_capture(space.cells[c as usize], space.cells[e])) {
-                    space.rows.put(bits, e);
-                }
-            }
+            space.captured.extend_from_slice(&bits);
         }
         space.succ_start.push(space.succ.len() as u32);
         Ok(space)
     }
 
+    /// Finds each placement's representative: the image of least rank under the symmetries.
+    fn representatives(&mut self) {
+        let n = self.n;
+        let best: Vec<(u32, u8)> = (0..self.placements)
+            .into_par_iter()
+            .map(|p| {
+                let mut members = vec![0u16; n];
+                let mut image = vec![0u16; n];
+                self.unrank(p, &mut members);
+                let mut best = (p as u32, 0u8);
+                for (g, map) in self.symmetries.maps.iter().enumerate().skip(1) {
+                    for (i, &c) in image.iter_mut().zip(&members) {
+                        *i = map[c as usize];
+                    }
+                    let r = self.rank_unsorted(&mut image) as u32;
+                    if r < best.0 {
+                        best = (r, g as u8);
+                    }
+                }
+                best
+            })
+            .collect();
+        let mut index = vec![u32::MAX; self.placements];
+        for (p, &(r, _)) in best.iter().enumerate() {
+            if r as usize == p {
+                index[p] = self.reps.len() as u32;
+                self.reps.push(p as u32);
+            }
+        }
+        self.rep_of = best.iter().map(|&(r, g)| index[r as usize] * 64 + u32::from(g)).collect();
+    }
+
+    /// The representative of placement `p` and the symmetry that takes `p` to it: the state
+    /// `(p, e)` is tabulated as `(r, maps[g][e])`.
+    #[inline]
+    pub fn canonical(&self, p: usize) -> (usize, usize) {
+        let rg = self.rep_of[p];
+        ((rg / 64) as usize, (rg % 64) as usize)
+    }
+
+    /// The index in the value tables (`r * n_cells + e'`) of the state of placement `p` and
+    /// evader cell `e`.
+    #[inline]
+    pub fn table_index(&self, p: usize, e: usize) -> usize {
+        let (r, g) = self.canonical(p);
+        r * self.cells.len() + self.symmetries.maps[g][e] as usize
+    }
+
     /// The bytes solving `game` takes ([`Space::memory_bytes`]), without building anything.
     pub fn estimate_bytes(game: &Game) -> u64 {
         let (f, n) = (game.free_cells().len(), game.n_pursuers());
-        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, game.n_cells(), n, game.n_moves())
+        let g = Symmetries::of(game).len();
+        Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, game.n_cells(), n, game.n_moves(), g)
     }
 
-    /// An estimate (from above) of the bytes a solve takes: the space (capture sets, successor
-    /// lists), both value tables, and the three bit-set work arrays of a sweep, for `n` pursuers
-    /// with `moves` moves each on `cells` free cells of a box of `box_cells` (the rows' bits).
-    pub fn memory_bytes(placements: u64, cells: usize, box_cells: usize, n: usize, moves: usize) -> u64 {
-        let (p, f) = (placements, cells as u64);
+    /// An estimate (from above) of the bytes a solve takes, for `n` pursuers with `moves`
+    /// moves each on `cells` free cells of a box of `box_cells` (the rows' bits), with
+    /// `symmetries` symmetries: the representatives (`placements / symmetries`, plus those an
+    /// orbit of fewer images adds: from above, twice as many) with their capture sets and
+    /// successor lists, each placement's representative, both value tables, and the work rows
+    /// of a sweep (two, and the images of one under every symmetry).
+    pub fn memory_bytes(
+        placements: u64,
+        cells: usize,
+        box_cells: usize,
+        n: usize,
+        moves: usize,
+        symmetries: usize,
+    ) -> u64 {
+        let (p, f, g) = (placements, cells as u64, symmetries.max(1) as u64);
+        let reps = if g == 1 { p } else { p.div_ceil(g).saturating_mul(2).min(p) };
         let words = (box_cells as u64).div_ceil(64);
         let joint = (moves as u64).saturating_pow(n as u32).min(p);
-        let space = p.saturating_mul(8 * words + 4 * joint + 4);
-        let values = p.saturating_mul(f).saturating_mul(2 * 2);
-        let work = p.saturating_mul(words).saturating_mul(3 * 8);
+        let space = reps.saturating_mul(8 * words + 4 * joint + 4).saturating_add(p.saturating_mul(4 + 8));
+        let values = reps.saturating_mul(f).saturating_mul(2 * 2);
+        let work = reps.saturating_mul(words).saturating_mul((2 + g) * 8);
         space.saturating_add(values).saturating_add(work)
     }
 

@@ -5,7 +5,8 @@ use pursuit_env::seed::{Stream, game_seed, stream_rng};
 use pursuit_env::{Game, GameConfig, Move, Policy, Pos, Rect, Side, play_from};
 use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers, Ties};
-use pursuit_solver::{UNREACHABLE, solve};
+use pursuit_solver::symmetry::Symmetries;
+use pursuit_solver::{UNREACHABLE, solve, solve_with};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -144,6 +145,63 @@ fn paper_game() -> Game {
     GameConfig { obstacles: GameConfig::paper_obstacles(), ..GameConfig::default() }.validate().unwrap()
 }
 
+/// The tables over the board's symmetries against the full tables (one entry per placement)
+/// on every ordered state, with `symmetries` symmetries found.
+fn reduced_tables_agree_with_the_full_ones(config: GameConfig, symmetries: usize) {
+    let game = config.validate().unwrap();
+    let reduced = solve(&game).unwrap();
+    let full = solve_with(&game, Symmetries::identity(&game)).unwrap();
+    assert_eq!(reduced.space.symmetries.len(), symmetries);
+    assert_eq!(full.space.reps.len(), full.space.placements);
+    if symmetries > 1 {
+        assert!(
+            reduced.space.reps.len() * symmetries < 2 * full.space.placements,
+            "about 1/{symmetries} of the entries"
+        );
+    }
+    let codes = pursuit_solver::ordered::OrderedStates::new(&game).unwrap();
+    for code in 0..codes.states() {
+        let s = codes.decode(code);
+        assert_eq!(reduced.value(&s), full.value(&s), "{s:?}");
+    }
+    assert_eq!((reduced.sweeps_upper, reduced.sweeps_lower), (full.sweeps_upper, full.sweeps_lower));
+}
+
+#[test]
+fn tables_over_the_symmetries_agree_with_the_full_tables_on_every_state() {
+    let base = GameConfig { max_steps: 30, ..GameConfig::default() };
+    reduced_tables_agree_with_the_full_ones(GameConfig { width: 6, height: 6, ..base.clone() }, 8);
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 7, height: 5, capture_radius: 0, ..base.clone() },
+        4,
+    );
+    let symmetric = [(1, 1), (4, 1), (1, 4), (4, 4)].map(|(x, y)| Rect::new(x, y, 1, 1)).to_vec();
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 6, height: 6, obstacles: symmetric, ..base.clone() },
+        8,
+    );
+    let mirror = vec![Rect::new(0, 2, 1, 2)];
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 6, height: 6, obstacles: mirror, ..base.clone() },
+        2,
+    );
+    let skew = vec![Rect::new(0, 0, 1, 1), Rect::new(3, 0, 1, 1)];
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 6, height: 6, obstacles: skew, ..base.clone() },
+        1,
+    );
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 5, height: 5, n_pursuers: 3, capture_radius: 0, ..base.clone() },
+        8,
+    );
+    reduced_tables_agree_with_the_full_ones(
+        GameConfig { width: 7, height: 7, evader_speed: 2, ..base.clone() },
+        8,
+    );
+    reduced_tables_agree_with_the_full_ones(GameConfig { width: 4, height: 4, depth: 4, ..base.clone() }, 48);
+    reduced_tables_agree_with_the_full_ones(GameConfig { width: 3, height: 3, depth: 4, ..base }, 16);
+}
+
 #[test]
 fn lower_value_never_exceeds_upper_and_zero_is_exactly_capture() {
     let game = paper_game();
@@ -153,7 +211,8 @@ fn lower_value_never_exceeds_upper_and_zero_is_exactly_capture() {
     for p in 0..solution.space.placements {
         solution.space.unrank(p, &mut members);
         for e in 0..f {
-            let (vu, vl) = (solution.v_upper[p * f + e], solution.v_lower[p * f + e]);
+            let i = solution.space.table_index(p, e);
+            let (vu, vl) = (solution.v_upper[i], solution.v_lower[i]);
             assert!(vl <= vu, "V- {vl} > V+ {vu}");
             let ep = solution.space.cells[e];
             let caught = members.iter().any(|&c| game.within_capture(solution.space.cells[c as usize], ep));
@@ -202,7 +261,10 @@ fn optimal_players_with_random_ties_keep_both_guarantees_vary_their_games_and_re
     let pursuers = OptimalPursuers::with_ties(solution.clone(), Ties::Random);
     let evader = OptimalEvader::with_ties(&game, solution.clone(), Ties::Random);
     assert!(!pursuers.is_deterministic() && !evader.is_deterministic(), "a best response cannot answer them");
-    assert_eq!((pursuers.name(), evader.name()), ("optimal:random-ties".into(), "optimal:random-ties".into()));
+    assert_eq!(
+        (pursuers.name(), evader.name()),
+        ("optimal:random-ties".into(), "optimal:random-ties".into())
+    );
     let fixed_p = OptimalPursuers::new(solution.clone());
     let fixed_e = OptimalEvader::new(&game, solution.clone());
     let mut varied = 0;
@@ -213,9 +275,16 @@ fn optimal_players_with_random_ties_keep_both_guarantees_vary_their_games_and_re
         let play = |p: &dyn Policy, e: &dyn Policy, seed: u64| {
             play_from(&game, start.clone(), p.fresh().as_mut(), e.fresh().as_mut(), seed)
         };
-        for (p, e) in [(&pursuers as &dyn Policy, &evader as &dyn Policy), (&pursuers, &fixed_e), (&fixed_p, &evader)] {
+        for (p, e) in
+            [(&pursuers as &dyn Policy, &evader as &dyn Policy), (&pursuers, &fixed_e), (&fixed_p, &evader)]
+        {
             let r = play(p, e, seed);
-            assert!(r.outcome.captured && r.outcome.steps <= u32::from(vu), "{} vs {}: V+ {vu}", p.name(), e.name());
+            assert!(
+                r.outcome.captured && r.outcome.steps <= u32::from(vu),
+                "{} vs {}: V+ {vu}",
+                p.name(),
+                e.name()
+            );
             assert!(r.outcome.steps >= u32::from(vl), "{} vs {}: V- {vl}", p.name(), e.name());
         }
         let (a, b) = (play(&pursuers, &evader, seed), play(&pursuers, &evader, seed));

@@ -262,7 +262,8 @@ mod tests {
 
     #[test]
     fn player_names_parse_and_print() {
-        for name in ["random", "greedy", "optimal", "optimal:random-ties", "best-response", "learned:runs/e1"] {
+        for name in ["random", "greedy", "optimal", "optimal:random-ties", "best-response", "learned:runs/e1"]
+        {
             assert_eq!(name.parse::<PlayerSpec>().unwrap().to_string(), name);
         }
         let err = "smart".parse::<PlayerSpec>().unwrap_err();

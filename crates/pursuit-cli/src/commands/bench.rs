@@ -88,6 +88,19 @@ pub enum What {
         #[arg(long, default_value_t = 2000)]
         episodes: u64,
     },
+    /// Both exact best responses to a pair of deterministic players (the answered player's
+    /// moves in every state, then the sweeps), on all cores: seconds.
+    BestResponse {
+        /// The scenario (default: the paper's game).
+        #[command(flatten)]
+        config: OptionalConfigArgs,
+        /// The pursuers answered: `greedy`, `optimal` or `learned:RUN_DIR`.
+        #[arg(long, default_value = "greedy")]
+        pursuers: String,
+        /// The evader answered.
+        #[arg(long, default_value = "greedy")]
+        evader: String,
+    },
     /// The exact solver (V+ and V- of every state), on all cores: seconds.
     Solve {
         /// The scenario (default: the paper's game).
@@ -131,6 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         What::Analyze { .. } => "analyze",
         What::Update { .. } => "update",
         What::Solve { .. } => "solve",
+        What::BestResponse { .. } => "best-response",
     };
     let figures = measure(args)?;
     if let Some(path) = json {
@@ -155,7 +169,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             }
         }
         What::Solve { repeats, .. } => count("--repeats", *repeats as u64, 1000)?,
-        What::Analyze { .. } => {}
+        What::Analyze { .. } | What::BestResponse { .. } => {}
     }
     match args.what {
         What::Analyze { config, games, out, overwrite } => {
@@ -329,6 +343,44 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 ))?;
             }
             Ok(figures)
+        }
+        What::BestResponse { config, pursuers, evader } => {
+            use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers, BuildTime};
+            let game = config.read(GAME)?.game.validate()?;
+            let players = pursuit::players::build(&game, &pursuers, &evader)?;
+            let t0 = Instant::now();
+            let br_e = BestResponseEvader::new(&game, players.pursuers.as_ref())?;
+            let t1 = Instant::now();
+            let br_p = BestResponsePursuers::new(&game, players.evader.as_ref())?;
+            let t2 = Instant::now();
+            let states = (game.free_cells().len() as u64).pow(game.n_agents() as u32);
+            let line = |what: &str, answered: &str, total: f64, b: BuildTime| {
+                format!(
+                    "{what} to {answered}: {total:.2} s ({:.2} s its moves in every state, {:.2} s for {} sweeps)",
+                    b.moves_seconds, b.sweeps_seconds, b.sweeps
+                )
+            };
+            let (e_s, p_s) = ((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64());
+            crate::say(format!(
+                "best responses on {} x {}{} ({} pursuers, {states} ordered states), {} threads: {:.2} s\n  {}\n  {}",
+                game.width(),
+                game.height(),
+                if game.dims() == 3 { format!(" x {}", game.depth()) } else { String::new() },
+                game.n_pursuers(),
+                rayon::current_num_threads(),
+                e_s + p_s,
+                line("the evader's", &pursuers, e_s, br_e.build_time()),
+                line("the pursuers'", &evader, p_s, br_p.build_time()),
+            ))?;
+            Ok(vec![
+                figure("both_s", e_s + p_s, "s"),
+                figure("evader_s", e_s, "s"),
+                figure("evader_moves_s", br_e.build_time().moves_seconds, "s"),
+                figure("evader_sweeps_s", br_e.build_time().sweeps_seconds, "s"),
+                figure("pursuers_s", p_s, "s"),
+                figure("pursuers_moves_s", br_p.build_time().moves_seconds, "s"),
+                figure("pursuers_sweeps_s", br_p.build_time().sweeps_seconds, "s"),
+            ])
         }
         What::Solve { config, repeats } => {
             let game = config.read(GAME)?.game.validate()?;
