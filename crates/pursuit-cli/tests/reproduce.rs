@@ -163,6 +163,35 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
             assert!(t.is_finite() && *t >= 0.0);
         }
     }
+    // Optimal play once per game: E2's rules are E1's but for the reward, so E1's optimal
+    // games stand for both.
+    for step in ["optimal games", "optimal analysis", "optimal vs greedy games", "optimal vs greedy analysis"]
+    {
+        assert!(timings.contains_key(&format!("e1-tiny/{step}")), "no timing of e1-tiny/{step}");
+        assert!(!timings.contains_key(&format!("e2-tiny/{step}")), "e2-tiny shares e1-tiny's optimal play");
+    }
+    assert!(!out.join("e2-tiny/optimal").exists());
+    for dir in ["optimal", "optimal-greedy"] {
+        let set = pursuit_env::records::read_folder(&out.join("e1-tiny").join(dir)).unwrap();
+        assert_eq!(set.games.len(), 60, "{dir}: the suite's --games");
+        let rules = set.game.clone().validate().unwrap();
+        let solution = pursuit_solver::solve(&rules).unwrap();
+        let mut distinct = std::collections::BTreeSet::new();
+        for r in &set.games {
+            let start = &r.positions[..rules.n_agents()];
+            let (vu, vl) = solution.value(start);
+            assert!(
+                r.outcome.captured && r.outcome.steps <= u32::from(vu),
+                "{dir}: optimal pursuers capture within V+"
+            );
+            if dir == "optimal" {
+                assert!(r.outcome.steps >= u32::from(vl), "the optimal evader lasts V-");
+            }
+            distinct.insert(r.moves.clone());
+        }
+        assert!(distinct.len() > 50, "{dir}: random ties vary the games ({} distinct of 60)", distinct.len());
+        assert!(out.join("e1-tiny").join(dir).join("analysis/analysis.json").is_file());
+    }
     for e in ["e1-tiny/test", "e2-tiny/test-greedy"] {
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join(e).join("summary.json")).unwrap())
@@ -191,6 +220,8 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
         "## Experiment e1-tiny",
         "## Experiment e2-tiny",
         "## Robust agents: the exploitability of both sides",
+        "## Optimal play",
+        "| quantity | paper | e1-tiny (self-play) | e2-tiny (self-play) | optimal vs optimal | optimal vs greedy |",
         "E1 success vs the co-trained evader",
         "Lazy pursuers, individual reward (E2)",
         "Table 3",

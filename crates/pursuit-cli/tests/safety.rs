@@ -474,19 +474,26 @@ fn sizes_beyond_what_the_machine_can_hold_or_finish_are_refused_before_allocatin
     refused(&train("train.hidden=100000"), &["train.hidden must be at most 8192"]);
     refused(&train("train.n_envs=1000000"), &["train.n_envs must be at most 65536"]);
     refused(&train("train.buffer=2000000000"), &["train.buffer = 2000000000", "more than the budget"]);
+    // 53 x 53 fits a large machine now that the tables hold one placement per orbit of the
+    // square's 8 symmetries (about 6 GB): refused under a budget of 1 GiB, with the estimate.
     refused(
-        &pursuit(&[
-            "solve",
-            "--config",
-            "configs/e1-default.toml",
-            "--set",
-            "game.width=53",
-            "--set",
-            "game.height=53",
-            "--out",
-            p(&out),
-        ]),
-        &["solving this game exactly", "more than the budget"],
+        &Command::new(env!("CARGO_BIN_EXE_pursuit"))
+            .args([
+                "solve",
+                "--config",
+                "configs/e1-default.toml",
+                "--set",
+                "game.width=53",
+                "--set",
+                "game.height=53",
+                "--out",
+                p(&out),
+            ])
+            .current_dir(root())
+            .env(pursuit_io::limits::LIMIT_VARIABLE, "1G")
+            .output()
+            .unwrap(),
+        &["solving this game exactly", "8 symmetries", "more than the budget"],
     );
     refused(
         &pursuit(&["reproduce", "--configs", p(&dir.path().join("none")), "--games", "0", "--out", p(&out)]),

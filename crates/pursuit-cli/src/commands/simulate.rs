@@ -13,12 +13,12 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     config: ConfigArgs,
-    /// The pursuers' player: `random`, `greedy`, `optimal`, `best-response` (to a deterministic
-    /// evader) or `learned:RUN_DIR`.
+    /// The pursuers' player: `random`, `greedy`, `optimal`, `optimal:random-ties`,
+    /// `best-response` (to a deterministic evader) or `learned:RUN_DIR`.
     #[arg(long, default_value = "greedy")]
     pursuers: String,
-    /// The evader's player: `random`, `greedy`, `optimal`, `best-response` (to deterministic
-    /// pursuers) or `learned:RUN_DIR`.
+    /// The evader's player: `random`, `greedy`, `optimal`, `optimal:random-ties`,
+    /// `best-response` (to deterministic pursuers) or `learned:RUN_DIR`.
     #[arg(long, default_value = "random")]
     evader: String,
     /// Number of games.

@@ -121,6 +121,47 @@ pub(crate) enum StepName {
     Examples,
     Fig14,
     ThreeD,
+    /// Optimal players (random ties) against the optimal evader or the greedy one.
+    OptimalGames(Pairing),
+    /// The behaviour analysis of those games.
+    OptimalAnalysis(Pairing),
+}
+
+/// The evader the optimal pursuers (`optimal:random-ties`) meet in the analysis of optimal play.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Pairing {
+    /// The optimal evader, ties at random: optimal play.
+    Optimal,
+    /// The greedy evader: competent, not optimal.
+    Greedy,
+}
+
+impl Pairing {
+    pub(crate) const ALL: [Pairing; 2] = [Pairing::Optimal, Pairing::Greedy];
+
+    /// The folder of the games, in the experiment's folder.
+    pub(crate) fn dir(self) -> &'static str {
+        match self {
+            Pairing::Optimal => "optimal",
+            Pairing::Greedy => "optimal-greedy",
+        }
+    }
+
+    /// The evader's player name.
+    pub(crate) fn evader(self) -> &'static str {
+        match self {
+            Pairing::Optimal => "optimal:random-ties",
+            Pairing::Greedy => "greedy",
+        }
+    }
+
+    /// The pairing in words.
+    pub(crate) fn label(self) -> &'static str {
+        match self {
+            Pairing::Optimal => "optimal vs optimal",
+            Pairing::Greedy => "optimal vs greedy",
+        }
+    }
 }
 
 impl StepName {
@@ -138,6 +179,10 @@ impl StepName {
             StepName::Examples => "example games",
             StepName::Fig14 => "Fig. 14 games",
             StepName::ThreeD => "3-D figures",
+            StepName::OptimalGames(Pairing::Optimal) => "optimal games",
+            StepName::OptimalGames(Pairing::Greedy) => "optimal vs greedy games",
+            StepName::OptimalAnalysis(Pairing::Optimal) => "optimal analysis",
+            StepName::OptimalAnalysis(Pairing::Greedy) => "optimal vs greedy analysis",
         }
     }
 }
@@ -462,6 +507,47 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                 });
             }
         }
+        // Optimal play, once per game: the experiments of the same rules (E1 and its reward
+        // and robust variants) share the first one's games.
+        if e.bounded() && optimal_play_of(exps, e).is_some_and(|o| std::ptr::eq(o, e)) {
+            for pairing in Pairing::ALL {
+                let out = e.dir.join(pairing.dir());
+                let mut line = vec!["simulate".to_owned(), "--config".into(), s(&e.file)];
+                line.extend(sets_for(&args.set, Uses::game("simulate")));
+                line.extend([
+                    "--pursuers".into(),
+                    "optimal:random-ties".into(),
+                    "--evader".into(),
+                    pairing.evader().into(),
+                    "--games".into(),
+                    games.to_string(),
+                    "--seed".into(),
+                    TEST_SEED.to_string(),
+                    "--no-parquet".into(),
+                    "--out".into(),
+                    s(&out),
+                ]);
+                steps.push(Step {
+                    experiment: e.name.clone(),
+                    name: StepName::OptimalGames(pairing),
+                    action: Action::Command(line),
+                    done: out.clone(),
+                    cost: g / 500.0,
+                });
+                steps.push(Step {
+                    experiment: e.name.clone(),
+                    name: StepName::OptimalAnalysis(pairing),
+                    action: Action::Command(
+                        ["analyze".to_owned(), s(&out), "--config".into(), s(&e.file)]
+                            .into_iter()
+                            .chain(sets_for(&args.set, crate::commands::analyze::USES))
+                            .collect(),
+                    ),
+                    done: out.join("analysis"),
+                    cost: g / 150.0,
+                });
+            }
+        }
         steps.push(Step {
             experiment: e.name.clone(),
             name: StepName::Examples,
@@ -535,6 +621,19 @@ pub(crate) fn plane_counterpart(exps: &[Experiment], i: usize) -> Option<usize> 
             && (p.boundary, p.capture_radius, p.reward_mode) == (c.boundary, c.capture_radius, c.reward_mode)
             && p.obstacles.is_empty() == c.obstacles.is_empty()
     })
+}
+
+/// The experiment whose optimal games stand for `e`'s: the first of the same rules, the reward
+/// aside (optimal play does not depend on the reward the learners were trained with).
+pub(crate) fn optimal_play_of<'a>(exps: &'a [Experiment], e: &Experiment) -> Option<&'a Experiment> {
+    let rules = |c: &pursuit_env::GameConfig| {
+        let mut c = c.clone();
+        let plain = pursuit_env::GameConfig::default();
+        (c.reward_mode, c.rho, c.d_l) = (plain.reward_mode, plain.rho, plain.d_l);
+        c
+    };
+    let want = rules(e.game.config());
+    exps.iter().find(|x| x.bounded() && rules(x.game.config()) == want)
 }
 
 /// The first experiments `(shared, individual)` whose games are the same but for the reward

@@ -3,7 +3,7 @@
 //! the plan whose output is missing or damaged is an error naming the file, never a "-" in the
 //! report.
 
-use super::{Experiment, Step, StepName};
+use super::{Experiment, Pairing, Step, StepName};
 use anyhow::{Context, bail};
 use pursuit_analysis::outputs::Headline;
 use pursuit_analysis::strategies::Strategy;
@@ -41,6 +41,18 @@ pub(crate) struct Results {
     pub(crate) exploit: Option<ExploitFile>,
     /// Both sides of the capacity check's actors (robust experiments).
     pub(crate) imitated: Option<ExploitFile>,
+    /// The optimal pursuers' games and their analysis, per evader (the first experiment of
+    /// each game only: [`super::optimal_play_of`]).
+    pub(crate) optimal: Vec<(Pairing, OptimalGames)>,
+}
+
+/// Games of the optimal pursuers (random ties) against one evader, analysed as learned games
+/// are.
+pub(crate) struct OptimalGames {
+    /// Their summary.
+    pub(crate) summary: Summary,
+    /// Their analysis.
+    pub(crate) analysis: Headline,
 }
 
 impl Results {
@@ -71,6 +83,27 @@ impl Results {
             solve: has(StepName::Solve).then(|| read_json(&e.dir.join("solve/summary.json"))).transpose()?,
             exploit: has(StepName::Exploit).then(|| exploit_file("exploit")).transpose()?,
             imitated: has(StepName::CapacityExploit).then(|| exploit_file("exploit-imitate")).transpose()?,
+            optimal: Pairing::ALL
+                .into_iter()
+                .filter(|&p| has(StepName::OptimalAnalysis(p)))
+                .map(|p| -> anyhow::Result<_> {
+                    let dir = e.dir.join(p.dir());
+                    let games = OptimalGames {
+                        summary: read_json(&dir.join("summary.json"))?,
+                        analysis: Headline::read(&dir.join("analysis"))?,
+                    };
+                    if games.summary.games != games.analysis.games {
+                        bail!(
+                            "{}: {}/summary.json counts {} games and its analysis {}",
+                            e.name,
+                            p.dir(),
+                            games.summary.games,
+                            games.analysis.games
+                        );
+                    }
+                    Ok((p, games))
+                })
+                .collect::<anyhow::Result<_>>()?,
             games,
             game,
         };

@@ -105,6 +105,7 @@ pub(crate) fn write(
 
     robust_section(exps, results, settings, &mut b);
     strong_play_section(exps, results, &mut b);
+    optimal_play_section(exps, results, &mut b);
 
     // Fig. 14: shared against individual reward from identical starts.
     if let Some((i1, i2)) = super::reward_pair(exps) {
@@ -312,6 +313,139 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
     b.push(Block::Heading(2, "Strong play against self-play: what survives".into(), "strong-play".into()));
     b.push(Block::Para("Each robust experiment beside the paper's experiment of the same game: the same test starts, the same analysis of the co-trained games (the behaviour analysis of SPEC section 6), with pursuers and evader trained by plain self-play (left) or against the league with the solver as teacher (right).".into()));
     b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
+}
+
+/// Games as the optimal-play table shows them: their summary and analysis, whoever played.
+struct Played<'a> {
+    name: String,
+    summary: &'a pursuit_env::Summary,
+    analysis: &'a pursuit_analysis::outputs::Headline,
+}
+
+/// The paper's analysis applied to optimal play (issue: what the analysis says about optimal
+/// play): for each game the solver solves, the exact optimal pursuers (ties at random, so
+/// the games vary) against the optimal evader and against the greedy one, labelled, clustered
+/// and named as the learned games are, beside the paper's findings and the learned games of
+/// every experiment of the same rules.
+fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Block>) {
+    let mut blocks = Vec::new();
+    for (e, r) in exps.iter().zip(results).filter(|(_, r)| !r.optimal.is_empty()) {
+        let same: Vec<usize> = (0..exps.len())
+            .filter(|&j| super::optimal_play_of(exps, &exps[j]).is_some_and(|o| std::ptr::eq(o, e)))
+            .collect();
+        let mut cols: Vec<Played> = same
+            .iter()
+            .map(|&j| Played {
+                name: format!("{} ({})", exps[j].name, training(&exps[j])),
+                summary: &results[j].test,
+                analysis: &results[j].analysis,
+            })
+            .collect();
+        cols.extend(r.optimal.iter().map(|(p, g)| Played {
+            name: p.label().to_owned(),
+            summary: &g.summary,
+            analysis: &g.analysis,
+        }));
+        let paper = same.iter().find_map(|&j| exps[j].scenario.paper.as_ref());
+        let dims = e.game.dims();
+        let rows_of: [(String, Box<dyn Fn(&Played) -> String>, Option<String>); 6] = [
+            (
+                "success".into(),
+                Box::new(|c: &Played| pct(c.summary.success_rate)),
+                paper.and_then(|p| p.success).map(|s| format!("{:.1}%", 100.0 * s)),
+            ),
+            ("mean capture steps".into(), Box::new(|c: &Played| num(c.summary.mean_capture_steps, 2)), None),
+            (
+                format!("captures: {}", location_names(dims)),
+                Box::new(|c: &Played| locations(&c.summary.capture_locations)),
+                paper
+                    .and_then(|p| p.captures)
+                    .map(|c| format!("{} / {} / {}", c.boundary, c.corner, c.interior)),
+            ),
+            (
+                "number of strategies K (knee)".into(),
+                Box::new(|c: &Played| {
+                    let show = |v: Option<usize>| v.map_or("null".into(), |v| v.to_string());
+                    format!("{} ({})", show(c.analysis.k), show(c.analysis.knee))
+                }),
+                paper.and_then(|p| p.k).map(|k| k.to_string()),
+            ),
+            (
+                "strategies".into(),
+                Box::new(|c: &Played| {
+                    if c.analysis.strategies.is_empty() {
+                        "-".into()
+                    } else {
+                        c.analysis.strategies.join("; ")
+                    }
+                }),
+                paper.filter(|p| !p.strategies.is_empty()).map(|p| p.strategies.join("; ")),
+            ),
+            (
+                "lazy pursuers".into(),
+                Box::new(|c: &Played| {
+                    let (l, g) = (c.analysis.lazy_games, c.analysis.games);
+                    if g == 0 {
+                        "-".into()
+                    } else {
+                        format!("{:.1}% of games ({l} of {g})", 100.0 * l as f64 / g as f64)
+                    }
+                }),
+                paper.and_then(|p| p.lazy.clone()),
+            ),
+        ];
+        let rows = rows_of
+            .iter()
+            .map(|(what, f, said)| {
+                let mut row = vec![what.clone()];
+                if paper.is_some() {
+                    row.push(said.clone().unwrap_or_else(|| "-".into()));
+                }
+                row.extend(cols.iter().map(|c| f(c)));
+                row
+            })
+            .collect();
+        let mut head = vec!["quantity".to_owned()];
+        if paper.is_some() {
+            head.push("paper".into());
+        }
+        head.extend(cols.iter().map(|c| c.name.clone()));
+        blocks.push(Block::Heading(
+            3,
+            format!("{}: {}", e.name, describe(e.game.config())),
+            format!("optimal-{}", e.name),
+        ));
+        blocks.push(Block::Table(head, rows));
+        if let Some(p) = paper.filter(|p| !p.strategies.is_empty()) {
+            let mut says = Vec::new();
+            for (pairing, g) in &r.optimal {
+                let (has, lacks): (Vec<&String>, Vec<&String>) =
+                    p.strategies.iter().partition(|s| g.analysis.strategies.contains(s));
+                let list = |v: &[&String]| {
+                    if v.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        v.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("; ")
+                    }
+                };
+                says.push(format!(
+                    "{} has {} of the paper's {} strategies ({}) and not {}.",
+                    pairing.label(),
+                    has.len(),
+                    p.strategies.len(),
+                    list(&has),
+                    list(&lacks)
+                ));
+            }
+            blocks.push(Block::Para(says.join(" ")));
+        }
+    }
+    if blocks.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(2, "Optimal play".into(), "optimal-play".into()));
+    b.push(Block::Para("What the paper's analysis says about optimal play: on each game the solver solves, the exact optimal pursuers (`optimal:random-ties`: every joint move whose worst evader answer keeps V+ least, one drawn at random from the game's seed, so the games vary and capture still comes within V+) against the optimal evader (a random move among those that keep V-) and against the greedy evader (competent, not optimal), from the test starts, labelled, clustered and named by the same analysis as the learned games (SPEC sections 5-6). Beside them: the paper's findings and the learned games of every experiment of the same rules (optimal play does not depend on the reward the learners had).".into()));
+    b.extend(blocks);
 }
 
 /// Three dimensions (SPEC section 10): each 3-D experiment beside its 2-D counterpart
