@@ -20,7 +20,10 @@
 //! pursuers and `V-`: the exploitability of both sides of a learned pair.
 //!
 //! Pursuers are interchangeable, so the tables hold one entry per *placement* (multiset of
-//! pursuer cells) rather than per ordered tuple: half the states for two pursuers.
+//! pursuer cells) rather than per ordered tuple: half the states for two pursuers. And the
+//! board's symmetries that the rules keep ([`symmetry`]: the square's 8, a rectangle's 4, the
+//! cube's 48) map a state to one of the same values, so the tables hold one placement of each
+//! orbit ([`Space`]): a square's tables are about an eighth of that again.
 
 pub mod best_response;
 pub mod exploit;

@@ -39,8 +39,16 @@ pub struct SolveSummary {
     pub cells: usize,
     /// Ordered states with every agent on a free cell (rows of `values.csv`).
     pub states: u64,
-    /// Pursuer placements up to interchangeability (what the solver tabulates).
+    /// Pursuer placements up to interchangeability.
     pub placements: usize,
+    /// The board's symmetries the tables use (the square's 8, a rectangle's 4, the cube's 48,
+    /// fewer with obstacles; read as 1 from a summary written before they were used).
+    #[serde(default = "one_usize")]
+    pub symmetries: usize,
+    /// The placements tabulated, one per orbit of the symmetries (read as `placements` from a
+    /// summary written before they were used).
+    #[serde(default)]
+    pub representatives: Option<usize>,
     /// States in which the evader is already captured (`V = 0`).
     pub captured_states: u64,
     /// Largest finite `V+`.
@@ -69,6 +77,10 @@ pub struct SolveSummary {
     /// Solve time in seconds (not part of the bytes-identical outputs: see `timing.json`).
     #[serde(skip)]
     pub seconds: f64,
+}
+
+fn one_usize() -> usize {
+    1
 }
 
 fn one() -> i32 {
@@ -159,6 +171,8 @@ pub fn summarize(game: &Game, solution: &Solution) -> SolveSummary {
         cells: space.n_cells(),
         states,
         placements: space.placements,
+        symmetries: space.symmetries.len(),
+        representatives: Some(space.reps.len()),
         captured_states: captured,
         max_v_upper: max_u,
         mean_v_upper: mean(sum_u, n_u),

@@ -51,9 +51,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         })
         .with_context(|| format!("writing {}", args.out.display()))?;
     crate::say(format!(
-        "solved {} states ({} placements) in {:.2} s: max V+ {}, mean V+ {:.2}, capture guaranteed within {} rounds from {:.1}% of random starts -> {}",
+        "solved {} states ({} placements, {} tabulated over {} symmetries) in {:.2} s: max V+ {}, mean V+ {:.2}, capture guaranteed within {} rounds from {:.1}% of random starts -> {}",
         summary.states,
         summary.placements,
+        summary.representatives.unwrap_or(summary.placements),
+        summary.symmetries,
         solution.seconds,
         summary.max_v_upper,
         summary.mean_v_upper,
