@@ -194,6 +194,39 @@ fn differ(a: &pursuit_env::GameRecord, b: &pursuit_env::GameRecord) -> String {
     format!("the moves differ first at entry {at:?}; outcomes {:?} and {:?}", a.outcome, b.outcome)
 }
 
+/// From every start, the best response `new` (capture times `new_time`) and the per-round one
+/// `old`, both answering `fixed`, give the same capture time and play the same game. Returns
+/// the starts from which the evader escapes.
+fn same_play(
+    game: &Game,
+    starts: &[Vec<Pos>],
+    fixed: &dyn Policy,
+    new: &dyn Policy,
+    new_time: &dyn Fn(&[Pos]) -> Option<u32>,
+    old: &PerRound,
+) -> usize {
+    let mut escapes = 0;
+    for (g, start) in starts.iter().enumerate() {
+        let what = format!("the {} best response to {} from start {g}", new.side(), fixed.name());
+        assert_eq!(new_time(start), old.capture_time(start, 0), "{what}");
+        escapes += usize::from(new_time(start).is_none());
+        let state = State { positions: start.clone(), t: 0, status: Status::Running };
+        let (a, b) = if new.side() == Side::Evader {
+            let play = |br: &dyn Policy| {
+                play_from(game, state.clone(), &mut *fixed.fresh(), &mut *br.fresh(), g as u64)
+            };
+            (play(new), play(old))
+        } else {
+            let play = |br: &dyn Policy| {
+                play_from(game, state.clone(), &mut *br.fresh(), &mut *fixed.fresh(), g as u64)
+            };
+            (play(new), play(old))
+        };
+        assert!(a == b, "{what}: {}", differ(&a, &b));
+    }
+    escapes
+}
+
 #[test]
 fn stationary_best_responses_play_as_a_table_per_round_on_every_start_of_e1s_test_games() {
     let game = GameConfig::default().validate().unwrap();
@@ -209,49 +242,17 @@ fn stationary_best_responses_play_as_a_table_per_round_on_every_start_of_e1s_tes
         Box::new(OptimalEvader::new(&game, Arc::clone(&solution))),
         Box::new(learned(&game, Side::Evader, 8)),
     ];
+    let starts = evaluator.starts();
     let mut escapes = 0;
     for fixed in &pursuer_teams {
-        let (new, old) =
-            (BestResponseEvader::new(&game, fixed.as_ref()).unwrap(), PerRound::new(&game, fixed.as_ref()));
-        for (g, start) in evaluator.starts().iter().enumerate() {
-            assert_eq!(
-                new.capture_time(start, 0),
-                old.capture_time(start, 0),
-                "{} from start {g}",
-                fixed.name()
-            );
-            escapes += usize::from(new.capture_time(start, 0).is_none());
-            let state = State { positions: start.clone(), t: 0, status: Status::Running };
-            let a = play_from(&game, state.clone(), &mut *fixed.fresh(), &mut new.clone(), g as u64);
-            let b = play_from(&game, state, &mut *fixed.fresh(), &mut old.clone(), g as u64);
-            assert!(
-                a == b,
-                "the evader's best response to {} from start {g}: {}",
-                fixed.name(),
-                differ(&a, &b)
-            );
-        }
+        let new = BestResponseEvader::new(&game, fixed.as_ref()).unwrap();
+        let old = PerRound::new(&game, fixed.as_ref());
+        escapes += same_play(&game, starts, fixed.as_ref(), &new, &|s| new.capture_time(s, 0), &old);
     }
     assert!(escapes > 0, "some start escapes a scripted or untrained team");
     for fixed in &evaders {
-        let (new, old) =
-            (BestResponsePursuers::new(&game, fixed.as_ref()).unwrap(), PerRound::new(&game, fixed.as_ref()));
-        for (g, start) in evaluator.starts().iter().enumerate() {
-            assert_eq!(
-                new.capture_time(start, 0),
-                old.capture_time(start, 0),
-                "{} from start {g}",
-                fixed.name()
-            );
-            let state = State { positions: start.clone(), t: 0, status: Status::Running };
-            let a = play_from(&game, state.clone(), &mut new.clone(), &mut *fixed.fresh(), g as u64);
-            let b = play_from(&game, state, &mut old.clone(), &mut *fixed.fresh(), g as u64);
-            assert!(
-                a == b,
-                "the pursuers' best response to {} from start {g}: {}",
-                fixed.name(),
-                differ(&a, &b)
-            );
-        }
+        let new = BestResponsePursuers::new(&game, fixed.as_ref()).unwrap();
+        let old = PerRound::new(&game, fixed.as_ref());
+        same_play(&game, starts, fixed.as_ref(), &new, &|s| new.capture_time(s, 0), &old);
     }
 }
