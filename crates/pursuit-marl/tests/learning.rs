@@ -288,3 +288,42 @@ fn exploitability_during_training_agrees_with_the_best_responses_tables() {
         Evaluator::new(&free, None, 10, 1).err().expect("no exact solver for a free boundary").to_string();
     assert!(err.contains("free"), "{err}");
 }
+
+/// Three pursuers end to end: the league meets the exact best responses to the learners of a
+/// three-pursuer team (every ordered state tabulated, one level a state), the
+/// solver teaches every actor, and exploitability during training is the best responses'
+/// own computation.
+#[test]
+fn three_pursuers_train_in_the_league_with_the_solver_teaching_and_are_measured_on_both_sides() {
+    use pursuit_marl::league::Opponent;
+    use pursuit_solver::best_response::BestResponseEvader;
+    let game = GameConfig { width: 5, height: 4, n_pursuers: 3, max_steps: 15, ..GameConfig::default() }
+        .validate()
+        .unwrap();
+    let (_, base) = small();
+    let league = LeagueConfig {
+        enabled: true,
+        teacher: 100.0,
+        teacher_states: 128,
+        best_response_every: 500,
+        ..LeagueConfig::default()
+    };
+    let config = TrainConfig { league, ..base };
+    config.check_for(&game).unwrap();
+    let mut trainer = Trainer::new(game.clone(), config, 11).unwrap();
+    let mut best_response_games = 0;
+    while trainer.episodes < 1_500 {
+        let round = trainer.step().unwrap();
+        best_response_games +=
+            round.episodes.iter().filter(|e| e.matchup.opponent == Opponent::BestResponse).count();
+    }
+    assert!(best_response_games > 0, "the league's best responses played");
+    let m = exploitability(&trainer);
+    let ev = Evaluator::new(&game, None, 300, 4242).unwrap();
+    let actors = Arc::new(trainer.agents.iter().map(|a| a.actor.clone()).collect::<Vec<_>>());
+    let p = LearnedPlayer::new("learner".into(), pursuit_env::Side::Pursuers, actors);
+    let br_e = BestResponseEvader::new(&game, &p).unwrap();
+    let caught = ev.starts().iter().filter(|s| br_e.capture_time(s, 0).is_some()).count();
+    assert_eq!(m.pursuers_vs_best_response, caught as f64 / 300.0);
+    assert!(m.evader_time_over_v_lower.is_finite() && m.evader_time_over_v_lower > 0.0, "{m:?}");
+}
