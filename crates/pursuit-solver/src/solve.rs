@@ -74,47 +74,75 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
     let mut next = vec![0u64; nr * w];
     let mut k: u32 = 0;
     let succ = |r: usize| &space.succ[space.succ_start[r] as usize..space.succ_start[r + 1] as usize];
-    // The union of the images of the successors of `r` into `out`.
-    let union = |images: &[u64], r: usize, out: &mut [u64]| {
+    // The union into `out` of the images of the successors of `r` that changed at the last
+    // sweep; whether it grew. The unions are cumulative (a set only grows), so the successors
+    // that did not change add nothing new, and a late sweep, in which few states join, costs
+    // little.
+    let union = |images: &[u64], changed: &[bool], r: usize, out: &mut [u64]| {
+        let mut grew = false;
         for &qg in succ(r) {
-            let at = ((qg / 64) as usize * ng + (qg % 64) as usize) * w;
+            let q = (qg / 64) as usize;
+            if !changed[q] {
+                continue;
+            }
+            let at = (q * ng + (qg % 64) as usize) * w;
             for (o, &x) in out.iter_mut().zip(&images[at..at + w]) {
+                grew |= x & !*o != 0;
                 *o |= x;
             }
         }
+        grew
     };
+    // Whether each representative's row grew at the last sweep (all of them, before the first).
+    let mut changed = vec![true; nr];
+    let mut grown = vec![false; nr];
     loop {
         k += 1;
         match order {
             Order::PursuersFirst => {
                 // H(R) = AND over the evader's moves of W(R), and its images, grown by its new
-                // cells.
-                images.par_chunks_mut(ng * w).zip(scratch.par_chunks_mut(w)).enumerate().for_each(
-                    |(r, (im, h))| {
+                // cells (H(R) changes only where W(R) did).
+                images
+                    .par_chunks_mut(ng * w)
+                    .zip(scratch.par_chunks_mut(w))
+                    .zip(grown.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(r, ((im, h), g))| {
+                        *g = false;
+                        if !changed[r] {
+                            return;
+                        }
                         rows.all_moves_in(&won[r * w..(r + 1) * w], h);
                         for (x, &old) in h.iter_mut().zip(&im[..w]) {
                             *x &= !old;
+                            *g |= *x != 0;
                         }
-                        add_images(space, h, im);
-                    },
-                );
+                        if *g {
+                            add_images(space, h, im);
+                        }
+                    });
                 // W(R) | OR over the pursuers' moves of H(Q).
                 next.par_chunks_mut(w).enumerate().for_each(|(r, out)| {
                     out.copy_from_slice(&won[r * w..(r + 1) * w]);
-                    union(&images, r, out);
+                    union(&images, &grown, r, out);
                 });
             }
             Order::EvaderFirst => {
-                // A(R) = OR over the pursuers' moves of W(Q).
-                scratch.par_chunks_mut(w).enumerate().for_each(|(r, a)| {
-                    a.fill(0);
-                    union(&images, r, a);
-                });
-                // W(R) | AND over the evader's moves of A(R).
+                // A(R) = OR over the pursuers' moves of W(Q), kept from sweep to sweep.
+                scratch
+                    .par_chunks_mut(w)
+                    .zip(grown.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(r, (a, g))| *g = union(&images, &changed, r, a));
+                // W(R) | AND over the evader's moves of A(R), where A(R) grew.
                 next.par_chunks_mut(w).enumerate().for_each(|(r, out)| {
-                    rows.all_moves_in(&scratch[r * w..(r + 1) * w], out);
-                    for (o, &x) in out.iter_mut().zip(&won[r * w..(r + 1) * w]) {
-                        *o |= x;
+                    if grown[r] {
+                        rows.all_moves_in(&scratch[r * w..(r + 1) * w], out);
+                        for (o, &x) in out.iter_mut().zip(&won[r * w..(r + 1) * w]) {
+                            *o |= x;
+                        }
+                    } else {
+                        out.copy_from_slice(&won[r * w..(r + 1) * w]);
                     }
                 });
             }
@@ -123,28 +151,28 @@ pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
         // W's images).
         let level = k.min(u32::from(UNREACHABLE) - 1) as u16;
         let lower = order == Order::EvaderFirst;
-        let grew = values
+        values
             .par_chunks_mut(f)
             .zip(images.par_chunks_mut(ng * w))
+            .zip(changed.par_iter_mut())
             .enumerate()
-            .map_init(
+            .for_each_init(
                 || vec![0u64; w],
-                |new, (r, (v, im))| {
-                    let mut grew = false;
+                |new, (r, ((v, im), grew))| {
+                    *grew = false;
                     for (j, x) in new.iter_mut().enumerate() {
                         *x = next[r * w + j] & !won[r * w + j];
-                        grew |= *x != 0;
+                        *grew |= *x != 0;
                     }
-                    if grew {
+                    if *grew {
                         rows.for_each(new, |e| v[e] = level);
                         if lower {
                             add_images(space, new, im);
                         }
                     }
-                    grew
                 },
-            )
-            .reduce(|| false, |a, b| a || b);
+            );
+        let grew = changed.par_iter().any(|&c| c);
         std::mem::swap(&mut won, &mut next);
         if !grew {
             return (values, k);
