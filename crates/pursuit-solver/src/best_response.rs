@@ -256,7 +256,7 @@ impl Ordered {
                 for (r, &i) in asked.iter().enumerate() {
                     let (state, chosen) =
                         (&positions[r * agents..(r + 1) * agents], &moves[r * width..(r + 1) * width]);
-                    if (c * CHUNK + i) % 61 == 0 {
+                    if (c * CHUNK + i).is_multiple_of(61) {
                         let state = State {
                             positions: state.to_vec(),
                             t: self.max_steps.saturating_sub(1) as u32,

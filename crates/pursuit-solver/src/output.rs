@@ -171,7 +171,7 @@ pub fn summarize(game: &Game, solution: &Solution) -> SolveSummary {
         cells: space.n_cells(),
         states,
         placements: space.placements,
-        symmetries: space.symmetries.len(),
+        symmetries: space.symmetries.count(),
         representatives: Some(space.reps.len()),
         captured_states: captured,
         max_v_upper: max_u,

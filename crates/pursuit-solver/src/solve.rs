@@ -47,7 +47,7 @@ fn add_images(space: &Space, new: &[u64], images: &mut [u64]) {
     for (o, &x) in images[..w].iter_mut().zip(new) {
         *o |= x; // the identity
     }
-    if space.symmetries.len() > 1 {
+    if space.symmetries.count() > 1 {
         space.rows.for_each(new, |c| {
             for (g, inverse) in space.symmetries.inverse.iter().enumerate().skip(1) {
                 space.rows.put(&mut images[g * w..(g + 1) * w], inverse[c] as usize);
@@ -60,7 +60,7 @@ fn add_images(space: &Space, new: &[u64], images: &mut [u64]) {
 /// rounds, or [`UNREACHABLE`] ([`Space::table_index`] finds any state's). Returns the values
 /// and the number of sweeps.
 pub fn values(space: &Space, order: Order) -> (Vec<u16>, u32) {
-    let (f, w, nr, ng) = (space.n_cells(), space.words, space.reps.len(), space.symmetries.len());
+    let (f, w, nr, ng) = (space.n_cells(), space.words, space.reps.len(), space.symmetries.count());
     let rows = &space.rows;
     let mut values = vec![UNREACHABLE; nr * f];
     let mut won = space.captured.clone();

@@ -94,7 +94,7 @@ impl Space {
             return Err(SolveError::TooManyCells { cells: f, limit: usize::from(u16::MAX) - 1 });
         }
         let moves = game.moves();
-        let g = symmetries.len();
+        let g = symmetries.count();
         pursuit_io::limits::check_memory(
             format!(
                 "solving this game exactly ({n} pursuers on {f} free cells: {placements} placements, {g} symmetries)"
@@ -235,7 +235,7 @@ impl Space {
     /// The bytes solving `game` takes ([`Space::memory_bytes`]), without building anything.
     pub fn estimate_bytes(game: &Game) -> u64 {
         let (f, n) = (game.free_cells().len(), game.n_pursuers());
-        let g = Symmetries::of(game).len();
+        let g = Symmetries::of(game).count();
         Self::memory_bytes(binom((f + n - 1) as u64, n as u64), f, game.n_cells(), n, game.n_moves(), g)
     }
 

@@ -86,8 +86,8 @@ impl Symmetries {
         out
     }
 
-    /// Their number.
-    pub fn len(&self) -> usize {
+    /// Their number (at least 1: the identity).
+    pub fn count(&self) -> usize {
         self.maps.len()
     }
 
@@ -136,7 +136,7 @@ mod tests {
     use pursuit_env::{GameConfig, Rect};
 
     fn count(config: GameConfig) -> usize {
-        Symmetries::of(&config.validate().unwrap()).len()
+        Symmetries::of(&config.validate().unwrap()).count()
     }
 
     #[test]

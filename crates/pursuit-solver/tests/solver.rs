@@ -151,7 +151,7 @@ fn reduced_tables_agree_with_the_full_ones(config: GameConfig, symmetries: usize
     let game = config.validate().unwrap();
     let reduced = solve(&game).unwrap();
     let full = solve_with(&game, Symmetries::identity(&game)).unwrap();
-    assert_eq!(reduced.space.symmetries.len(), symmetries);
+    assert_eq!(reduced.space.symmetries.count(), symmetries);
     assert_eq!(full.space.reps.len(), full.space.placements);
     if symmetries > 1 {
         assert!(

@@ -315,6 +315,9 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
     b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
 }
 
+/// A row of the optimal-play table: what it shows, how it reads a column, what the paper says.
+type PlayedRow = (String, fn(&Played) -> String, Option<String>);
+
 /// Games as the optimal-play table shows them: their summary and analysis, whoever played.
 struct Played<'a> {
     name: String,
@@ -348,23 +351,23 @@ fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Bl
         }));
         let paper = same.iter().find_map(|&j| exps[j].scenario.paper.as_ref());
         let dims = e.game.dims();
-        let rows_of: [(String, Box<dyn Fn(&Played) -> String>, Option<String>); 6] = [
+        let rows_of: [PlayedRow; 6] = [
             (
                 "success".into(),
-                Box::new(|c: &Played| pct(c.summary.success_rate)),
+                (|c: &Played| pct(c.summary.success_rate)),
                 paper.and_then(|p| p.success).map(|s| format!("{:.1}%", 100.0 * s)),
             ),
-            ("mean capture steps".into(), Box::new(|c: &Played| num(c.summary.mean_capture_steps, 2)), None),
+            ("mean capture steps".into(), (|c: &Played| num(c.summary.mean_capture_steps, 2)), None),
             (
                 format!("captures: {}", location_names(dims)),
-                Box::new(|c: &Played| locations(&c.summary.capture_locations)),
+                (|c: &Played| locations(&c.summary.capture_locations)),
                 paper
                     .and_then(|p| p.captures)
                     .map(|c| format!("{} / {} / {}", c.boundary, c.corner, c.interior)),
             ),
             (
                 "number of strategies K (knee)".into(),
-                Box::new(|c: &Played| {
+                (|c: &Played| {
                     let show = |v: Option<usize>| v.map_or("null".into(), |v| v.to_string());
                     format!("{} ({})", show(c.analysis.k), show(c.analysis.knee))
                 }),
@@ -372,7 +375,7 @@ fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Bl
             ),
             (
                 "strategies".into(),
-                Box::new(|c: &Played| {
+                (|c: &Played| {
                     if c.analysis.strategies.is_empty() {
                         "-".into()
                     } else {
@@ -383,7 +386,7 @@ fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Bl
             ),
             (
                 "lazy pursuers".into(),
-                Box::new(|c: &Played| {
+                (|c: &Played| {
                     let (l, g) = (c.analysis.lazy_games, c.analysis.games);
                     if g == 0 {
                         "-".into()
@@ -401,7 +404,7 @@ fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Bl
                 if paper.is_some() {
                     row.push(said.clone().unwrap_or_else(|| "-".into()));
                 }
-                row.extend(cols.iter().map(|c| f(c)));
+                row.extend(cols.iter().map(f));
                 row
             })
             .collect();
