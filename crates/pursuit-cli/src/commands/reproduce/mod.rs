@@ -376,6 +376,14 @@ fn sets_for(sets: &[String], uses: Uses) -> Vec<String> {
     sets.iter().filter(|a| uses.takes(a)).flat_map(|a| ["--set".to_owned(), a.clone()]).collect()
 }
 
+/// `pursuit analyze` of the games in `dir` with `e`'s analysis settings and the suite's.
+fn analyze(e: &Experiment, dir: &Path, args: &Args) -> Vec<String> {
+    ["analyze".to_owned(), s(dir), "--config".into(), s(&e.file)]
+        .into_iter()
+        .chain(sets_for(&args.set, crate::commands::analyze::USES))
+        .collect()
+}
+
 fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -> Vec<Step> {
     let mut steps = Vec::new();
     for e in exps {
@@ -421,12 +429,7 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         steps.push(Step {
             experiment: e.name.clone(),
             name: StepName::Analysis,
-            action: Action::Command(
-                ["analyze".to_owned(), s(&e.test()), "--config".into(), s(&e.file)]
-                    .into_iter()
-                    .chain(sets_for(&args.set, crate::commands::analyze::USES))
-                    .collect(),
-            ),
+            action: Action::Command(analyze(e, &e.test(), args)),
             done: e.test().join("analysis"),
             cost: g / 150.0,
         });
@@ -537,12 +540,7 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                 steps.push(Step {
                     experiment: e.name.clone(),
                     name: StepName::OptimalAnalysis(pairing),
-                    action: Action::Command(
-                        ["analyze".to_owned(), s(&out), "--config".into(), s(&e.file)]
-                            .into_iter()
-                            .chain(sets_for(&args.set, crate::commands::analyze::USES))
-                            .collect(),
-                    ),
+                    action: Action::Command(analyze(e, &out, args)),
                     done: out.join("analysis"),
                     cost: g / 150.0,
                 });

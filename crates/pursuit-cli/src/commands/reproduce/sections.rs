@@ -12,6 +12,7 @@ use crate::doc::{Block, Doc};
 use anyhow::Context;
 use pursuit::scenario::{Paper, PaperExperiment};
 use pursuit_analysis::behaviours::Behaviour;
+use pursuit_analysis::outputs::Headline;
 use pursuit_env::records::LocationCounts;
 use pursuit_io::files::write_file;
 use pursuit_solver::exploit::Stats;
@@ -52,9 +53,9 @@ fn location_names(dims: usize) -> &'static str {
 }
 
 /// `K (knee K)` as the analysis found them (`null` when the clustering was skipped).
-fn k_and_knee(r: &Results) -> (String, String) {
+fn k_and_knee(a: &Headline) -> (String, String) {
     let show = |v: Option<usize>| v.map_or("null".into(), |v| v.to_string());
-    (show(r.analysis.k), show(r.analysis.knee))
+    (show(a.k), show(a.knee))
 }
 
 fn figure(path: PathBuf, caption: &str, blocks: &mut Vec<Block>) {
@@ -260,8 +261,8 @@ fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b:
 }
 
 /// `NAME; NAME` of the strategies, or `-`.
-fn strategy_names(r: &Results) -> String {
-    if r.analysis.strategies.is_empty() { "-".into() } else { r.analysis.strategies.join("; ") }
+fn strategy_names(a: &Headline) -> String {
+    if a.strategies.is_empty() { "-".into() } else { a.strategies.join("; ") }
 }
 
 /// A row of a comparison table: what it shows, and how it reads that of one experiment.
@@ -293,18 +294,18 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
             ("captures of the co-trained evader", |x| x.test.capture_locations.describe()),
             ("captures of the greedy evader", |x| x.greedy.capture_locations.describe()),
             ("number of strategies K (knee)", |x| {
-                let (k, knee) = k_and_knee(x);
+                let (k, knee) = k_and_knee(&x.analysis);
                 format!("{k} ({knee})")
             }),
-            ("lazy pursuers", lazy_share),
+            ("lazy pursuers", |x| lazy_share(&x.analysis)),
         ];
         for (what, f) in quantities {
             rows.push(vec![format!("{} / {}: {what}", plain.name, r.name), f(p), f(robust)]);
         }
         rows.push(vec![
             format!("{} / {}: strategies", plain.name, r.name),
-            strategy_names(p),
-            strategy_names(robust),
+            strategy_names(&p.analysis),
+            strategy_names(&robust.analysis),
         ]);
     }
     if rows.is_empty() {
@@ -322,7 +323,7 @@ type PlayedRow = (String, fn(&Played) -> String, Option<String>);
 struct Played<'a> {
     name: String,
     summary: &'a pursuit_env::Summary,
-    analysis: &'a pursuit_analysis::outputs::Headline,
+    analysis: &'a Headline,
 }
 
 /// The paper's analysis applied to optimal play (issue: what the analysis says about optimal
@@ -354,48 +355,31 @@ fn optimal_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Bl
         let rows_of: [PlayedRow; 6] = [
             (
                 "success".into(),
-                (|c: &Played| pct(c.summary.success_rate)),
+                |c: &Played| pct(c.summary.success_rate),
                 paper.and_then(|p| p.success).map(|s| format!("{:.1}%", 100.0 * s)),
             ),
-            ("mean capture steps".into(), (|c: &Played| num(c.summary.mean_capture_steps, 2)), None),
+            ("mean capture steps".into(), |c: &Played| num(c.summary.mean_capture_steps, 2), None),
             (
                 format!("captures: {}", location_names(dims)),
-                (|c: &Played| locations(&c.summary.capture_locations)),
+                |c: &Played| locations(&c.summary.capture_locations),
                 paper
                     .and_then(|p| p.captures)
                     .map(|c| format!("{} / {} / {}", c.boundary, c.corner, c.interior)),
             ),
             (
                 "number of strategies K (knee)".into(),
-                (|c: &Played| {
-                    let show = |v: Option<usize>| v.map_or("null".into(), |v| v.to_string());
-                    format!("{} ({})", show(c.analysis.k), show(c.analysis.knee))
-                }),
+                |c: &Played| {
+                    let (k, knee) = k_and_knee(c.analysis);
+                    format!("{k} ({knee})")
+                },
                 paper.and_then(|p| p.k).map(|k| k.to_string()),
             ),
             (
                 "strategies".into(),
-                (|c: &Played| {
-                    if c.analysis.strategies.is_empty() {
-                        "-".into()
-                    } else {
-                        c.analysis.strategies.join("; ")
-                    }
-                }),
+                |c: &Played| strategy_names(c.analysis),
                 paper.filter(|p| !p.strategies.is_empty()).map(|p| p.strategies.join("; ")),
             ),
-            (
-                "lazy pursuers".into(),
-                (|c: &Played| {
-                    let (l, g) = (c.analysis.lazy_games, c.analysis.games);
-                    if g == 0 {
-                        "-".into()
-                    } else {
-                        format!("{:.1}% of games ({l} of {g})", 100.0 * l as f64 / g as f64)
-                    }
-                }),
-                paper.and_then(|p| p.lazy.clone()),
-            ),
+            ("lazy pursuers".into(), |c: &Played| lazy_share(c.analysis), paper.and_then(|p| p.lazy.clone())),
         ];
         let rows = rows_of
             .iter()
@@ -496,11 +480,11 @@ fn three_d_section(
             None => "-".into(),
         }),
         ("number of strategies K (knee)", |x| {
-            let (k, knee) = k_and_knee(x);
+            let (k, knee) = k_and_knee(&x.analysis);
             format!("{k} ({knee})")
         }),
-        ("strategies", strategy_names),
-        ("lazy pursuers", lazy_share),
+        ("strategies", |x| strategy_names(&x.analysis)),
+        ("lazy pursuers", |x| lazy_share(&x.analysis)),
     ];
     for &i in &cubes {
         let twin = super::plane_counterpart(exps, i);
@@ -544,8 +528,8 @@ fn three_d_section(
 }
 
 /// The share of test games with a lazy pursuer.
-fn lazy_share(r: &Results) -> String {
-    let (l, g) = (r.analysis.lazy_games, r.analysis.games);
+fn lazy_share(a: &Headline) -> String {
+    let (l, g) = (a.lazy_games, a.games);
     if g == 0 {
         return "-".into();
     }
@@ -668,7 +652,7 @@ fn headline_rows(e: &Experiment, r: &Results, paper: &Paper, rows: &mut Vec<Vec<
             pct(r.greedy.success_rate),
             "-".into(),
         ]);
-        let (k, knee) = k_and_knee(r);
+        let (k, knee) = k_and_knee(&r.analysis);
         rows.push(vec![
             format!("{id} number of strategies K"),
             paper.k.map_or("-".into(), |k| k.to_string()),
@@ -686,7 +670,7 @@ fn headline_rows(e: &Experiment, r: &Results, paper: &Paper, rows: &mut Vec<Vec<
         rows.push(vec![
             format!("Lazy pursuers, {} reward ({id})", reward(e.game.config())),
             lazy.clone(),
-            format!("{}{}", lazy_share(r), laziest_strategy(r)),
+            format!("{}{}", lazy_share(&r.analysis), laziest_strategy(r)),
             "-".into(),
         ]);
     }
