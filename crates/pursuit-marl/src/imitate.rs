@@ -15,10 +15,10 @@ use crate::mlp::{Mlp, Workspace};
 use crate::set_loss::{set_loss, softmax};
 use crate::streams;
 use pursuit_env::seed::stream_rng_id;
-use pursuit_env::{Game, Pos, State, Status};
+use pursuit_env::{Game, Pos};
 use pursuit_solver::Solution;
 use pursuit_solver::ordered::OrderedStates;
-use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
+use pursuit_solver::players::OptimalEvader;
 use rand::seq::SliceRandom;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -181,13 +181,16 @@ pub fn states(game: &Game) -> Vec<Vec<Pos>> {
 pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Dataset {
     let n = game.n_agents();
     let od = game.obs_dim();
-    let pursuers = OptimalPursuers::new(Arc::clone(solution));
     let evader = OptimalEvader::new(game, Arc::clone(solution));
+    // In chunks of consecutive states, which share their pursuers' positions in runs
+    // (`pursuit_solver::batched`).
     let sets: Vec<(u128, u16)> = states
-        .par_iter()
-        .map(|s| {
-            let state = State { positions: s.clone(), t: 0, status: Status::Running };
-            crate::teacher::optimal_sets(&pursuers, &evader, game, &state)
+        .par_chunks(1024)
+        .flat_map_iter(|chunk| {
+            let flat: Vec<Pos> = chunk.iter().flatten().copied().collect();
+            pursuit_solver::batched::optimal_sets_many(&evader, game, &flat)
+                .into_iter()
+                .map(|(p, (broad, narrow))| (p, u16::from(broad) | u16::from(narrow) << 8))
         })
         .collect();
     let obs = (0..n)

@@ -17,7 +17,7 @@ use crate::agent::{Agent, Batch};
 use crate::replay::Replay;
 use crate::set_loss::{Probs, set_loss, softmax};
 use pursuit_env::seed::GameRng;
-use pursuit_env::{Game, Pos, State, Status};
+use pursuit_env::{Game, Pos, State};
 use pursuit_solver::Solution;
 use pursuit_solver::ordered::OrderedStates;
 use pursuit_solver::players::{OptimalEvader, OptimalPursuers};
@@ -63,29 +63,35 @@ pub fn memory_bytes(game: &Game) -> u64 {
 }
 
 impl Teacher {
-    /// The sets of every ordered state of `game` (up to 3 pursuers), from its solution.
+    /// The sets of every ordered state of `game` (up to 3 pursuers), from its solution: those
+    /// of [`optimal_sets`], computed a pursuer placement at a time over every evader cell
+    /// ([`pursuit_solver::batched`]).
     pub fn new(game: &Game, solution: &Arc<Solution>) -> Self {
         let states = OrderedStates::new(game).expect("a game the solver solved has countable states");
-        let n = game.n_agents();
-        let pursuers_player = OptimalPursuers::new(Arc::clone(solution));
+        let (n, f) = (game.n_agents(), states.n_cells());
         let evader_player = OptimalEvader::new(game, Arc::clone(solution));
-        let sets: Vec<(u128, u16)> = (0..states.states())
-            .into_par_iter()
-            .map(|code| {
-                let positions = states.decode(code);
-                let e = positions[n - 1];
-                if positions[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
-                    return (0, 0);
+        let mut pursuers = vec![0u128; states.states()];
+        let mut evader = vec![0u16; states.states()];
+        // The evader's cell is the lowest digit of a code: a chunk of `f` codes shares its
+        // pursuers' positions.
+        pursuers.par_chunks_mut(f).zip(evader.par_chunks_mut(f)).enumerate().for_each(|(c, (p_sets, e_sets))| {
+            let mut positions = Vec::with_capacity(f * n);
+            let mut asked = Vec::with_capacity(f);
+            for i in 0..f {
+                let s = states.decode(c * f + i);
+                let e = s[n - 1];
+                if !s[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
+                    positions.extend_from_slice(&s);
+                    asked.push(i);
                 }
-                let state = State { positions, t: 0, status: Status::Running };
-                optimal_sets(&pursuers_player, &evader_player, game, &state)
-            })
-            .collect();
-        Self {
-            states,
-            pursuers: sets.iter().map(|s| s.0).collect(),
-            evader: sets.iter().map(|s| s.1).collect(),
-        }
+            }
+            let sets = pursuit_solver::batched::optimal_sets_many(&evader_player, game, &positions);
+            for (&i, (p, (broad, narrow))) in asked.iter().zip(sets) {
+                p_sets[i] = p;
+                e_sets[i] = u16::from(broad) | u16::from(narrow) << 8;
+            }
+        });
+        Self { states, pursuers, evader }
     }
 
     /// A state drawn uniformly among those with a teacher (not captured): its code and

@@ -25,6 +25,7 @@
 //! cube's 48) map a state to one of the same values, so the tables hold one placement of each
 //! orbit ([`Space`]): a square's tables are about an eighth of that again.
 
+pub mod batched;
 pub mod best_response;
 pub mod exploit;
 pub mod ordered;

@@ -44,7 +44,7 @@ pub const fn most_pursuers_in_a_joint_set(dims: usize) -> usize {
     if dims == 3 { 2 } else { 3 }
 }
 
-fn worse(v: u16) -> u32 {
+pub(crate) fn worse(v: u16) -> u32 {
     // UNREACHABLE compares as the worst (largest) value.
     if v == UNREACHABLE { u32::MAX } else { u32::from(v) }
 }
@@ -67,6 +67,17 @@ impl OptimalPursuers {
     /// Optimal pursuers that break ties as `ties` says.
     pub fn with_ties(solution: Arc<Solution>, ties: Ties) -> Self {
         Self { solution, ties }
+    }
+
+    /// The solution it plays from.
+    pub fn solution(&self) -> &Arc<Solution> {
+        &self.solution
+    }
+
+    /// The joint move code the fixed tie-break plays from `state`.
+    pub(crate) fn fixed_choice(&self, game: &Game, state: &State) -> usize {
+        let scores = self.joint_scores(game, state);
+        (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0)
     }
 
     /// For every joint move (code `j`, base 5 or 7, pursuer 0 in the lowest digit): the worst `V+`
@@ -123,10 +134,10 @@ impl Policy for OptimalPursuers {
     }
 
     fn act(&mut self, game: &Game, state: &State, rng: &mut dyn RngCore, moves: &mut [Move]) {
-        let scores = self.joint_scores(game, state);
         let best = match self.ties {
-            Ties::Fixed => (0..scores.len()).min_by_key(|&j| scores[j]).unwrap_or(0),
+            Ties::Fixed => self.fixed_choice(game, state),
             Ties::Random => {
+                let scores = self.joint_scores(game, state);
                 // Any number of joint moves (3-D with three pursuers has 343): a list, not a
                 // 128-bit set.
                 let least = scores.iter().map(|s| s.0).min().unwrap_or(0);
@@ -135,6 +146,20 @@ impl Policy for OptimalPursuers {
             }
         };
         joint_move(best, game.moves(), game.n_pursuers(), moves);
+    }
+
+    /// With the fixed tie-break, runs of states that share the pursuers' positions are served
+    /// together ([`crate::batched`]); the moves are those of [`Policy::act`].
+    fn act_many(&mut self, game: &Game, positions: &[Pos], rng: &mut dyn RngCore, moves: &mut [Move]) {
+        if self.ties == Ties::Fixed {
+            crate::batched::optimal_pursuers_many(self, game, positions, moves);
+            return;
+        }
+        let (agents, n) = (game.n_agents(), game.n_pursuers());
+        for (s, out) in positions.chunks_exact(agents).zip(moves.chunks_exact_mut(n)) {
+            let state = State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
+            self.act(game, &state, rng, out);
+        }
     }
 
     fn fresh(&self) -> Box<dyn Policy> {
@@ -189,36 +214,46 @@ impl OptimalEvader {
     /// (`u32::MAX`: escapes), and its distance to the nearest pursuer.
     fn ranked(&self, game: &Game, state: &State) -> Vec<(u32, u32, i32)> {
         let scores = self.move_scores(game, state);
-        let next: Option<Vec<Pos>> = self.against.as_ref().map(|_| {
-            let mut joint = vec![Move::Stay; game.n_pursuers()];
-            let mut rng = pursuit_env::seed::stream_rng(0, pursuit_env::seed::Stream::Pursuers);
-            self.pursuers.clone().act(game, state, &mut rng, &mut joint);
-            (0..game.n_pursuers()).map(|k| game.moved_agent(k, state.positions[k], joint[k])).collect()
-        });
+        let mut next: Vec<Pos> = match &self.against {
+            Some(_) => {
+                let mut joint = vec![Move::Stay; game.n_pursuers()];
+                let best = self.pursuers.fixed_choice(game, state);
+                joint_move(best, game.moves(), game.n_pursuers(), &mut joint);
+                (0..game.n_pursuers()).map(|k| game.moved_agent(k, state.positions[k], joint[k])).collect()
+            }
+            None => Vec::new(),
+        };
         game.moves()
             .iter()
             .zip(scores)
             .map(|(&m, (least, nearest))| {
-                let survival = match (&self.against, &next) {
-                    (Some(br), Some(p)) => {
-                        let mut positions = p.clone();
-                        positions.push(game.moved_agent(game.evader(), state.evader(), m));
-                        let e = positions[game.n_pursuers()];
-                        if p.iter().any(|&q| game.within_capture(q, e)) {
-                            0
-                        } else {
-                            // Counted as from the first round, whatever the round: the evader
-                            // stays a function of the positions alone (what `is_deterministic`
-                            // promises and the best response against it needs); at round 0,
-                            // where the teacher asks, nothing changes.
-                            br.capture_time(&positions, 1).map_or(u32::MAX, |v| v + 1)
-                        }
-                    }
-                    _ => 0,
-                };
+                next.push(game.moved_agent(game.evader(), state.evader(), m));
+                let survival = self.survival(game, &next);
+                next.pop();
                 (least, survival, nearest)
             })
             .collect()
+    }
+
+    /// The optimal pursuers it answers in its tie-break (fixed ties).
+    pub(crate) fn pursuers(&self) -> &OptimalPursuers {
+        &self.pursuers
+    }
+
+    /// How long the evader survives against the optimal pursuers from `positions` (the
+    /// pursuers after their move, then the evader after its own): 0 if captured there,
+    /// `u32::MAX` if it escapes; 0 for every move without the best response (no tie-break).
+    pub(crate) fn survival(&self, game: &Game, positions: &[Pos]) -> u32 {
+        let Some(br) = &self.against else { return 0 };
+        let (pursuers, e) = (&positions[..game.n_pursuers()], positions[game.n_pursuers()]);
+        if pursuers.iter().any(|&q| game.within_capture(q, e)) {
+            0
+        } else {
+            // Counted as from the first round, whatever the round: the evader stays a function
+            // of the positions alone (what `is_deterministic` promises and the best response
+            // against it needs); at round 0, where the teacher asks, nothing changes.
+            br.capture_time(positions, 1).map_or(u32::MAX, |v| v + 1)
+        }
     }
 
     /// For each of the evader's moves, in action-index order: the least `V-` the pursuers can
@@ -264,7 +299,11 @@ impl OptimalEvader {
     /// The moves that keep `V-` (those whose best pursuer answer leaves the largest `V-`), and
     /// among them the ones that also survive longest against the optimal pursuers, as bit sets.
     pub fn move_sets(&self, game: &Game, state: &State) -> (u8, u8) {
-        let ranked = self.ranked(game, state);
+        Self::sets_of_ranked(self.ranked(game, state))
+    }
+
+    /// [`OptimalEvader::move_sets`] from the moves' ranking ([`OptimalEvader::ranked`]).
+    pub(crate) fn sets_of_ranked(ranked: Vec<(u32, u32, i32)>) -> (u8, u8) {
         let most = ranked.iter().map(|r| r.0).max().unwrap_or(0);
         let best = ranked.iter().map(|r| (r.0, r.1)).max().unwrap_or((0, 0));
         let set = |keep: &dyn Fn(&(u32, u32, i32)) -> bool| {

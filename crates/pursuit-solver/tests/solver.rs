@@ -555,3 +555,64 @@ fn the_streamed_exploitability_hands_its_games_on_in_batches() {
     assert_eq!(streamed, collected);
     assert_eq!(records.len(), n);
 }
+
+/// The batched optimal players (`pursuit_solver::batched`) against the per-state ones on every
+/// state not captured, in code order (the pursuers' positions shared in runs, as the best
+/// responses and the teacher ask): the pursuers' moves, their optimal joint moves and the
+/// evader's two sets are the same.
+fn batched_agrees_with_the_per_state_players(config: GameConfig) {
+    let game = config.validate().unwrap();
+    let solution = Arc::new(solve(&game).unwrap());
+    let evader = OptimalEvader::new(&game, solution.clone());
+    let pursuers = OptimalPursuers::new(solution);
+    let (n, agents) = (game.n_pursuers(), game.n_agents());
+    let codes = pursuit_solver::ordered::OrderedStates::new(&game).unwrap();
+    let states: Vec<Vec<Pos>> = (0..codes.states())
+        .map(|c| codes.decode(c))
+        .filter(|s| !s[..n].iter().any(|&p| game.within_capture(p, s[n])))
+        .collect();
+    let flat: Vec<Pos> = states.iter().flatten().copied().collect();
+    let mut batched = vec![Move::Stay; states.len() * n];
+    let mut rng = stream_rng(0, Stream::Pursuers);
+    pursuers.clone().act_many(&game, &flat, &mut rng, &mut batched);
+    let sets = pursuit_solver::batched::optimal_sets_many(&evader, &game, &flat);
+    assert_eq!(sets.len(), states.len());
+    let mut one = vec![Move::Stay; n];
+    for (k, s) in states.iter().enumerate() {
+        let state = pursuit_env::State { positions: s.clone(), t: 0, status: pursuit_env::Status::Running };
+        pursuers.clone().act(&game, &state, &mut rng, &mut one);
+        assert_eq!(&batched[k * n..(k + 1) * n], &one[..], "{s:?}: the pursuers' move");
+        let want = (pursuers.optimal_joint_moves(&game, &state), evader.move_sets(&game, &state));
+        assert_eq!(sets[k], want, "{s:?}: the teacher's sets");
+    }
+    assert_eq!(flat.len(), states.len() * agents);
+}
+
+#[test]
+fn the_batched_optimal_players_agree_with_the_per_state_ones_on_every_state() {
+    // Three pursuers; obstacles without symmetry and a fast evader; a 3-D box.
+    batched_agrees_with_the_per_state_players(GameConfig {
+        width: 5,
+        height: 4,
+        n_pursuers: 3,
+        max_steps: 12,
+        ..GameConfig::default()
+    });
+    batched_agrees_with_the_per_state_players(GameConfig {
+        width: 7,
+        height: 6,
+        evader_speed: 2,
+        obstacles: vec![Rect { x: 1, y: 1, z: 0, width: 2, height: 1, depth: 1 },
+            Rect { x: 5, y: 4, z: 0, width: 1, height: 2, depth: 1 },
+        ],
+        max_steps: 20,
+        ..GameConfig::default()
+    });
+    batched_agrees_with_the_per_state_players(GameConfig {
+        width: 4,
+        height: 4,
+        depth: 3,
+        max_steps: 15,
+        ..GameConfig::default()
+    });
+}

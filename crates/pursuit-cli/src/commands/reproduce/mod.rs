@@ -579,6 +579,11 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
 /// one pass over them costs more than the quick preset's three over the paper's board.
 pub(crate) const QUICK_CAPACITY_STATES: f64 = 3e6;
 
+/// The ordered states above which the paper's scale leaves it out too: one pass over R7's
+/// 10^8 (three pursuers on the paper's board) would take about ten times R6's 290 s-pass over
+/// its cube's 10^7, several times R7's own training, for a check that visits each state once.
+pub(crate) const PAPER_CAPACITY_STATES: f64 = 3e7;
+
 /// The ordered states of `game` (every agent on a free cell).
 pub(crate) fn ordered_states(game: &Game) -> f64 {
     (game.free_cells().len() as f64).powi(game.n_agents() as i32)
@@ -590,15 +595,21 @@ pub(crate) fn ordered_states(game: &Game) -> f64 {
 /// all, at least one (the R6 cube's 10^7 states: 4 passes at the paper's scale), so that a
 /// check costs about what R1's does. The quick preset leaves it out above
 /// [`QUICK_CAPACITY_STATES`] (one pass over R6's cube took 290 s on 2 cores, beside R6's
-/// quick training of 220 s); the report says so.
+/// quick training of 220 s), and both presets above [`PAPER_CAPACITY_STATES`]; the report
+/// says so.
 fn capacity_passes(game: &Game, quick: bool) -> Option<(usize, usize)> {
     let (epochs, boost) = if quick { (3, 10) } else { (40, 40) };
     let states = ordered_states(game);
-    if quick && states > QUICK_CAPACITY_STATES {
+    if states > capacity_limit(quick) {
         return None;
     }
     let passes = (epochs as f64 * 1e6 / states).round() as usize;
     Some((passes.clamp(1, epochs), boost))
+}
+
+/// The ordered states above which a preset leaves the capacity check out.
+pub(crate) fn capacity_limit(quick: bool) -> f64 {
+    if quick { QUICK_CAPACITY_STATES } else { PAPER_CAPACITY_STATES }
 }
 
 /// The 2-D experiment a 3-D experiment `exps[i]` is compared with in the report's "Three
@@ -813,5 +824,7 @@ mod tests {
         assert_eq!((capacity_passes(&cube, false), capacity_passes(&cube, true)), (Some((4, 40)), None));
         let small = GameConfig { width: 5, height: 4, ..GameConfig::default() }.validate().unwrap();
         assert_eq!(capacity_passes(&small, false), Some((40, 40)), "never more than the preset's");
+        let three = GameConfig { n_pursuers: 3, ..GameConfig::default() }.validate().unwrap();
+        assert_eq!((capacity_passes(&three, false), capacity_passes(&three, true)), (None, None));
     }
 }

@@ -232,20 +232,29 @@ fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b:
     }
     b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
     b.push(Block::Para("From the test starts of each bounded experiment, measured exactly: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
-    // League experiments without their capacity check: the quick preset leaves it out on
-    // large games.
+    // League experiments without their capacity check: the presets leave it out on large
+    // games.
     let unchecked: Vec<String> = exps
         .iter()
         .zip(results)
         .filter(|(e, r)| e.scenario.train.league.enabled && r.exploit.is_some() && r.imitated.is_none())
         .map(|(e, _)| format!("{} ({:.1} M ordered states)", e.name, super::ordered_states(&e.game) / 1e6))
         .collect();
-    if !unchecked.is_empty() && settings.preset == "quick" {
-        b.push(Block::Para(format!(
-            "The quick preset leaves out the capacity check of {}: one pass over more than {:.0} M states costs more than the whole check on the paper's board. It runs at the paper's scale.",
-            unchecked.join(", "),
-            super::QUICK_CAPACITY_STATES / 1e6
-        )));
+    if !unchecked.is_empty() {
+        b.push(Block::Para(if settings.preset == "quick" {
+            format!(
+                "The quick preset leaves out the capacity check of {}: one pass over more than {:.0} M states costs more than the whole check on the paper's board. The paper's scale runs it on games of up to {:.0} M states.",
+                unchecked.join(", "),
+                super::QUICK_CAPACITY_STATES / 1e6,
+                super::PAPER_CAPACITY_STATES / 1e6
+            )
+        } else {
+            format!(
+                "The paper's scale leaves out the capacity check of {}: one pass over more than {:.0} M states costs several times the training itself.",
+                unchecked.join(", "),
+                super::PAPER_CAPACITY_STATES / 1e6
+            )
+        }));
     }
     b.push(Block::Table(
         vec![
