@@ -74,24 +74,53 @@ impl Teacher {
         let mut evader = vec![0u16; states.states()];
         // The evader's cell is the lowest digit of a code: a chunk of `f` codes shares its
         // pursuers' positions.
-        pursuers.par_chunks_mut(f).zip(evader.par_chunks_mut(f)).enumerate().for_each(|(c, (p_sets, e_sets))| {
-            let mut positions = Vec::with_capacity(f * n);
-            let mut asked = Vec::with_capacity(f);
-            for i in 0..f {
-                let s = states.decode(c * f + i);
-                let e = s[n - 1];
-                if !s[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
-                    positions.extend_from_slice(&s);
-                    asked.push(i);
+        pursuers.par_chunks_mut(f).zip(evader.par_chunks_mut(f)).enumerate().for_each(
+            |(c, (p_sets, e_sets))| {
+                let mut positions = Vec::with_capacity(f * n);
+                let mut asked = Vec::with_capacity(f);
+                for i in 0..f {
+                    let s = states.decode(c * f + i);
+                    let e = s[n - 1];
+                    if !s[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
+                        positions.extend_from_slice(&s);
+                        asked.push(i);
+                    }
                 }
-            }
-            let sets = pursuit_solver::batched::optimal_sets_many(&evader_player, game, &positions);
-            for (&i, (p, (broad, narrow))) in asked.iter().zip(sets) {
-                p_sets[i] = p;
-                e_sets[i] = u16::from(broad) | u16::from(narrow) << 8;
-            }
-        });
+                let sets = pursuit_solver::batched::optimal_sets_many(&evader_player, game, &positions);
+                for (&i, (p, (broad, narrow))) in asked.iter().zip(sets) {
+                    p_sets[i] = p;
+                    e_sets[i] = u16::from(broad) | u16::from(narrow) << 8;
+                }
+            },
+        );
         Self { states, pursuers, evader }
+    }
+
+    /// The same tables computed state by state with the players' per-state functions
+    /// ([`optimal_sets`]): the reference [`Teacher::new`] is checked against (`pursuit bench
+    /// teacher --reference`, the tests).
+    pub fn per_state(game: &Game, solution: &Arc<Solution>) -> Self {
+        let states = OrderedStates::new(game).expect("a game the solver solved has countable states");
+        let n = game.n_agents();
+        let pursuers_player = OptimalPursuers::new(Arc::clone(solution));
+        let evader_player = OptimalEvader::new(game, Arc::clone(solution));
+        let sets: Vec<(u128, u16)> = (0..states.states())
+            .into_par_iter()
+            .map(|code| {
+                let positions = states.decode(code);
+                let e = positions[n - 1];
+                if positions[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
+                    return (0, 0);
+                }
+                let state = State { positions, t: 0, status: pursuit_env::Status::Running };
+                optimal_sets(&pursuers_player, &evader_player, game, &state)
+            })
+            .collect();
+        Self {
+            states,
+            pursuers: sets.iter().map(|s| s.0).collect(),
+            evader: sets.iter().map(|s| s.1).collect(),
+        }
     }
 
     /// A state drawn uniformly among those with a teacher (not captured): its code and

@@ -74,7 +74,11 @@ impl Around {
             }
             let worst = &mut self.worst[code * f..(code + 1) * f];
             for (e, w) in worst.iter_mut().enumerate() {
-                *w = space.evader_dest[e * km..(e + 1) * km].iter().map(|&d| self.row[d as usize]).max().unwrap_or(0);
+                *w = space.evader_dest[e * km..(e + 1) * km]
+                    .iter()
+                    .map(|&d| self.row[d as usize])
+                    .max()
+                    .unwrap_or(0);
             }
         }
     }
@@ -105,7 +109,12 @@ impl Around {
     /// The optimal joint moves with the evader on cell `e` ([`OptimalPursuers::optimal_joint_moves`]).
     fn optimal_joint_moves(&self, e: usize) -> u128 {
         let least = self.least(e);
-        self.worst[e..].iter().step_by(self.f).enumerate().filter(|(_, w)| **w == least).fold(0u128, |m, (j, _)| m | 1 << j)
+        self.worst[e..]
+            .iter()
+            .step_by(self.f)
+            .enumerate()
+            .filter(|(_, w)| **w == least)
+            .fold(0u128, |m, (j, _)| m | 1 << j)
     }
 }
 
@@ -118,7 +127,12 @@ pub(crate) fn run_length(positions: &[Pos], agents: usize, n: usize) -> usize {
 
 /// [`OptimalPursuers::act`]'s moves with the fixed tie-break in every state of `positions`
 /// (rows of pursuers, then the evader) into `moves` (rows of the pursuers' moves).
-pub(crate) fn optimal_pursuers_many(optimal: &OptimalPursuers, game: &Game, positions: &[Pos], moves: &mut [Move]) {
+pub(crate) fn optimal_pursuers_many(
+    optimal: &OptimalPursuers,
+    game: &Game,
+    positions: &[Pos],
+    moves: &mut [Move],
+) {
     let (agents, n) = (game.n_agents(), game.n_pursuers());
     let space = &optimal.solution().space;
     let mut around = Around::default();
@@ -129,7 +143,8 @@ pub(crate) fn optimal_pursuers_many(optimal: &OptimalPursuers, game: &Game, posi
             (&positions[at * agents..(at + run) * agents], &mut moves[at * n..(at + run) * n]);
         if run < LEAST_RUN {
             for (s, m) in states.chunks_exact(agents).zip(out.chunks_exact_mut(n)) {
-                let state = pursuit_env::State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
+                let state =
+                    pursuit_env::State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
                 joint_move(optimal.fixed_choice(game, &state), game.moves(), n, m);
             }
         } else {
@@ -161,7 +176,8 @@ pub fn optimal_sets_many(evader: &OptimalEvader, game: &Game, positions: &[Pos])
         let states = &positions[at * agents..(at + run) * agents];
         if run < LEAST_RUN {
             for s in states.chunks_exact(agents) {
-                let state = pursuit_env::State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
+                let state =
+                    pursuit_env::State { positions: s.to_vec(), t: 0, status: pursuit_env::Status::Running };
                 out.push((optimal.optimal_joint_moves(game, &state), evader.move_sets(game, &state)));
             }
         } else {

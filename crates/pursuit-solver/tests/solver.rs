@@ -602,7 +602,8 @@ fn the_batched_optimal_players_agree_with_the_per_state_ones_on_every_state() {
         width: 7,
         height: 6,
         evader_speed: 2,
-        obstacles: vec![Rect { x: 1, y: 1, z: 0, width: 2, height: 1, depth: 1 },
+        obstacles: vec![
+            Rect { x: 1, y: 1, z: 0, width: 2, height: 1, depth: 1 },
             Rect { x: 5, y: 4, z: 0, width: 1, height: 2, depth: 1 },
         ],
         max_steps: 20,

@@ -101,6 +101,18 @@ pub enum What {
         #[arg(long, default_value = "greedy")]
         evader: String,
     },
+    /// The league teacher's tables (every state's optimal moves of both sides, from the exact
+    /// solution), on all cores: seconds; with `--reference`, also the per-state reference
+    /// computation of the same tables, checked equal.
+    Teacher {
+        /// The scenario (default: the paper's game).
+        #[command(flatten)]
+        config: OptionalConfigArgs,
+        /// Also compute the tables state by state (the players' own per-state functions) and
+        /// check that they are the same.
+        #[arg(long)]
+        reference: bool,
+    },
     /// The exact solver (V+ and V- of every state), on all cores: seconds.
     Solve {
         /// The scenario (default: the paper's game).
@@ -145,6 +157,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         What::Update { .. } => "update",
         What::Solve { .. } => "solve",
         What::BestResponse { .. } => "best-response",
+        What::Teacher { .. } => "teacher",
     };
     let figures = measure(args)?;
     if let Some(path) = json {
@@ -169,7 +182,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             }
         }
         What::Solve { repeats, .. } => count("--repeats", *repeats as u64, 1000)?,
-        What::Analyze { .. } | What::BestResponse { .. } => {}
+        What::Analyze { .. } | What::BestResponse { .. } | What::Teacher { .. } => {}
     }
     match args.what {
         What::Analyze { config, games, out, overwrite } => {
@@ -381,6 +394,49 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 figure("pursuers_moves_s", br_p.build_time().moves_seconds, "s"),
                 figure("pursuers_sweeps_s", br_p.build_time().sweeps_seconds, "s"),
             ])
+        }
+        What::Teacher { config, reference } => {
+            use pursuit_marl::teacher::Teacher;
+            let game = config.read(GAME)?.game.validate()?;
+            if game.n_moves().pow(game.n_pursuers() as u32) > 128 {
+                anyhow::bail!(
+                    "--config: the teacher holds up to 128 joint pursuer moves (3 pursuers in 2-D, 2 in 3-D), this game has {}",
+                    game.n_moves().pow(game.n_pursuers() as u32)
+                );
+            }
+            pursuit_io::limits::check_memory(
+                "the teacher's tables".to_owned(),
+                pursuit_marl::teacher::memory_bytes(&game).saturating_mul(if reference { 2 } else { 1 }),
+                "choose a smaller game",
+            )?;
+            let solution = std::sync::Arc::new(pursuit_solver::solve(&game)?);
+            let t0 = Instant::now();
+            let teacher = Teacher::new(&game, &solution);
+            let batched = t0.elapsed().as_secs_f64();
+            let mut figures = vec![figure("teacher_s", batched, "s")];
+            let mut text = format!(
+                "the teacher's tables on {} x {}{} ({} pursuers, {} ordered states), {} threads: {batched:.2} s",
+                game.width(),
+                game.height(),
+                if game.dims() == 3 { format!(" x {}", game.depth()) } else { String::new() },
+                game.n_pursuers(),
+                teacher.pursuers.len(),
+                rayon::current_num_threads(),
+            );
+            if reference {
+                let t1 = Instant::now();
+                let per_state = Teacher::per_state(&game, &solution);
+                let secs = t1.elapsed().as_secs_f64();
+                if per_state.pursuers != teacher.pursuers || per_state.evader != teacher.evader {
+                    anyhow::bail!("the teacher's tables differ from the per-state reference's");
+                }
+                figures.push(figure("reference_s", secs, "s"));
+                figures.push(figure("speedup", secs / batched, "x"));
+                text +=
+                    &format!("; state by state {secs:.2} s, the same tables ({:.1}x faster)", secs / batched);
+            }
+            crate::say(text)?;
+            Ok(figures)
         }
         What::Solve { config, repeats } => {
             let game = config.read(GAME)?.game.validate()?;

@@ -310,7 +310,15 @@ pub const EXPERIMENT: Kind = Kind::in_place("suite experiment", &["examples/"]);
 /// A folder of the suite's own figures (an experiment's example games, Fig. 14).
 pub const SUITE_FIGURES: Kind = Kind::whole("suite figures");
 
-fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
+/// The ordered states above which the quick preset leaves a league experiment out (unless
+/// `--only` names it): the league recomputes both best responses over every state, minutes
+/// each above this (R7's 10^8 states: about 4 minutes on 2 cores, where R1's 10^6 take 3 s),
+/// so its quick run alone would take longer than the rest of the quick suite.
+pub(crate) const QUICK_LEAGUE_STATES: f64 = 3e7;
+
+/// The suite's experiments in natural order, and the names of those the quick preset leaves
+/// out ([`QUICK_LEAGUE_STATES`]).
+fn experiments(args: &Args) -> anyhow::Result<(Vec<Experiment>, Vec<String>)> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.configs)
         .with_context(|| format!("--configs {}: cannot list the folder", args.configs.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -341,6 +349,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     files.sort_by_key(key);
     let mut out = Vec::new();
     let mut not_in_suite = Vec::new();
+    let mut left_out = Vec::new();
     for file in files {
         let (scenario, game) = Scenario::load(&file, &args.set, REPRODUCE_USES)?;
         let name = file.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -349,6 +358,14 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
             continue;
         }
         if !args.only.is_empty() && !args.only.contains(&name) {
+            continue;
+        }
+        if args.quick
+            && args.only.is_empty()
+            && scenario.train.league.enabled
+            && ordered_states(&game) > QUICK_LEAGUE_STATES
+        {
+            left_out.push(name);
             continue;
         }
         out.push(Experiment { dir: args.out.join(&name), name, file, scenario, game });
@@ -367,7 +384,7 @@ fn experiments(args: &Args) -> anyhow::Result<Vec<Experiment>> {
     if out.is_empty() {
         bail!("--configs {}: no experiment files (*.toml without suite = false)", args.configs.display());
     }
-    Ok(out)
+    Ok((out, left_out))
 }
 
 /// The `--set` arguments of `sets` that a step using `uses` takes (each step is given the
@@ -672,7 +689,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--episodes 0: give at least 1 training episode per experiment");
     }
     super::check_games(games)?;
-    let exps = experiments(&args)?;
+    let (exps, left_out) = experiments(&args)?;
     let settings = Suite::of(&args, episodes, games, &exps);
     let claim = OutputDir::open(&args.out, &SUITE, "reproduce", true, |d| {
         d.join("suite.json").is_file() // a suite folder of an older version
@@ -720,6 +737,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let steps = plan(&exps, &args, episodes, games);
     let total: f64 = steps.iter().map(|st| st.cost).sum();
     let bar = progress::bar((total * 10.0).ceil() as u64, "reproduce", "(est. 0.1 s)");
+    if !left_out.is_empty() {
+        bar.println(format!(
+            "the quick preset leaves out {} (league experiments on more than {:.0} M ordered states; `--only` runs them)",
+            left_out.join(", "),
+            QUICK_LEAGUE_STATES / 1e6
+        ));
+    }
     let t0 = Instant::now();
     let mut position = 0.0;
     for (k, step) in steps.iter().enumerate() {
@@ -794,7 +818,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.set_message("report");
     let results =
         exps.iter().map(|e| results::Results::read(e, &steps)).collect::<anyhow::Result<Vec<_>>>()?;
-    let report = sections::write(&args.out, &exps, &results, &steps, &timings, &settings)?;
+    let report = sections::write(&args.out, &exps, &results, &steps, &timings, &settings, &left_out)?;
     drop(claim);
     bar.finish_and_clear();
     crate::say(format!(
@@ -810,8 +834,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::capacity_passes;
+    use super::{Args, capacity_passes, experiments};
     use pursuit_env::GameConfig;
+
+    #[test]
+    fn the_quick_preset_leaves_out_league_experiments_on_large_games_unless_only_names_them() {
+        let dir = std::env::temp_dir().join(format!("pursuit-left-out-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let league = "[train.league]\nenabled = true\n";
+        std::fs::write(dir.join("a.toml"), format!("name = \"a\"\n[game]\nn_pursuers = 3\n{league}"))
+            .unwrap();
+        std::fs::write(dir.join("b.toml"), "name = \"b\"\n[game]\nn_pursuers = 3\n").unwrap();
+        std::fs::write(dir.join("c.toml"), format!("name = \"c\"\n{league}")).unwrap();
+        let args = |quick: bool, only: &[&str]| Args {
+            out: dir.join("out"),
+            quick,
+            configs: dir.clone(),
+            only: only.iter().map(|s| (*s).to_owned()).collect(),
+            episodes: None,
+            games: None,
+            set: Vec::new(),
+        };
+        let names = |a: &Args| {
+            let (exps, left_out) = experiments(a).unwrap();
+            (exps.into_iter().map(|e| e.name).collect::<Vec<_>>(), left_out)
+        };
+        // Three pursuers with a league: 10^8 states; without a league, or with two pursuers
+        // (10^6), it stays.
+        assert_eq!(names(&args(true, &[])), (vec!["b".to_owned(), "c".into()], vec!["a".to_owned()]));
+        assert_eq!(names(&args(false, &[])), (vec!["a".to_owned(), "b".into(), "c".into()], vec![]));
+        assert_eq!(names(&args(true, &["a"])), (vec!["a".to_owned()], vec![]));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn the_capacity_check_visits_about_as_many_states_on_a_larger_game_as_on_the_papers_board() {

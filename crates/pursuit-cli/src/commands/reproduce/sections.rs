@@ -73,10 +73,20 @@ pub(crate) fn write(
     steps: &[Step],
     timings: &BTreeMap<String, f64>,
     settings: &Suite,
+    left_out: &[String],
 ) -> anyhow::Result<(PathBuf, PathBuf)> {
     let mut b: Vec<Block> = Vec::new();
+    let left_out = if left_out.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " The quick preset leaves out {}: league experiments on games of more than {:.0} M ordered states, whose best responses take minutes each time the league recomputes them; the paper's scale runs them, and `--only` runs them with any preset.",
+            left_out.join(", "),
+            super::QUICK_LEAGUE_STATES / 1e6
+        )
+    };
     b.push(Block::Para(format!(
-        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings for every experiment: `{}`.",
+        "Every experiment of the paper (SPEC section 8) trained, tested, analysed and measured against the exact solver by `pursuit reproduce` ({} preset: {} training episodes per experiment, {} test games, test seed {TEST_SEED}). The paper is Xu and Dang, Scientific Reports 2025. Settings for every experiment: `{}`.{left_out}",
         settings.preset,
         settings.episodes.map_or("each file's train.episodes".into(), |e| e.to_string()),
         settings.games,
