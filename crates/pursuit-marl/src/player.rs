@@ -16,6 +16,10 @@ pub const NEAR_TIE: f32 = 1e-3;
 fn near_tie(logits: &[f32]) -> bool {
     let (mut first, mut second, mut scale) = (f32::NEG_INFINITY, f32::NEG_INFINITY, 0.0f32);
     for &l in logits {
+        if l.is_nan() {
+            // Evaluated again alone too.
+            return true;
+        }
         scale = scale.max(l.abs());
         if l > first {
             (first, second) = (l, first);
@@ -23,8 +27,9 @@ fn near_tie(logits: &[f32]) -> bool {
             second = l;
         }
     }
-    // A NaN anywhere fails every comparison above: evaluated again alone too.
-    !(first - second > NEAR_TIE * (1.0 + scale))
+    // Infinite logits give a NaN margin or tolerance: evaluated again alone too.
+    let (margin, tolerance) = (first - second, NEAR_TIE * (1.0 + scale));
+    margin.is_nan() || tolerance.is_nan() || margin <= tolerance
 }
 
 /// The actors of one side.
@@ -172,6 +177,9 @@ mod tests {
             }
         }
         assert!(worst < NEAR_TIE / 100.0, "the two evaluations differ by {worst} of the logits' size");
+        // Which rows are evaluated again.
+        assert!(near_tie(&[1.0, 1.001, 0.5]) && !near_tie(&[1.0, 1.003, 0.5]));
+        assert!(near_tie(&[f32::NAN, 1.0]) && near_tie(&[f32::INFINITY, 1.0]) && !near_tie(&[2.0]));
         eprintln!(
             "largest difference between a batch's row and the row alone: {worst:e} of the logits' size"
         );
