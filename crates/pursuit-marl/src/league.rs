@@ -252,6 +252,11 @@ impl League {
         self.solution.as_ref()
     }
 
+    /// The optimal evader (fixed ties), when the game has the exact solution.
+    pub fn optimal_evader(&self) -> Option<&OptimalEvader> {
+        self.optimal_evader.as_ref()
+    }
+
     /// Takes a snapshot and recomputes the best responses when their episode counts are
     /// reached; `actors` gives the learners' current actors.
     pub fn maintain(

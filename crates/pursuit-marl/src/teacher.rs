@@ -67,9 +67,15 @@ impl Teacher {
     /// of [`optimal_sets`], computed a pursuer placement at a time over every evader cell
     /// ([`pursuit_solver::batched`]).
     pub fn new(game: &Game, solution: &Arc<Solution>) -> Self {
+        Self::of_evader(game, &OptimalEvader::new(game, Arc::clone(solution)))
+    }
+
+    /// [`Teacher::new`] from the optimal evader (fixed ties) of the solution, which the league
+    /// has built already: its tie-break is a best response to the optimal pursuers, a pass
+    /// over every state.
+    pub fn of_evader(game: &Game, evader_player: &OptimalEvader) -> Self {
         let states = OrderedStates::new(game).expect("a game the solver solved has countable states");
         let (n, f) = (game.n_agents(), states.n_cells());
-        let evader_player = OptimalEvader::new(game, Arc::clone(solution));
         let mut pursuers = vec![0u128; states.states()];
         let mut evader = vec![0u16; states.states()];
         // The evader's cell is the lowest digit of a code: a chunk of `f` codes shares its
@@ -86,7 +92,7 @@ impl Teacher {
                         asked.push(i);
                     }
                 }
-                let sets = pursuit_solver::batched::optimal_sets_many(&evader_player, game, &positions);
+                let sets = pursuit_solver::batched::optimal_sets_many(evader_player, game, &positions);
                 for (&i, (p, (broad, narrow))) in asked.iter().zip(sets) {
                     p_sets[i] = p;
                     e_sets[i] = u16::from(broad) | u16::from(narrow) << 8;
@@ -338,5 +344,34 @@ mod tests {
         let mut d = [0.0f32; 5];
         assert_eq!(batch(0, 0).add_gradient(0, 0, &[0.0; 5], 1, &mut d), 0.0);
         assert_eq!(d, [0.0; 5]);
+    }
+
+    #[test]
+    fn the_tables_a_placement_at_a_time_equal_the_per_state_ones() {
+        // Three pursuers (125 joint moves) and two with an obstacle and a fast evader.
+        for config in [
+            pursuit_env::GameConfig {
+                width: 4,
+                height: 4,
+                n_pursuers: 3,
+                max_steps: 12,
+                ..Default::default()
+            },
+            pursuit_env::GameConfig {
+                width: 6,
+                height: 5,
+                evader_speed: 2,
+                obstacles: vec![pursuit_env::Rect { x: 1, y: 1, z: 0, width: 2, height: 1, depth: 1 }],
+                max_steps: 20,
+                ..Default::default()
+            },
+        ] {
+            let game = config.validate().unwrap();
+            let solution = Arc::new(pursuit_solver::solve(&game).unwrap());
+            let (fast, slow) = (Teacher::new(&game, &solution), Teacher::per_state(&game, &solution));
+            assert_eq!(fast.pursuers, slow.pursuers);
+            assert_eq!(fast.evader, slow.evader);
+            assert!(fast.pursuers.iter().any(|&p| p != 0), "some states have a teacher");
+        }
     }
 }

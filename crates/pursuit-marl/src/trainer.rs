@@ -146,14 +146,15 @@ impl Trainer {
             ),
             false => None,
         };
+        // The teacher's tables from the league's own optimal evader (built once for both).
         let teacher = league
             .as_ref()
-            .and_then(League::solution)
+            .and_then(League::optimal_evader)
             .filter(|_| {
                 config.league.teacher > 0.0
                     && game.n_pursuers() <= pursuit_solver::players::most_pursuers_in_a_joint_set(game.dims())
             })
-            .map(|s| Teacher::new(&game, s));
+            .map(|evader| Teacher::of_evader(&game, evader));
         let mut replay = if league.is_some() {
             Replay::with_fixed_opponents(config.buffer, sd, n)
         } else {
