@@ -6,7 +6,8 @@
 //! Per state, those functions rank the placement every joint pursuer move reaches, map it to
 //! its representative, and read the values of the evader's answers: for three pursuers in
 //! 2-D, 125 placements and about 1,900 table reads a state, 100 M times on the paper's board
-//! with three pursuers (half an hour on 2 cores for the teacher's tables alone). With the
+//! with three pursuers (R7's league setup ran for more than 20 minutes on 2 cores, unfinished;
+//! the teacher's tables are now 154 s of it, 6.1x faster than state by state on 6 x 6). With the
 //! pursuers fixed, the placements and their rows of values (mapped by their symmetries, one
 //! entry per evader cell) do not depend on the evader, so [`Around`] computes them once for
 //! every evader cell: a row per joint move, then each state reads its answers' entries from
