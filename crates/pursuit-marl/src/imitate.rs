@@ -190,7 +190,7 @@ pub fn dataset(game: &Game, solution: &Arc<Solution>, states: &[Vec<Pos>]) -> Da
             let flat: Vec<Pos> = chunk.iter().flatten().copied().collect();
             pursuit_solver::batched::optimal_sets_many(&evader, game, &flat)
                 .into_iter()
-                .map(|(p, (broad, narrow))| (p, u16::from(broad) | u16::from(narrow) << 8))
+                .map(|(p, (broad, narrow))| (p, crate::teacher::pack_evader_sets(broad, narrow)))
         })
         .collect();
     let obs = (0..n)

@@ -48,7 +48,14 @@ pub fn optimal_sets(
     state: &State,
 ) -> (u128, u16) {
     let (broad, narrow) = evader.move_sets(game, state);
-    (pursuers.optimal_joint_moves(game, state), u16::from(broad) | u16::from(narrow) << 8)
+    (pursuers.optimal_joint_moves(game, state), pack_evader_sets(broad, narrow))
+}
+
+/// The evader's two sets (those that keep `V-`, and among them those that survive longest
+/// against the optimal pursuers) packed in one [`Teacher::evader`] entry: the inverse of
+/// [`evader_sets`].
+pub fn pack_evader_sets(broad: u8, narrow: u8) -> u16 {
+    u16::from(broad) | u16::from(narrow) << 8
 }
 
 /// The two evader sets packed in one [`Teacher::evader`] entry: `(keeps V-, and survives
@@ -84,8 +91,9 @@ impl Teacher {
             |(c, (p_sets, e_sets))| {
                 let mut positions = Vec::with_capacity(f * n);
                 let mut asked = Vec::with_capacity(f);
+                let mut s = Vec::with_capacity(n);
                 for i in 0..f {
-                    let s = states.decode(c * f + i);
+                    states.decode_into(c * f + i, &mut s);
                     let e = s[n - 1];
                     if !s[..n - 1].iter().any(|&p| game.within_capture(p, e)) {
                         positions.extend_from_slice(&s);
@@ -95,7 +103,7 @@ impl Teacher {
                 let sets = pursuit_solver::batched::optimal_sets_many(evader_player, game, &positions);
                 for (&i, (p, (broad, narrow))) in asked.iter().zip(sets) {
                     p_sets[i] = p;
-                    e_sets[i] = u16::from(broad) | u16::from(narrow) << 8;
+                    e_sets[i] = pack_evader_sets(broad, narrow);
                 }
             },
         );

@@ -26,6 +26,8 @@ const LEAST_RUN: usize = 8;
 pub(crate) struct Around {
     /// The free cells `F`.
     f: usize,
+    /// The pursuers.
+    n: usize,
     /// `moved[j * n + k]`: pursuer `k`'s position after joint move `j`.
     moved: Vec<Pos>,
     /// `worst[j * F + e]`: the worst `V+` (as [`worse`] orders it) the evader on cell `e` can
@@ -45,7 +47,7 @@ impl Around {
         let space = &solution.space;
         let (f, n, km) = (space.cells.len(), game.n_pursuers(), space.n_moves());
         let joints = joint_count(game);
-        self.f = f;
+        (self.f, self.n) = (f, n);
         self.moved.clear();
         self.worst.resize(joints * f, 0);
         self.row.resize(f, 0);
@@ -93,7 +95,7 @@ impl Around {
     /// at `evader`: the least worst `V+`, then the least total distance to the evader, then the
     /// first code.
     pub(crate) fn best(&self, e: usize, evader: Pos) -> usize {
-        let n = self.moved.len() / (self.worst.len() / self.f);
+        let n = self.n;
         let mut best = (u32::MAX, i32::MAX, 0);
         for (j, &w) in self.worst[e..].iter().step_by(self.f).enumerate() {
             if w > best.0 {
@@ -119,11 +121,20 @@ impl Around {
     }
 }
 
-/// The length of the run of states from the start of `positions` (rows of `agents`) whose
-/// first `n` positions (the pursuers') are those of its first state.
-pub(crate) fn run_length(positions: &[Pos], agents: usize, n: usize) -> usize {
-    let first = &positions[..n];
-    positions.chunks_exact(agents).take_while(|s| &s[..n] == first).count()
+/// The runs of consecutive states of `positions` (rows of `agents`) that share their first `n`
+/// positions (the pursuers'), in order: each as its first state's index and its length.
+fn runs(positions: &[Pos], agents: usize, n: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let states = positions.len() / agents;
+    let mut at = 0;
+    std::iter::from_fn(move || {
+        if at == states {
+            return None;
+        }
+        let first = &positions[at * agents..at * agents + n];
+        let len = positions[at * agents..].chunks_exact(agents).take_while(|s| &s[..n] == first).count();
+        at += len;
+        Some((at - len, len))
+    })
 }
 
 /// [`OptimalPursuers::act`]'s moves with the fixed tie-break in every state of `positions`
@@ -137,9 +148,7 @@ pub(crate) fn optimal_pursuers_many(
     let (agents, n) = (game.n_agents(), game.n_pursuers());
     let space = &optimal.solution().space;
     let mut around = Around::default();
-    let mut at = 0;
-    while at < positions.len() / agents {
-        let run = run_length(&positions[at * agents..], agents, n);
+    for (at, run) in runs(positions, agents, n) {
         let (states, out) =
             (&positions[at * agents..(at + run) * agents], &mut moves[at * n..(at + run) * n]);
         if run < LEAST_RUN {
@@ -155,7 +164,6 @@ pub(crate) fn optimal_pursuers_many(
                 joint_move(best, game.moves(), n, m);
             }
         }
-        at += run;
     }
 }
 
@@ -170,10 +178,8 @@ pub fn optimal_sets_many(evader: &OptimalEvader, game: &Game, positions: &[Pos])
     let space = &optimal.solution().space;
     let mut out = Vec::with_capacity(positions.len() / agents);
     let mut around = Around::default();
-    let mut at = 0;
     let mut next = Vec::with_capacity(agents);
-    while at < positions.len() / agents {
-        let run = run_length(&positions[at * agents..], agents, n);
+    for (at, run) in runs(positions, agents, n) {
         let states = &positions[at * agents..(at + run) * agents];
         if run < LEAST_RUN {
             for s in states.chunks_exact(agents) {
@@ -202,7 +208,6 @@ pub fn optimal_sets_many(evader: &OptimalEvader, game: &Game, positions: &[Pos])
                 out.push((around.optimal_joint_moves(e), OptimalEvader::sets_of_ranked(ranked.collect())));
             }
         }
-        at += run;
     }
     out
 }

@@ -398,10 +398,12 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
         What::Teacher { config, reference } => {
             use pursuit_marl::teacher::Teacher;
             let game = config.read(GAME)?.game.validate()?;
-            if game.n_moves().pow(game.n_pursuers() as u32) > 128 {
+            let most = pursuit_solver::players::most_pursuers_in_a_joint_set(game.dims());
+            if game.n_pursuers() > most {
                 anyhow::bail!(
-                    "--config: the teacher holds up to 128 joint pursuer moves (3 pursuers in 2-D, 2 in 3-D), this game has {}",
-                    game.n_moves().pow(game.n_pursuers() as u32)
+                    "--config: the teacher holds up to 128 joint pursuer moves ({most} pursuers in {}-D), this game has {} pursuers",
+                    game.dims(),
+                    game.n_pursuers()
                 );
             }
             pursuit_io::limits::check_memory(
