@@ -23,6 +23,7 @@ pub mod exploitability;
 pub mod gumbel;
 pub mod imitate;
 pub mod league;
+pub mod learned_br;
 pub mod linalg;
 pub mod logs;
 pub mod mlp;

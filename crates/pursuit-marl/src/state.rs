@@ -24,12 +24,12 @@ use rand::SeedableRng;
 use serde_json::{Value, json};
 use std::path::Path;
 
-fn rng_json(rng: &GameRng) -> Value {
+pub(crate) fn rng_json(rng: &GameRng) -> Value {
     let seed: String = rng.get_seed().iter().map(|b| format!("{b:02x}")).collect();
     json!({ "seed": seed, "stream": rng.get_stream(), "word_pos": rng.get_word_pos().to_string() })
 }
 
-fn rng_from(r: &Reader, v: &Value, name: &str) -> Result<GameRng, CheckpointError> {
+pub(crate) fn rng_from(r: &Reader, v: &Value, name: &str) -> Result<GameRng, CheckpointError> {
     let bad = || r.corrupt(format!("random stream '{name}' is missing or malformed"));
     let hex = v.get("seed").and_then(Value::as_str).filter(|h| h.len() == 64).ok_or_else(bad)?;
     let mut seed = [0u8; 32];

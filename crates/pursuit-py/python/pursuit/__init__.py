@@ -10,6 +10,8 @@ multi-agent learning, over the Rust crates of the project.
   written as folders (``write``).
 - ``pursuit.players``: the project's scripted, exact and learned players (``load``).
 - ``pursuit.analyze(folder)``: the paper's behaviour analysis of a folder of games.
+- ``pursuit.exploit(starts, out, pursuers=..., evader=..., learned_br=False)``: exploitability
+  against the exact best response, or a learned one (a lower bound), as typed results.
 - ``pursuit.stats``: numbers over seeds with bootstrap confidence intervals (rliable's methods).
 
 Settings everywhere are a scenario file (``configs/e1-default.toml``), a dict of ``[game]``
@@ -21,23 +23,27 @@ from pursuit._native import MOVES, RULES_VERSION, Games, Rules
 from pursuit._settings import check_seed, load_rules
 from pursuit.analysis import Analysis, analyze
 from pursuit.env import ParallelEnv, env, parallel_env
+from pursuit.exploitability import ExploitResult, SideReport, exploit
 from pursuit.vector import VectorEnv
 
 __all__ = [
     "MOVES",
     "RULES_VERSION",
     "Analysis",
+    "ExploitResult",
     "Games",
     "ParallelEnv",
     "Rules",
     "VectorEnv",
     "analyze",
     "env",
+    "exploit",
     "game_seed",
     "load_rules",
     "parallel_env",
     "players",
     "records",
+    "SideReport",
     "stats",
 ]
 

@@ -1,0 +1,759 @@
+//! A learned best response: a single-agent learner trained against a frozen player of the
+//! other side, for the games the exact solver cannot tabulate (open boundaries, large boards,
+//! many pursuers). Its success is a **lower bound** on the frozen player's exploitability: the
+//! exact best response does at least as well.
+//!
+//! The learner is DQN (Mnih et al. 2015) with double Q-learning (van Hasselt et al. 2016): a
+//! Q-network over the side's joint moves (`n_moves ^ agents` outputs: 5 for an evader, 25 for
+//! two pursuers, 125 for three), a target network copied every [`BrConfig::target_every`]
+//! updates, a replay buffer, epsilon-greedy exploration annealed linearly, the Huber loss and
+//! Adam. DQN rather than PPO: the frozen opponent makes the problem a stationary, deterministic
+//! MDP with few discrete actions, where an off-policy learner reuses every transition; the
+//! OpenSpiel maintainers' advice for approximate exploitability is the same ("run DQN against a
+//! fixed policy", open_spiel#519). It is built on the project's own [`Mlp`] and [`Adam`].
+//!
+//! **The objective is the exact best response's.** The exact evader maximises the capture time
+//! (escaping is best), the exact pursuers minimise it. The learner's reward is 0 on every round
+//! and `-1` (evader) or `+1` (pursuers) on the round of capture, discounted by
+//! [`BrConfig::gamma`]: the return is `-gamma^(T-1)` or `+gamma^(T-1)`, monotone in the capture
+//! time `T`, so the optimal policy of the discounted problem is the exact best response whatever
+//! `gamma < 1`. The round limit is a truncation, not an end (its target bootstraps): as for the
+//! exact tables, the policy does not depend on the rounds left, and escaping until the limit is
+//! what the longest capture time gives.
+//!
+//! **Determinism.** Every random draw (starts, exploration, sampling, initial weights) comes from
+//! streams of [`BrConfig::seed`]; the games are stepped in a fixed order and the networks run on
+//! one thread. The same seed, opponent and settings give the same bytes; a run saved to a
+//! checkpoint and resumed gives the bytes of one never interrupted ([`BrLearner::save`]). Only
+//! the budget in seconds ([`BrConfig::seconds`]) depends on the machine; the result records the
+//! episodes trained, which reproduce it as an episode budget.
+
+use crate::adam::{Adam, clip_grad_norm};
+use crate::checkpoint::{CheckpointError, Reader, Writer};
+use crate::mlp::{Mlp, Workspace};
+use crate::state::{rng_from, rng_json};
+use pursuit_env::seed::{GameRng, stream_rng_id};
+use pursuit_env::{Game, Move, Policy, Pos, Side, State, Status};
+use pursuit_solver::exploit::{Learned, Stopped};
+use rand::{Rng, RngCore};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Random streams of a learned best response, by id (seeded with [`BrConfig::seed`]).
+mod streams {
+    pub const INIT: u64 = 1;
+    pub const STARTS: u64 = 2;
+    pub const EXPLORE: u64 = 3;
+    pub const SAMPLE: u64 = 4;
+}
+
+/// The learner's settings, validated by [`BrConfig::validate`]. The defaults were measured on
+/// the paper's 10 x 10 game against E1's learned pursuers and evader (the calibration of the
+/// README).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BrConfig {
+    /// The budget: episodes (games) trained; training stops after the first round of
+    /// [`BrConfig::n_envs`] games that reaches it.
+    pub episodes: u64,
+    /// A cap in seconds of training, if any. Reached first, it ends training early, and the
+    /// result then depends on the machine's speed (the episodes trained are recorded).
+    pub seconds: Option<f64>,
+    /// The master seed of every random stream.
+    pub seed: u64,
+    /// Hidden layer widths of the Q-network.
+    pub hidden: Vec<usize>,
+    /// Adam's learning rate.
+    pub lr: f32,
+    /// The discount (0 < gamma < 1; any such value has the exact best response as optimum).
+    pub gamma: f32,
+    /// Transitions per update.
+    pub batch: usize,
+    /// Replay buffer capacity, in transitions.
+    pub buffer: usize,
+    /// Games played side by side; one round steps each of them once.
+    pub n_envs: usize,
+    /// Updates after each round (once the buffer holds [`BrConfig::learning_starts`]).
+    pub updates_per_round: usize,
+    /// Transitions stored before the first update.
+    pub learning_starts: usize,
+    /// Updates between copies of the Q-network into the target network.
+    pub target_every: u64,
+    /// Exploration rate at the start.
+    pub epsilon_start: f32,
+    /// Exploration rate at the end of the annealing.
+    pub epsilon_end: f32,
+    /// Share of the episode budget over which the exploration rate falls linearly.
+    pub explore_fraction: f32,
+    /// Gradient-norm clip.
+    pub grad_clip: f32,
+    /// Episodes between checkpoints, when training keeps a folder.
+    pub checkpoint_every: u64,
+}
+
+impl Default for BrConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 6000,
+            seconds: None,
+            seed: 1,
+            hidden: vec![128, 128],
+            lr: 1e-3,
+            gamma: 0.95,
+            batch: 128,
+            buffer: 200_000,
+            n_envs: 16,
+            updates_per_round: 4,
+            learning_starts: 2000,
+            target_every: 500,
+            epsilon_start: 1.0,
+            epsilon_end: 0.02,
+            explore_fraction: 0.5,
+            grad_clip: 10.0,
+            checkpoint_every: 1000,
+        }
+    }
+}
+
+/// The largest replay buffer, in transitions (each holds two observations).
+pub const MAX_BUFFER: usize = 50_000_000;
+
+/// The most joint moves a Q-network may have outputs for.
+pub const MAX_JOINT_MOVES: usize = 4096;
+
+impl BrConfig {
+    /// Checks every setting; the error names the field (as `learned_br.FIELD`) and its rule.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive_f = |name: &str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("learned_br.{name} {v}: give a positive number"))
+            }
+        };
+        let positive_u = |name: &str, v: u64| {
+            if v > 0 { Ok(()) } else { Err(format!("learned_br.{name} 0: give a positive count")) }
+        };
+        positive_u("episodes", self.episodes)?;
+        if let Some(s) = self.seconds
+            && !(s.is_finite() && s > 0.0)
+        {
+            return Err(format!("learned_br.seconds {s}: give a positive number of seconds"));
+        }
+        if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 4096) {
+            return Err(format!("learned_br.hidden {:?}: give one or more widths of 1 to 4096", self.hidden));
+        }
+        positive_f("lr", self.lr)?;
+        if !(self.gamma > 0.0 && self.gamma < 1.0) {
+            return Err(format!("learned_br.gamma {}: give a discount strictly between 0 and 1", self.gamma));
+        }
+        positive_u("batch", self.batch as u64)?;
+        positive_u("n_envs", self.n_envs as u64)?;
+        positive_u("updates_per_round", self.updates_per_round as u64)?;
+        positive_u("target_every", self.target_every)?;
+        positive_u("checkpoint_every", self.checkpoint_every)?;
+        if self.buffer < self.batch || self.buffer > MAX_BUFFER {
+            return Err(format!(
+                "learned_br.buffer {}: give {} (the batch) to {MAX_BUFFER} transitions",
+                self.buffer, self.batch
+            ));
+        }
+        if self.learning_starts < self.batch || self.learning_starts > self.buffer {
+            return Err(format!(
+                "learned_br.learning_starts {}: give the batch ({}) to the buffer ({})",
+                self.learning_starts, self.batch, self.buffer
+            ));
+        }
+        for (name, v) in [("epsilon_start", self.epsilon_start), ("epsilon_end", self.epsilon_end)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("learned_br.{name} {v}: give a rate from 0 to 1"));
+            }
+        }
+        if !(self.explore_fraction > 0.0 && self.explore_fraction <= 1.0) {
+            return Err(format!(
+                "learned_br.explore_fraction {}: give a share above 0 and at most 1",
+                self.explore_fraction
+            ));
+        }
+        positive_f("grad_clip", self.grad_clip)?;
+        Ok(())
+    }
+}
+
+/// Why a learned best response could not be trained.
+#[derive(Debug, thiserror::Error)]
+pub enum BrError {
+    /// A setting breaks its rule.
+    #[error("{0}")]
+    Config(String),
+    /// The opponent cannot be answered by a learned best response.
+    #[error("{0}")]
+    Opponent(String),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+}
+
+/// A fingerprint of a deterministic player's behaviour: a hash of its moves on 512 states
+/// drawn from a fixed stream. Two players that differ on any of them have other fingerprints;
+/// a checkpoint is resumed only against the player it was trained against.
+pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
+    let mut rng = stream_rng_id(0x5eed_f00d, 9);
+    let mut positions = Vec::new();
+    let mut all = Vec::new();
+    for _ in 0..512 {
+        game.random_start(&mut rng, &mut positions);
+        all.extend_from_slice(&positions);
+    }
+    let width = player.side().agents(game).len();
+    let mut moves = vec![Move::Stay; 512 * width];
+    player.fresh().act_many(game, &all, &mut rng, &mut moves);
+    // FNV-1a over the move indices.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for m in &moves {
+        h ^= m.index() as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The greedy policy of a trained Q-network: the moves of the best joint move.
+#[derive(Clone)]
+pub struct LearnedBestResponse {
+    name: String,
+    side: Side,
+    q: Arc<Mlp>,
+    ws: Workspace,
+    obs: Vec<f32>,
+}
+
+/// The agent whose observation the Q-network of `side` reads: the evader, or the first
+/// pursuer (both observations hold every position).
+fn observer(game: &Game, side: Side) -> usize {
+    side.agents(game).start
+}
+
+/// Writes the moves of joint move `a` of `side` into `moves` (agent `k` of the side takes digit
+/// `k` of `a` in base `n_moves`).
+fn decode(game: &Game, mut a: usize, moves: &mut [Move]) {
+    let n = game.n_moves();
+    for m in moves.iter_mut() {
+        *m = game.move_at(a % n).expect("a digit below n_moves");
+        a /= n;
+    }
+}
+
+impl LearnedBestResponse {
+    /// The player of `side` that plays the argmax of `q`.
+    pub fn new(name: String, side: Side, q: Arc<Mlp>) -> Self {
+        Self { name, side, q, ws: Workspace::default(), obs: Vec::new() }
+    }
+
+    /// The Q-network.
+    pub fn network(&self) -> &Mlp {
+        &self.q
+    }
+}
+
+impl Policy for LearnedBestResponse {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn side(&self) -> Side {
+        self.side
+    }
+
+    fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
+        self.obs.resize(game.obs_dim(), 0.0);
+        game.observe(&state.positions, observer(game, self.side), &mut self.obs);
+        let q = self.q.forward(&self.obs, 1, &mut self.ws); // [1, joint moves]
+        decode(game, crate::gumbel::argmax(q), moves);
+    }
+
+    fn fresh(&self) -> Box<dyn Policy> {
+        Box::new(Self::new(self.name.clone(), self.side, Arc::clone(&self.q)))
+    }
+
+    fn is_deterministic(&self) -> bool {
+        true
+    }
+}
+
+/// The replay buffer: a ring of `(o, a, r, o', done)` over the side's observations.
+struct Buffer {
+    obs: Vec<f32>,     // [capacity, obs_dim]
+    next: Vec<f32>,    // [capacity, obs_dim]
+    actions: Vec<i32>, // [capacity]
+    rewards: Vec<f32>, // [capacity]
+    done: Vec<f32>,    // [capacity]: 1 at capture (no bootstrap)
+    len: usize,
+    cursor: usize,
+}
+
+/// The learner's whole state: what [`BrLearner::save`] writes and [`BrLearner::load`] reads.
+pub struct BrLearner {
+    game: Game,
+    side: Side,
+    config: BrConfig,
+    q: Mlp,
+    target: Mlp,
+    adam: Adam,
+    buffer: Buffer,
+    envs: Vec<State>,
+    starts: GameRng,
+    explore: GameRng,
+    sample: GameRng,
+    episodes: u64,
+    env_steps: u64,
+    updates: u64,
+    seconds: f64,
+    // Scratch, not saved.
+    ws: Workspace,
+    ws_next: Workspace,
+    ws_target: Workspace,
+    grads: Vec<f32>,
+}
+
+impl BrLearner {
+    /// A new learner of `side` (the side that answers) in `game`.
+    pub fn new(game: Game, side: Side, config: BrConfig) -> Result<Self, BrError> {
+        config.validate().map_err(BrError::Config)?;
+        let agents = side.agents(&game).len();
+        let joint =
+            (game.n_moves() as u64).checked_pow(agents as u32).filter(|&j| j <= MAX_JOINT_MOVES as u64);
+        let Some(joint) = joint else {
+            return Err(BrError::Config(format!(
+                "a learned best response of {agents} {side} has {}^{agents} joint moves, more than the {MAX_JOINT_MOVES} a Q-network here outputs",
+                game.n_moves()
+            )));
+        };
+        let od = game.obs_dim();
+        let mut sizes = vec![od];
+        sizes.extend(&config.hidden);
+        sizes.push(joint as usize);
+        let q = Mlp::new(&sizes, &mut stream_rng_id(config.seed, streams::INIT));
+        let cap = config.buffer;
+        let buffer = Buffer {
+            obs: vec![0.0; cap * od],
+            next: vec![0.0; cap * od],
+            actions: vec![0; cap],
+            rewards: vec![0.0; cap],
+            done: vec![0.0; cap],
+            len: 0,
+            cursor: 0,
+        };
+        let mut starts = stream_rng_id(config.seed, streams::STARTS);
+        let envs = (0..config.n_envs).map(|_| game.reset(&mut starts)).collect();
+        Ok(Self {
+            adam: Adam::new(q.n_params(), config.lr),
+            grads: vec![0.0; q.n_params()],
+            target: q.clone(),
+            q,
+            buffer,
+            envs,
+            starts,
+            explore: stream_rng_id(config.seed, streams::EXPLORE),
+            sample: stream_rng_id(config.seed, streams::SAMPLE),
+            episodes: 0,
+            env_steps: 0,
+            updates: 0,
+            seconds: 0.0,
+            ws: Workspace::default(),
+            ws_next: Workspace::default(),
+            ws_target: Workspace::default(),
+            game,
+            side,
+            config,
+        })
+    }
+
+    /// Episodes trained so far.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// The exploration rate now: linear from `epsilon_start` to `epsilon_end` over the first
+    /// `explore_fraction` of the episode budget.
+    fn epsilon(&self) -> f32 {
+        let c = &self.config;
+        let span = (c.explore_fraction as f64 * c.episodes as f64).max(1.0);
+        let f = (self.episodes as f64 / span).min(1.0) as f32;
+        c.epsilon_start + f * (c.epsilon_end - c.epsilon_start)
+    }
+
+    /// One round: every game steps once against `opponent` (each game's move from the
+    /// Q-network, or a random one with the exploration rate), the transitions are stored,
+    /// finished games start again, and the Q-network is updated
+    /// [`BrConfig::updates_per_round`] times.
+    fn round(&mut self, opponent: &mut dyn Policy) {
+        let game = &self.game;
+        let (n, od) = (self.envs.len(), game.obs_dim());
+        let na = self.q.outputs();
+        let me = observer(game, self.side);
+        let (np, agents) = (game.n_pursuers(), game.n_agents());
+        let mut obs = vec![0.0f32; n * od]; // [n_envs, obs_dim]
+        for (s, row) in self.envs.iter().zip(obs.chunks_exact_mut(od)) {
+            game.observe(&s.positions, me, row);
+        }
+        let eps = self.epsilon();
+        let q = self.q.forward(&obs, n, &mut self.ws); // [n_envs, joint moves]
+        let actions: Vec<usize> = q
+            .chunks_exact(na)
+            .map(|row| {
+                if self.explore.random::<f32>() < eps {
+                    self.explore.random_range(0..na)
+                } else {
+                    crate::gumbel::argmax(row)
+                }
+            })
+            .collect();
+        // The opponent's moves in every game at once (it is deterministic: its generator is
+        // never drawn from).
+        let positions: Vec<Pos> = self.envs.iter().flat_map(|s| s.positions.iter().copied()).collect();
+        let width = agents - self.side.agents(game).len();
+        let mut theirs = vec![Move::Stay; n * width];
+        opponent.act_many(game, &positions, &mut stream_rng_id(0, 0), &mut theirs);
+        let mut moves = vec![Move::Stay; agents];
+        let mut next = vec![0.0f32; od];
+        for (e, state) in self.envs.iter_mut().enumerate() {
+            let theirs = &theirs[e * width..(e + 1) * width];
+            match self.side {
+                Side::Evader => {
+                    moves[..np].copy_from_slice(theirs);
+                    moves[np] = game.move_at(actions[e]).expect("an evader's move");
+                }
+                Side::Pursuers => {
+                    decode(game, actions[e], &mut moves[..np]);
+                    moves[np] = theirs[0];
+                }
+            }
+            let status = game.step(state, &moves);
+            let captured = matches!(status, Status::Captured { .. });
+            let reward = match (captured, self.side) {
+                (false, _) => 0.0,
+                (true, Side::Evader) => -1.0,
+                (true, Side::Pursuers) => 1.0,
+            };
+            game.observe(&state.positions, me, &mut next);
+            let b = &mut self.buffer;
+            let at = b.cursor;
+            b.obs[at * od..(at + 1) * od].copy_from_slice(&obs[e * od..(e + 1) * od]);
+            b.next[at * od..(at + 1) * od].copy_from_slice(&next);
+            b.actions[at] = actions[e] as i32;
+            b.rewards[at] = reward;
+            b.done[at] = if captured { 1.0 } else { 0.0 };
+            b.cursor = (at + 1) % self.config.buffer;
+            b.len = (b.len + 1).min(self.config.buffer);
+            if status.is_done() {
+                self.episodes += 1;
+                game.reset_into(&mut self.starts, state);
+            }
+        }
+        self.env_steps += 1;
+        if self.buffer.len >= self.config.learning_starts {
+            for _ in 0..self.config.updates_per_round {
+                self.update();
+            }
+        }
+    }
+
+    /// One double-DQN update on a batch drawn uniformly from the buffer:
+    /// `y = r + gamma (1 - done) Q_target(o', argmax_a Q(o', a))`, the Huber loss of
+    /// `Q(o, a) - y`, a clipped Adam step, and the target copied every `target_every` updates.
+    fn update(&mut self) {
+        let c = &self.config;
+        let (bs, od, na) = (c.batch, self.game.obs_dim(), self.q.outputs());
+        let b = &self.buffer;
+        let picks: Vec<usize> = (0..bs).map(|_| self.sample.random_range(0..b.len)).collect();
+        let mut obs = Vec::with_capacity(bs * od); // [batch, obs_dim]
+        let mut next = Vec::with_capacity(bs * od); // [batch, obs_dim]
+        for &i in &picks {
+            obs.extend_from_slice(&b.obs[i * od..(i + 1) * od]);
+            next.extend_from_slice(&b.next[i * od..(i + 1) * od]);
+        }
+        // The online network picks the next move, the target network values it.
+        let chosen: Vec<usize> = self
+            .q
+            .forward(&next, bs, &mut self.ws_next)
+            .chunks_exact(na)
+            .map(crate::gumbel::argmax)
+            .collect();
+        let valued = self.target.forward(&next, bs, &mut self.ws_target); // [batch, joint moves]
+        let y: Vec<f32> = picks
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| b.rewards[i] + c.gamma * (1.0 - b.done[i]) * valued[k * na + chosen[k]])
+            .collect();
+        let q = self.q.forward(&obs, bs, &mut self.ws); // [batch, joint moves]
+        let mut dy = vec![0.0f32; bs * na]; // [batch, joint moves]: only the moves taken
+        for (k, &i) in picks.iter().enumerate() {
+            let a = b.actions[i] as usize;
+            let td = q[k * na + a] - y[k];
+            // The Huber loss's gradient (delta 1), averaged over the batch.
+            dy[k * na + a] = td.clamp(-1.0, 1.0) / bs as f32;
+        }
+        self.grads.fill(0.0);
+        self.q.backward(&dy, bs, &mut self.ws, Some(&mut self.grads), None);
+        clip_grad_norm(&mut self.grads, c.grad_clip);
+        self.adam.step(&mut self.q.params, &self.grads);
+        self.updates += 1;
+        if self.updates % c.target_every == 0 {
+            self.target.params.copy_from_slice(&self.q.params);
+        }
+    }
+
+    /// Whether the budget is spent.
+    fn done(&self) -> Option<Stopped> {
+        if self.episodes >= self.config.episodes {
+            return Some(Stopped::Episodes);
+        }
+        self.config.seconds.filter(|&s| self.seconds >= s).map(|_| Stopped::Seconds)
+    }
+
+    /// The greedy player of the Q-network as it is now, named `name`.
+    pub fn player(&self, name: String) -> LearnedBestResponse {
+        LearnedBestResponse::new(name, self.side, Arc::new(self.q.clone()))
+    }
+
+    /// What training has done so far.
+    fn record(&self, stopped: Stopped, fingerprint: &str) -> Learned {
+        Learned {
+            learner: "dqn".into(),
+            seed: self.config.seed,
+            budget_episodes: self.config.episodes,
+            budget_seconds: self.config.seconds,
+            episodes: self.episodes,
+            env_steps: self.env_steps,
+            updates: self.updates,
+            seconds: self.seconds,
+            stopped,
+            opponent_fingerprint: fingerprint.into(),
+        }
+    }
+
+    /// Saves the whole state to `path` atomically, with `run` (the caller's JSON) beside it.
+    pub fn save(&self, path: &Path, run: Value) -> Result<(), CheckpointError> {
+        let mut w = Writer::default();
+        w.network("q", &self.q);
+        w.network("target", &self.target);
+        w.f32s("adam.m", &self.adam.m);
+        w.f32s("adam.v", &self.adam.v);
+        let (b, od) = (&self.buffer, self.game.obs_dim());
+        w.f32s("buffer.obs", &b.obs[..b.len * od]);
+        w.f32s("buffer.next", &b.next[..b.len * od]);
+        w.i32s("buffer.actions", &b.actions[..b.len]);
+        w.f32s("buffer.rewards", &b.rewards[..b.len]);
+        w.f32s("buffer.done", &b.done[..b.len]);
+        let dims = self.game.dims();
+        let positions: Vec<i32> = self
+            .envs
+            .iter()
+            .flat_map(|s| s.positions.iter().flat_map(|p| p.coords()[..dims].to_vec()))
+            .collect();
+        w.i32s("envs.positions", &positions);
+        w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
+        let learner = json!({
+            "side": self.side.to_string(),
+            "config": self.config,
+            "episodes": self.episodes,
+            "env_steps": self.env_steps,
+            "updates": self.updates,
+            "seconds": self.seconds,
+            "adam_t": self.adam.t,
+            "buffer_len": b.len,
+            "buffer_cursor": b.cursor,
+            "rngs": {
+                "starts": rng_json(&self.starts),
+                "explore": rng_json(&self.explore),
+                "sample": rng_json(&self.sample),
+            },
+        });
+        w.save(path, json!({ "learned_br": learner, "run": run }))
+    }
+
+    /// Loads a learner saved by [`BrLearner::save`] for `game`, `side` and `config` (which
+    /// must be the saved one's); returns it with the caller's `run` JSON.
+    pub fn load(path: &Path, game: Game, side: Side, config: BrConfig) -> Result<(Self, Value), BrError> {
+        let r = Reader::open(path)?;
+        let h = r
+            .header()
+            .get("learned_br")
+            .cloned()
+            .ok_or_else(|| r.corrupt("no learned best response".into()))?;
+        let saved: BrConfig = h
+            .get("config")
+            .and_then(|c| serde_json::from_value(c.clone()).ok())
+            .ok_or_else(|| r.corrupt("no settings".into()))?;
+        if saved != config {
+            return Err(r.mismatch(format!("it was trained with other settings ({saved:?})")).into());
+        }
+        if h.get("side").and_then(Value::as_str) != Some(&side.to_string()) {
+            return Err(r.mismatch(format!("it is not a best response of the {side}")).into());
+        }
+        let mut l = Self::new(game, side, config)?;
+        let count = |key: &str| -> Result<u64, CheckpointError> {
+            h.get(key).and_then(Value::as_u64).ok_or_else(|| r.corrupt(format!("no counter '{key}'")))
+        };
+        let (od, na) = (l.game.obs_dim(), l.q.outputs());
+        let fit = |name: &str, want: &[usize]| -> Result<Mlp, CheckpointError> {
+            let net = r.network(name, od, na)?;
+            if net.sizes() != want {
+                return Err(r.mismatch(format!("{name} has layers {:?}, expected {want:?}", net.sizes())));
+            }
+            Ok(net)
+        };
+        let sizes = l.q.sizes().to_vec();
+        l.q = fit("q", &sizes)?;
+        l.target = fit("target", &sizes)?;
+        let p = l.q.n_params();
+        l.adam.m = r.f32s("adam.m", Some(p))?;
+        l.adam.v = r.f32s("adam.v", Some(p))?;
+        l.adam.t = count("adam_t")?;
+        let (len, cursor) = (count("buffer_len")? as usize, count("buffer_cursor")? as usize);
+        if len > l.config.buffer || cursor >= l.config.buffer || (len < l.config.buffer && cursor != len) {
+            return Err(r.corrupt(format!("buffer cursor {cursor} with {len} rows")).into());
+        }
+        let b = &mut l.buffer;
+        (b.len, b.cursor) = (len, cursor);
+        b.obs[..len * od].copy_from_slice(&r.f32s("buffer.obs", Some(len * od))?);
+        b.next[..len * od].copy_from_slice(&r.f32s("buffer.next", Some(len * od))?);
+        b.actions[..len].copy_from_slice(&r.i32s("buffer.actions", len)?);
+        if b.actions[..len].iter().any(|&a| a < 0 || a as usize >= na) {
+            return Err(r.corrupt("a stored move is out of range".into()).into());
+        }
+        b.rewards[..len].copy_from_slice(&r.f32s("buffer.rewards", Some(len))?);
+        b.done[..len].copy_from_slice(&r.f32s("buffer.done", Some(len))?);
+        let (n, agents, dims) = (l.config.n_envs, l.game.n_agents(), l.game.dims());
+        let coords = r.i32s("envs.positions", n * agents * dims)?;
+        let ts = r.i32s("envs.t", n)?;
+        for (e, state) in l.envs.iter_mut().enumerate() {
+            let positions: Vec<Pos> = coords[e * agents * dims..(e + 1) * agents * dims]
+                .chunks_exact(dims)
+                .map(|c| if dims == 2 { Pos::new(c[0], c[1]) } else { Pos::new3(c[0], c[1], c[2]) })
+                .collect();
+            let t = u32::try_from(ts[e]).map_err(|_| r.corrupt(format!("game {e} has round {}", ts[e])))?;
+            *state = State { status: l.game.judge(&positions, t), positions, t };
+            if state.status.is_done() {
+                return Err(r.corrupt(format!("game {e} is saved finished")).into());
+            }
+        }
+        let rngs = h.get("rngs").cloned().unwrap_or(Value::Null);
+        l.starts = rng_from(&r, &rngs["starts"], "starts")?;
+        l.explore = rng_from(&r, &rngs["explore"], "explore")?;
+        l.sample = rng_from(&r, &rngs["sample"], "sample")?;
+        l.episodes = count("episodes")?;
+        l.env_steps = count("env_steps")?;
+        l.updates = count("updates")?;
+        l.seconds = h.get("seconds").and_then(Value::as_f64).ok_or_else(|| r.corrupt("no seconds".into()))?;
+        let run = r.header().get("run").cloned().unwrap_or(Value::Null);
+        Ok((l, run))
+    }
+}
+
+/// Where a learned best response keeps its state between runs: a checkpoint file, written
+/// every [`BrConfig::checkpoint_every`] episodes and at the end, and resumed from when it
+/// holds this training's state (same game, side, settings and opponent).
+pub struct Keep<'a> {
+    /// The checkpoint file.
+    pub path: &'a Path,
+}
+
+/// Trains the best response of `side` to the frozen `opponent` (which must play the other
+/// side and be deterministic) in `game`, named `name`; with `keep`, resumes from its checkpoint
+/// and saves to it as it goes. `on_progress` hears the episodes trained after every round.
+pub fn train(
+    game: &Game,
+    side: Side,
+    opponent: &dyn Policy,
+    config: &BrConfig,
+    name: String,
+    keep: Option<Keep<'_>>,
+    on_progress: &mut dyn FnMut(u64),
+) -> Result<(LearnedBestResponse, Learned), BrError> {
+    config.validate().map_err(BrError::Config)?;
+    if opponent.side() == side {
+        return Err(BrError::Opponent(format!(
+            "the opponent {} plays the {side}, the side that answers",
+            opponent.name()
+        )));
+    }
+    if !opponent.is_deterministic() {
+        return Err(BrError::Opponent(format!(
+            "{} is not deterministic: a best response answers a fixed player (give greedy, optimal or learned:RUN_DIR)",
+            opponent.name()
+        )));
+    }
+    let fingerprint = behaviour_fingerprint(game, opponent);
+    let run =
+        json!({ "opponent": opponent.name(), "opponent_fingerprint": fingerprint, "game": game.config() });
+    let mut learner = match &keep {
+        Some(k) if k.path.exists() => {
+            let (l, saved) = BrLearner::load(k.path, game.clone(), side, config.clone())?;
+            if saved.get("opponent_fingerprint") != run.get("opponent_fingerprint")
+                || saved.get("game") != run.get("game")
+            {
+                return Err(BrError::Checkpoint(CheckpointError::Mismatch {
+                    path: k.path.display().to_string(),
+                    reason: "it answers another opponent or another game".into(),
+                }));
+            }
+            l
+        }
+        _ => BrLearner::new(game.clone(), side, config.clone())?,
+    };
+    let mut opponent = opponent.fresh();
+    on_progress(learner.episodes);
+    let stopped = loop {
+        if let Some(stopped) = learner.done() {
+            break stopped;
+        }
+        let t0 = std::time::Instant::now();
+        let before = learner.episodes / config.checkpoint_every;
+        learner.round(opponent.as_mut());
+        learner.seconds += t0.elapsed().as_secs_f64();
+        on_progress(learner.episodes);
+        if let Some(k) = &keep
+            && learner.episodes / config.checkpoint_every > before
+            && learner.done().is_none()
+        {
+            learner.save(k.path, run.clone())?;
+        }
+    };
+    if let Some(k) = &keep {
+        learner.save(k.path, run.clone())?;
+    }
+    Ok((learner.player(name), learner.record(stopped, &fingerprint)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joint_moves_decode_digit_by_digit() {
+        let game = pursuit_env::GameConfig::default().validate().unwrap();
+        let mut moves = [Move::Stay; 2];
+        decode(&game, 3 + 5 * 4, &mut moves);
+        assert_eq!(moves, [game.move_at(3).unwrap(), game.move_at(4).unwrap()]);
+    }
+
+    #[test]
+    fn bad_settings_are_refused_naming_the_field() {
+        let bad = |f: fn(&mut BrConfig)| {
+            let mut c = BrConfig::default();
+            f(&mut c);
+            c.validate().unwrap_err()
+        };
+        assert!(bad(|c| c.episodes = 0).starts_with("learned_br.episodes"));
+        assert!(bad(|c| c.seconds = Some(f64::NAN)).starts_with("learned_br.seconds"));
+        assert!(bad(|c| c.seconds = Some(-1.0)).starts_with("learned_br.seconds"));
+        assert!(bad(|c| c.lr = f32::NAN).starts_with("learned_br.lr"));
+        assert!(bad(|c| c.gamma = 1.0).starts_with("learned_br.gamma"));
+        assert!(bad(|c| c.learning_starts = 1).starts_with("learned_br.learning_starts"));
+        assert!(bad(|c| c.hidden.clear()).starts_with("learned_br.hidden"));
+        assert!(BrConfig::default().validate().is_ok());
+    }
+}
