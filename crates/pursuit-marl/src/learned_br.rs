@@ -15,7 +15,7 @@
 //! **The objective is the exact best response's.** The exact evader maximises the capture time
 //! (escaping is best), the exact pursuers minimise it. The learner's reward is 0 on every round
 //! and `-1` (evader) or `+1` (pursuers) on the round of capture, discounted by
-//! [`BrConfig::gamma`]: the return is `-gamma^(T-1)` or `+gamma^(T-1)`, monotone in the capture
+//! [`BrConfig::gamma`] (one per side): the return is `-gamma^(T-1)` or `+gamma^(T-1)`, monotone in the capture
 //! time `T`, so the optimal policy of the discounted problem is the exact best response whatever
 //! `gamma < 1`. The round limit is a truncation, not an end (its target bootstraps): as for the
 //! exact tables, the policy does not depend on the rounds left, and escaping until the limit is
@@ -67,8 +67,12 @@ pub struct BrConfig {
     pub hidden: Vec<usize>,
     /// Adam's learning rate.
     pub lr: f32,
-    /// The discount (0 < gamma < 1; any such value has the exact best response as optimum).
-    pub gamma: f32,
+    /// The evader's discount (0 < gamma < 1: any such value has the exact best response as
+    /// its optimum). Near 1, as the evader's aim lies far off: surviving to the round limit.
+    pub gamma_evader: f32,
+    /// The pursuers' discount: lower, as their aim is near (measured on E1's evader: capture
+    /// time over `V-` 1.10 with 0.98, 0.81 with 0.95, 0.68 with 0.9, the exact 0.57).
+    pub gamma_pursuers: f32,
     /// Transitions per update.
     pub batch: usize,
     /// Replay buffer capacity, in transitions.
@@ -91,17 +95,21 @@ pub struct BrConfig {
     pub grad_clip: f32,
     /// Episodes between checkpoints, when training keeps a folder.
     pub checkpoint_every: u64,
+    /// Rounds of lookahead the trained player plays with (0: the Q-network's argmax;
+    /// [`LearnedBestResponse`]).
+    pub lookahead: u32,
 }
 
 impl Default for BrConfig {
     fn default() -> Self {
         Self {
-            episodes: 6000,
+            episodes: 30_000,
             seconds: None,
             seed: 1,
             hidden: vec![128, 128],
             lr: 1e-3,
-            gamma: 0.95,
+            gamma_evader: 0.98,
+            gamma_pursuers: 0.9,
             batch: 128,
             buffer: 200_000,
             n_envs: 16,
@@ -113,6 +121,7 @@ impl Default for BrConfig {
             explore_fraction: 0.5,
             grad_clip: 10.0,
             checkpoint_every: 1000,
+            lookahead: 2,
         }
     }
 }
@@ -120,10 +129,25 @@ impl Default for BrConfig {
 /// The largest replay buffer, in transitions (each holds two observations).
 pub const MAX_BUFFER: usize = 50_000_000;
 
+/// The most rounds of lookahead.
+pub const MAX_LOOKAHEAD: u32 = 3;
+
+/// The most states one move's lookahead values: the pursuers' lookahead is shortened to fit
+/// (two rounds of 25 joint moves for two pursuers, one of 125 for three).
+pub const MAX_LEAVES: u64 = 1000;
+
 /// The most joint moves a Q-network may have outputs for.
 pub const MAX_JOINT_MOVES: usize = 4096;
 
 impl BrConfig {
+    /// The discount of the side that answers.
+    pub fn gamma(&self, side: Side) -> f32 {
+        match side {
+            Side::Evader => self.gamma_evader,
+            Side::Pursuers => self.gamma_pursuers,
+        }
+    }
+
     /// Checks every setting; the error names the field (as `learned_br.FIELD`) and its rule.
     pub fn validate(&self) -> Result<(), String> {
         let positive_f = |name: &str, v: f32| {
@@ -146,8 +170,10 @@ impl BrConfig {
             return Err(format!("learned_br.hidden {:?}: give one or more widths of 1 to 4096", self.hidden));
         }
         positive_f("lr", self.lr)?;
-        if !(self.gamma > 0.0 && self.gamma < 1.0) {
-            return Err(format!("learned_br.gamma {}: give a discount strictly between 0 and 1", self.gamma));
+        for (name, gamma) in [("gamma_evader", self.gamma_evader), ("gamma_pursuers", self.gamma_pursuers)] {
+            if !(gamma > 0.0 && gamma < 1.0) {
+                return Err(format!("learned_br.{name} {gamma}: give a discount strictly between 0 and 1"));
+            }
         }
         positive_u("batch", self.batch as u64)?;
         positive_u("n_envs", self.n_envs as u64)?;
@@ -178,6 +204,9 @@ impl BrConfig {
             ));
         }
         positive_f("grad_clip", self.grad_clip)?;
+        if self.lookahead > MAX_LOOKAHEAD {
+            return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
+        }
         Ok(())
     }
 }
@@ -191,6 +220,9 @@ pub enum BrError {
     /// The opponent cannot be answered by a learned best response.
     #[error("{0}")]
     Opponent(String),
+    /// Stopped by the caller after this many episodes.
+    #[error("stopped after {0} episodes")]
+    Interrupted(u64),
     /// A checkpoint could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
@@ -219,14 +251,36 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
     format!("{h:016x}")
 }
 
-/// The greedy policy of a trained Q-network: the moves of the best joint move.
-#[derive(Clone)]
+/// The policy of a trained Q-network, playing by a lookahead of [`BrConfig::lookahead`] rounds
+/// over its own joint moves: the game's rules are known and the frozen player is deterministic,
+/// so each of its own moves leads to one next state (the opponent's moves in a state are
+/// asked of it); a capture ends a line (`-1` for the evader, `+1` for the pursuers), the round
+/// limit too (0: the evader escaped), and the lines that go on are valued by the Q-network's
+/// best move, discounted. A lookahead of 0 plays the Q-network's argmax. The lookahead mends
+/// the network's errors near capture, where a wrong move is lost at once; the player is still
+/// a policy, so its success stays a lower bound.
 pub struct LearnedBestResponse {
     name: String,
     side: Side,
     q: Arc<Mlp>,
+    opponent: Box<dyn Policy>,
+    lookahead: u32,
+    gamma: f32,
     ws: Workspace,
     obs: Vec<f32>,
+}
+
+impl Clone for LearnedBestResponse {
+    fn clone(&self) -> Self {
+        Self::new(
+            self.name.clone(),
+            self.side,
+            Arc::clone(&self.q),
+            self.opponent.as_ref(),
+            self.lookahead,
+            self.gamma,
+        )
+    }
 }
 
 /// The agent whose observation the Q-network of `side` reads: the evader, or the first
@@ -245,15 +299,97 @@ fn decode(game: &Game, mut a: usize, moves: &mut [Move]) {
     }
 }
 
+/// The moves of every agent: the side's joint move `a` and the opponent's moves `theirs`.
+fn joint_moves(game: &Game, side: Side, a: usize, theirs: &[Move], moves: &mut [Move]) {
+    let np = game.n_pursuers();
+    match side {
+        Side::Evader => {
+            moves[..np].copy_from_slice(theirs);
+            moves[np] = game.move_at(a).expect("an evader's move");
+        }
+        Side::Pursuers => {
+            decode(game, a, &mut moves[..np]);
+            moves[np] = theirs[0];
+        }
+    }
+}
+
+/// The learner's reward for a round that ended in `status`: `-1` (evader) or `+1` (pursuers)
+/// at capture, else 0.
+fn reward(side: Side, status: Status) -> f32 {
+    match (status, side) {
+        (Status::Captured { .. }, Side::Evader) => -1.0,
+        (Status::Captured { .. }, Side::Pursuers) => 1.0,
+        _ => 0.0,
+    }
+}
+
 impl LearnedBestResponse {
-    /// The player of `side` that plays the argmax of `q`.
-    pub fn new(name: String, side: Side, q: Arc<Mlp>) -> Self {
-        Self { name, side, q, ws: Workspace::default(), obs: Vec::new() }
+    /// The player of `side` that answers `opponent` with `q` and a lookahead of `lookahead`
+    /// rounds, discounting by `gamma`.
+    pub fn new(
+        name: String,
+        side: Side,
+        q: Arc<Mlp>,
+        opponent: &dyn Policy,
+        lookahead: u32,
+        gamma: f32,
+    ) -> Self {
+        Self {
+            name,
+            side,
+            q,
+            opponent: opponent.fresh(),
+            lookahead,
+            gamma,
+            ws: Workspace::default(),
+            obs: Vec::new(),
+        }
     }
 
     /// The Q-network.
     pub fn network(&self) -> &Mlp {
         &self.q
+    }
+
+    /// The value of each joint move from `state` with `depth` more rounds of lookahead after
+    /// this one (0: the next states are valued by the Q-network).
+    fn move_values(&mut self, game: &Game, state: &State, depth: u32) -> Vec<f32> {
+        let (na, od) = (self.q.outputs(), game.obs_dim());
+        let width = game.n_agents() - self.side.agents(game).len();
+        let mut theirs = vec![Move::Stay; width];
+        self.opponent.act(game, state, &mut stream_rng_id(0, 0), &mut theirs);
+        let mut moves = vec![Move::Stay; game.n_agents()];
+        let mut values = vec![0.0f32; na];
+        let mut going = Vec::new(); // the moves whose line goes on, and their next states
+        for (a, v) in values.iter_mut().enumerate() {
+            joint_moves(game, self.side, a, &theirs, &mut moves);
+            let mut next = state.clone();
+            let status = game.step(&mut next, &moves);
+            *v = reward(self.side, status);
+            if !status.is_done() {
+                going.push((a, next));
+            }
+        }
+        if depth == 0 {
+            // One forward pass over every next state that goes on.
+            self.obs.resize(going.len() * od, 0.0);
+            let me = observer(game, self.side);
+            for ((_, next), row) in going.iter().zip(self.obs.chunks_exact_mut(od)) {
+                game.observe(&next.positions, me, row);
+            }
+            let q = self.q.forward(&self.obs[..going.len() * od], going.len(), &mut self.ws); // [going, joint moves]
+            for ((a, _), row) in going.iter().zip(q.chunks_exact(na)) {
+                values[*a] = self.gamma * row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            }
+        } else {
+            for (a, next) in &going {
+                let best =
+                    self.move_values(game, next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max);
+                values[*a] = self.gamma * best;
+            }
+        }
+        values
     }
 }
 
@@ -267,14 +403,18 @@ impl Policy for LearnedBestResponse {
     }
 
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
-        self.obs.resize(game.obs_dim(), 0.0);
-        game.observe(&state.positions, observer(game, self.side), &mut self.obs);
-        let q = self.q.forward(&self.obs, 1, &mut self.ws); // [1, joint moves]
-        decode(game, crate::gumbel::argmax(q), moves);
+        let best = if self.lookahead == 0 {
+            self.obs.resize(game.obs_dim(), 0.0);
+            game.observe(&state.positions, observer(game, self.side), &mut self.obs);
+            crate::gumbel::argmax(self.q.forward(&self.obs, 1, &mut self.ws)) // [1, joint moves]
+        } else {
+            crate::gumbel::argmax(&self.move_values(game, state, self.lookahead - 1))
+        };
+        decode(game, best, moves);
     }
 
     fn fresh(&self) -> Box<dyn Policy> {
-        Box::new(Self::new(self.name.clone(), self.side, Arc::clone(&self.q)))
+        Box::new(self.clone())
     }
 
     fn is_deterministic(&self) -> bool {
@@ -393,7 +533,7 @@ impl BrLearner {
         let (n, od) = (self.envs.len(), game.obs_dim());
         let na = self.q.outputs();
         let me = observer(game, self.side);
-        let (np, agents) = (game.n_pursuers(), game.n_agents());
+        let agents = game.n_agents();
         let mut obs = vec![0.0f32; n * od]; // [n_envs, obs_dim]
         for (s, row) in self.envs.iter().zip(obs.chunks_exact_mut(od)) {
             game.observe(&s.positions, me, row);
@@ -419,31 +559,16 @@ impl BrLearner {
         let mut moves = vec![Move::Stay; agents];
         let mut next = vec![0.0f32; od];
         for (e, state) in self.envs.iter_mut().enumerate() {
-            let theirs = &theirs[e * width..(e + 1) * width];
-            match self.side {
-                Side::Evader => {
-                    moves[..np].copy_from_slice(theirs);
-                    moves[np] = game.move_at(actions[e]).expect("an evader's move");
-                }
-                Side::Pursuers => {
-                    decode(game, actions[e], &mut moves[..np]);
-                    moves[np] = theirs[0];
-                }
-            }
+            joint_moves(game, self.side, actions[e], &theirs[e * width..(e + 1) * width], &mut moves);
             let status = game.step(state, &moves);
             let captured = matches!(status, Status::Captured { .. });
-            let reward = match (captured, self.side) {
-                (false, _) => 0.0,
-                (true, Side::Evader) => -1.0,
-                (true, Side::Pursuers) => 1.0,
-            };
             game.observe(&state.positions, me, &mut next);
             let b = &mut self.buffer;
             let at = b.cursor;
             b.obs[at * od..(at + 1) * od].copy_from_slice(&obs[e * od..(e + 1) * od]);
             b.next[at * od..(at + 1) * od].copy_from_slice(&next);
             b.actions[at] = actions[e] as i32;
-            b.rewards[at] = reward;
+            b.rewards[at] = reward(self.side, status);
             b.done[at] = if captured { 1.0 } else { 0.0 };
             b.cursor = (at + 1) % self.config.buffer;
             b.len = (b.len + 1).min(self.config.buffer);
@@ -466,6 +591,7 @@ impl BrLearner {
     fn update(&mut self) {
         let c = &self.config;
         let (bs, od, na) = (c.batch, self.game.obs_dim(), self.q.outputs());
+        let gamma = c.gamma(self.side);
         let b = &self.buffer;
         let picks: Vec<usize> = (0..bs).map(|_| self.sample.random_range(0..b.len)).collect();
         let mut obs = Vec::with_capacity(bs * od); // [batch, obs_dim]
@@ -485,7 +611,7 @@ impl BrLearner {
         let y: Vec<f32> = picks
             .iter()
             .enumerate()
-            .map(|(k, &i)| b.rewards[i] + c.gamma * (1.0 - b.done[i]) * valued[k * na + chosen[k]])
+            .map(|(k, &i)| b.rewards[i] + gamma * (1.0 - b.done[i]) * valued[k * na + chosen[k]])
             .collect();
         let q = self.q.forward(&obs, bs, &mut self.ws); // [batch, joint moves]
         let mut dy = vec![0.0f32; bs * na]; // [batch, joint moves]: only the moves taken
@@ -513,9 +639,20 @@ impl BrLearner {
         self.config.seconds.filter(|&s| self.seconds >= s).map(|_| Stopped::Seconds)
     }
 
-    /// The greedy player of the Q-network as it is now, named `name`.
-    pub fn player(&self, name: String) -> LearnedBestResponse {
-        LearnedBestResponse::new(name, self.side, Arc::new(self.q.clone()))
+    /// The player of the Q-network as it is now against `opponent`, named `name`.
+    pub fn player(&self, name: String, opponent: &dyn Policy) -> LearnedBestResponse {
+        let c = &self.config;
+        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states.
+        let na = self.q.outputs() as u64;
+        let depth = (0..=c.lookahead).rev().find(|&d| na.pow(d) <= MAX_LEAVES).unwrap_or(0);
+        LearnedBestResponse::new(
+            name,
+            self.side,
+            Arc::new(self.q.clone()),
+            opponent,
+            depth,
+            c.gamma(self.side),
+        )
     }
 
     /// What training has done so far.
@@ -663,7 +800,9 @@ pub struct Keep<'a> {
 
 /// Trains the best response of `side` to the frozen `opponent` (which must play the other
 /// side and be deterministic) in `game`, named `name`; with `keep`, resumes from its checkpoint
-/// and saves to it as it goes. `on_progress` hears the episodes trained after every round.
+/// and saves to it as it goes. `on_progress` hears the episodes trained after every round and
+/// says whether to go on: `false` stops at once, as a kill would ([`BrError::Interrupted`];
+/// what the last checkpoint holds is kept).
 pub fn train(
     game: &Game,
     side: Side,
@@ -671,7 +810,7 @@ pub fn train(
     config: &BrConfig,
     name: String,
     keep: Option<Keep<'_>>,
-    on_progress: &mut dyn FnMut(u64),
+    on_progress: &mut dyn FnMut(u64) -> bool,
 ) -> Result<(LearnedBestResponse, Learned), BrError> {
     config.validate().map_err(BrError::Config)?;
     if opponent.side() == side {
@@ -705,7 +844,7 @@ pub fn train(
         _ => BrLearner::new(game.clone(), side, config.clone())?,
     };
     let mut opponent = opponent.fresh();
-    on_progress(learner.episodes);
+    let _ = on_progress(learner.episodes);
     let stopped = loop {
         if let Some(stopped) = learner.done() {
             break stopped;
@@ -714,7 +853,9 @@ pub fn train(
         let before = learner.episodes / config.checkpoint_every;
         learner.round(opponent.as_mut());
         learner.seconds += t0.elapsed().as_secs_f64();
-        on_progress(learner.episodes);
+        if !on_progress(learner.episodes) {
+            return Err(BrError::Interrupted(learner.episodes));
+        }
         if let Some(k) = &keep
             && learner.episodes / config.checkpoint_every > before
             && learner.done().is_none()
@@ -725,7 +866,7 @@ pub fn train(
     if let Some(k) = &keep {
         learner.save(k.path, run.clone())?;
     }
-    Ok((learner.player(name), learner.record(stopped, &fingerprint)))
+    Ok((learner.player(name, opponent.as_ref()), learner.record(stopped, &fingerprint)))
 }
 
 #[cfg(test)]
@@ -751,7 +892,8 @@ mod tests {
         assert!(bad(|c| c.seconds = Some(f64::NAN)).starts_with("learned_br.seconds"));
         assert!(bad(|c| c.seconds = Some(-1.0)).starts_with("learned_br.seconds"));
         assert!(bad(|c| c.lr = f32::NAN).starts_with("learned_br.lr"));
-        assert!(bad(|c| c.gamma = 1.0).starts_with("learned_br.gamma"));
+        assert!(bad(|c| c.gamma_evader = 1.0).starts_with("learned_br.gamma_evader"));
+        assert!(bad(|c| c.gamma_pursuers = 0.0).starts_with("learned_br.gamma_pursuers"));
         assert!(bad(|c| c.learning_starts = 1).starts_with("learned_br.learning_starts"));
         assert!(bad(|c| c.hidden.clear()).starts_with("learned_br.hidden"));
         assert!(BrConfig::default().validate().is_ok());

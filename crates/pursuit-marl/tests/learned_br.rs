@@ -1,0 +1,191 @@
+//! The learned best response against the exact one on a small bounded game, its resume, and
+//! its label.
+
+use pursuit_env::players::{GreedyEvader, GreedyPursuers};
+use pursuit_env::seed::{Stream, game_seed, stream_rng};
+use pursuit_env::{Game, GameConfig, Pos, Side};
+use pursuit_marl::learned_br::{self, BrConfig, BrError, Keep};
+use pursuit_solver::exploit::{Bound, evader_against, exploit, exploit_evader, pursuers_against};
+use std::sync::Arc;
+
+/// 5 x 5, two pursuers, 30 rounds: greedy pursuers let the exact best-response evader escape
+/// from about half the starts, so the calibration's 2-point target applies.
+fn game() -> Game {
+    GameConfig { width: 5, height: 5, max_steps: 30, ..GameConfig::default() }.validate().unwrap()
+}
+
+fn starts(game: &Game, n: u64) -> (Vec<Vec<Pos>>, Vec<u64>) {
+    let seeds: Vec<u64> = (0..n).map(|g| game_seed(77, g)).collect();
+    let starts = seeds.iter().map(|&s| game.reset(&mut stream_rng(s, Stream::Start)).positions).collect();
+    (starts, seeds)
+}
+
+/// The learner alone (no lookahead), on a small budget.
+fn config() -> BrConfig {
+    BrConfig { episodes: 15_000, lookahead: 0, seed: 5, ..BrConfig::default() }
+}
+
+#[test]
+fn the_learned_best_response_comes_within_the_targets_of_the_exact_one() {
+    let game = game();
+    let solution = Arc::new(pursuit_solver::solve(&game).unwrap());
+    let (starts, seeds) = starts(&game, 500);
+
+    // The evader answering greedy pursuers.
+    let (exact, _) = exploit(&game, &solution, &GreedyPursuers, &starts, &seeds).unwrap();
+    let t0 = std::time::Instant::now();
+    let (evader, record) = learned_br::train(
+        &game,
+        Side::Evader,
+        &GreedyPursuers,
+        &config(),
+        "learned".into(),
+        None,
+        &mut |_| true,
+    )
+    .unwrap();
+    let seconds = t0.elapsed().as_secs_f64();
+    let learned = pursuers_against(
+        &game,
+        Some(&solution),
+        &GreedyPursuers,
+        &evader,
+        Bound::LowerBound,
+        &starts,
+        &seeds,
+        &mut |_| {},
+    );
+    let (escape_exact, escape_learned) = (1.0 - exact.success_rate, 1.0 - learned.success_rate);
+    eprintln!(
+        "evader: exact escapes {escape_exact:.3}, learned {escape_learned:.3} ({} episodes, {} updates, {seconds:.1} s)",
+        record.episodes, record.updates
+    );
+    assert!(escape_exact >= 0.2, "the game must leave the exact evader escapes: {escape_exact}");
+    assert!(
+        (escape_exact - escape_learned).abs() <= 0.02,
+        "the learned evader escapes from {escape_learned:.3} of the starts, the exact one from {escape_exact:.3}"
+    );
+    // A lower bound: never more than the exact best response, start by start.
+    for (e, l) in exact.starts.iter().zip(&learned.starts) {
+        if e.capture_steps.is_some() {
+            assert!(l.capture_steps.is_some_and(|c| c <= e.capture_steps.unwrap()), "start {}", e.game);
+        }
+    }
+
+    // The pursuers answering the greedy evader.
+    let (exact, _) = exploit_evader(&game, &solution, &GreedyEvader, &starts, &seeds).unwrap();
+    let (pursuers, _) = learned_br::train(
+        &game,
+        Side::Pursuers,
+        &GreedyEvader,
+        &config(),
+        "learned".into(),
+        None,
+        &mut |_| true,
+    )
+    .unwrap();
+    let learned = evader_against(
+        &game,
+        Some(&solution),
+        &GreedyEvader,
+        &pursuers,
+        Bound::LowerBound,
+        &starts,
+        &seeds,
+        &mut |_| {},
+    );
+    let (e, l) = (exact.ratio_to_v_lower.unwrap().mean, learned.ratio_to_v_lower.unwrap().mean);
+    eprintln!("pursuers: exact capture time / V- {e:.3}, learned {l:.3}");
+    assert_eq!(learned.captured, learned.games, "the learned pursuers capture from every start");
+    assert!((l - e).abs() <= 0.05 * e, "capture time over V-: learned {l:.3}, exact {e:.3}");
+}
+
+#[test]
+fn a_killed_learned_best_response_resumes_to_the_same_bytes() {
+    let game = game();
+    let config = BrConfig { episodes: 600, checkpoint_every: 200, ..config() };
+    let dir = tempfile::tempdir().unwrap();
+    let train = |path: Option<&std::path::Path>, stop_at: Option<u64>| {
+        learned_br::train(
+            &game,
+            Side::Evader,
+            &GreedyPursuers,
+            &config,
+            "learned".into(),
+            path.map(|path| Keep { path }),
+            &mut |n| stop_at.is_none_or(|s| n < s),
+        )
+    };
+    let (straight, record) = train(None, None).unwrap();
+    let path = dir.path().join("br.safetensors");
+    // Killed between the checkpoints at 200 and 400 episodes, then run again.
+    assert!(matches!(train(Some(&path), Some(300)), Err(BrError::Interrupted(n)) if n >= 300));
+    let (resumed, again) = train(Some(&path), None).unwrap();
+    assert_eq!(straight.network().params, resumed.network().params, "the same weights");
+    assert_eq!(
+        (record.episodes, record.updates, record.env_steps),
+        (again.episodes, again.updates, again.env_steps)
+    );
+    // A finished one is reused as it is; another opponent is refused.
+    let (reused, _) = train(Some(&path), None).unwrap();
+    assert_eq!(reused.network().params, straight.network().params);
+    let other = learned_br::train(
+        &game,
+        Side::Evader,
+        &pursuit_solver::players::OptimalPursuers::new(Arc::new(pursuit_solver::solve(&game).unwrap())),
+        &config,
+        "learned".into(),
+        Some(Keep { path: &path }),
+        &mut |_| true,
+    );
+    assert!(matches!(other, Err(BrError::Checkpoint(_))), "another opponent");
+}
+
+#[test]
+fn random_opponents_and_bad_budgets_are_refused_in_one_line() {
+    let game = game();
+    let random = pursuit_env::players::RandomPlayer::new(Side::Pursuers);
+    let e = learned_br::train(&game, Side::Evader, &random, &config(), "x".into(), None, &mut |_| true)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("not deterministic") && !e.to_string().contains('\n'), "{e}");
+    let e =
+        learned_br::train(&game, Side::Pursuers, &GreedyPursuers, &config(), "x".into(), None, &mut |_| true)
+            .err()
+            .unwrap();
+    assert!(e.to_string().contains("plays the pursuers"), "{e}");
+    for bad in [BrConfig { episodes: 0, ..config() }, BrConfig { lr: f32::NAN, ..config() }] {
+        let e =
+            learned_br::train(&game, Side::Evader, &GreedyPursuers, &bad, "x".into(), None, &mut |_| true)
+                .err()
+                .unwrap();
+        assert!(e.to_string().starts_with("learned_br."), "{e}");
+    }
+    // The label survives the file: parsed back, the report is a lower bound.
+    let (starts, seeds) = starts(&game, 20);
+    let (evader, record) = learned_br::train(
+        &game,
+        Side::Evader,
+        &GreedyPursuers,
+        &BrConfig { episodes: 50, learning_starts: 500, ..config() },
+        "x".into(),
+        None,
+        &mut |_| true,
+    )
+    .unwrap();
+    let mut report = pursuers_against(
+        &game,
+        None,
+        &GreedyPursuers,
+        &evader,
+        Bound::LowerBound,
+        &starts,
+        &seeds,
+        &mut |_| {},
+    );
+    report.learned = Some(record);
+    let back: pursuit_solver::exploit::ExploitReport =
+        serde_json::from_str(&serde_json::to_string(&report).unwrap()).unwrap();
+    assert!(back.bound.is_lower_bound() && back.learned.is_some());
+    assert!(back.starts.iter().all(|s| s.v_upper.is_none()), "no exact values without a solution");
+}
