@@ -70,8 +70,16 @@ fn a_learned_best_response_is_measured_beside_the_exact_one_and_labelled_a_lower
     // Run again into the same --br-dir: the trained best responses are reused, and the file
     // has the same bytes.
     let before = fs::read(out.join("exploit.json")).unwrap();
-    run(&["--overwrite"]);
+    let text = run(&["--overwrite"]);
+    assert!(text.contains("kept in --br-dir"), "{text}");
     assert_eq!(fs::read(out.join("exploit.json")).unwrap(), before);
+    // Trained again from scratch (no --br-dir): the same seed gives the same bytes.
+    let again = dir.path().join("again");
+    let a: Vec<String> =
+        args(&[]).into_iter().map(|x| if x == p(&out) { p(&again).to_owned() } else { x }).collect();
+    let a: Vec<&str> = a.iter().map(String::as_str).take_while(|&x| x != "--br-dir").collect();
+    ok(&pursuit(&a));
+    assert_eq!(fs::read(again.join("exploit.json")).unwrap(), before);
 }
 
 #[test]
