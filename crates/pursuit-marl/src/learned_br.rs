@@ -31,7 +31,7 @@
 use crate::adam::{Adam, clip_grad_norm};
 use crate::checkpoint::{CheckpointError, Reader, Writer};
 use crate::mlp::{Mlp, Workspace};
-use crate::state::{rng_from, rng_json};
+use crate::state::{read_envs, rng_from, rng_json, write_envs};
 use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, Policy, Pos, Side, State, Status};
 use pursuit_solver::exploit::{Learned, Stopped};
@@ -626,7 +626,7 @@ impl BrLearner {
         clip_grad_norm(&mut self.grads, c.grad_clip);
         self.adam.step(&mut self.q.params, &self.grads);
         self.updates += 1;
-        if self.updates % c.target_every == 0 {
+        if self.updates.is_multiple_of(c.target_every) {
             self.target.params.copy_from_slice(&self.q.params);
         }
     }
@@ -684,14 +684,7 @@ impl BrLearner {
         w.i32s("buffer.actions", &b.actions[..b.len]);
         w.f32s("buffer.rewards", &b.rewards[..b.len]);
         w.f32s("buffer.done", &b.done[..b.len]);
-        let dims = self.game.dims();
-        let positions: Vec<i32> = self
-            .envs
-            .iter()
-            .flat_map(|s| s.positions.iter().flat_map(|p| p.coords()[..dims].to_vec()))
-            .collect();
-        w.i32s("envs.positions", &positions);
-        w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
+        write_envs(&mut w, &self.game, &self.envs);
         let learner = json!({
             "side": self.side.to_string(),
             "config": self.config,
@@ -763,20 +756,7 @@ impl BrLearner {
         }
         b.rewards[..len].copy_from_slice(&r.f32s("buffer.rewards", Some(len))?);
         b.done[..len].copy_from_slice(&r.f32s("buffer.done", Some(len))?);
-        let (n, agents, dims) = (l.config.n_envs, l.game.n_agents(), l.game.dims());
-        let coords = r.i32s("envs.positions", n * agents * dims)?;
-        let ts = r.i32s("envs.t", n)?;
-        for (e, state) in l.envs.iter_mut().enumerate() {
-            let positions: Vec<Pos> = coords[e * agents * dims..(e + 1) * agents * dims]
-                .chunks_exact(dims)
-                .map(|c| if dims == 2 { Pos::new(c[0], c[1]) } else { Pos::new3(c[0], c[1], c[2]) })
-                .collect();
-            let t = u32::try_from(ts[e]).map_err(|_| r.corrupt(format!("game {e} has round {}", ts[e])))?;
-            *state = State { status: l.game.judge(&positions, t), positions, t };
-            if state.status.is_done() {
-                return Err(r.corrupt(format!("game {e} is saved finished")).into());
-            }
-        }
+        l.envs = read_envs(&r, &l.game, l.config.n_envs, "learned_br.n_envs")?;
         let rngs = h.get("rngs").cloned().unwrap_or(Value::Null);
         l.starts = rng_from(&r, &rngs["starts"], "starts")?;
         l.explore = rng_from(&r, &rngs["explore"], "explore")?;

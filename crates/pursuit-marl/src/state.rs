@@ -44,6 +44,48 @@ pub(crate) fn rng_from(r: &Reader, v: &Value, name: &str) -> Result<GameRng, Che
     Ok(rng)
 }
 
+/// Writes the games in progress `envs` of `game`: `envs.positions` (`[games, agents, dims]`)
+/// and `envs.t`.
+pub(crate) fn write_envs(w: &mut Writer, game: &Game, envs: &[State]) {
+    let dims = game.dims();
+    let positions: Vec<i32> =
+        envs.iter().flat_map(|s| s.positions.iter().flat_map(|p| p.coords()[..dims].to_vec())).collect();
+    w.i32s("envs.positions", &positions);
+    w.i32s("envs.t", &envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
+}
+
+/// Reads `games` games in progress of `game` written by [`write_envs`] (`setting` names the
+/// setting that fixes their number, for the error); each must be at a round before the limit.
+pub(crate) fn read_envs(
+    r: &Reader,
+    game: &Game,
+    games: usize,
+    setting: &str,
+) -> Result<Vec<State>, CheckpointError> {
+    let (n, dims) = (game.n_agents(), game.dims());
+    let positions = r.i32s("envs.positions", games * n * dims).map_err(|e| match e {
+        CheckpointError::Mismatch { .. } => {
+            r.mismatch(format!("the games in progress do not fit {setting} = {games} with {n} agents"))
+        }
+        e => e,
+    })?;
+    let rounds = r.i32s("envs.t", games)?;
+    (0..games)
+        .map(|e| {
+            let p = &positions[e * n * dims..(e + 1) * n * dims];
+            let t = u32::try_from(rounds[e])
+                .ok()
+                .filter(|&x| x < game.config().max_steps)
+                .ok_or_else(|| r.corrupt(format!("game {e} in progress is at round {}", rounds[e])))?;
+            let positions = p
+                .chunks_exact(dims)
+                .map(|c| Pos::new3(c[0], c[1], if dims == 3 { c[2] } else { 0 }))
+                .collect();
+            Ok(State { positions, t, status: Status::Running })
+        })
+        .collect()
+}
+
 fn count(r: &Reader, v: &Value, key: &str) -> Result<u64, CheckpointError> {
     v.get(key).and_then(Value::as_u64).ok_or_else(|| r.corrupt(format!("no counter '{key}'")))
 }
@@ -82,14 +124,7 @@ impl Trainer {
         w.f32s("replay.rewards", &self.replay.rewards[..len * n]);
         w.f32s("replay.done", &self.replay.done[..len]);
         w.u8s("replay.actions", &self.replay.actions[..len * n]);
-        let dims = self.game.dims();
-        let positions: Vec<i32> = self
-            .envs
-            .iter()
-            .flat_map(|s| s.positions.iter().flat_map(|p| p.coords()[..dims].to_vec()))
-            .collect();
-        w.i32s("envs.positions", &positions);
-        w.i32s("envs.t", &self.envs.iter().map(|s| s.t as i32).collect::<Vec<_>>());
+        write_envs(&mut w, &self.game, &self.envs);
         w.f32s("envs.returns", &self.returns.concat());
         let mut league_json = Value::Null;
         if let Some(l) = &self.league {
@@ -236,29 +271,9 @@ impl Trainer {
             return Err(r.corrupt(format!("replay.actions holds an action index of {moves} or more")));
         }
         let g = t.envs.len();
-        let dims = t.game.dims();
-        let positions = r.i32s("envs.positions", g * n * dims).map_err(|e| match e {
-            CheckpointError::Mismatch { .. } => {
-                r.mismatch(format!("the games in progress do not fit train.n_envs = {g} with {n} agents"))
-            }
-            e => e,
-        })?;
-        let rounds = r.i32s("envs.t", g)?;
+        t.envs = read_envs(r, &t.game, g, "train.n_envs")?;
         let returns = r.f32s("envs.returns", Some(g * n))?;
         for e in 0..g {
-            let p = &positions[e * n * dims..(e + 1) * n * dims];
-            let t_e = u32::try_from(rounds[e])
-                .ok()
-                .filter(|&x| x < t.game.config().max_steps)
-                .ok_or_else(|| r.corrupt(format!("game {e} in progress is at round {}", rounds[e])))?;
-            t.envs[e] = State {
-                positions: p
-                    .chunks_exact(dims)
-                    .map(|c| Pos::new3(c[0], c[1], if dims == 3 { c[2] } else { 0 }))
-                    .collect(),
-                t: t_e,
-                status: Status::Running,
-            };
             t.returns[e].copy_from_slice(&returns[e * n..(e + 1) * n]);
         }
         if t.league.is_some() {
