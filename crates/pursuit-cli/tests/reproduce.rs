@@ -155,8 +155,15 @@ fn a_killed_reproduction_resumes_and_reports_every_section_and_figure() {
     let timings: std::collections::BTreeMap<String, f64> =
         serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
     for e in ["e1-tiny", "e2-tiny"] {
-        for step in ["train", "test games", "vs greedy evader", "analysis", "exact solver", "exploitability"]
-        {
+        for step in [
+            "train",
+            "test games",
+            "vs greedy evader",
+            "analysis",
+            "exact solver",
+            "exploitability",
+            "learned exploitability",
+        ] {
             let t = timings
                 .get(&format!("{e}/{step}"))
                 .unwrap_or_else(|| panic!("no timing of {e}/{step}: {timings:?}"));
@@ -559,10 +566,27 @@ fn a_robust_experiment_meets_its_league_and_is_measured_on_both_sides() {
         let mean = |s: &Option<pursuit_solver::exploit::Stats>| {
             s.as_ref().map_or("-".into(), |s| format!("{:.2}", s.mean))
         };
-        assert_eq!(cells[2], mean(&p.ratio_to_v_upper), "{cells:?}");
-        assert_eq!(cells[4], mean(&v.ratio_to_v_lower), "{cells:?}");
-        assert_eq!(cells[5], mean(&v.ratio_to_v_upper), "{cells:?}");
+        assert_eq!(cells[3], mean(&p.ratio_to_v_upper), "{cells:?}");
+        assert_eq!(cells[5], mean(&v.ratio_to_v_lower), "{cells:?}");
+        assert_eq!(cells[7], mean(&v.ratio_to_v_upper), "{cells:?}");
     }
+    // The learned best response's columns: the learned pair's, labelled a lower bound; none
+    // for the capacity check.
+    let lower: ExploitFile = serde_json::from_str(
+        &std::fs::read_to_string(out.join("r1-tiny/exploit-learned/exploit.json")).unwrap(),
+    )
+    .unwrap();
+    let (lp, le) = (lower.pursuers_learned.unwrap(), lower.evader_learned.unwrap());
+    assert!(lp.bound.is_lower_bound() && le.bound.is_lower_bound() && lower.pursuers.is_none());
+    let cells = row("r1-tiny (league, solver as teacher");
+    assert_eq!(cells[2], pct(lp.success_rate), "{cells:?}");
+    assert!(
+        cells[6].starts_with(&format!("{:.2} (survives", le.ratio_to_v_lower.as_ref().unwrap().mean)),
+        "{cells:?}"
+    );
+    assert_eq!(row("r1-tiny: capacity check")[2], "-");
+    assert!(md.contains("### The learned best response calibrated against the exact one"));
+    assert!(out.join("calibration.png").is_file() && md.contains("calibration.png"));
     // Beside its self-play counterpart, from the two experiments' own outputs.
     assert!(md.contains("## Strong play against self-play: what survives"));
     let cells = row("e1-tiny / r1-tiny: success vs the best-response evader");

@@ -95,6 +95,8 @@ pub struct BrConfig {
     pub grad_clip: f32,
     /// Episodes between checkpoints, when training keeps a folder.
     pub checkpoint_every: u64,
+    /// Steps of the returns the updates learn from (1: one-step Q-learning).
+    pub n_step: usize,
     /// Rounds of lookahead the trained player plays with (0: the Q-network's argmax;
     /// [`LearnedBestResponse`]).
     pub lookahead: u32,
@@ -122,6 +124,7 @@ impl Default for BrConfig {
             grad_clip: 10.0,
             checkpoint_every: 1000,
             lookahead: 2,
+            n_step: 1,
         }
     }
 }
@@ -204,6 +207,15 @@ impl BrConfig {
             ));
         }
         positive_f("grad_clip", self.grad_clip)?;
+        if self.n_step == 0 || self.n_step > 100 {
+            return Err(format!("learned_br.n_step {}: give 1 to 100 steps", self.n_step));
+        }
+        if !self.buffer.is_multiple_of(self.n_envs) {
+            return Err(format!(
+                "learned_br.buffer {}: give a multiple of learned_br.n_envs ({}), so that a game's steps lie n_envs rows apart",
+                self.buffer, self.n_envs
+            ));
+        }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
         }
@@ -429,6 +441,7 @@ struct Buffer {
     actions: Vec<i32>, // [capacity]
     rewards: Vec<f32>, // [capacity]
     done: Vec<f32>,    // [capacity]: 1 at capture (no bootstrap)
+    ended: Vec<f32>,   // [capacity]: 1 where the game ended (capture or the round limit)
     len: usize,
     cursor: usize,
 }
@@ -482,6 +495,7 @@ impl BrLearner {
             actions: vec![0; cap],
             rewards: vec![0.0; cap],
             done: vec![0.0; cap],
+            ended: vec![0.0; cap],
             len: 0,
             cursor: 0,
         };
@@ -570,6 +584,7 @@ impl BrLearner {
             b.actions[at] = actions[e] as i32;
             b.rewards[at] = reward(self.side, status);
             b.done[at] = if captured { 1.0 } else { 0.0 };
+            b.ended[at] = if status.is_done() { 1.0 } else { 0.0 };
             b.cursor = (at + 1) % self.config.buffer;
             b.len = (b.len + 1).min(self.config.buffer);
             if status.is_done() {
@@ -585,8 +600,9 @@ impl BrLearner {
         }
     }
 
-    /// One double-DQN update on a batch drawn uniformly from the buffer:
-    /// `y = r + gamma (1 - done) Q_target(o', argmax_a Q(o', a))`, the Huber loss of
+    /// One double-DQN update on a batch drawn uniformly from the buffer, with `n`-step returns
+    /// (`n` = [`BrConfig::n_step`], fewer at the end of a game):
+    /// `y = sum_k gamma^k r_k + gamma^n (1 - done) Q_target(o_n, argmax_a Q(o_n, a))`, the Huber loss of
     /// `Q(o, a) - y`, a clipped Adam step, and the target copied every `target_every` updates.
     fn update(&mut self) {
         let c = &self.config;
@@ -594,11 +610,34 @@ impl BrLearner {
         let gamma = c.gamma(self.side);
         let b = &self.buffer;
         let picks: Vec<usize> = (0..bs).map(|_| self.sample.random_range(0..b.len)).collect();
+        // Each pick's n-step return: its game's next transitions lie `n_envs` rows apart (a
+        // round stores one per game, in game order), up to `n_step` of them, to the end of the
+        // game or the newest row stored.
+        let (n_envs, cap) = (self.envs.len(), c.buffer);
         let mut obs = Vec::with_capacity(bs * od); // [batch, obs_dim]
         let mut next = Vec::with_capacity(bs * od); // [batch, obs_dim]
+        let mut returns = Vec::with_capacity(bs); // [batch]: discounted rewards of the steps
+        let mut tails = Vec::with_capacity(bs); // [batch]: gamma^steps, 0 after a capture
         for &i in &picks {
             obs.extend_from_slice(&b.obs[i * od..(i + 1) * od]);
-            next.extend_from_slice(&b.next[i * od..(i + 1) * od]);
+            let newer = (b.cursor + cap - 1 - i) % cap; // rows stored after row i
+            let (mut j, mut ret, mut discount) = (i, 0.0f32, 1.0f32);
+            for step in 0..c.n_step {
+                if step > 0 {
+                    if step * n_envs > newer {
+                        break;
+                    }
+                    j = (i + step * n_envs) % cap;
+                }
+                ret += discount * b.rewards[j];
+                discount *= gamma;
+                if b.ended[j] > 0.0 {
+                    break;
+                }
+            }
+            next.extend_from_slice(&b.next[j * od..(j + 1) * od]);
+            returns.push(ret);
+            tails.push(discount * (1.0 - b.done[j]));
         }
         // The online network picks the next move, the target network values it.
         let chosen: Vec<usize> = self
@@ -608,11 +647,7 @@ impl BrLearner {
             .map(crate::gumbel::argmax)
             .collect();
         let valued = self.target.forward(&next, bs, &mut self.ws_target); // [batch, joint moves]
-        let y: Vec<f32> = picks
-            .iter()
-            .enumerate()
-            .map(|(k, &i)| b.rewards[i] + gamma * (1.0 - b.done[i]) * valued[k * na + chosen[k]])
-            .collect();
+        let y: Vec<f32> = (0..bs).map(|k| returns[k] + tails[k] * valued[k * na + chosen[k]]).collect();
         let q = self.q.forward(&obs, bs, &mut self.ws); // [batch, joint moves]
         let mut dy = vec![0.0f32; bs * na]; // [batch, joint moves]: only the moves taken
         for (k, &i) in picks.iter().enumerate() {
@@ -684,6 +719,7 @@ impl BrLearner {
         w.i32s("buffer.actions", &b.actions[..b.len]);
         w.f32s("buffer.rewards", &b.rewards[..b.len]);
         w.f32s("buffer.done", &b.done[..b.len]);
+        w.f32s("buffer.ended", &b.ended[..b.len]);
         write_envs(&mut w, &self.game, &self.envs);
         let learner = json!({
             "side": self.side.to_string(),
@@ -756,6 +792,7 @@ impl BrLearner {
         }
         b.rewards[..len].copy_from_slice(&r.f32s("buffer.rewards", Some(len))?);
         b.done[..len].copy_from_slice(&r.f32s("buffer.done", Some(len))?);
+        b.ended[..len].copy_from_slice(&r.f32s("buffer.ended", Some(len))?);
         l.envs = read_envs(&r, &l.game, l.config.n_envs, "learned_br.n_envs")?;
         let rngs = h.get("rngs").cloned().unwrap_or(Value::Null);
         l.starts = rng_from(&r, &rngs["starts"], "starts")?;

@@ -13,6 +13,7 @@
 //! | solve | `pursuit solve --config F --summary-only` | `solve/summary.json` (bounded grids) |
 //! | exploit | `pursuit exploit --pursuers learned:.../run --evader learned:.../run --starts .../test` | `exploit/`: both sides' exploitability (where the best responses fit) |
 //! | capacity | `pursuit imitate ...` and `pursuit exploit` of its actors (league experiments) | `imitate/`, `exploit-imitate/` |
+//! | learned exploit | `pursuit exploit ... --learned-br --no-exact --br-dir .../learned-br` | `exploit-learned/`: both sides against learned best responses (a lower bound; every experiment, open boundaries too), the learners kept in `learned-br/` |
 //! | examples | (drawn by the suite) | `examples/`: the first captured and the first escaped test game |
 //!
 //! and the suite one more, `fig14/`: the same starts under shared and individual reward (the
@@ -116,6 +117,8 @@ pub(crate) enum StepName {
     Analysis,
     Solve,
     Exploit,
+    /// Both sides against learned best responses.
+    LearnedExploit,
     Capacity,
     CapacityExploit,
     Examples,
@@ -174,6 +177,7 @@ impl StepName {
             StepName::Analysis => "analysis",
             StepName::Solve => "exact solver",
             StepName::Exploit => "exploitability",
+            StepName::LearnedExploit => "learned exploitability",
             StepName::Capacity => "capacity check",
             StepName::CapacityExploit => "capacity exploitability",
             StepName::Examples => "example games",
@@ -246,6 +250,13 @@ impl Experiment {
     }
 }
 
+/// The episodes of a learned best response to players trained for `trained` episodes: 30% of
+/// them, at most the learner's default (`learned_br.episodes`, 30,000: the paper's scale of
+/// 100,000 episodes gets it; the quick preset's 5,000 get 1,500).
+pub(crate) fn br_episodes(trained: u64) -> u64 {
+    (trained * 3 / 10).clamp(1, pursuit_marl::learned_br::BrConfig::default().episodes)
+}
+
 /// `suite.json`: the settings a suite folder was started with, every experiment's resolved
 /// configuration included. A second start must give the same, so that a report never mixes the
 /// outputs of two configurations.
@@ -300,7 +311,16 @@ impl Suite {
 /// marker).
 pub const SUITE: Kind = Kind::in_place(
     "suite",
-    &["suite.json", "timings.json", "report.md", "report.html", "fig14/", "three-d/"],
+    &[
+        "suite.json",
+        "timings.json",
+        "report.md",
+        "report.html",
+        "calibration.png",
+        "calibration.svg",
+        "fig14/",
+        "three-d/",
+    ],
 );
 
 /// An experiment's folder in a suite: the files `reproduce` writes there itself (the steps'
@@ -527,6 +547,32 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                 });
             }
         }
+        // Both sides against learned best responses: the only measurement where the exact one
+        // is blocked, a calibration of the learner where it is not.
+        let learned = vec![
+            "exploit".to_owned(),
+            "--pursuers".into(),
+            format!("learned:{}", s(&run)),
+            "--evader".into(),
+            format!("learned:{}", s(&run)),
+            "--starts".into(),
+            s(&e.test()),
+            "--out".into(),
+            s(&e.dir.join("exploit-learned")),
+            "--learned-br".into(),
+            "--no-exact".into(),
+            "--br-dir".into(),
+            s(&e.dir.join("learned-br")),
+            "--br-episodes".into(),
+            br_episodes(episodes.unwrap_or(e.scenario.train.episodes)).to_string(),
+        ];
+        steps.push(Step {
+            experiment: e.name.clone(),
+            name: StepName::LearnedExploit,
+            action: Action::Command(learned),
+            done: e.dir.join("exploit-learned"),
+            cost: br_episodes(episodes.unwrap_or(e.scenario.train.episodes)) as f64 / 250.0,
+        });
         // Optimal play, once per game: the experiments of the same rules (E1 and its reward
         // and robust variants) share the first one's games.
         if e.bounded() && optimal_play_of(exps, e).is_some_and(|o| std::ptr::eq(o, e)) {

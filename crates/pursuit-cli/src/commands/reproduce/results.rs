@@ -39,6 +39,8 @@ pub(crate) struct Results {
     pub(crate) solve: Option<SolveSummary>,
     /// Both sides of the learned pair against their best responses (where they fit).
     pub(crate) exploit: Option<ExploitFile>,
+    /// Both sides of the learned pair against learned best responses (a lower bound).
+    pub(crate) learned: Option<ExploitFile>,
     /// Both sides of the capacity check's actors (robust experiments).
     pub(crate) imitated: Option<ExploitFile>,
     /// The optimal pursuers' games and their analysis, per evader (the first experiment of
@@ -82,6 +84,7 @@ impl Results {
             analysis: headline,
             solve: has(StepName::Solve).then(|| read_json(&e.dir.join("solve/summary.json"))).transpose()?,
             exploit: has(StepName::Exploit).then(|| exploit_file("exploit")).transpose()?,
+            learned: has(StepName::LearnedExploit).then(|| exploit_file("exploit-learned")).transpose()?,
             imitated: has(StepName::CapacityExploit).then(|| exploit_file("exploit-imitate")).transpose()?,
             optimal: Pairing::ALL
                 .into_iter()
@@ -126,6 +129,17 @@ impl Results {
         check("test/analysis/analysis.json", self.analysis.games)?;
         if let Some(p) = self.exploit_pursuers() {
             check("exploit/exploit.json", p.games)?;
+        }
+        if let Some(f) = &self.learned {
+            let (p, ev) = (f.pursuers_learned.as_ref(), f.evader_learned.as_ref());
+            let (Some(p), Some(ev)) = (p, ev) else {
+                bail!("{}: exploit-learned/exploit.json lacks a side's learned best response", e.name);
+            };
+            if !(p.bound.is_lower_bound() && ev.bound.is_lower_bound()) {
+                bail!("{}: exploit-learned/exploit.json is not labelled a lower bound", e.name);
+            }
+            check("exploit-learned/exploit.json", p.games)?;
+            check("exploit-learned/exploit.json", ev.games)?;
         }
         Ok(())
     }

@@ -114,7 +114,7 @@ pub(crate) fn write(
         interior_note(exps)
     )));
 
-    robust_section(exps, results, settings, &mut b);
+    robust_section(exps, results, settings, out, &mut b);
     strong_play_section(exps, results, &mut b);
     optimal_play_section(exps, results, &mut b);
 
@@ -192,22 +192,41 @@ fn interior_note(exps: &[Experiment]) -> String {
     notes.concat()
 }
 
-/// One row of the exploitability table: pursuers against their best-response evader and the
-/// greedy evader, the evader against its best-response pursuers and the optimal pursuers.
+/// One row of the exploitability table: pursuers against their best-response evader (exact,
+/// and learned where measured) and the greedy evader, the evader against its best-response
+/// pursuers (exact, learned) and the optimal pursuers.
 fn exploit_row(
     label: String,
-    file: &pursuit_solver::exploit::ExploitFile,
+    file: Option<&pursuit_solver::exploit::ExploitFile>,
+    learned: Option<&pursuit_solver::exploit::ExploitFile>,
     greedy: Option<f64>,
 ) -> Vec<String> {
-    let (p, e) = (file.pursuers.as_ref(), file.evader.as_ref());
+    let (p, e) = (file.and_then(|f| f.pursuers.as_ref()), file.and_then(|f| f.evader.as_ref()));
+    let (lp, le) =
+        (learned.and_then(|f| f.pursuers_learned.as_ref()), learned.and_then(|f| f.evader_learned.as_ref()));
     vec![
         label,
         opt_pct(p.map(|p| p.success_rate)),
+        opt_pct(lp.map(|p| p.success_rate)),
         num(p.and_then(|p| mean(&p.ratio_to_v_upper)), 2),
         opt_pct(greedy),
         num(e.and_then(|e| mean(&e.ratio_to_v_lower)), 2),
+        le.map_or("-".into(), learned_evader),
         num(e.and_then(|e| mean(&e.ratio_to_v_upper)), 2),
     ]
+}
+
+/// The evader against learned best-response pursuers: its capture time over `V-` where the game
+/// has exact values, and how often it survived.
+fn learned_evader(r: &pursuit_solver::exploit::EvaderExploitReport) -> String {
+    match mean(&r.ratio_to_v_lower) {
+        Some(m) => format!("{m:.2} (survives {})", pct(r.survival_rate)),
+        None => format!(
+            "survives {}, captured in {} rounds",
+            pct(r.survival_rate),
+            num(mean(&r.capture_steps), 1)
+        ),
+    }
 }
 
 /// How an experiment was trained, in words.
@@ -222,17 +241,24 @@ fn training(e: &Experiment) -> &'static str {
 
 /// Robust agents: the exploitability of both sides of every bounded experiment, the league's
 /// beside plain self-play, and the capacity check of the league experiments.
-fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b: &mut Vec<Block>) {
+fn robust_section(
+    exps: &[Experiment],
+    results: &[Results],
+    settings: &Suite,
+    out: &Path,
+    b: &mut Vec<Block>,
+) {
     let rows: Vec<Vec<String>> = exps
         .iter()
         .zip(results)
-        .filter_map(|(e, r)| Some((e, r, r.exploit.as_ref()?)))
-        .flat_map(|(e, r, file)| {
+        .filter(|(_, r)| r.exploit.is_some() || r.learned.is_some())
+        .flat_map(|(e, r)| {
             let label = format!("{} ({}; {})", e.name, training(e), describe(e.game.config()));
-            let mut out = vec![exploit_row(label, file, Some(r.greedy.success_rate))];
+            let mut out =
+                vec![exploit_row(label, r.exploit.as_ref(), r.learned.as_ref(), Some(r.greedy.success_rate))];
             if let Some(imitated) = &r.imitated {
                 let label = format!("{}: capacity check (actors imitating the exact optimum)", e.name);
-                out.push(exploit_row(label, imitated, None));
+                out.push(exploit_row(label, Some(imitated), None, None));
             }
             out
         })
@@ -241,7 +267,7 @@ fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b:
         return;
     }
     b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
-    b.push(Block::Para("From the test starts of each bounded experiment, measured exactly: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
+    b.push(Block::Para("From the test starts of each experiment. The learned best response (`pursuit exploit --learned-br`: double DQN against the frozen player, with a lookahead) is a lower bound on exploitability: the only measurement on open boundaries, beside the exact one elsewhere. Measured exactly on bounded grids: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
     // League experiments without their capacity check: the presets leave it out on large
     // games.
     let unchecked: Vec<String> = exps
@@ -270,13 +296,86 @@ fn robust_section(exps: &[Experiment], results: &[Results], settings: &Suite, b:
         vec![
             "experiment (training; game)".into(),
             "pursuers vs best response".into(),
+            "pursuers vs learned best response (lower bound)".into(),
             "their time / V+".into(),
             "pursuers vs greedy".into(),
             "evader vs best response: time / V-".into(),
+            "evader vs learned best response (lower bound): time / V-".into(),
             "evader vs optimal: time / V+".into(),
         ],
         rows,
     ));
+    calibration(exps, results, out, b);
+}
+
+/// The learned best response beside the exact one, where both were measured: a table and the
+/// figure `calibration.png` (one point per experiment and side).
+fn calibration(exps: &[Experiment], results: &[Results], out: &Path, b: &mut Vec<Block>) {
+    use pursuit_plot::exploit::CalibrationPoint;
+    let (mut pursuers, mut evader, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+    for (e, r) in exps.iter().zip(results) {
+        let (Some(exact), Some(learned)) = (&r.exploit, &r.learned) else { continue };
+        let point = |exact: f64, learned: f64| CalibrationPoint { label: e.name.clone(), exact, learned };
+        let mut row = vec![e.name.clone()];
+        match (&exact.pursuers, &learned.pursuers_learned) {
+            (Some(x), Some(l)) => {
+                pursuers.push(point(x.success_rate, l.success_rate));
+                let off = (l.success_rate - x.success_rate).abs() * 100.0;
+                let target = 1.0 - x.success_rate >= 0.2;
+                row.extend([
+                    pct(x.success_rate),
+                    pct(l.success_rate),
+                    if target { format!("{off:.1} points (target 2)") } else { format!("{off:.1} points") },
+                ]);
+            }
+            _ => row.extend(["-".into(), "-".into(), "-".into()]),
+        }
+        match (
+            mean(&exact.evader.as_ref().and_then(|x| x.ratio_to_v_lower.clone())),
+            learned.evader_learned.as_ref().and_then(|l| mean(&l.ratio_to_v_lower)),
+        ) {
+            (Some(x), Some(l)) => {
+                evader.push(point(x, l));
+                row.extend([
+                    format!("{x:.2}"),
+                    format!("{l:.2}"),
+                    format!("{:.0}% (target 5%)", 100.0 * (l - x).abs() / x),
+                ]);
+            }
+            _ => row.extend(["-".into(), "-".into(), "-".into()]),
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    b.push(Block::Heading(
+        3,
+        "The learned best response calibrated against the exact one".into(),
+        "calibration".into(),
+    ));
+    b.push(Block::Para("Where both were measured on the same starts: the learned pursuers' success against each best-response evader (the learned evader finds at most the exact one's escapes), and the learned evader's capture time over V- against each best-response pursuers (the learned pursuers capture no sooner than the exact ones). The targets: within 2 points of the exact success where the exact evader escapes from 20% of the starts or more, within 5% of the exact capture-time ratio.".into()));
+    b.push(Block::Table(
+        vec![
+            "experiment".into(),
+            "pursuers vs exact".into(),
+            "vs learned".into(),
+            "difference".into(),
+            "evader: exact time / V-".into(),
+            "learned".into(),
+            "difference".into(),
+        ],
+        rows,
+    ));
+    let (png, svg) = (out.join("calibration.png"), out.join("calibration.svg"));
+    match pursuit_plot::exploit::calibration(&pursuers, &evader, &png, &svg) {
+        Ok(()) => figure(
+            png,
+            "The learned best response against the exact one: one point per experiment and side (on y = x, as strong).",
+            b,
+        ),
+        Err(e) => b.push(Block::Para(format!("(The calibration figure could not be drawn: {e}.)"))),
+    }
 }
 
 /// `NAME; NAME` of the strategies, or `-`.
@@ -606,7 +705,15 @@ fn reward(config: &pursuit_env::GameConfig) -> &'static str {
 /// starts, and the learned pursuers' success against their best-response evader.
 fn optimum(e: &Experiment, r: &Results) -> String {
     let Some(solve) = &r.solve else {
-        return format!("no exact solver for a {} boundary (bounded grids only)", e.game.config().boundary);
+        let mut out =
+            format!("no exact solver for a {} boundary (bounded grids only)", e.game.config().boundary);
+        if let Some(p) = r.learned.as_ref().and_then(|f| f.pursuers_learned.as_ref()) {
+            out.push_str(&format!(
+                "; vs a learned best-response evader {} (a lower bound)",
+                pct(p.success_rate)
+            ));
+        }
+        return out;
     };
     let mut out = format!(
         "capture guaranteed from {} of random starts (mean V+ {:.2})",
