@@ -13,13 +13,22 @@
 //! fixed policy", open_spiel#519). It is built on the project's own [`Mlp`] and [`Adam`].
 //!
 //! **The objective is the exact best response's.** The exact evader maximises the capture time
-//! (escaping is best), the exact pursuers minimise it. The learner's reward is 0 on every round
-//! and `-1` (evader) or `+1` (pursuers) on the round of capture, discounted by
-//! [`BrConfig::gamma`] (one per side): the return is `-gamma^(T-1)` or `+gamma^(T-1)`, monotone in the capture
-//! time `T`, so the optimal policy of the discounted problem is the exact best response whatever
-//! `gamma < 1`. The round limit is a truncation, not an end (its target bootstraps): as for the
-//! exact tables, the policy does not depend on the rounds left, and escaping until the limit is
-//! what the longest capture time gives.
+//! (escaping is best), the exact pursuers minimise it. Two measures of it ([`Objective`]), one
+//! per side:
+//! - *discounted* (the default): reward 0 on every round and `-1` (evader) or `+1`
+//!   (pursuers) on the round of capture, discounted by [`BrConfig::gamma`] (one per side): the
+//!   return is `-gamma^(T-1)` or `+gamma^(T-1)`, monotone in the capture time `T`, so the
+//!   optimal policy is the exact best response whatever `gamma < 1`;
+//! - *time*: the capture time itself in units of the round limit `H`,
+//!   `+-1/(H+1)` a round, undiscounted and capped at `+-1`; the game and the frozen player are
+//!   deterministic, so this is the shortest-path (longest-path) equation of the exact tables,
+//!   and adjacent capture times differ by `1/(H+1)` at any distance. Measured on E1's evader it
+//!   did worse (the learned pursuers' capture time 0.80 x V-, discounted 0.68), so it is an
+//!   option.
+//!
+//! The round limit is a truncation, not an end (its target bootstraps): as for the exact tables,
+//! the policy does not depend on the rounds left, and escaping until the limit is what the
+//! longest capture time gives.
 //!
 //! **Determinism.** Every random draw (starts, exploration, sampling, initial weights) comes from
 //! streams of [`BrConfig::seed`]; the games are stepped in a fixed order and the networks run on
@@ -95,6 +104,10 @@ pub struct BrConfig {
     pub grad_clip: f32,
     /// Episodes between checkpoints, when training keeps a folder.
     pub checkpoint_every: u64,
+    /// What the evader's values measure ([`Objective`]).
+    pub objective_evader: Objective,
+    /// What the pursuers' values measure.
+    pub objective_pursuers: Objective,
     /// Steps of the returns the updates learn from (1: one-step Q-learning).
     pub n_step: usize,
     /// Rounds of lookahead the trained player plays with (0: the Q-network's argmax;
@@ -125,6 +138,8 @@ impl Default for BrConfig {
             checkpoint_every: 1000,
             lookahead: 2,
             n_step: 1,
+            objective_evader: Objective::Discounted,
+            objective_pursuers: Objective::Discounted,
         }
     }
 }
@@ -277,21 +292,23 @@ pub struct LearnedBestResponse {
     q: Arc<Mlp>,
     opponent: Box<dyn Policy>,
     lookahead: u32,
-    gamma: f32,
+    values: Values,
     ws: Workspace,
     obs: Vec<f32>,
 }
 
 impl Clone for LearnedBestResponse {
     fn clone(&self) -> Self {
-        Self::new(
-            self.name.clone(),
-            self.side,
-            Arc::clone(&self.q),
-            self.opponent.as_ref(),
-            self.lookahead,
-            self.gamma,
-        )
+        Self {
+            name: self.name.clone(),
+            side: self.side,
+            q: Arc::clone(&self.q),
+            opponent: self.opponent.fresh(),
+            lookahead: self.lookahead,
+            values: self.values,
+            ws: Workspace::default(),
+            obs: Vec::new(),
+        }
     }
 }
 
@@ -326,34 +343,104 @@ fn joint_moves(game: &Game, side: Side, a: usize, theirs: &[Move], moves: &mut [
     }
 }
 
-/// The learner's reward for a round that ended in `status`: `-1` (evader) or `+1` (pursuers)
-/// at capture, else 0.
-fn reward(side: Side, status: Status) -> f32 {
-    match (status, side) {
-        (Status::Captured { .. }, Side::Evader) => -1.0,
-        (Status::Captured { .. }, Side::Pursuers) => 1.0,
-        _ => 0.0,
+/// What the learner's values measure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// The discounted capture reward: 0 each round, `-1` (evader) or `+1` (pursuers) at
+    /// capture, discounted by the side's `gamma`; a value is `-+gamma^(T-1)`.
+    Discounted,
+    /// The capture time itself, in units of one more than the round limit `H`: `+1/(H+1)`
+    /// (evader) or `-1/(H+1)` (pursuers) each round, undiscounted and capped at `+-1` (escape).
+    /// A value is `+-min(T, H+1) / (H+1)`: adjacent capture times differ by `1/(H+1)` at any
+    /// distance, where discounted values differ by `gamma^T (1 - gamma)`.
+    Time,
+}
+
+/// The values of one side's learner: rewards, the values of lines that end, and the backup.
+#[derive(Clone, Copy, Debug)]
+struct Values {
+    side: Side,
+    objective: Objective,
+    gamma: f32,
+    unit: f32,
+}
+
+impl Values {
+    fn of(game: &Game, side: Side, config: &BrConfig) -> Self {
+        let objective = match side {
+            Side::Evader => config.objective_evader,
+            Side::Pursuers => config.objective_pursuers,
+        };
+        let gamma = match objective {
+            Objective::Discounted => config.gamma(side),
+            Objective::Time => 1.0,
+        };
+        // A capture on the last round (H) stays below escaping (1).
+        Self { side, objective, gamma, unit: 1.0 / (game.config().max_steps + 1) as f32 }
+    }
+
+    /// The sign of the side's values: `+1` for the evader (longer is better), `-1` for the
+    /// pursuers.
+    fn sign(self) -> f32 {
+        match self.side {
+            Side::Evader => 1.0,
+            Side::Pursuers => -1.0,
+        }
+    }
+
+    /// The learner's reward for a round that ended in `status`.
+    fn reward(self, status: Status) -> f32 {
+        match (self.objective, status) {
+            (Objective::Discounted, Status::Captured { .. }) => -self.sign(),
+            (Objective::Discounted, _) => 0.0,
+            (Objective::Time, _) => self.sign() * self.unit,
+        }
+    }
+
+    /// The value of a move whose round ends the game in `status`.
+    fn ended(self, status: Status) -> f32 {
+        match (self.objective, status) {
+            (_, Status::Captured { .. }) => self.reward(status),
+            // Escaped: the evader's best, the pursuers' worst.
+            (Objective::Discounted, _) => 0.0,
+            (Objective::Time, _) => self.sign(),
+        }
+    }
+
+    /// The value of a round's `reward` followed by a line worth `next`, `discount` being the
+    /// discount over the rounds between them.
+    fn backup(self, reward: f32, discount: f32, next: f32) -> f32 {
+        let v = reward + discount * next;
+        match self.objective {
+            Objective::Discounted => v,
+            Objective::Time => v.clamp(-1.0, 1.0),
+        }
     }
 }
 
 impl LearnedBestResponse {
-    /// The player of `side` that answers `opponent` with `q` and a lookahead of `lookahead`
-    /// rounds, discounting by `gamma`.
+    /// The player of `side` in `game` that answers `opponent` with `q`, valuing as `config`
+    /// says (its objective, and a lookahead of `config.lookahead` rounds, fewer for a team
+    /// whose lookahead would value more than [`MAX_LEAVES`] states a move).
     pub fn new(
         name: String,
         side: Side,
         q: Arc<Mlp>,
         opponent: &dyn Policy,
-        lookahead: u32,
-        gamma: f32,
+        game: &Game,
+        config: &BrConfig,
     ) -> Self {
+        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states.
+        let na = q.outputs() as u64;
+        let lookahead = (0..=config.lookahead).rev().find(|&d| na.pow(d) <= MAX_LEAVES).unwrap_or(0);
         Self {
             name,
             side,
             q,
             opponent: opponent.fresh(),
             lookahead,
-            gamma,
+            values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
         }
@@ -378,7 +465,7 @@ impl LearnedBestResponse {
             joint_moves(game, self.side, a, &theirs, &mut moves);
             let mut next = state.clone();
             let status = game.step(&mut next, &moves);
-            *v = reward(self.side, status);
+            *v = self.values.ended(status);
             if !status.is_done() {
                 going.push((a, next));
             }
@@ -391,14 +478,15 @@ impl LearnedBestResponse {
                 game.observe(&next.positions, me, row);
             }
             let q = self.q.forward(&self.obs[..going.len() * od], going.len(), &mut self.ws); // [going, joint moves]
-            for ((a, _), row) in going.iter().zip(q.chunks_exact(na)) {
-                values[*a] = self.gamma * row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            for ((a, next), row) in going.iter().zip(q.chunks_exact(na)) {
+                let best = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
             }
         } else {
             for (a, next) in &going {
                 let best =
                     self.move_values(game, next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max);
-                values[*a] = self.gamma * best;
+                values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
             }
         }
         values
@@ -582,7 +670,7 @@ impl BrLearner {
             b.obs[at * od..(at + 1) * od].copy_from_slice(&obs[e * od..(e + 1) * od]);
             b.next[at * od..(at + 1) * od].copy_from_slice(&next);
             b.actions[at] = actions[e] as i32;
-            b.rewards[at] = reward(self.side, status);
+            b.rewards[at] = Values::of(game, self.side, &self.config).reward(status);
             b.done[at] = if captured { 1.0 } else { 0.0 };
             b.ended[at] = if status.is_done() { 1.0 } else { 0.0 };
             b.cursor = (at + 1) % self.config.buffer;
@@ -607,7 +695,8 @@ impl BrLearner {
     fn update(&mut self) {
         let c = &self.config;
         let (bs, od, na) = (c.batch, self.game.obs_dim(), self.q.outputs());
-        let gamma = c.gamma(self.side);
+        let values = Values::of(&self.game, self.side, c);
+        let gamma = values.gamma;
         let b = &self.buffer;
         let picks: Vec<usize> = (0..bs).map(|_| self.sample.random_range(0..b.len)).collect();
         // Each pick's n-step return: its game's next transitions lie `n_envs` rows apart (a
@@ -647,7 +736,8 @@ impl BrLearner {
             .map(crate::gumbel::argmax)
             .collect();
         let valued = self.target.forward(&next, bs, &mut self.ws_target); // [batch, joint moves]
-        let y: Vec<f32> = (0..bs).map(|k| returns[k] + tails[k] * valued[k * na + chosen[k]]).collect();
+        let y: Vec<f32> =
+            (0..bs).map(|k| values.backup(returns[k], tails[k], valued[k * na + chosen[k]])).collect();
         let q = self.q.forward(&obs, bs, &mut self.ws); // [batch, joint moves]
         let mut dy = vec![0.0f32; bs * na]; // [batch, joint moves]: only the moves taken
         for (k, &i) in picks.iter().enumerate() {
@@ -676,17 +766,13 @@ impl BrLearner {
 
     /// The player of the Q-network as it is now against `opponent`, named `name`.
     pub fn player(&self, name: String, opponent: &dyn Policy) -> LearnedBestResponse {
-        let c = &self.config;
-        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states.
-        let na = self.q.outputs() as u64;
-        let depth = (0..=c.lookahead).rev().find(|&d| na.pow(d) <= MAX_LEAVES).unwrap_or(0);
         LearnedBestResponse::new(
             name,
             self.side,
             Arc::new(self.q.clone()),
             opponent,
-            depth,
-            c.gamma(self.side),
+            &self.game,
+            &self.config,
         )
     }
 
@@ -896,6 +982,40 @@ mod tests {
         let mut moves = [Move::Stay; 2];
         decode(&game, 3 + 5 * 4, &mut moves);
         assert_eq!(moves, [game.move_at(3).unwrap(), game.move_at(4).unwrap()]);
+    }
+
+    /// Under either objective, a line's value orders capture times as the exact best response
+    /// does: the evader prefers later captures and escape above all, the pursuers the reverse.
+    #[test]
+    fn both_objectives_order_capture_times_as_the_exact_best_response() {
+        let game = pursuit_env::GameConfig::default().validate().unwrap();
+        let horizon = game.config().max_steps;
+        for objective in [Objective::Discounted, Objective::Time] {
+            let config = BrConfig {
+                objective_evader: objective,
+                objective_pursuers: objective,
+                ..BrConfig::default()
+            };
+            for side in [Side::Evader, Side::Pursuers] {
+                let v = Values::of(&game, side, &config);
+                // Captured on round `t`: the capture's value backed up over t - 1 rounds.
+                let value = |t: u32| {
+                    let mut x = v.ended(Status::Captured { capturer: 0 });
+                    for _ in 1..t {
+                        x = v.backup(v.reward(Status::Running), v.gamma, x);
+                    }
+                    x
+                };
+                let escape = v.ended(Status::Escaped);
+                for t in 1..horizon {
+                    let (now, later) = (value(t), value(t + 1));
+                    match side {
+                        Side::Evader => assert!(later > now && escape > later, "{objective:?} {t}"),
+                        Side::Pursuers => assert!(later < now && escape < later, "{objective:?} {t}"),
+                    }
+                }
+            }
+        }
     }
 
     #[test]
