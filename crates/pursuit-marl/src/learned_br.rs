@@ -840,7 +840,18 @@ impl BrLearner {
             .and_then(|c| serde_json::from_value(c.clone()).ok())
             .ok_or_else(|| r.corrupt("no settings".into()))?;
         if saved != config {
-            return Err(r.mismatch(format!("it was trained with other settings ({saved:?})")).into());
+            // Named by field, as the settings are given.
+            let (a, b) = (json!(saved), json!(config));
+            let fields: Vec<String> = a
+                .as_object()
+                .into_iter()
+                .flatten()
+                .filter(|(k, v)| b.get(k.as_str()) != Some(v))
+                .map(|(k, v)| format!("learned_br.{k} is {v} there and {} here", b[k.as_str()]))
+                .collect();
+            return Err(r
+                .mismatch(format!("it was trained with other settings: {}", fields.join(", ")))
+                .into());
         }
         if h.get("side").and_then(Value::as_str) != Some(&side.to_string()) {
             return Err(r.mismatch(format!("it is not a best response of the {side}")).into());

@@ -139,6 +139,20 @@ fn a_killed_learned_best_response_resumes_to_the_same_bytes() {
         &mut |_| true,
     );
     assert!(matches!(other, Err(BrError::Checkpoint(_))), "another opponent");
+    // Other settings are refused, by field.
+    let changed = BrConfig { lr: 5e-4, ..config.clone() };
+    let e = learned_br::train(
+        &game,
+        Side::Evader,
+        &GreedyPursuers,
+        &changed,
+        "learned".into(),
+        Some(Keep { path: &path }),
+        &mut |_| true,
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("learned_br.lr is 0.001") && !e.to_string().contains('\n'), "{e}");
 }
 
 #[test]
