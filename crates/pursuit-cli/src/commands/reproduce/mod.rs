@@ -421,6 +421,23 @@ fn analyze(e: &Experiment, dir: &Path, args: &Args) -> Vec<String> {
         .collect()
 }
 
+/// `pursuit exploit` of both sides of the run `run` from `e`'s test starts, into `e`'s folder
+/// `out`.
+fn exploit_line(run: &Path, e: &Experiment, out: &str) -> Vec<String> {
+    let learned = format!("learned:{}", s(run));
+    vec![
+        "exploit".to_owned(),
+        "--pursuers".into(),
+        learned.clone(),
+        "--evader".into(),
+        learned,
+        "--starts".into(),
+        s(&e.test()),
+        "--out".into(),
+        s(&e.dir.join(out)),
+    ]
+}
+
 fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -> Vec<Step> {
     let mut steps = Vec::new();
     for e in exps {
@@ -484,17 +501,7 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             });
         }
         if e.exploit_blocked().is_none() {
-            let exploit = vec![
-                "exploit".to_owned(),
-                "--pursuers".into(),
-                format!("learned:{}", s(&run)),
-                "--evader".into(),
-                format!("learned:{}", s(&run)),
-                "--starts".into(),
-                s(&e.test()),
-                "--out".into(),
-                s(&e.dir.join("exploit")),
-            ];
+            let exploit = exploit_line(&run, e, "exploit");
             steps.push(Step {
                 experiment: e.name.clone(),
                 name: StepName::Exploit,
@@ -549,23 +556,15 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         }
         // Both sides against learned best responses: the only measurement where the exact one
         // is blocked, a calibration of the learner where it is not.
-        let learned = vec![
-            "exploit".to_owned(),
-            "--pursuers".into(),
-            format!("learned:{}", s(&run)),
-            "--evader".into(),
-            format!("learned:{}", s(&run)),
-            "--starts".into(),
-            s(&e.test()),
-            "--out".into(),
-            s(&e.dir.join("exploit-learned")),
+        let mut learned = exploit_line(&run, e, "exploit-learned");
+        learned.extend([
             "--learned-br".into(),
             "--no-exact".into(),
             "--br-dir".into(),
             s(&e.dir.join("learned-br")),
             "--br-episodes".into(),
             br_episodes(episodes.unwrap_or(e.scenario.train.episodes)).to_string(),
-        ];
+        ]);
         steps.push(Step {
             experiment: e.name.clone(),
             name: StepName::LearnedExploit,
