@@ -144,8 +144,9 @@ impl Default for BrConfig {
     }
 }
 
-/// The largest replay buffer, in transitions (each holds two observations).
-pub const MAX_BUFFER: usize = 50_000_000;
+/// The largest replay buffer, in transitions (each holds two observations: at most about 1 GB
+/// with the widest observation, 3-D with three pursuers).
+pub const MAX_BUFFER: usize = 10_000_000;
 
 /// The most rounds of lookahead.
 pub const MAX_LOOKAHEAD: u32 = 3;
