@@ -25,13 +25,19 @@ fn config() -> BrConfig {
     BrConfig { episodes: 15_000, lookahead: 0, seed: 5, ..BrConfig::default() }
 }
 
-#[test]
-fn the_learned_best_response_comes_within_the_targets_of_the_exact_one() {
+/// The game's exact solution and 500 starts.
+fn setup() -> (Game, Arc<pursuit_solver::Solution>, Vec<Vec<Pos>>, Vec<u64>) {
     let game = game();
     let solution = Arc::new(pursuit_solver::solve(&game).unwrap());
     let (starts, seeds) = starts(&game, 500);
+    (game, solution, starts, seeds)
+}
 
-    // The evader answering greedy pursuers.
+/// The evader answering greedy pursuers (the two sides are two tests, so they run side by
+/// side).
+#[test]
+fn the_learned_best_response_comes_within_the_targets_of_the_exact_one() {
+    let (game, solution, starts, seeds) = setup();
     let (exact, _) = exploit(&game, &solution, &GreedyPursuers, &starts, &seeds).unwrap();
     let t0 = std::time::Instant::now();
     let (evader, record) = learned_br::train(
@@ -71,8 +77,12 @@ fn the_learned_best_response_comes_within_the_targets_of_the_exact_one() {
             assert!(l.capture_steps.is_some_and(|c| c <= e.capture_steps.unwrap()), "start {}", e.game);
         }
     }
+}
 
-    // The pursuers answering the greedy evader.
+/// The pursuers answering the greedy evader.
+#[test]
+fn the_learned_best_response_pursuers_come_within_the_targets_of_the_exact_ones() {
+    let (game, solution, starts, seeds) = setup();
     let (exact, _) = exploit_evader(&game, &solution, &GreedyEvader, &starts, &seeds).unwrap();
     let (pursuers, _) = learned_br::train(
         &game,
