@@ -661,6 +661,7 @@ impl BrLearner {
         opponent.act_many(game, &positions, &mut stream_rng_id(0, 0), &mut theirs);
         let mut moves = vec![Move::Stay; agents];
         let mut next = vec![0.0f32; od];
+        let values = Values::of(game, self.side, &self.config);
         for (e, state) in self.envs.iter_mut().enumerate() {
             joint_moves(game, self.side, actions[e], &theirs[e * width..(e + 1) * width], &mut moves);
             let status = game.step(state, &moves);
@@ -671,7 +672,7 @@ impl BrLearner {
             b.obs[at * od..(at + 1) * od].copy_from_slice(&obs[e * od..(e + 1) * od]);
             b.next[at * od..(at + 1) * od].copy_from_slice(&next);
             b.actions[at] = actions[e] as i32;
-            b.rewards[at] = Values::of(game, self.side, &self.config).reward(status);
+            b.rewards[at] = values.reward(status);
             b.done[at] = if captured { 1.0 } else { 0.0 };
             b.ended[at] = if status.is_done() { 1.0 } else { 0.0 };
             b.cursor = (at + 1) % self.config.buffer;

@@ -534,21 +534,10 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
                     done: imitate.clone(),
                     cost: epochs as f64 * 20.0,
                 });
-                let learned = format!("learned:{}", s(&imitate));
                 steps.push(Step {
                     experiment: e.name.clone(),
                     name: StepName::CapacityExploit,
-                    action: Action::Command(vec![
-                        "exploit".to_owned(),
-                        "--pursuers".into(),
-                        learned.clone(),
-                        "--evader".into(),
-                        learned,
-                        "--starts".into(),
-                        s(&e.test()),
-                        "--out".into(),
-                        s(&e.dir.join("exploit-imitate")),
-                    ]),
+                    action: Action::Command(exploit_line(&imitate, e, "exploit-imitate")),
                     done: e.dir.join("exploit-imitate"),
                     cost: 4.0,
                 });
