@@ -139,3 +139,45 @@ fn bad_learned_best_response_settings_are_refused_in_one_line() {
     args[2] = "random";
     refused(&pursuit(&args), &["deterministic"]);
 }
+
+/// R4's own file, trained briefly: on an open boundary the league's best responses are learned
+/// (both sides meet them), and the exact oracle or the teacher there is refused in one line.
+#[test]
+fn a_league_on_an_open_boundary_trains_against_learned_best_responses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let small = [
+        "--set",
+        "train.hidden=32",
+        "--set",
+        "train.warmup=512",
+        "--set",
+        "train.league.best_response_every=150",
+        "--set",
+        "train.league.learned_br.episodes=200",
+        "--set",
+        "train.league.learned_br.learning_starts=256",
+    ];
+    let mut args = vec!["train", "--config", "configs/r4-robust-free.toml", "--episodes", "400"];
+    args.extend(small);
+    args.extend(["--out", p(&out)]);
+    ok(&pursuit(&args));
+    let metrics = fs::read_to_string(out.join("metrics.csv")).unwrap();
+    for kind in ["evader:best-response", "pursuers:best-response"] {
+        assert!(metrics.lines().any(|l| l.ends_with(kind)), "no game against {kind}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["timing"]["league"].as_f64().unwrap() > 0.0, "the oracle's training is timed: {summary}");
+    for (set, words) in [
+        ("train.league.oracle=\"exact\"", &["train.league needs the exact solver"][..]),
+        ("train.league.teacher=1.0", &["train.league needs the exact solver"]),
+        ("train.league.learned_br.seconds=5.0", &["train.league.learned_br.seconds"]),
+        ("train.league.learned_br.gamma_pursuers=1.5", &["train.league.learned_br.gamma_pursuers"]),
+    ] {
+        let other = dir.path().join("refused");
+        let line = ["train", "--config", "configs/r4-robust-free.toml", "--set", set, "--out", p(&other)];
+        refused(&pursuit(&line), words);
+        assert!(!other.exists(), "{set}");
+    }
+}

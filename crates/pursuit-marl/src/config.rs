@@ -17,6 +17,7 @@
 //! The defaults reach the paper's 99.9% on both seeds and were kept; halving the learning rates
 //! weakens the pursuers most against the greedy evader.
 
+use crate::learned_br::BrConfig;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -95,12 +96,69 @@ impl Default for OpponentWeights {
 }
 
 impl LeagueConfig {
-    /// Whether the league needs the exact solver: an optimal or best-response opponent with a
-    /// weight, or the teacher.
-    pub fn needs_solver(&self) -> bool {
-        let exact = |w: &OpponentWeights| w.optimal > 0.0 || w.best_response > 0.0;
-        self.teacher > 0.0 || exact(&self.evaders) || exact(&self.pursuers)
+    /// Whether the league needs the exact solver on `game`: an optimal opponent with a weight,
+    /// the teacher, or a best-response opponent with a weight answered exactly
+    /// ([`LeagueConfig::exact_oracle`]).
+    pub fn needs_solver(&self, game: &pursuit_env::Game) -> bool {
+        let weighted = |f: fn(&OpponentWeights) -> f64| f(&self.evaders) > 0.0 || f(&self.pursuers) > 0.0;
+        self.teacher > 0.0
+            || weighted(|w| w.optimal)
+            || (weighted(|w| w.best_response) && self.exact_oracle(game))
     }
+
+    /// Whether this league trains learned best responses on `game`: a best-response opponent
+    /// with a weight, not answered exactly.
+    pub fn uses_learned_oracle(&self, game: &pursuit_env::Game) -> bool {
+        (self.evaders.best_response > 0.0 || self.pursuers.best_response > 0.0) && !self.exact_oracle(game)
+    }
+
+    /// Whether the best responses of this league on `game` are the exact ones (tabulated) or
+    /// learned: [`Oracle::Auto`] takes the exact ones wherever the solver can tabulate them.
+    pub fn exact_oracle(&self, game: &pursuit_env::Game) -> bool {
+        match self.oracle {
+            Oracle::Exact => true,
+            Oracle::Learned => false,
+            Oracle::Auto => pursuit_solver::best_response::BestResponseEvader::check_size(game).is_ok(),
+        }
+    }
+
+    /// The settings of the learned oracle when `train.league.learned_br` is not given: the
+    /// learned best response's ([`BrConfig`]) with a budget for a warm start every
+    /// `best_response_every` episodes. 5,000 episodes with exploration from 0.5 (the network
+    /// already answers the last opponent), and no lookahead: the oracle plays many training
+    /// games, where a lookahead would cost more than its games.
+    pub fn default_learned_br() -> BrConfig {
+        BrConfig { episodes: 5_000, epsilon_start: 0.5, lookahead: 0, buffer: 100_000, ..BrConfig::default() }
+    }
+}
+
+/// Where the league's best-response opponents come from (PSRO's oracle).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Oracle {
+    /// The exact best responses where the solver can tabulate the game (bounded, within the
+    /// memory budget), the learned ones elsewhere (open boundaries, large boards). The
+    /// default.
+    #[default]
+    Auto,
+    /// Always the exact best responses (an error where they cannot be tabulated).
+    Exact,
+    /// Always learned best responses ([`crate::learned_br`]), on any game.
+    Learned,
+}
+
+/// `train.league.learned_br` as given, over the league's defaults
+/// ([`LeagueConfig::default_learned_br`]) rather than the learned best response's own: a
+/// table that names only `episodes` keeps the league's other settings.
+fn league_br<'de, D: serde::Deserializer<'de>>(d: D) -> Result<BrConfig, D::Error> {
+    use serde::de::Error;
+    let given = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
+    let mut merged = serde_json::to_value(LeagueConfig::default_learned_br()).map_err(D::Error::custom)?;
+    let table = merged.as_object_mut().expect("a struct serialises to an object");
+    for (k, v) in given {
+        table.insert(k, v);
+    }
+    serde_json::from_value(merged).map_err(D::Error::custom)
 }
 
 impl OpponentWeights {
@@ -144,6 +202,18 @@ pub struct LeagueConfig {
     /// actors are taught besides the replay's states (coverage of the states training games
     /// do not reach). Default 0.
     pub teacher_states: usize,
+    /// Where the best-response opponents come from: `auto` (the default: exact where the
+    /// solver can tabulate the game, learned elsewhere), `exact` or `learned`.
+    pub oracle: Oracle,
+    /// The learned oracle's settings (`[train.league.learned_br]`, the fields of
+    /// [`BrConfig`]; those not given keep [`LeagueConfig::default_learned_br`]'s). Every
+    /// `best_response_every` episodes each side's best response is trained for `episodes`
+    /// episodes against the other side's current greedy policy, warm-started from the last
+    /// one's Q-network. Each recomputation draws its seed from the league's stream (derived
+    /// from the run's seed) mixed with `seed`; the budget is in episodes only (`seconds` would
+    /// make training depend on the machine, and is refused).
+    #[serde(deserialize_with = "league_br")]
+    pub learned_br: BrConfig,
 }
 
 impl Default for LeagueConfig {
@@ -158,6 +228,8 @@ impl Default for LeagueConfig {
             epsilon: 0.1,
             teacher: 0.0,
             teacher_states: 0,
+            oracle: Oracle::Auto,
+            learned_br: Self::default_learned_br(),
         }
     }
 }
@@ -256,6 +328,9 @@ pub enum TrainConfigError {
         "train.exploit_every measures exploitability with the exact solver, and {0}; set train.exploit_every = 0 for this game"
     )]
     ExploitNeedsSolver(String),
+    /// A setting of the league's learned oracle breaks its rule (named `learned_br.FIELD`).
+    #[error("train.league.{0}")]
+    LearnedBr(String),
     /// The league could not build an opponent it needs (the exact solver failed).
     #[error("{0}")]
     League(String),
@@ -364,6 +439,12 @@ impl TrainConfig {
                     value: l.teacher_states,
                 });
             }
+            l.learned_br.validate().map_err(TrainConfigError::LearnedBr)?;
+            if l.learned_br.seconds.is_some() {
+                return Err(TrainConfigError::LearnedBr(
+                    "learned_br.seconds: the league's best responses train to an episode budget (a time cap would make training depend on the machine); give learned_br.episodes".into(),
+                ));
+            }
             if l.snapshots == 0 || l.snapshots > crate::league::MAX_SNAPSHOTS {
                 return Err(TrainConfigError::Between {
                     field: "league.snapshots",
@@ -385,7 +466,7 @@ impl TrainConfig {
     pub fn check_for(&self, game: &pursuit_env::Game) -> Result<(), TrainConfigError> {
         self.check()?;
         let l = &self.league;
-        let league_solves = l.enabled && l.needs_solver();
+        let league_solves = l.enabled && l.needs_solver(game);
         if league_solves {
             pursuit_solver::best_response::BestResponseEvader::check_size(game)
                 .map_err(|e| TrainConfigError::NeedsSolver(e.to_string()))?;
@@ -421,7 +502,7 @@ impl TrainConfig {
         use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers};
         let mut parts = vec![Part::new("the trainer", self.memory_bytes(game))];
         let l = &self.league;
-        let league_solves = l.enabled && l.needs_solver();
+        let league_solves = l.enabled && l.needs_solver(game);
         if league_solves || self.exploit_every > 0 {
             let solution = pursuit_solver::Space::estimate_bytes(game);
             parts.push(Part::new("the exact solution", solution));
@@ -431,6 +512,14 @@ impl TrainConfig {
                 .saturating_add(BestResponsePursuers::estimate_bytes(game));
             let sets = u64::from(league_solves) + u64::from(self.exploit_every > 0);
             parts.push(Part::new("the best responses", brs.saturating_mul(sets)));
+        }
+        if l.enabled && l.uses_learned_oracle(game) {
+            let bytes = [pursuit_env::Side::Evader, pursuit_env::Side::Pursuers]
+                .map(|side| l.learned_br.memory_bytes(game, side));
+            parts.push(Part::new(
+                "the learned oracle's two learners (train.league.learned_br.buffer)",
+                bytes[0].saturating_add(bytes[1]),
+            ));
         }
         if l.enabled && l.teacher > 0.0 {
             parts.push(Part::new("the teacher's tables", crate::teacher::memory_bytes(game)));

@@ -3,10 +3,21 @@
 //! At the start of each episode, one side is chosen (each with probability 1/2) and its
 //! opponent is drawn from that side's weights ([`LeagueConfig`]): the other side's learner
 //! (both learners then play, as in plain self-play), a frozen snapshot of it, the random or
-//! greedy player, the exact optimal player, or the exact best response to this side's current
+//! greedy player, the exact optimal player, or the best response to this side's current
 //! greedy (argmax) policy. Snapshots are taken every `snapshot_every` episodes (the oldest is
 //! replaced once `snapshots` are kept); the best responses are recomputed every
 //! `best_response_every` episodes, and games in progress go on against the new ones.
+//!
+//! The best responses are the exact ones (tabulated by the solver) wherever the solver can
+//! tabulate the game, and learned elsewhere (`train.league.oracle`): open boundaries, boards
+//! past the memory budget. The learned oracle is PSRO's (Lanctot et al. 2017): at each
+//! recomputation, each side's best response is a DQN ([`crate::learned_br`]) trained for
+//! `train.league.learned_br.episodes` episodes against the other side's current greedy policy,
+//! warm-started from the Q-network of the last one (the opponent moved a little; its answer
+//! needs a little more training, not a fresh start). The two sides train side by side, each on
+//! its own thread, each from a seed the league draws from its stream: the bytes do not depend
+//! on the threads. A checkpoint keeps both Q-networks, so that a resumed run plays and
+//! warm-starts from the same ones.
 //!
 //! A fixed opponent's move for the next round is decided when a transition is stored (and then
 //! played), so the replay can hold it: the critics' targets use the action the opponent actually
@@ -22,6 +33,7 @@
 //! never a game in which the learner silently plays both sides.
 
 use crate::config::LeagueConfig;
+use crate::learned_br::{BrConfig, BrError, BrLearner, LearnedBestResponse};
 use crate::mlp::Mlp;
 use crate::player::LearnedPlayer;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers, RandomPlayer};
@@ -48,6 +60,14 @@ pub enum LeagueError {
         what: &'static str,
         /// Why it failed.
         source: SolveError,
+    },
+    /// A learned best response could not be trained.
+    #[error("the league's learned best response of the {side}: {source}")]
+    Learned {
+        /// The side that answers.
+        side: Side,
+        /// Why it failed.
+        source: BrError,
     },
 }
 
@@ -120,7 +140,7 @@ pub enum Opponent {
     Greedy,
     /// The exact optimal player.
     Optimal,
-    /// The exact best response to the learner.
+    /// The best response to the learner (exact or learned: `train.league.oracle`).
     BestResponse,
 }
 
@@ -199,8 +219,13 @@ pub struct League {
     pub snapshots: Vec<Arc<Vec<Mlp>>>,
     /// The actors the current best responses answer.
     pub best_response_of: Option<Arc<Vec<Mlp>>>,
-    br_evader: Option<BestResponseEvader>,
-    br_pursuers: Option<BestResponsePursuers>,
+    /// Whether the best responses are the exact ones (else learned, when weighted).
+    exact_oracle: bool,
+    /// With the learned oracle: the Q-networks of the current best responses, the evader's
+    /// and the pursuers' (what they play, and the next ones' warm start).
+    pub learned_q: Option<[Arc<Mlp>; 2]>,
+    br_evader: Option<Box<dyn Policy>>,
+    br_pursuers: Option<Box<dyn Policy>>,
     /// The league's random stream (matchups and the random player).
     pub rng: GameRng,
     /// Per game in progress, its matchup.
@@ -220,7 +245,7 @@ impl League {
     /// weight, or the teacher) is solved here, and a failure is an error; one that does not is
     /// solved when it can be, for nothing.
     pub fn new(game: &Game, config: LeagueConfig, n_envs: usize, rng: GameRng) -> Result<Self, LeagueError> {
-        let solution = if config.needs_solver() {
+        let solution = if config.needs_solver(game) {
             let s = pursuit_solver::solve(game)
                 .map_err(|source| LeagueError::Solver { what: "exact solution", source })?;
             Some(Arc::new(s))
@@ -232,6 +257,8 @@ impl League {
         Ok(Self {
             next_snapshot: config.snapshot_every,
             next_best_response: 0,
+            exact_oracle: !config.uses_learned_oracle(game),
+            learned_q: None,
             config,
             solution,
             optimal_pursuers,
@@ -285,19 +312,57 @@ impl League {
         Ok(())
     }
 
-    /// Recomputes the best responses to the greedy policies of `actors` (when the league has
-    /// the exact solution; a best response that fails is an error).
+    /// Recomputes the best responses to the greedy policies of `actors`: tabulated when the
+    /// league has the exact solution, trained by the learned oracle when it uses one (warm
+    /// from the last ones); a best response that fails is an error.
     pub fn set_best_responses(&mut self, game: &Game, actors: Arc<Vec<Mlp>>) -> Result<(), LeagueError> {
-        if self.solution.is_some() {
-            let p = LearnedPlayer::new("learner".into(), Side::Pursuers, Arc::clone(&actors));
-            let e = LearnedPlayer::new("learner".into(), Side::Evader, Arc::clone(&actors));
-            let failed = |source| LeagueError::Solver { what: "best response", source };
-            self.br_evader = Some(BestResponseEvader::new(game, &p).map_err(failed)?);
-            self.br_pursuers = Some(BestResponsePursuers::new(game, &e).map_err(failed)?);
+        let p = LearnedPlayer::new("learner".into(), Side::Pursuers, Arc::clone(&actors));
+        let e = LearnedPlayer::new("learner".into(), Side::Evader, Arc::clone(&actors));
+        if self.exact_oracle {
+            if self.solution.is_some() {
+                let failed = |source| LeagueError::Solver { what: "best response", source };
+                self.br_evader = Some(Box::new(BestResponseEvader::new(game, &p).map_err(failed)?));
+                self.br_pursuers = Some(Box::new(BestResponsePursuers::new(game, &e).map_err(failed)?));
+            }
+        } else {
+            // Each side's seed from the league's stream, mixed with the settings' own.
+            let base = &self.config.learned_br;
+            let seeded =
+                |rng: &mut GameRng| BrConfig { seed: rng.random::<u64>() ^ base.seed, ..base.clone() };
+            let configs = [seeded(&mut self.rng), seeded(&mut self.rng)];
+            let warm = self.learned_q.clone();
+            let learn = |k: usize, side: Side, opponent: &LearnedPlayer| {
+                let failed = |source| LeagueError::Learned { side, source };
+                let mut learner = BrLearner::new(game.clone(), side, configs[k].clone()).map_err(failed)?;
+                if let Some(q) = &warm {
+                    learner.warm_start(&q[k]).map_err(failed)?;
+                }
+                learner.train_to_budget(opponent);
+                Ok::<_, LeagueError>(Arc::new(learner.q().clone()))
+            };
+            // Side by side on two threads: each learner is deterministic on its own thread.
+            let (evader, pursuers) =
+                rayon::join(|| learn(0, Side::Evader, &p), || learn(1, Side::Pursuers, &e));
+            self.learned_q = Some([evader?, pursuers?]);
+            self.learned_players(game, &actors);
         }
         self.best_response_of = Some(actors);
         self.refresh_players(game);
         Ok(())
+    }
+
+    /// The learned best responses' players, from their Q-networks and the actors they answer
+    /// (which their lookahead, if any, asks).
+    fn learned_players(&mut self, game: &Game, actors: &Arc<Vec<Mlp>>) {
+        let Some([evader, pursuers]) = self.learned_q.clone() else { return };
+        let c = &self.config.learned_br;
+        let p = LearnedPlayer::new("learner".into(), Side::Pursuers, Arc::clone(actors));
+        let e = LearnedPlayer::new("learner".into(), Side::Evader, Arc::clone(actors));
+        let name = "learned best response".to_owned();
+        self.br_evader =
+            Some(Box::new(LearnedBestResponse::new(name.clone(), Side::Evader, evader, &p, game, c)));
+        self.br_pursuers =
+            Some(Box::new(LearnedBestResponse::new(name, Side::Pursuers, pursuers, &e, game, c)));
     }
 
     /// Rebuilds every game's fixed player from its matchup (after the pool changed).
@@ -369,8 +434,8 @@ impl League {
             (Opponent::Greedy, Side::Evader) => Box::new(GreedyEvader),
             (Opponent::Optimal, Side::Pursuers) => Box::new(self.optimal_pursuers.clone()?),
             (Opponent::Optimal, Side::Evader) => Box::new(self.optimal_evader.clone()?),
-            (Opponent::BestResponse, Side::Pursuers) => Box::new(self.br_pursuers.clone()?),
-            (Opponent::BestResponse, Side::Evader) => Box::new(self.br_evader.clone()?),
+            (Opponent::BestResponse, Side::Pursuers) => self.br_pursuers.as_ref()?.fresh(),
+            (Opponent::BestResponse, Side::Evader) => self.br_evader.as_ref()?.fresh(),
         })
     }
 
@@ -401,14 +466,26 @@ impl League {
         (0..self.matchups.len()).find(|&e| self.matchups[e].fixed.is_some() != self.players[e].is_some())
     }
 
-    /// Restores the players after a checkpoint's matchups and pool were loaded (the best
-    /// responses from the actors they answer).
+    /// Restores the players after a checkpoint's matchups and pool were loaded: the exact
+    /// best responses tabulated again from the actors they answer, the learned ones from
+    /// their saved Q-networks ([`League::learned_q`]; trained again, they would not be the
+    /// same).
     pub fn restore(&mut self, game: &Game) -> Result<(), LeagueError> {
         if let Some(actors) = self.best_response_of.clone() {
-            self.set_best_responses(game, actors)?;
+            if self.exact_oracle {
+                self.set_best_responses(game, actors)?;
+            } else {
+                self.learned_players(game, &actors);
+            }
         }
         self.refresh_players(game);
         Ok(())
+    }
+
+    /// Whether the best responses are learned ([`League::learned_q`] then holds their
+    /// networks once the first are trained).
+    pub fn learned_oracle(&self) -> bool {
+        !self.exact_oracle
     }
 }
 

@@ -167,6 +167,35 @@ impl BrConfig {
         }
     }
 
+    /// The layers of the Q-network of `side` in `game`: the observation, the hidden widths,
+    /// one output per joint move of the side (an error past [`MAX_JOINT_MOVES`]).
+    pub fn q_sizes(&self, game: &Game, side: Side) -> Result<Vec<usize>, BrError> {
+        let agents = side.agents(game).len();
+        let joint =
+            (game.n_moves() as u64).checked_pow(agents as u32).filter(|&j| j <= MAX_JOINT_MOVES as u64);
+        let Some(joint) = joint else {
+            return Err(BrError::Config(format!(
+                "a learned best response of {agents} {side} has {}^{agents} joint moves, more than the {MAX_JOINT_MOVES} a Q-network here outputs",
+                game.n_moves()
+            )));
+        };
+        let mut sizes = vec![game.obs_dim()];
+        sizes.extend(&self.hidden);
+        sizes.push(joint as usize);
+        Ok(sizes)
+    }
+
+    /// The bytes a learner of `side` in `game` holds, from above: its buffer (two observations
+    /// and four numbers a transition) and its two networks with Adam's moments and gradients.
+    pub fn memory_bytes(&self, game: &Game, side: Side) -> u64 {
+        let od = game.obs_dim() as u64;
+        let buffer = (self.buffer as u64).saturating_mul(8 * od + 16);
+        let params = self
+            .q_sizes(game, side)
+            .map_or(0, |s| s.windows(2).map(|w| (w[0] as u64 + 1) * w[1] as u64).sum::<u64>());
+        buffer.saturating_add(params.saturating_mul(5 * 4))
+    }
+
     /// Checks every setting; the error names the field (as `learned_br.FIELD`) and its rule.
     pub fn validate(&self) -> Result<(), String> {
         let positive_f = |name: &str, v: f32| {
@@ -563,20 +592,8 @@ impl BrLearner {
     /// A new learner of `side` (the side that answers) in `game`.
     pub fn new(game: Game, side: Side, config: BrConfig) -> Result<Self, BrError> {
         config.validate().map_err(BrError::Config)?;
-        let agents = side.agents(&game).len();
-        let joint =
-            (game.n_moves() as u64).checked_pow(agents as u32).filter(|&j| j <= MAX_JOINT_MOVES as u64);
-        let Some(joint) = joint else {
-            return Err(BrError::Config(format!(
-                "a learned best response of {agents} {side} has {}^{agents} joint moves, more than the {MAX_JOINT_MOVES} a Q-network here outputs",
-                game.n_moves()
-            )));
-        };
         let od = game.obs_dim();
-        let mut sizes = vec![od];
-        sizes.extend(&config.hidden);
-        sizes.push(joint as usize);
-        let q = Mlp::new(&sizes, &mut stream_rng_id(config.seed, streams::INIT));
+        let q = Mlp::new(&config.q_sizes(&game, side)?, &mut stream_rng_id(config.seed, streams::INIT));
         let cap = config.buffer;
         let buffer = Buffer {
             obs: vec![0.0; cap * od],
@@ -616,6 +633,41 @@ impl BrLearner {
     /// Episodes trained so far.
     pub fn episodes(&self) -> u64 {
         self.episodes
+    }
+
+    /// The Q-network as it is now.
+    pub fn q(&self) -> &Mlp {
+        &self.q
+    }
+
+    /// Starts from the weights of `q` (a Q-network of the same layers, an earlier learner's):
+    /// the warm start of the league's oracle. The target network is copied from it; the
+    /// optimiser, the buffer and the exploration schedule start afresh.
+    pub fn warm_start(&mut self, q: &Mlp) -> Result<(), BrError> {
+        if q.sizes() != self.q.sizes() {
+            return Err(BrError::Config(format!(
+                "a warm start from a Q-network of layers {:?} into one of {:?}",
+                q.sizes(),
+                self.q.sizes()
+            )));
+        }
+        self.q.params.copy_from_slice(&q.params);
+        self.target.params.copy_from_slice(&q.params);
+        Ok(())
+    }
+
+    /// Trains against `opponent` until the budget is spent, without a checkpoint or progress
+    /// (the league's oracle, inside a training run that checkpoints itself).
+    pub fn train_to_budget(&mut self, opponent: &dyn Policy) -> Stopped {
+        let mut opponent = opponent.fresh();
+        loop {
+            if let Some(stopped) = self.done() {
+                return stopped;
+            }
+            let t0 = std::time::Instant::now();
+            self.round(opponent.as_mut());
+            self.seconds += t0.elapsed().as_secs_f64();
+        }
     }
 
     /// The exploration rate now: linear from `epsilon_start` to `epsilon_end` over the first
@@ -988,6 +1040,21 @@ pub fn train(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_warm_start_copies_the_network_and_refuses_other_layers() {
+        let game = pursuit_env::GameConfig::default().validate().unwrap();
+        let config = BrConfig { buffer: 1600, learning_starts: 128, ..BrConfig::default() };
+        let donor =
+            BrLearner::new(game.clone(), Side::Evader, BrConfig { seed: 9, ..config.clone() }).unwrap();
+        let mut l = BrLearner::new(game.clone(), Side::Evader, config.clone()).unwrap();
+        assert_ne!(l.q().params, donor.q().params);
+        l.warm_start(donor.q()).unwrap();
+        assert_eq!(l.q().params, donor.q().params);
+        assert_eq!(l.target.params, donor.q().params);
+        let team = BrLearner::new(game, Side::Pursuers, config).unwrap();
+        assert!(l.warm_start(team.q()).unwrap_err().to_string().contains("warm start"));
+    }
 
     #[test]
     fn joint_moves_decode_digit_by_digit() {

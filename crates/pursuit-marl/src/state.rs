@@ -143,6 +143,10 @@ impl Trainer {
                     w.network(&format!("league.best_response_of.actor.{i}"), a);
                 }
             }
+            if let Some([evader, pursuers]) = &l.learned_q {
+                w.network("league.learned_q.evader", evader);
+                w.network("league.learned_q.pursuers", pursuers);
+            }
             let matchups: Vec<u8> = l
                 .matchups
                 .iter()
@@ -169,6 +173,7 @@ impl Trainer {
                 "rng": rng_json(&l.rng),
                 "snapshots": l.snapshots.len(),
                 "best_response_of": l.best_response_of.is_some(),
+                "learned_q": l.learned_q.is_some(),
                 "next_snapshot": l.next_snapshot,
                 "next_best_response": l.next_best_response,
             });
@@ -323,6 +328,33 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
         Some(true) => Some(std::sync::Arc::new(actors("league.best_response_of")?)),
         _ => None,
     };
+    // The learned oracle's networks, where the configuration's league learns its best
+    // responses (their layers are the configuration's).
+    let saved_q = lj.get("learned_q").and_then(Value::as_bool) == Some(true);
+    if saved_q != (league.learned_oracle() && league.best_response_of.is_some()) {
+        return Err(r.mismatch(if saved_q {
+            "the checkpoint's league learned its best responses, and this configuration's tabulates them (train.league.oracle)".into()
+        } else {
+            "this configuration's league learns its best responses, and the checkpoint holds none (train.league.oracle)".into()
+        }));
+    }
+    if saved_q {
+        let c = &league.config.learned_br;
+        let q = |name: &str, side| -> Result<std::sync::Arc<crate::mlp::Mlp>, CheckpointError> {
+            let want = c.q_sizes(&t.game, side).map_err(|e| r.mismatch(e.to_string()))?;
+            let net = r.network(name, want[0], want[want.len() - 1])?;
+            if net.sizes() != want {
+                return Err(r.mismatch(format!(
+                    "{name} has layers {:?}, and train.league.learned_br gives {want:?}",
+                    net.sizes()
+                )));
+            }
+            Ok(std::sync::Arc::new(net))
+        };
+        let evader = q("league.learned_q.evader", pursuit_env::Side::Evader)?;
+        let pursuers = q("league.learned_q.pursuers", pursuit_env::Side::Pursuers)?;
+        league.learned_q = Some([evader, pursuers]);
+    }
     let codes = r.u8s("league.matchups", g * 2)?;
     for e in 0..g {
         let fixed = match codes[2 * e] {

@@ -41,7 +41,7 @@ pub struct Timing {
     pub games: f64,
     /// The updates of the networks (Algorithm 1's inner loop).
     pub updates: f64,
-    /// The league: snapshots and the exact best responses' tables.
+    /// The league: snapshots and the best responses (tabulated, or trained by the learned oracle).
     pub league: f64,
     /// Measuring exploitability (`train.exploit_every`).
     pub exploitability: f64,
@@ -102,9 +102,11 @@ impl Trainer {
         if let Some(league) = &mut t.league {
             // The first best responses answer the initial actors; then every game draws.
             let agents = &t.agents;
+            let t0 = std::time::Instant::now();
             league
                 .maintain(&t.game, 0, || agents.iter().map(|a| a.actor.clone()).collect())
                 .map_err(|e| TrainConfigError::League(e.to_string()))?;
+            t.timing.league += t0.elapsed().as_secs_f64();
             for e in 0..t.envs.len() {
                 league.draw(e);
             }

@@ -232,10 +232,11 @@ fn learned_evader(r: &pursuit_solver::exploit::EvaderExploitReport) -> String {
 /// How an experiment was trained, in words.
 fn training(e: &Experiment) -> &'static str {
     let league = &e.scenario.train.league;
-    match (league.enabled, league.teacher > 0.0) {
-        (false, _) => "self-play",
-        (true, false) => "league",
-        (true, true) => "league, solver as teacher",
+    match (league.enabled, league.teacher > 0.0, league.uses_learned_oracle(&e.game)) {
+        (false, _, _) => "self-play",
+        (true, _, true) => "league, learned best responses",
+        (true, false, false) => "league",
+        (true, true, false) => "league, solver as teacher",
     }
 }
 
@@ -267,7 +268,7 @@ fn robust_section(
         return;
     }
     b.push(Block::Heading(2, "Robust agents: the exploitability of both sides".into(), "robust".into()));
-    b.push(Block::Para("From the test starts of each experiment. The learned best response (`pursuit exploit --learned-br`: double DQN against the frozen player, with a lookahead) is a lower bound on exploitability: the only measurement on open boundaries, beside the exact one elsewhere. Measured exactly on bounded grids: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
+    b.push(Block::Para("From the test starts of each experiment. The learned best response (`pursuit exploit --learned-br`: double DQN against the frozen player, with a lookahead) is a lower bound on exploitability: the only measurement on open boundaries, beside the exact one elsewhere. Measured exactly on bounded grids: the learned pursuers against their best-response evader (success, and capture time over V+ of the same start: 1 is optimal, more is slower) and against the greedy evader; the learned evader against its best-response pursuers (capture time over V-: 1 is optimal, less is exploited) and against the optimal pursuers (over V+). Plain self-play is the paper's training; the league meets snapshots, scripted and exact players and the exact best responses (SPEC section 9), or on an open boundary learned best responses, retrained every few thousand episodes from the last ones (PSRO's oracle); the capacity check imitates the exact optimal players with actors of the same size, the best such an actor was found to do.".into()));
     // League experiments without their capacity check: the presets leave it out on large
     // games.
     let unchecked: Vec<String> = exps
@@ -430,7 +431,7 @@ fn strong_play_section(exps: &[Experiment], results: &[Results], b: &mut Vec<Blo
         return;
     }
     b.push(Block::Heading(2, "Strong play against self-play: what survives".into(), "strong-play".into()));
-    b.push(Block::Para("Each robust experiment beside the paper's experiment of the same game: the same test starts, the same analysis of the co-trained games (the behaviour analysis of SPEC section 6), with pursuers and evader trained by plain self-play (left) or against the league with the solver as teacher (right).".into()));
+    b.push(Block::Para("Each robust experiment beside the paper's experiment of the same game: the same test starts, the same analysis of the co-trained games (the behaviour analysis of SPEC section 6), with pursuers and evader trained by plain self-play (left) or against the league (right: with the solver as teacher on bounded grids, against learned best responses on open boundaries).".into()));
     b.push(Block::Table(vec!["quantity".into(), "self-play".into(), "robust".into()], rows));
 }
 
