@@ -445,6 +445,15 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         let mut train = vec!["train".to_owned(), "--config".into(), s(&e.file), "--out".into(), s(&run)];
         if let Some(n) = episodes {
             train.extend(["--episodes".into(), n.to_string()]);
+            // A league's learned oracle trains on the budget of the measurement (30% of the
+            // training's episodes), where that is below its own: the quick preset's league
+            // on an open boundary then takes what its measurement takes. Before the user's
+            // settings, which win.
+            let league = &e.scenario.train.league;
+            if league.enabled && league.uses_learned_oracle(&e.game) {
+                let budget = br_episodes(n).min(league.learned_br.episodes);
+                train.extend(["--set".into(), format!("train.league.learned_br.episodes={budget}")]);
+            }
         }
         train.extend(sets_for(&args.set, crate::commands::train::USES));
         let n = episodes.unwrap_or(e.scenario.train.episodes) as f64;
@@ -898,6 +907,54 @@ mod tests {
         assert_eq!(names(&args(true, &[])), (vec!["b".to_owned(), "c".into()], vec!["a".to_owned()]));
         assert_eq!(names(&args(false, &[])), (vec!["a".to_owned(), "b".into(), "c".into()], vec![]));
         assert_eq!(names(&args(true, &["a"])), (vec!["a".to_owned()], vec![]));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// With a preset's budget, a league on an open boundary trains its learned oracle on the
+    /// measurement's budget; at the paper's scale, and on a bounded game, the file's own.
+    #[test]
+    fn a_preset_budget_scales_the_learned_oracle_of_an_open_boundary_league() {
+        use super::{Action, StepName, plan};
+        let dir = std::env::temp_dir().join(format!("pursuit-oracle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let league =
+            "[train.league]\nenabled = true\nevaders = { optimal = 0.0 }\npursuers = { optimal = 0.0 }\n";
+        std::fs::write(
+            dir.join("open.toml"),
+            format!("name = \"open\"\n[game]\nboundary = \"free\"\n{league}"),
+        )
+        .unwrap();
+        std::fs::write(dir.join("walls.toml"), format!("name = \"walls\"\n{league}")).unwrap();
+        let args = Args {
+            out: dir.join("out"),
+            quick: true,
+            configs: dir.clone(),
+            only: Vec::new(),
+            episodes: None,
+            games: None,
+            set: Vec::new(),
+        };
+        let (exps, _) = experiments(&args).unwrap();
+        let oracle = |episodes: Option<u64>| -> Vec<(String, Option<String>)> {
+            plan(&exps, &args, episodes, 10)
+                .into_iter()
+                .filter(|s| s.name == StepName::Train)
+                .map(|s| {
+                    let Action::Command(line) = s.action else { panic!("training is a command") };
+                    let set =
+                        line.iter().find(|a| a.starts_with("train.league.learned_br.episodes=")).cloned();
+                    (s.experiment, set)
+                })
+                .collect()
+        };
+        assert_eq!(
+            oracle(Some(5_000)),
+            vec![
+                ("open".to_owned(), Some("train.league.learned_br.episodes=1500".to_owned())),
+                ("walls".into(), None)
+            ]
+        );
+        assert_eq!(oracle(None), vec![("open".to_owned(), None), ("walls".into(), None)]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
