@@ -412,3 +412,44 @@ fn a_crowded_game_starts_at_once() {
     assert_eq!(seen.len(), 4);
     assert!(seen.values().all(|&c| (60..140).contains(&c)), "{seen:?}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// On a free board with pursuers of speed 2 (E4d), a pursuer keeps the parity of each of
+    /// its coordinates (it goes two cells along an axis, or stays), so an evader that stands
+    /// still at an odd offset on both axes from every pursuer is never within L1 distance 1 of
+    /// one: no pursuers, however they play, capture it. The starts where the pursuers share a
+    /// parity class and the evader starts in the opposite one are escapes for any team (61 of
+    /// E4d's 1000 test starts), so no team beats a best-response evader from all of them.
+    #[test]
+    fn a_still_evader_at_odd_offsets_escapes_any_speed_two_pursuers_on_a_free_board(
+        seed in any::<u64>(),
+        offsets in proptest::collection::vec((-2i32..=2, -3i32..=1), 2),
+    ) {
+        let game = GameConfig { boundary: Boundary::Free, pursuer_speed: 2, ..GameConfig::default() }
+            .validate()
+            .unwrap();
+        let e = Pos::new(4, 5);
+        let mut positions: Vec<Pos> =
+            offsets.iter().map(|&(dx, dy)| Pos::new(e.x + 2 * dx + 1, e.y + 2 * dy + 1)).collect();
+        prop_assume!(positions[0] != positions[1]);
+        positions.push(e);
+        let mut state = game.state_at(positions).unwrap();
+        let mut rng = stream_rng(seed, Stream::Start);
+        let mut moves = vec![Move::Stay; game.n_agents()];
+        for _ in 0..game.config().max_steps {
+            for m in &mut moves[..2] {
+                *m = Move::PLANE[rng.random_range(0..5)];
+            }
+            let status = game.step(&mut state, &moves);
+            prop_assert!(!matches!(status, Status::Captured { .. }), "captured at {:?}", state.positions);
+        }
+        // (The starts lie on the grid: start cells are the board's even when it has no walls.)
+        // And from an even offset a pursuer that heads for it lands on it.
+        let near = game.state_at(vec![Pos::new(2, 5), Pos::new(9, 9), e]);
+        let mut near = near.unwrap();
+        let status = game.step(&mut near, &[Move::Right, Move::Stay, Move::Stay]);
+        prop_assert!(matches!(status, Status::Captured { .. }), "not captured from an even offset");
+    }
+}
