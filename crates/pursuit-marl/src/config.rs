@@ -132,6 +132,18 @@ impl LeagueConfig {
     }
 }
 
+impl LeagueConfig {
+    fn is_default_learned_br(c: &BrConfig) -> bool {
+        *c == Self::default_learned_br()
+    }
+}
+
+impl Oracle {
+    fn is_auto(&self) -> bool {
+        *self == Oracle::Auto
+    }
+}
+
 /// Where the league's best-response opponents come from (PSRO's oracle).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -203,7 +215,10 @@ pub struct LeagueConfig {
     /// do not reach). Default 0.
     pub teacher_states: usize,
     /// Where the best-response opponents come from: `auto` (the default: exact where the
-    /// solver can tabulate the game, learned elsewhere), `exact` or `learned`.
+    /// solver can tabulate the game, learned elsewhere), `exact` or `learned`. Written only
+    /// when not the default, as is `learned_br`: a run's `config.json` and checkpoint keep the
+    /// bytes they had before these settings existed.
+    #[serde(skip_serializing_if = "Oracle::is_auto")]
     pub oracle: Oracle,
     /// The learned oracle's settings (`[train.league.learned_br]`, the fields of
     /// [`BrConfig`]; those not given keep [`LeagueConfig::default_learned_br`]'s). Every
@@ -212,7 +227,7 @@ pub struct LeagueConfig {
     /// one's Q-network. Each recomputation draws its seed from the league's stream (derived
     /// from the run's seed) mixed with `seed`; the budget is in episodes only (`seconds` would
     /// make training depend on the machine, and is refused).
-    #[serde(deserialize_with = "league_br")]
+    #[serde(deserialize_with = "league_br", skip_serializing_if = "LeagueConfig::is_default_learned_br")]
     pub learned_br: BrConfig,
 }
 

@@ -181,6 +181,13 @@ fn the_oracles_settings_are_checked_at_the_edge() {
     assert_eq!(c.league.oracle, Oracle::Learned);
     assert_eq!(c.league.learned_br, BrConfig { episodes: 700, ..LeagueConfig::default_learned_br() });
     assert_eq!(parse("").unwrap().league.learned_br, LeagueConfig::default_learned_br());
+    // Written only when not the default (a run's config.json keeps its old bytes), and read
+    // back as written.
+    let plain = serde_json::to_value(TrainConfig::default()).unwrap();
+    assert!(plain["league"].get("oracle").is_none() && plain["league"].get("learned_br").is_none());
+    let written = serde_json::to_value(&c).unwrap();
+    assert_eq!(written["league"]["oracle"], "learned");
+    assert_eq!(serde_json::from_value::<TrainConfig>(written).unwrap(), c);
     // An unknown field, a bad value and a time budget are refused naming the field.
     let e = parse("[league.learned_br]\nepisdes = 700\n").unwrap_err().to_string();
     assert!(e.contains("episdes"), "{e}");
