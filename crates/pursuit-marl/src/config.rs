@@ -130,9 +130,7 @@ impl LeagueConfig {
     pub fn default_learned_br() -> BrConfig {
         BrConfig { episodes: 5_000, epsilon_start: 0.5, lookahead: 0, buffer: 100_000, ..BrConfig::default() }
     }
-}
 
-impl LeagueConfig {
     fn is_default_learned_br(c: &BrConfig) -> bool {
         *c == Self::default_learned_br()
     }
@@ -148,9 +146,8 @@ impl Oracle {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Oracle {
-    /// The exact best responses where the solver can tabulate the game (bounded, within the
-    /// memory budget), the learned ones elsewhere (open boundaries, large boards). The
-    /// default.
+    /// The exact best responses where the solver can tabulate the game (bounded, within its
+    /// size limit), the learned ones elsewhere (open boundaries, larger games). The default.
     #[default]
     Auto,
     /// Always the exact best responses (an error where they cannot be tabulated).
@@ -335,7 +332,7 @@ pub enum TrainConfigError {
     /// The league asks for the exact solver's players, best responses or teacher on a game
     /// the solver cannot tabulate.
     #[error(
-        "train.league needs the exact solver (its optimal and best-response opponents, its teacher), and {0}; give those weights and train.league.teacher 0 for this game"
+        "train.league needs the exact solver (its optimal opponents, its teacher, or train.league.oracle = \"exact\"), and {0}; for this game give the optimal weights and train.league.teacher 0, with train.league.oracle \"auto\" or \"learned\" (its best responses are then learned)"
     )]
     NeedsSolver(String),
     /// Exploitability is to be measured on a game the solver cannot tabulate.
