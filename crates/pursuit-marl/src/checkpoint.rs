@@ -231,6 +231,18 @@ impl Reader {
         }
         Ok(net)
     }
+
+    /// The network `name`, which must have exactly the layers `sizes`; `setting` names the
+    /// settings they come from, for the reason a mismatch is refused.
+    pub fn network_of(&self, name: &str, sizes: &[usize], setting: &str) -> Result<Mlp, CheckpointError> {
+        let net = self.network(name, sizes[0], sizes[sizes.len() - 1])?;
+        if net.sizes() != sizes {
+            return Err(
+                self.mismatch(format!("{name} has layers {:?}, and {setting} gives {sizes:?}", net.sizes()))
+            );
+        }
+        Ok(net)
+    }
 }
 
 /// The header's JSON (`pursuit` metadata) of the file `path`, read without its tensors.

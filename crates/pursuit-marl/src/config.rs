@@ -100,16 +100,20 @@ impl LeagueConfig {
     /// the teacher, or a best-response opponent with a weight answered exactly
     /// ([`LeagueConfig::exact_oracle`]).
     pub fn needs_solver(&self, game: &pursuit_env::Game) -> bool {
-        let weighted = |f: fn(&OpponentWeights) -> f64| f(&self.evaders) > 0.0 || f(&self.pursuers) > 0.0;
         self.teacher > 0.0
-            || weighted(|w| w.optimal)
-            || (weighted(|w| w.best_response) && self.exact_oracle(game))
+            || self.weighted(|w| w.optimal)
+            || (self.weighted(|w| w.best_response) && self.exact_oracle(game))
     }
 
     /// Whether this league trains learned best responses on `game`: a best-response opponent
     /// with a weight, not answered exactly.
     pub fn uses_learned_oracle(&self, game: &pursuit_env::Game) -> bool {
-        (self.evaders.best_response > 0.0 || self.pursuers.best_response > 0.0) && !self.exact_oracle(game)
+        self.weighted(|w| w.best_response) && !self.exact_oracle(game)
+    }
+
+    /// Whether either side meets the opponent kind `weight` picks with a weight above 0.
+    fn weighted(&self, weight: fn(&OpponentWeights) -> f64) -> bool {
+        weight(&self.evaders) > 0.0 || weight(&self.pursuers) > 0.0
     }
 
     /// Whether the best responses of this league on `game` are the exact ones (tabulated) or

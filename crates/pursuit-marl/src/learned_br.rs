@@ -659,14 +659,26 @@ impl BrLearner {
     /// Trains against `opponent` until the budget is spent, without a checkpoint or progress
     /// (the league's oracle, inside a training run that checkpoints itself).
     pub fn train_to_budget(&mut self, opponent: &dyn Policy) -> Stopped {
-        let mut opponent = opponent.fresh();
+        let never_stops = |_: &Self, _: u64| Ok(());
+        self.rounds_until_done(opponent.fresh().as_mut(), never_stops).expect("nothing stops it")
+    }
+
+    /// Rounds against `opponent` until the budget is spent, each timed; after each,
+    /// `after_round` hears the learner and the episodes trained before the round, and may stop
+    /// training with an error.
+    fn rounds_until_done(
+        &mut self,
+        opponent: &mut dyn Policy,
+        mut after_round: impl FnMut(&Self, u64) -> Result<(), BrError>,
+    ) -> Result<Stopped, BrError> {
         loop {
             if let Some(stopped) = self.done() {
-                return stopped;
+                return Ok(stopped);
             }
-            let t0 = std::time::Instant::now();
-            self.round(opponent.as_mut());
+            let (t0, before) = (std::time::Instant::now(), self.episodes);
+            self.round(opponent);
             self.seconds += t0.elapsed().as_secs_f64();
+            after_round(self, before)?;
         }
     }
 
@@ -915,16 +927,9 @@ impl BrLearner {
             h.get(key).and_then(Value::as_u64).ok_or_else(|| r.corrupt(format!("no counter '{key}'")))
         };
         let (od, na) = (l.game.obs_dim(), l.q.outputs());
-        let fit = |name: &str, want: &[usize]| -> Result<Mlp, CheckpointError> {
-            let net = r.network(name, od, na)?;
-            if net.sizes() != want {
-                return Err(r.mismatch(format!("{name} has layers {:?}, expected {want:?}", net.sizes())));
-            }
-            Ok(net)
-        };
         let sizes = l.q.sizes().to_vec();
-        l.q = fit("q", &sizes)?;
-        l.target = fit("target", &sizes)?;
+        l.q = r.network_of("q", &sizes, "learned_br")?;
+        l.target = r.network_of("target", &sizes, "learned_br")?;
         let p = l.q.n_params();
         l.adam.m = r.f32s("adam.m", Some(p))?;
         l.adam.v = r.f32s("adam.v", Some(p))?;
@@ -1013,24 +1018,19 @@ pub fn train(
     };
     let mut opponent = opponent.fresh();
     let _ = on_progress(learner.episodes);
-    let stopped = loop {
-        if let Some(stopped) = learner.done() {
-            break stopped;
-        }
-        let t0 = std::time::Instant::now();
-        let before = learner.episodes / config.checkpoint_every;
-        learner.round(opponent.as_mut());
-        learner.seconds += t0.elapsed().as_secs_f64();
+    let stopped = learner.rounds_until_done(opponent.as_mut(), |learner, before| {
         if !on_progress(learner.episodes) {
             return Err(BrError::Interrupted(learner.episodes));
         }
+        let every = config.checkpoint_every;
         if let Some(k) = &keep
-            && learner.episodes / config.checkpoint_every > before
+            && learner.episodes / every > before / every
             && learner.done().is_none()
         {
             learner.save(k.path, run.clone())?;
         }
-    };
+        Ok(())
+    })?;
     if let Some(k) = &keep {
         learner.save(k.path, run.clone())?;
     }

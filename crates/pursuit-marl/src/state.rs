@@ -342,14 +342,7 @@ fn load_league(r: &Reader, h: &Value, t: &mut Trainer, len: usize) -> Result<(),
         let c = &league.config.learned_br;
         let q = |name: &str, side| -> Result<std::sync::Arc<crate::mlp::Mlp>, CheckpointError> {
             let want = c.q_sizes(&t.game, side).map_err(|e| r.mismatch(e.to_string()))?;
-            let net = r.network(name, want[0], want[want.len() - 1])?;
-            if net.sizes() != want {
-                return Err(r.mismatch(format!(
-                    "{name} has layers {:?}, and train.league.learned_br gives {want:?}",
-                    net.sizes()
-                )));
-            }
-            Ok(std::sync::Arc::new(net))
+            Ok(std::sync::Arc::new(r.network_of(name, &want, "train.league.learned_br")?))
         };
         let evader = q("league.learned_q.evader", pursuit_env::Side::Evader)?;
         let pursuers = q("league.learned_q.pursuers", pursuit_env::Side::Pursuers)?;
