@@ -231,6 +231,55 @@ fn bench_update_reports_the_update_time_and_inference() {
     assert!(common::figure(&text, "us per game step") > 0.1, "{text}");
 }
 
+#[test]
+fn bench_train_times_each_part_of_league_training_with_and_without_the_teacher() {
+    use pursuit_cli::commands::bench::BenchFile;
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("train.json");
+    let mut args = vec![
+        "bench",
+        "train",
+        "--config",
+        "configs/tiny.toml",
+        "--episodes",
+        "300",
+        "--repeats",
+        "3",
+        "--json",
+        p(&json),
+        "--set",
+        "train.league.enabled=true",
+        "--set",
+        "train.league.teacher=1",
+        "--set",
+        "train.league.teacher_states=256",
+        "--set",
+        "train.league.best_response_every=100",
+        "--set",
+        "train.exploit_every=150",
+    ];
+    args.extend(SMALL_TRAINING);
+    let text = ok(&pursuit(&args));
+    assert!(text.contains("without the teacher"), "{text}");
+    let file: BenchFile = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(file.bench, "train");
+    let at = |name: &str| {
+        file.figures.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("no {name} in {text}")).value
+    };
+    // The parts are measured inside the training loop, so together they take no longer than it;
+    // each one that ran took some time.
+    let parts = at("games_s") + at("updates_s") + at("best_responses_s") + at("exploitability_s");
+    assert!(parts <= at("training_s") + 1e-3, "{parts} > {}", at("training_s"));
+    for name in ["games_s", "updates_s", "best_responses_s", "exploitability_s", "update_ms"] {
+        assert!(at(name) > 0.0, "{name} is {}: {text}", at(name));
+    }
+    assert!(at("updates") >= 1.0 && at("update_without_teacher_ms") > 0.0);
+    let share = at("teacher_share");
+    assert!((share - (1.0 - at("update_without_teacher_ms") / at("update_ms"))).abs() < 1e-9);
+    // Nothing is left behind: the run lived in a temporary folder.
+    assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
 /// The percentage printed after "success ".
 fn printed_success(text: &str) -> f64 {
     text.split("success ")

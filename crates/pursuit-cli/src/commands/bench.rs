@@ -61,8 +61,8 @@ pub enum What {
         #[arg(long, default_value_t = 5)]
         repeats: usize,
     },
-    /// The whole behaviour analysis of greedy-vs-greedy games (labels, elbow K = 1..10, t-SNE,
-    /// mixture, report): seconds.
+    /// The whole behaviour analysis (labels, elbow K = 1..10, t-SNE, mixture, report) of games
+    /// between two players, greedy against greedy by default: seconds, per stage.
     Analyze {
         /// The scenario (default: the paper's game).
         #[command(flatten)]
@@ -70,6 +70,13 @@ pub enum What {
         /// Games to analyse.
         #[arg(long, default_value_t = 1000)]
         games: usize,
+        /// The pursuers who play them (as `pursuit simulate --pursuers`).
+        #[arg(long, default_value = "greedy")]
+        pursuers: String,
+        /// The evader who plays them (as `pursuit simulate --evader`); `random` gives short games
+        /// with many identical rows.
+        #[arg(long, default_value = "greedy")]
+        evader: String,
         /// Keep the report here (default: a temporary folder, removed); must not exist, unless
         /// `--overwrite`.
         #[arg(long, value_name = "DIR")]
@@ -87,6 +94,21 @@ pub enum What {
         /// Training episodes for the throughput figure (0 to skip).
         #[arg(long, default_value_t = 2000)]
         episodes: u64,
+    },
+    /// Training as `pursuit train` runs it (league, teacher, exploitability and all) for a few
+    /// episodes, into a temporary folder: each part's seconds (games, updates, the league's
+    /// best responses, exploitability), then the median update with and without the teacher.
+    Train {
+        /// The scenario, e.g. `configs/r1-robust.toml`.
+        #[command(flatten)]
+        config: super::ConfigArgs,
+        /// Episodes to train (the learning-rate schedule stays the file's `train.episodes`).
+        #[arg(long, default_value_t = 5000)]
+        episodes: u64,
+        /// Updates to time after training, with the teacher and without; the medians are
+        /// reported (0 to skip).
+        #[arg(long, default_value_t = 20)]
+        repeats: usize,
     },
     /// Both exact best responses to a pair of deterministic players (the answered player's
     /// moves in every state, then the sweeps), on all cores: seconds.
@@ -155,6 +177,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         What::Env { .. } => "env",
         What::Analyze { .. } => "analyze",
         What::Update { .. } => "update",
+        What::Train { .. } => "train",
         What::Solve { .. } => "solve",
         What::BestResponse { .. } => "best-response",
         What::Teacher { .. } => "teacher",
@@ -182,14 +205,22 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             }
         }
         What::Solve { repeats, .. } => count("--repeats", *repeats as u64, 1000)?,
+        What::Train { episodes, repeats, .. } => {
+            count("--episodes", *episodes, 10_000_000)?;
+            if *repeats > 1000 {
+                anyhow::bail!("--repeats {repeats}: give 0 to 1000");
+            }
+        }
         What::Analyze { .. } | What::BestResponse { .. } | What::Teacher { .. } => {}
     }
     match args.what {
-        What::Analyze { config, games, out, overwrite } => {
+        What::Analyze { config, games, pursuers, evader, out, overwrite } => {
             let scenario =
                 config.read(Uses { command: "bench analyze", game: true, analysis: true, train: false })?;
             super::check_games(games)?;
             let game = scenario.game.clone().validate()?;
+            // The players are built before the output is claimed: a bad name writes nothing.
+            let players = pursuit::players::build(&game, &pursuers, &evader)?;
             pursuit_io::limits::check_memory(
                 format!("the analysis of {games} games"),
                 // The games themselves (a position and a move per agent and round), then the
@@ -205,11 +236,10 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 Some(dir) => Some(super::claim(dir, &BENCH, "bench", overwrite, &[])?),
                 None => None,
             };
-            let game = scenario.game.clone().validate()?;
             let records = pursuit_env::simulate(
                 &game,
-                &pursuit_env::players::GreedyPursuers,
-                &pursuit_env::players::GreedyEvader,
+                players.pursuers.as_ref(),
+                players.evader.as_ref(),
                 games,
                 scenario.seed,
                 &|| {},
@@ -248,7 +278,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             let total = t0.elapsed().as_secs_f64();
             let t = analysis.timings;
             crate::say(format!(
-                "analyze {games} games ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s\n  \
+                "analyze {games} games, {pursuers} vs {evader} ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s\n  \
                  stages: labels {:.2} s, features {:.2} s, elbow {:.2} s, fit {:.2} s, mixture {:.2} s, \
                  scores {:.2} s; t-SNE {:.2} s beside them",
                 rayon::current_num_threads(),
@@ -357,6 +387,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             }
             Ok(figures)
         }
+        What::Train { config, episodes, repeats } => train(&config, episodes, repeats),
         What::BestResponse { config, pursuers, evader } => {
             use pursuit_solver::best_response::{BestResponseEvader, BestResponsePursuers, BuildTime};
             let game = config.read(GAME)?.game.validate()?;
@@ -493,4 +524,91 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             ])
         }
     }
+}
+
+/// The median of `times` (not empty).
+fn median(mut times: Vec<f64>) -> f64 {
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+/// `pursuit bench train`: the real training loop ([`pursuit_marl::run::train`]) in a
+/// temporary folder, so every part a run pays for (the CSVs and checkpoints included) is timed.
+fn train(config: &super::ConfigArgs, episodes: u64, repeats: usize) -> anyhow::Result<Vec<Measured>> {
+    use pursuit_marl::trainer::Trainer;
+    let scenario = pursuit::scenario::Scenario::read(
+        Some(&config.config),
+        &config.set,
+        Uses { command: "bench train", game: true, analysis: false, train: true },
+    )?;
+    let game = scenario.game.clone().validate()?;
+    let user = serde_json::to_value(&scenario)?;
+    let t0 = Instant::now();
+    // The solver, the teacher's tables and the league's first best responses.
+    let mut trainer = Trainer::new(game, scenario.train.clone(), scenario.seed)?;
+    let setup = t0.elapsed().as_secs_f64();
+    let setup_league = trainer.timing.league;
+    let dir = tempfile::tempdir()?;
+    pursuit_marl::run::start(dir.path(), &trainer, &user)?;
+    let bar = crate::progress::bar(episodes, "bench train", "episodes");
+    let t1 = Instant::now();
+    let every = scenario.train.checkpoint_every;
+    pursuit_marl::run::train(dir.path(), &mut trainer, episodes, every, &user, |t, _, _| {
+        bar.set_position(t.episodes.min(episodes));
+        std::ops::ControlFlow::Continue(())
+    })?;
+    bar.finish_and_clear();
+    let training = t1.elapsed().as_secs_f64();
+    let t = trainer.timing;
+    let league = t.league - setup_league;
+    let per_update = t.updates / trainer.updates.max(1) as f64 * 1e3;
+    let mut figures = vec![
+        figure("setup_s", setup, "s"),
+        figure("training_s", training, "s"),
+        figure("games_s", t.games, "s"),
+        figure("updates_s", t.updates, "s"),
+        figure("best_responses_s", league, "s"),
+        figure("exploitability_s", t.exploitability, "s"),
+        figure("updates", trainer.updates as f64, "updates"),
+        figure("update_ms_in_training", per_update, "ms"),
+    ];
+    let mut text = format!(
+        "bench train {} ({episodes} episodes, {} threads): setup {setup:.2} s (solver, tables, first best responses), \
+         training {training:.2} s\n  games {:.2} s, updates {:.2} s ({} at {per_update:.2} ms), best responses {league:.2} s, \
+         exploitability {:.2} s",
+        config.config.display(),
+        rayon::current_num_threads(),
+        t.games,
+        t.updates,
+        trainer.updates,
+        t.exploitability,
+    );
+    if repeats > 0 && trainer.updates > 0 {
+        let time = |trainer: &mut Trainer| {
+            median(
+                (0..repeats)
+                    .map(|_| {
+                        let t0 = Instant::now();
+                        std::hint::black_box(trainer.update());
+                        t0.elapsed().as_secs_f64() * 1e3
+                    })
+                    .collect(),
+            )
+        };
+        let with = time(&mut trainer);
+        figures.push(figure("update_ms", with, "ms"));
+        text += &format!("\n  one update: {with:.2} ms (median of {repeats})");
+        if let Some(teacher) = trainer.teacher.take() {
+            let without = time(&mut trainer);
+            trainer.teacher = Some(teacher);
+            figures.push(figure("update_without_teacher_ms", without, "ms"));
+            figures.push(figure("teacher_share", 1.0 - without / with, "fraction"));
+            text += &format!(
+                ", {without:.2} ms without the teacher (the teacher is {:.0}% of it)",
+                100.0 * (1.0 - without / with)
+            );
+        }
+    }
+    crate::say(text)?;
+    Ok(figures)
 }
