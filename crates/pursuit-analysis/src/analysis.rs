@@ -292,7 +292,7 @@ pub struct Analysis {
 /// Wall-clock seconds of each stage of [`analyze`]. t-SNE runs on its own thread beside the
 /// K-means stages (they share the thread pool), so `tsne` overlaps them and the stages add up
 /// to more than the whole.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Timings {
     /// The labels of every step and the behaviours of every game.
     pub labels: f64,

@@ -12,7 +12,6 @@
 use linfa::DatasetBase;
 use linfa::prelude::*;
 use linfa_clustering::GaussianMixtureModel;
-use linfa_reduction::Pca;
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
 use rand_xoshiro::Xoshiro256Plus;
 use rand_xoshiro::rand_core::SeedableRng;
@@ -142,12 +141,40 @@ pub fn outliers(data: &Array2<f64>, labels: &[usize], centroids: &Array2<f64>, s
     out
 }
 
-/// PCA to `dims` dimensions (at most the data's rank).
+/// PCA to `dims` dimensions (at most the data's rank): the centred rows projected on the
+/// leading eigenvectors of their covariance.
+///
+/// The eigenvectors come from the `[d, d]` covariance (one product over the rows, then
+/// `linfa-linalg`'s symmetric eigendecomposition) rather than from linfa-reduction's `Pca`,
+/// whose iterative truncated SVD (LOBPCG) made this a third of the analysis's mixture stage
+/// (measured on 100,000 greedy-against-random games: 8.7 s of the analysis's 75 s of CPU time).
+/// The decomposition is exact, so the projection is the same up to the rounding and the sign
+/// of each component, which is fixed here: its largest coordinate is positive.
 pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError> {
-    let dims = dims.min(data.ncols()).min(data.nrows().saturating_sub(1)).max(1);
-    let dataset = DatasetBase::from(data.clone());
-    let model = Pca::params(dims).fit(&dataset).map_err(|e| e.to_string()).map_err(linfa_err("PCA"))?;
-    Ok(model.predict(data))
+    use linfa_linalg::eigh::EighInto;
+    let (n, d) = data.dim();
+    if n == 0 || d == 0 {
+        return Err(ClusterError::TooFew("PCA needs at least one game and one feature".into()));
+    }
+    let dims = dims.min(d).min(n.saturating_sub(1)).max(1);
+    let mean = data.mean_axis(Axis(0)).expect("rows");
+    let centred = data - &mean;
+    let cov = centred.t().dot(&centred); // [d, d]
+    let (values, vectors) = cov.eigh_into().map_err(|e| e.to_string()).map_err(linfa_err("PCA"))?;
+    let mut order: Vec<usize> = (0..d).collect();
+    order.sort_by(|&a, &b| values[b].total_cmp(&values[a]).then(a.cmp(&b)));
+    let mut basis = Array2::<f64>::zeros((d, dims)); // [d, dims]
+    for (c, &j) in order.iter().take(dims).enumerate() {
+        let v = vectors.column(j);
+        let big = v.iter().copied().fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+        let sign = if big < 0.0 { -1.0 } else { 1.0 };
+        basis.column_mut(c).assign(&v.mapv(|x| sign * x));
+    }
+    let projected = centred.dot(&basis); // [n, dims]
+    if projected.iter().any(|v| !v.is_finite()) {
+        return Err(ClusterError::NotFinite("PCA"));
+    }
+    Ok(projected)
 }
 
 /// t-SNE to two dimensions, seeded ([`crate::tsne`]: Barnes-Hut or FFT interpolation,
@@ -379,6 +406,38 @@ pub fn adjusted_rand(a: &[usize], b: &[usize]) -> f64 {
 mod tests {
     use super::*;
     use rand_xoshiro::rand_core::RngCore;
+
+    #[test]
+    fn pca_projects_as_linfa_does_up_to_each_components_sign() {
+        use linfa_reduction::Pca;
+        let (x, _) = blobs();
+        // Sparse-looking columns too, as the one-hot sequence features are.
+        let x = ndarray::concatenate![Axis(1), x, x.mapv(|v| if v > 4.0 { 1.0 } else { 0.0 })];
+        let ours = pca(&x, 3).unwrap();
+        let model = Pca::params(3).fit(&DatasetBase::from(x.clone())).unwrap();
+        let theirs = model.predict(&x);
+        assert_eq!(ours.dim(), (120, 3));
+        for c in 0..3 {
+            let (a, b) = (ours.column(c), theirs.column(c));
+            let sign = if a.dot(&b) < 0.0 { -1.0 } else { 1.0 };
+            let worst = a.iter().zip(b).map(|(p, q)| (p - sign * q).abs()).fold(0.0, f64::max);
+            // linfa's truncated SVD is iterative (LOBPCG, to its tolerance); this one is exact.
+            assert!(worst < 1e-4, "component {c}: off by {worst}");
+        }
+        // Exact: the components are uncorrelated to the rounding.
+        let gram = ours.t().dot(&ours);
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            assert!(gram[[i, j]].abs() < 1e-9 * gram[[0, 0]], "components {i} and {j}: {}", gram[[i, j]]);
+        }
+        // Components in order of variance, and each one's sign fixed by its largest coordinate.
+        let var = |c: usize| ours.column(c).mapv(|v| v * v).sum();
+        assert!(var(0) >= var(1) && var(1) >= var(2), "{} {} {}", var(0), var(1), var(2));
+        let flipped = pca(&x.mapv(|v| -v), 3).unwrap();
+        // The covariance of -x is that of x, so the same components: the projection flips.
+        let worst = (&flipped + &ours).iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{worst}");
+        assert!(pca(&Array2::zeros((0, 3)), 2).is_err());
+    }
 
     /// Three well-separated blobs in 5 dimensions, 40 points each.
     fn blobs() -> (Array2<f64>, Vec<usize>) {

@@ -16,6 +16,7 @@
 //! | `clusters.csv` | `game,cluster,outlier,tsne_x,tsne_y,gmm` (Fig. 8; [`crate::tables::ClusterRow`]) |
 //! | `strategies.csv` | Table 4: per strategy its games, success, capture shares, lazy rate, same-side share, behaviours, start layout ([`crate::tables::read_strategies`]) |
 //! | `analysis.json` | the headline numbers ([`Headline`]) |
+//! | `timings.json` | each stage's seconds (`pursuit::analyze::TimingsFile`, written by `pursuit analyze` beside these): the one file whose bytes change from run to run |
 //! | `figures/` | `coop_heatmap`, `elbow`, `tsne`, `panels`, `strategy-N` (PNG and SVG) |
 //! | `analysis.md` | everything above tied together |
 //!

@@ -335,6 +335,13 @@ fn analyze_writes_the_report_with_every_section_and_figure() {
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
+    // Each stage's time, in a file of its own: analysis.json holds no timing.
+    let t = pursuit::analyze::TimingsFile::read(&a).unwrap();
+    let s = t.stages;
+    assert!(t.threads >= 1 && t.read >= 0.0 && t.report > 0.0, "{t:?}");
+    let stages = s.labels + s.features + s.elbow + s.fit + s.mixture + s.scores;
+    assert!(s.labels > 0.0 && s.elbow > 0.0 && s.tsne > 0.0 && stages <= s.total + 1e-6, "{t:?}");
+    assert!(!std::fs::read_to_string(a.join("analysis.json")).unwrap().contains("elbow\""));
     for fig in ["coop_heatmap", "elbow", "tsne", "panels", "strategy-1", "strategy-2", "strategy-3"] {
         for ext in ["png", "svg"] {
             assert!(a.join(format!("figures/{fig}.{ext}")).is_file(), "{fig}.{ext} missing");
