@@ -112,6 +112,18 @@ pub struct Agent {
     pub rng: GameRng,
     /// Inference workspace for rollouts and target actions.
     pub ws_rollout: Workspace,
+    /// The actor's activations at the extra term's own rows ([`ActorTerm::own_rows`]), when
+    /// the term's maker has run them forward with the current weights
+    /// ([`Agent::forward_term_rows`]); the update's backward pass then starts from them.
+    ws_term: Workspace,
+    /// How many own rows `ws_term` holds the forward pass of (0: none, or stale).
+    term_rows: usize,
+    /// The batch size whose rows the blocks' `ws_actor` hold the actor's forward pass of,
+    /// made by [`Agent::forward_for_term`] for the coming update (0: none, or stale).
+    batch_rows: usize,
+    /// Whether the update starts from the forward passes [`Agent::forward_for_term`] made
+    /// (true; false only to check that doing so changes no bit).
+    pub(crate) reuse_forward: bool,
     blocks: Vec<Block>,
     g_actor: Vec<f32>,
     g_critic: Vec<f32>,
@@ -144,6 +156,26 @@ fn sum_into(total: &mut [f32], parts: impl Iterator<Item = impl AsRef<[f32]>>) {
         for (t, &g) in total.iter_mut().zip(part.as_ref()) {
             *t += g;
         }
+    }
+}
+
+/// The rows of block `k` of a batch of `size`.
+fn block_rows(k: usize, size: usize) -> std::ops::Range<usize> {
+    k * size / CHUNKS..(k + 1) * size / CHUNKS
+}
+
+/// Agent `i`'s observations at `rows` of the batch into `blk.obs`, `[rows.len(), obs_dim]`.
+fn block_obs(
+    blk: &mut Block,
+    batch: &Batch,
+    rows: std::ops::Range<usize>,
+    sd: usize,
+    i: usize,
+    obs_dim: usize,
+) {
+    blk.obs.clear();
+    for r in rows {
+        blk.obs.extend_from_slice(&batch.states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]);
     }
 }
 
@@ -180,12 +212,59 @@ impl Agent {
             critic,
             rng,
             ws_rollout: Workspace::default(),
+            ws_term: Workspace::default(),
+            term_rows: 0,
+            batch_rows: 0,
+            reuse_forward: true,
             blocks,
             noise: Vec::new(),
             target_obs: Vec::new(),
             target_noise: Vec::new(),
             target_action: Vec::new(),
         }
+    }
+
+    /// The actor's logits at agent `i`'s observations of `batch` and at `own`, the rows an
+    /// extra term will pass as its own ([`ActorTerm::own_rows`], `[rows, obs_dim]`), each
+    /// passed through `map`: the batch's in order (`[size, ...]`), then the own rows'.
+    ///
+    /// For the term's maker, just before this agent's [`Agent::update`] on the same batch
+    /// (the weights change only there). The forward passes are the update's own (the
+    /// batch's, block by block, and the term's rows), so the update does not run them again:
+    /// it starts from these activations. The blocks and the own rows are separate tasks, so
+    /// three agents share two cores evenly.
+    pub fn forward_for_term(
+        &mut self,
+        i: usize,
+        batch: &Batch,
+        obs_dim: usize,
+        own: &[f32],
+        rows: usize,
+        map: impl Fn(&[f32]) -> Vec<f32> + Sync,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let b = batch.size;
+        let sd = batch.states.len() / b.max(1);
+        if self.reuse_forward {
+            (self.term_rows, self.batch_rows) = (rows, b);
+        }
+        let Agent { actor, blocks, ws_term, .. } = self;
+        let actor = &*actor;
+        let (parts, own) = rayon::join(
+            || {
+                blocks
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(k, blk)| {
+                        let rows = block_rows(k, b);
+                        let c = rows.len();
+                        block_obs(blk, batch, rows, sd, i, obs_dim);
+                        map(actor.forward(&blk.obs, c, &mut blk.ws_actor)) // [c, actions]
+                    })
+                    .collect::<Vec<_>>()
+            },
+            || map(actor.forward(own, rows, ws_term)), // [rows, actions]
+        );
+        (parts.concat(), own)
     }
 
     /// The target actor's one-hot actions `a'_i` (`[size, actions]`) at the next states of agent `i`
@@ -268,7 +347,7 @@ impl Agent {
         let sd = batch.states.len() / b;
         let ci = self.critic.inputs(); // state_dim + actions n
         let bf = b as f32;
-        let rows = |k: usize| k * b / CHUNKS..(k + 1) * b / CHUNKS;
+        let rows = |k: usize| block_rows(k, b);
 
         // 1-2. Target (Eq. 17) and critic (Eq. 18), per block of rows c:
         //      y = r_i + gamma (1 - done) Q'_i(s', a'_1, ..., a'_n), minimise mean (Q_i(s, a) - y)^2.
@@ -299,16 +378,19 @@ impl Agent {
         // 3. Actor (Eq. 16): ascend Q_i(s, a_1, ..., pi_i(o_i), ..., a_n), through the critic
         //    just updated and a straight-through Gumbel-softmax action, with a small penalty on
         //    the logits.
+        let forwarded = self.batch_rows == b;
         let Agent { actor, critic, blocks, .. } = self;
         let (tau, reg) = (config.gumbel_tau, config.logit_reg);
         blocks.par_iter_mut().enumerate().for_each(|(k, blk)| {
             let rows = rows(k);
             let c = rows.len();
-            blk.obs.clear();
-            for r in rows.clone() {
-                blk.obs.extend_from_slice(&batch.states[r * sd + i * obs_dim..r * sd + (i + 1) * obs_dim]); // [c, obs_dim]
+            // The term's maker ran these rows forward with these weights already
+            // (Agent::forward_for_term): start from those activations.
+            if !forwarded {
+                block_obs(blk, batch, rows.clone(), sd, i, obs_dim);
+                actor.forward(&blk.obs, c, &mut blk.ws_actor);
             }
-            let logits = actor.forward(&blk.obs, c, &mut blk.ws_actor); // [c, actions]
+            let logits = actor.output(c, &blk.ws_actor); // [c, actions]
             blk.logits.clear();
             blk.logits.extend_from_slice(logits);
             blk.soft.resize(c * na, 0.0);
@@ -365,7 +447,12 @@ impl Agent {
             let own = t.own_rows(i);
             let m = own.len() / obs_dim;
             let blk = &mut self.blocks[0];
-            let logits = self.actor.forward(own, m, &mut blk.ws_actor); // [m, actions]
+            // The maker of the term ran these rows forward with these weights already (the
+            // actor has not changed since): the backward pass starts from those activations.
+            if self.term_rows != m {
+                self.actor.forward(own, m, &mut self.ws_term);
+            }
+            let logits = self.actor.output(m, &self.ws_term); // [m, actions]
             blk.d_logits.clear();
             blk.d_logits.resize(m * na, 0.0);
             let mut taught = 0.0;
@@ -375,13 +462,15 @@ impl Agent {
             }
             term_loss = term_loss.map(|l| l + taught * t.weight() / m as f32);
             blk.g_actor.fill(0.0);
-            self.actor.backward(&blk.d_logits, m, &mut blk.ws_actor, Some(&mut blk.g_actor), None);
+            self.actor.backward(&blk.d_logits, m, &mut self.ws_term, Some(&mut blk.g_actor), None);
             for (g, &x) in self.g_actor.iter_mut().zip(&blk.g_actor) {
                 *g += x;
             }
         }
         clip_grad_norm(&mut self.g_actor, config.grad_clip);
         self.actor_opt.step(&mut self.actor.params, &self.g_actor);
+        // The weights changed: the activations kept for this update are stale.
+        (self.term_rows, self.batch_rows) = (0, 0);
 
         // 4. Soft target updates (Eq. 19).
         soft_update(&mut self.target_actor.params, &self.actor.params, config.tau);

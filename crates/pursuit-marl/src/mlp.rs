@@ -111,6 +111,13 @@ impl Mlp {
         &ws.acts[layers][..batch * self.outputs()]
     }
 
+    /// The output `[batch, outputs]` of the last [`Mlp::forward`] with `ws` (of `batch` rows).
+    pub fn output<'w>(&self, batch: usize, ws: &'w Workspace) -> &'w [f32] {
+        let layers = self.sizes.len() - 1;
+        assert!(ws.acts.len() == self.sizes.len() && ws.batch >= batch, "no forward pass of {batch} rows");
+        &ws.acts[layers][..batch * self.outputs()]
+    }
+
     /// Backward pass for the batch last given to [`Mlp::forward`] with `ws`: `dy` is the
     /// gradient of the loss with respect to the output (`[batch, outputs]`). Adds the parameter
     /// gradients into `grads` (`[n_params]`) if given, and writes the gradient with respect to

@@ -171,7 +171,7 @@ impl Teacher {
         agents: &mut [Agent],
         out: &mut TeacherBatch,
     ) {
-        let (n, od, sd, b) = (game.n_agents(), game.obs_dim(), game.state_dim(), batch.size);
+        let (n, od, b) = (game.n_agents(), game.obs_dim(), batch.size);
         let na = game.n_moves();
         out.weight = weight;
         out.n_pursuers = game.n_pursuers();
@@ -199,18 +199,18 @@ impl Teacher {
         }
         let rows = b + extra;
         out.probs.resize(rows * n * na, 0.0);
-        let states = &batch.states;
         let extra_obs = &out.extra_obs;
+        let softmaxes = |logits: &[f32]| -> Vec<f32> {
+            logits.chunks_exact(na).flat_map(|l| softmax(l).into_iter().take(na)).collect()
+        };
         let probs: Vec<Vec<f32>> = agents
             .par_iter_mut()
             .enumerate()
             .map(|(i, a)| {
-                let mut obs: Vec<f32> = (0..b)
-                    .flat_map(|r| states[r * sd + i * od..r * sd + (i + 1) * od].iter().copied())
-                    .collect(); // [b, obs_dim]
-                obs.extend_from_slice(&extra_obs[i]); // [b + extra, obs_dim]
-                let logits = a.actor.forward(&obs, rows, &mut a.ws_rollout); // [b + extra, actions]
-                logits.chunks_exact(na).flat_map(|l| softmax(l).into_iter().take(na)).collect()
+                // [b, actions], then [extra, actions]
+                let (mut p, own) = a.forward_for_term(i, batch, od, &extra_obs[i], extra, softmaxes);
+                p.extend(own);
+                p
             })
             .collect();
         for (i, p) in probs.iter().enumerate() {
@@ -315,6 +315,47 @@ mod tests {
 
     /// The teacher's gradient against finite differences of its loss, for a pursuer (coupled
     /// with the other pursuer) and for the evader.
+    #[test]
+    fn the_update_starting_from_the_teachers_forward_passes_gives_the_same_bits() {
+        use crate::config::{LeagueConfig, TrainConfig};
+        use crate::trainer::Trainer;
+        let game = pursuit_env::GameConfig { width: 5, height: 4, max_steps: 20, ..Default::default() }
+            .validate()
+            .unwrap();
+        let config = TrainConfig {
+            episodes: 1,
+            n_envs: 16,
+            hidden: 32,
+            batch: 128,
+            warmup: 512,
+            update_every: 8,
+            league: LeagueConfig {
+                enabled: true,
+                teacher: 10.0,
+                teacher_states: 64,
+                ..LeagueConfig::default()
+            },
+            ..TrainConfig::default()
+        };
+        let run = |reuse: bool| {
+            let mut trainer = Trainer::new(game.clone(), config.clone(), 3).unwrap();
+            for a in &mut trainer.agents {
+                a.reuse_forward = reuse;
+            }
+            while trainer.updates < 12 {
+                trainer.step().unwrap();
+            }
+            let weights: Vec<Vec<f32>> = trainer
+                .agents
+                .iter()
+                .flat_map(|a| [a.actor.params.clone(), a.critic.params.clone()])
+                .collect();
+            weights
+        };
+        // The teacher's forward passes, kept, are the ones the update would have made.
+        assert!(run(true) == run(false), "the reused forward passes changed the update");
+    }
+
     #[test]
     fn the_gradient_matches_finite_differences() {
         let other = softmax(&[0.3, -0.2, 1.1, 0.0, -0.7]);
