@@ -5,7 +5,9 @@
 
 Reads each run's summary.json (training time and where it went), test/ and test-greedy/
 summary.json (success, capture locations) and exploit/exploit.json (both sides against their
-exact best responses and the optimum), and checks issue 11's targets.
+exact best responses and the optimum), and checks the targets of issue 11 (quality) and
+issue 29 (training in 10 minutes). Each run's configuration is its own config.json: its name
+and update rate are in the table.
 """
 import json
 import sys
@@ -17,7 +19,7 @@ TARGETS = [
     ("time / V+ vs best response <= 1.1", lambda r: r["br_time"] <= 1.1),
     ("evader vs optimal: time / V+ >= 0.95", lambda r: r["ev_opt"] >= 0.95),
     ("evader vs best response: time / V- >= 0.9", lambda r: r["ev_br"] >= 0.9),
-    ("training <= 20 min", lambda r: r["seconds"] <= 1200),
+    ("training <= 10 min", lambda r: r["seconds"] <= 600),
 ]
 
 
@@ -30,8 +32,11 @@ def row(run):
     train, test = load(run / "summary.json"), load(run / "test/summary.json")
     greedy, exploit = load(run / "test-greedy/summary.json"), load(run / "exploit/exploit.json")
     p, e = exploit["pursuers"], exploit["evader"]
+    config = load(run / "config.json")
     return {
         "run": run.name,
+        "config": config["name"],
+        "update_every": config["train"]["update_every"],
         "seconds": train["seconds"],
         "timing": train["timing"],
         "co": test["success_rate"],
@@ -58,14 +63,19 @@ def main():
     print("Made by `experiments/robust-seeds.sh` (each run: `pursuit train --config configs/CONFIG.toml")
     print("--seed SEED`, then `eval`, `eval --evader greedy` and `exploit` on the same 1000 test starts,")
     print("seed 20250101); this table by `python3 experiments/robust-table.py > results/robust/README.md`.\n")
-    print("| run | training | vs co-trained | vs greedy | vs best response | time / V+ vs best response (worst) "
+    print("| run | config (update_every) | training | vs co-trained | vs greedy | vs best response | time / V+ vs best response (worst) "
           "| evader vs best response: time / V- | evader vs optimal: time / V+ | targets |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in runs:
         met = [name for name, ok in TARGETS if not ok(r)]
-        print(f"| {r['run']} | {r['seconds'] / 60:.1f} min | {pct(r['co'])} ({r['co_steps']:.2f} steps) "
+        print(f"| {r['run']} | {r['config']} ({r['update_every']}) | {r['seconds'] / 60:.1f} min | {pct(r['co'])} ({r['co_steps']:.2f} steps) "
               f"| {pct(r['greedy'])} ({r['greedy_steps']:.2f}) | {pct(r['br'])} | {r['br_time']:.3f} ({r['br_worst']:.2f}) "
               f"| {r['ev_br']:.3f} | {r['ev_opt']:.3f} | {'all met' if not met else 'missed: ' + '; '.join(met)} |")
+    if any(r["config"] == "r1-robust-fast" for r in runs):
+        print("\n`r1-robust-fast` is the working name under which `configs/r1-robust.toml` as of 2026-12-23 (one update per")
+        print("50 environment steps, exploitability every 10,000 episodes) was tried and run on three seeds,")
+        print("before it replaced the file's earlier settings (one update per 25 steps, exploitability every 5,000),")
+        print("which trained in 17-34 minutes. The name labels the run; it changes nothing in training.")
     print("\nWhere the training time went (seconds of wall time; the teacher's term is part of the updates):\n")
     print("| run | total | games | updates | league (snapshots, best-response tables) | exploitability |")
     print("|---|---|---|---|---|---|")
