@@ -381,6 +381,22 @@ fn bench_analyze_refuses_to_time_a_clustering_that_did_not_run() {
     let analysis = common::figure(&text, "s, with the report");
     let total = common::figure(&text, "s\n");
     assert!(analysis <= total, "{text}");
+    // Other players' games: greedy pursuers against a random evader play shorter games, and
+    // the folder kept holds them; a player that does not exist is refused before the folder.
+    let run = pursuit(&["bench", "analyze", "--games", "60", "--evader", "random", "--out", path(&out)]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(String::from_utf8_lossy(&run.stdout).contains("greedy vs random"));
+    let steps = |dir: &std::path::Path| fs::read_to_string(dir.join("labels.csv")).unwrap().lines().count();
+    let greedy = dir.path().join("greedy");
+    assert!(pursuit(&["bench", "analyze", "--games", "60", "--out", path(&greedy)]).status.success());
+    assert!(steps(&out) < steps(&greedy), "random evaders are caught sooner");
+    let bad = dir.path().join("refused/bad");
+    fs::create_dir(dir.path().join("refused")).unwrap();
+    assert_refused(
+        &pursuit(&["bench", "analyze", "--evader", "nobody", "--out", path(&bad)]),
+        &["--evader"],
+        &bad,
+    );
 }
 
 #[test]

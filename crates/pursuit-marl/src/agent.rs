@@ -114,7 +114,7 @@ pub struct Agent {
     pub ws_rollout: Workspace,
     /// The actor's activations at the extra term's own rows ([`ActorTerm::own_rows`]), when
     /// the term's maker has run them forward with the current weights
-    /// ([`Agent::forward_term_rows`]); the update's backward pass then starts from them.
+    /// ([`Agent::forward_for_term`]); the update's backward pass then starts from them.
     ws_term: Workspace,
     /// How many own rows `ws_term` holds the forward pass of (0: none, or stale).
     term_rows: usize,
