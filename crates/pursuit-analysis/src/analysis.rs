@@ -312,6 +312,17 @@ pub struct Timings {
     pub total: f64,
 }
 
+impl Timings {
+    /// The stages in one line, as the commands print them: `labels 0.15 s, features ...`.
+    pub fn line(&self) -> String {
+        format!(
+            "labels {:.2} s, features {:.2} s, elbow {:.2} s, fit {:.2} s, mixture {:.2} s, scores {:.2} s, \
+             t-SNE {:.2} s beside them",
+            self.labels, self.features, self.elbow, self.fit, self.mixture, self.scores, self.tsne
+        )
+    }
+}
+
 impl pursuit_env::Rules for AnalysisConfig {
     type Error = AnalysisConfigError;
 

@@ -32,7 +32,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let claim = super::claim(&out, &pursuit_analysis::outputs::ANALYSIS, "analyze", args.overwrite, &inputs)?;
     let done = pursuit::analyze::analyze_folder(&args.dir, &scenario.analysis, claim)?;
     let head = &done.headline;
-    let t = done.timings.stages;
     let clusters = match (head.k, &head.clustering_skipped) {
         (Some(k), _) => format!(
             "K = {k} (knee {}): {}",
@@ -44,8 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     crate::say(format!(
         "{} games, {} captured, {} with a lazy pursuer; {clusters}\nread {:.2} s, analysed {:.2} s, total {:.2} s -> {}\n  \
-         stages: labels {:.2} s, features {:.2} s, elbow {:.2} s, fit {:.2} s, mixture {:.2} s, scores {:.2} s, \
-         t-SNE {:.2} s beside them; report {:.2} s (in {})",
+         stages: {}; report {:.2} s (in {})",
         head.games,
         head.captured,
         head.lazy_games,
@@ -53,13 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         done.analyze_s,
         done.total_s,
         out.join("analysis.md").display(),
-        t.labels,
-        t.features,
-        t.elbow,
-        t.fit,
-        t.mixture,
-        t.scores,
-        t.tsne,
+        done.timings.stages.line(),
         done.timings.report,
         out.join(pursuit::analyze::TimingsFile::NAME).display(),
     ))?;

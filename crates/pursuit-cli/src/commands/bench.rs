@@ -279,16 +279,9 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             let t = analysis.timings;
             crate::say(format!(
                 "analyze {games} games, {pursuers} vs {evader} ({} threads): analysis {t_analysis:.2} s, with the report {total:.2} s\n  \
-                 stages: labels {:.2} s, features {:.2} s, elbow {:.2} s, fit {:.2} s, mixture {:.2} s, \
-                 scores {:.2} s; t-SNE {:.2} s beside them",
+                 stages: {}",
                 rayon::current_num_threads(),
-                t.labels,
-                t.features,
-                t.elbow,
-                t.fit,
-                t.mixture,
-                t.scores,
-                t.tsne,
+                t.line(),
             ))?;
             Ok(vec![
                 figure("analysis_s", t_analysis, "s"),
