@@ -97,11 +97,11 @@ impl Mlp {
             let (before, after) = ws.acts.split_at_mut(l + 1);
             let input = &before[l][..batch * i]; // [batch, in]
             let out = &mut after[0][..batch * o]; // [batch, out]
-            // out = input [batch, in] * W^T [in, out], then the bias (and the ReLU) in one pass
-            // over it. The sum is the product's plus the bias, as when the product is
-            // accumulated onto rows of biases (the same bits wherever `k` fits one of gemm's depth
-            // blocks, as at every width here; measured on R1's weights),
-            // without a copy of the bias into every row first (5% of an update, measured).
+            // out = input [batch, in] * W^T [in, out], then the bias (and the ReLU) in one pass.
+            // It adds the same two numbers, in one rounding, as accumulating the product onto
+            // rows of biases did, so the bits are the same wherever `k` fits one of gemm's depth
+            // blocks (every width here; R1's weights checked), without the copy of the bias into
+            // every row first (5% of an update in `perf`).
             matmul(out, View::rows(input, batch, i), View::transposed(&self.params[wr], i, o), false);
             let bias = &self.params[br];
             if l + 1 < layers {

@@ -313,8 +313,8 @@ mod tests {
     use super::*;
     use crate::agent::ActorTerm;
 
-    /// The teacher's gradient against finite differences of its loss, for a pursuer (coupled
-    /// with the other pursuer) and for the evader.
+    /// The update that starts from the teacher's forward passes gives the bits of the one that
+    /// runs them again.
     #[test]
     fn the_update_starting_from_the_teachers_forward_passes_gives_the_same_bits() {
         use crate::config::{LeagueConfig, TrainConfig};
@@ -356,6 +356,8 @@ mod tests {
         assert!(run(true) == run(false), "the reused forward passes changed the update");
     }
 
+    /// The teacher's gradient against finite differences of its loss, for a pursuer (coupled
+    /// with the other pursuer) and for the evader.
     #[test]
     fn the_gradient_matches_finite_differences() {
         let other = softmax(&[0.3, -0.2, 1.1, 0.0, -0.7]);
