@@ -165,16 +165,23 @@ pub fn pca(data: &Array2<f64>, dims: usize) -> Result<Array2<f64>, ClusterError>
     order.sort_by(|&a, &b| values[b].total_cmp(&values[a]).then(a.cmp(&b)));
     let mut basis = Array2::<f64>::zeros((d, dims)); // [d, dims]
     for (c, &j) in order.iter().take(dims).enumerate() {
-        let v = vectors.column(j);
-        let big = v.iter().copied().fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
-        let sign = if big < 0.0 { -1.0 } else { 1.0 };
-        basis.column_mut(c).assign(&v.mapv(|x| sign * x));
+        basis.column_mut(c).assign(&vectors.column(j));
+        largest_positive(basis.column_mut(c));
     }
     let projected = centred.dot(&basis); // [n, dims]
     if projected.iter().any(|v| !v.is_finite()) {
         return Err(ClusterError::NotFinite("PCA"));
     }
     Ok(projected)
+}
+
+/// Fixes the sign of a principal direction `v`: its largest coordinate (the first of equal
+/// ones) positive, as the PCA here and t-SNE's start take it.
+pub(crate) fn largest_positive(mut v: ndarray::ArrayViewMut1<'_, f64>) {
+    let big = v.iter().copied().fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+    if big < 0.0 {
+        v.mapv_inplace(|x| -x);
+    }
 }
 
 /// t-SNE to two dimensions, seeded ([`crate::tsne`]: Barnes-Hut or FFT interpolation,

@@ -241,11 +241,7 @@ fn start(data: ArrayView2<'_, f64>, seed: u64) -> Vec<[f64; 2]> {
             }
             v = w / norm;
         }
-        // A fixed sign: the largest coordinate positive.
-        let big = v.iter().copied().fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
-        if big < 0.0 {
-            v.mapv_inplace(|x| -x);
-        }
+        crate::cluster::largest_positive(v.view_mut());
         components.push(v);
     }
     let pc: Vec<[f64; 2]> =

@@ -302,17 +302,11 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
             while trainer.updates == 0 {
                 trainer.step()?;
             }
-            let mut times = Vec::new();
+            let repeats = repeats.max(1);
             let flops_before = pursuit_marl::linalg::flops();
-            for _ in 0..repeats.max(1) {
-                let t0 = Instant::now();
-                std::hint::black_box(trainer.update());
-                times.push(t0.elapsed().as_secs_f64() * 1e3);
-            }
+            let median = median_update_ms(&mut trainer, repeats);
             // The products' operations per update, counted by `linalg::matmul` itself.
-            let gflop = (pursuit_marl::linalg::flops() - flops_before) as f64 / times.len() as f64 / 1e9;
-            times.sort_by(f64::total_cmp);
-            let median = times[times.len() / 2];
+            let gflop = (pursuit_marl::linalg::flops() - flops_before) as f64 / repeats as f64 / 1e9;
             let threads = rayon::current_num_threads();
             let peak = pursuit_marl::linalg::peak_flops(threads, 0.5) / 1e9;
             let limit_ms = gflop / peak * 1e3;
@@ -327,7 +321,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 "MADDPG update, 3 agents, batch {} ({threads} threads, {} kernels): {median:.2} ms (median of {})",
                 trainer.config.batch,
                 pursuit_marl::linalg::kernel(),
-                times.len()
+                repeats
             ))?;
             crate::say(format!(
                 "  {gflop:.3} GFLOP in products, {:.0} GFLOP/s; peak (FMA chains, {threads} threads) {peak:.0} GFLOP/s, \
@@ -473,7 +467,7 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 times.push(s.seconds);
                 last = Some(s);
             }
-            times.sort_by(f64::total_cmp);
+            let (runs, median) = (times.len(), median(times));
             let s = last.expect("at least one solve");
             crate::say(format!(
                 "solve {} x {} ({} pursuers, {} placements x {} cells, {} + {} sweeps), {} threads: {:.4} s (median of {})",
@@ -485,10 +479,10 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 s.sweeps_upper,
                 s.sweeps_lower,
                 rayon::current_num_threads(),
-                times[times.len() / 2],
-                times.len()
+                median,
+                runs
             ))?;
-            Ok(vec![figure("solve_s", times[times.len() / 2], "s")])
+            Ok(vec![figure("solve_s", median, "s")])
         }
         What::Env { config, rounds, repeats } => {
             let game = config.read(GAME)?.game.validate()?;
@@ -503,13 +497,13 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
                 std::hint::black_box((finished, checksum));
                 rates.push((rounds * agents) as f64 / secs);
             }
-            rates.sort_by(f64::total_cmp);
-            let median = rates[rates.len() / 2];
+            let runs = rates.len();
+            let median = median(rates);
             crate::say(format!(
                 "env step+rewards+observations, 1 thread: {:.1} M agent-steps/s ({:.1} ns per round of {agents} agents; median of {})",
                 median / 1e6,
                 agents as f64 / median * 1e9,
-                rates.len()
+                runs
             ))?;
             Ok(vec![
                 figure("agent_steps_per_s", median, "agent-steps/s"),
@@ -523,6 +517,19 @@ fn measure(args: Args) -> anyhow::Result<Vec<Measured>> {
 fn median(mut times: Vec<f64>) -> f64 {
     times.sort_by(f64::total_cmp);
     times[times.len() / 2]
+}
+
+/// The median milliseconds of `repeats` (at least 1) updates of `trainer`.
+fn median_update_ms(trainer: &mut pursuit_marl::trainer::Trainer, repeats: usize) -> f64 {
+    median(
+        (0..repeats)
+            .map(|_| {
+                let t0 = Instant::now();
+                std::hint::black_box(trainer.update());
+                t0.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
 }
 
 /// `pursuit bench train`: the real training loop ([`pursuit_marl::run::train`]) in a
@@ -577,22 +584,11 @@ fn train(config: &super::ConfigArgs, episodes: u64, repeats: usize) -> anyhow::R
         t.exploitability,
     );
     if repeats > 0 && trainer.updates > 0 {
-        let time = |trainer: &mut Trainer| {
-            median(
-                (0..repeats)
-                    .map(|_| {
-                        let t0 = Instant::now();
-                        std::hint::black_box(trainer.update());
-                        t0.elapsed().as_secs_f64() * 1e3
-                    })
-                    .collect(),
-            )
-        };
-        let with = time(&mut trainer);
+        let with = median_update_ms(&mut trainer, repeats);
         figures.push(figure("update_ms", with, "ms"));
         text += &format!("\n  one update: {with:.2} ms (median of {repeats})");
         if let Some(teacher) = trainer.teacher.take() {
-            let without = time(&mut trainer);
+            let without = median_update_ms(&mut trainer, repeats);
             trainer.teacher = Some(teacher);
             figures.push(figure("update_without_teacher_ms", without, "ms"));
             figures.push(figure("teacher_share", 1.0 - without / with, "fraction"));
