@@ -132,7 +132,14 @@ impl LeagueConfig {
     /// already answers the last opponent), and no lookahead: the oracle plays many training
     /// games, where a lookahead would cost more than its games.
     pub fn default_learned_br() -> BrConfig {
-        BrConfig { episodes: 5_000, epsilon_start: 0.5, lookahead: 0, buffer: 100_000, ..BrConfig::default() }
+        BrConfig {
+            episodes: 5_000,
+            epsilon_start: 0.5,
+            lookahead: 0,
+            lookahead_pursuers: 0,
+            buffer: 100_000,
+            ..BrConfig::default()
+        }
     }
 
     fn is_default_learned_br(c: &BrConfig) -> bool {

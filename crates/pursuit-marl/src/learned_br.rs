@@ -47,6 +47,7 @@ use pursuit_solver::exploit::{Learned, Stopped};
 use rand::{Rng, RngCore};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
+use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -110,9 +111,19 @@ pub struct BrConfig {
     pub objective_pursuers: Objective,
     /// Steps of the returns the updates learn from (1: one-step Q-learning).
     pub n_step: usize,
-    /// Rounds of lookahead the trained player plays with (0: the Q-network's argmax;
-    /// [`LearnedBestResponse`]).
+    /// Rounds of lookahead the trained evader plays with, over every move (0: the Q-network's
+    /// argmax; [`LearnedBestResponse`]). Measured on E1's learned pursuers: 3 rounds find every
+    /// escape the exact best response finds (0.3% success both), 2 miss four in 1000 starts.
     pub lookahead: u32,
+    /// Rounds of lookahead the trained pursuers play with (0: the argmax): every joint move in
+    /// the first round, the network's [`BrConfig::lookahead_width`] best from each state after
+    /// it. Deep and narrow, as the pursuers' aim lies rounds ahead; measured on E1's learned
+    /// evader, capture time over `V-` 0.65 with 2 full rounds, 0.63 with 3 full or 4 of width
+    /// 5, 0.60 with 6 of width 3 (the exact 0.57).
+    pub lookahead_pursuers: u32,
+    /// Joint moves the pursuers' lookahead follows from each state after its first round (the
+    /// others keep the network's values; every move gives the whole tree).
+    pub lookahead_width: usize,
 }
 
 impl Default for BrConfig {
@@ -136,7 +147,9 @@ impl Default for BrConfig {
             explore_fraction: 0.5,
             grad_clip: 10.0,
             checkpoint_every: 1000,
-            lookahead: 2,
+            lookahead: 3,
+            lookahead_pursuers: 6,
+            lookahead_width: 3,
             n_step: 1,
             objective_evader: Objective::Discounted,
             objective_pursuers: Objective::Discounted,
@@ -149,11 +162,12 @@ impl Default for BrConfig {
 pub const MAX_BUFFER: usize = 10_000_000;
 
 /// The most rounds of lookahead.
-pub const MAX_LOOKAHEAD: u32 = 3;
+pub const MAX_LOOKAHEAD: u32 = 8;
 
-/// The most states one move's lookahead values: the pursuers' lookahead is shortened to fit
-/// (two rounds of 25 joint moves for two pursuers, one of 125 for three).
-pub const MAX_LEAVES: u64 = 1000;
+/// The most states one move's lookahead values (every move of the first round, times the
+/// width to the power of the rounds after it): a lookahead is shortened to fit (two pursuers'
+/// six rounds of width 3 are 6,075 states, three pursuers' four rounds 3,375).
+pub const MAX_LEAVES: u64 = 8_000;
 
 /// The most joint moves a Q-network may have outputs for.
 pub const MAX_JOINT_MOVES: usize = 4096;
@@ -261,8 +275,17 @@ impl BrConfig {
                 self.buffer, self.n_envs
             ));
         }
+        if self.lookahead_width == 0 {
+            return Err("learned_br.lookahead_width 0: give at least 1 move".into());
+        }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
+        }
+        if self.lookahead_pursuers > MAX_LOOKAHEAD {
+            return Err(format!(
+                "learned_br.lookahead_pursuers {}: give 0 to {MAX_LOOKAHEAD} rounds",
+                self.lookahead_pursuers
+            ));
         }
         Ok(())
     }
@@ -316,15 +339,26 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// best move, discounted. A lookahead of 0 plays the Q-network's argmax. The lookahead mends
 /// the network's errors near capture, where a wrong move is lost at once; the player is still
 /// a policy, so its success stays a lower bound.
+///
+/// The pursuers' player also remembers the positions it has played from in this game, and
+/// never goes back to one while another move leads elsewhere. Both players are deterministic,
+/// so returning to a position repeats the rounds since then forever: the game runs to the round
+/// limit, which a shortest capture never does. The Q-network's values are flattest in long
+/// chases, where its argmax can cycle (measured on E3's and E5 8 x 8's learned evaders at the
+/// paper's scale: 9 and 3 of 1000 starts ran to the limit, where the exact best response
+/// captured in 5-11 rounds). The evader's player keeps no memory: a cycle is its aim.
 pub struct LearnedBestResponse {
     name: String,
     side: Side,
     q: Arc<Mlp>,
     opponent: Box<dyn Policy>,
     lookahead: u32,
+    width: usize,
     values: Values,
     ws: Workspace,
     obs: Vec<f32>,
+    /// The pursuers' player: the positions it has played from in this game.
+    visited: HashSet<Vec<Pos>>,
 }
 
 impl Clone for LearnedBestResponse {
@@ -335,9 +369,12 @@ impl Clone for LearnedBestResponse {
             q: Arc::clone(&self.q),
             opponent: self.opponent.fresh(),
             lookahead: self.lookahead,
+            width: self.width,
             values: self.values,
             ws: Workspace::default(),
             obs: Vec::new(),
+            // A copy plays a new game ([`Policy::fresh`]).
+            visited: HashSet::new(),
         }
     }
 }
@@ -461,18 +498,26 @@ impl LearnedBestResponse {
         game: &Game,
         config: &BrConfig,
     ) -> Self {
-        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states.
+        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states:
+        // every move in the first round, `width` in each after it (the evader: every move).
         let na = q.outputs() as u64;
-        let lookahead = (0..=config.lookahead).rev().find(|&d| na.pow(d) <= MAX_LEAVES).unwrap_or(0);
+        let (rounds, width) = match side {
+            Side::Evader => (config.lookahead, q.outputs()),
+            Side::Pursuers => (config.lookahead_pursuers, config.lookahead_width.min(q.outputs())),
+        };
+        let leaves = |d: u32| if d == 0 { 1 } else { na.saturating_mul((width as u64).saturating_pow(d - 1)) };
+        let lookahead = (0..=rounds).rev().find(|&d| leaves(d) <= MAX_LEAVES).unwrap_or(0);
         Self {
             name,
             side,
             q,
             opponent: opponent.fresh(),
             lookahead,
+            width,
             values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
+            visited: HashSet::new(),
         }
     }
 
@@ -481,9 +526,37 @@ impl LearnedBestResponse {
         &self.q
     }
 
+    /// The pursuers' move: the best-valued joint move (the first of equals, as `argmax`) whose
+    /// round captures or leads to positions not played from yet in this game; the best move
+    /// if every one leads back.
+    fn best_unvisited(&mut self, game: &Game, state: &State, values: &[f32]) -> usize {
+        self.visited.insert(state.positions.clone());
+        let mut theirs = [Move::Stay];
+        self.opponent.act(game, state, &mut stream_rng_id(0, 0), &mut theirs);
+        let mut moves = vec![Move::Stay; game.n_agents()];
+        let mut next = state.clone();
+        let mut goes_on = |a: usize, next: &mut State| {
+            joint_moves(game, Side::Pursuers, a, &theirs, &mut moves);
+            next.clone_from(state);
+            let status = game.step(next, &moves);
+            matches!(status, Status::Captured { .. }) || !self.visited.contains(&next.positions)
+        };
+        // The argmax itself wherever it captures or leads on: the move without the memory.
+        let best = crate::gumbel::argmax(values);
+        if goes_on(best, &mut next) {
+            return best;
+        }
+        // Descending by value, the lower index first among equals (a stable sort).
+        let mut order: Vec<usize> = (0..values.len()).collect();
+        order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+        order.into_iter().find(|&a| goes_on(a, &mut next)).unwrap_or(best)
+    }
+
     /// The value of each joint move from `state` with `depth` more rounds of lookahead after
     /// this one (0: the next states are valued by the Q-network).
-    fn move_values(&mut self, game: &Game, state: &State, depth: u32) -> Vec<f32> {
+    /// At the `root` (the state played in) every move is followed; below it, the network's
+    /// `width` best.
+    fn move_values(&mut self, game: &Game, state: &State, depth: u32, root: bool) -> Vec<f32> {
         let (na, od) = (self.q.outputs(), game.obs_dim());
         let width = game.n_agents() - self.side.agents(game).len();
         let mut theirs = vec![Move::Stay; width];
@@ -513,9 +586,27 @@ impl LearnedBestResponse {
                 values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
             }
         } else {
-            for (a, next) in &going {
-                let best =
-                    self.move_values(game, next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max);
+            // Below the first round, only the network's `width` best moves are followed; the
+            // others keep its values.
+            let follow: Vec<usize> = if root || self.width >= going.len() {
+                going.iter().map(|(a, _)| *a).collect()
+            } else {
+                self.obs.resize(od, 0.0);
+                game.observe(&state.positions, observer(game, self.side), &mut self.obs);
+                let q = self.q.forward(&self.obs[..od], 1, &mut self.ws).to_vec(); // [1, joint moves]
+                let mut order: Vec<usize> = going.iter().map(|(a, _)| *a).collect();
+                order.sort_by(|&a, &b| q[b].total_cmp(&q[a]));
+                for &a in &order[self.width..] {
+                    values[a] = q[a];
+                }
+                order.truncate(self.width);
+                order
+            };
+            for (a, next) in going.iter().filter(|(a, _)| follow.contains(a)) {
+                let best = self
+                    .move_values(game, next, depth - 1, false)
+                    .into_iter()
+                    .fold(f32::NEG_INFINITY, f32::max);
                 values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
             }
         }
@@ -533,12 +624,16 @@ impl Policy for LearnedBestResponse {
     }
 
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
-        let best = if self.lookahead == 0 {
+        let values = if self.lookahead == 0 {
             self.obs.resize(game.obs_dim(), 0.0);
             game.observe(&state.positions, observer(game, self.side), &mut self.obs);
-            crate::gumbel::argmax(self.q.forward(&self.obs, 1, &mut self.ws)) // [1, joint moves]
+            self.q.forward(&self.obs, 1, &mut self.ws).to_vec() // [1, joint moves]
         } else {
-            crate::gumbel::argmax(&self.move_values(game, state, self.lookahead - 1))
+            self.move_values(game, state, self.lookahead - 1, true)
+        };
+        let best = match self.side {
+            Side::Evader => crate::gumbel::argmax(&values),
+            Side::Pursuers => self.best_unvisited(game, state, &values),
         };
         decode(game, best, moves);
     }
@@ -547,8 +642,10 @@ impl Policy for LearnedBestResponse {
         Box::new(self.clone())
     }
 
+    /// The evader's player is a function of the state; the pursuers' remembers the positions
+    /// of its game.
     fn is_deterministic(&self) -> bool {
-        true
+        self.side == Side::Evader
     }
 }
 
@@ -893,7 +990,8 @@ impl BrLearner {
     }
 
     /// Loads a learner saved by [`BrLearner::save`] for `game`, `side` and `config` (which
-    /// must be the saved one's); returns it with the caller's `run` JSON.
+    /// must be the saved one's, but for the players' lookahead); returns it with
+    /// the caller's `run` JSON.
     pub fn load(path: &Path, game: Game, side: Side, config: BrConfig) -> Result<(Self, Value), BrError> {
         let r = Reader::open(path)?;
         let h = r
@@ -905,6 +1003,14 @@ impl BrLearner {
             .get("config")
             .and_then(|c| serde_json::from_value(c.clone()).ok())
             .ok_or_else(|| r.corrupt("no settings".into()))?;
+        // The lookahead is how the trained player plays, not how it learns: a kept learner
+        // serves any.
+        let saved = BrConfig {
+            lookahead: config.lookahead,
+            lookahead_pursuers: config.lookahead_pursuers,
+            lookahead_width: config.lookahead_width,
+            ..saved
+        };
         if saved != config {
             // Named by field, as the settings are given.
             let (a, b) = (json!(saved), json!(config));

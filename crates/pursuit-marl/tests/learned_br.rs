@@ -1,10 +1,12 @@
 //! The learned best response against the exact one on a small bounded game, its resume, and
 //! its label.
 
+use pursuit_env::play::play_from;
 use pursuit_env::players::{GreedyEvader, GreedyPursuers};
 use pursuit_env::seed::{Stream, game_seed, stream_rng};
-use pursuit_env::{Game, GameConfig, Pos, Side};
-use pursuit_marl::learned_br::{self, BrConfig, BrError, Keep};
+use pursuit_env::{Game, GameConfig, Policy, Pos, Side};
+use pursuit_marl::learned_br::{self, BrConfig, BrError, Keep, LearnedBestResponse};
+use pursuit_marl::mlp::Mlp;
 use pursuit_solver::exploit::{Bound, evader_against, exploit, exploit_evader, pursuers_against};
 use std::sync::Arc;
 
@@ -22,7 +24,7 @@ fn starts(game: &Game, n: u64) -> (Vec<Vec<Pos>>, Vec<u64>) {
 
 /// The learner alone (no lookahead), on a small budget.
 fn config() -> BrConfig {
-    BrConfig { episodes: 15_000, lookahead: 0, seed: 5, ..BrConfig::default() }
+    BrConfig { episodes: 15_000, lookahead: 0, lookahead_pursuers: 0, seed: 5, ..BrConfig::default() }
 }
 
 /// The game's exact solution and 500 starts.
@@ -108,6 +110,45 @@ fn the_learned_best_response_pursuers_come_within_the_targets_of_the_exact_ones(
     eprintln!("pursuers: exact capture time / V- {e:.3}, learned {l:.3}");
     assert_eq!(learned.captured, learned.games, "the learned pursuers capture from every start");
     assert!((l - e).abs() <= 0.05 * e, "capture time over V-: learned {l:.3}, exact {e:.3}");
+}
+
+/// A Q-network whose values are all equal: without memory its player makes its first joint
+/// move (both pursuers stay) in every state, and against the greedy evader, which settles
+/// where it is safest, the game cycles to the round limit. The pursuers' player never goes back
+/// to positions it has played from while another move leads elsewhere, so no state of its games
+/// repeats; going on to new positions, it meets the evader in about half of them.
+#[test]
+fn the_learned_pursuers_never_go_back_to_a_position_while_another_move_leads_on() {
+    let game = game();
+    let config = config();
+    let sizes = config.q_sizes(&game, Side::Pursuers).unwrap();
+    let params: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+    let flat = Arc::new(Mlp::from_params(&sizes, vec![0.0; params]).unwrap());
+    let player = LearnedBestResponse::new("flat".into(), Side::Pursuers, flat, &GreedyEvader, &game, &config);
+    assert!(!player.is_deterministic(), "the pursuers' player has memory");
+    let (starts, seeds) = starts(&game, 40);
+    let (mut cycled_without, mut captured) = (0, 0);
+    let n = game.n_agents();
+    for (start, &seed) in starts.iter().zip(&seeds) {
+        let state = game.state_at(start.clone()).unwrap();
+        let record = play_from(&game, state.clone(), player.fresh().as_mut(), &mut GreedyEvader, seed);
+        let states: Vec<&[Pos]> = record.positions.chunks_exact(n).collect();
+        let distinct: std::collections::HashSet<&[Pos]> = states.iter().copied().collect();
+        assert_eq!(distinct.len(), states.len(), "a state repeats in the game from start {start:?}");
+        captured += usize::from(record.outcome.captured);
+        // The same values without the memory: both pursuers stay, round after round.
+        let mut state = state;
+        let mut moves = vec![pursuit_env::Move::Stay; n];
+        let mut seen = std::collections::HashSet::new();
+        while !state.status.is_done() && seen.insert(state.positions.clone()) {
+            GreedyEvader.act(&game, &state, &mut pursuit_env::seed::stream_rng(seed, Stream::Evader), &mut moves[n - 1..]);
+            game.step(&mut state, &moves);
+        }
+        cycled_without += usize::from(!state.status.is_done());
+    }
+    eprintln!("without the memory {cycled_without} of 40 games cycle; with it {captured} end in a capture");
+    assert!(cycled_without >= 30, "without the memory {cycled_without} of 40 games cycle");
+    assert!(captured >= 10, "with it {captured} of 40 games end in a capture");
 }
 
 #[test]
