@@ -47,7 +47,7 @@ use pursuit_solver::exploit::{Learned, Stopped};
 use rand::{Rng, RngCore};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -111,19 +111,20 @@ pub struct BrConfig {
     pub objective_pursuers: Objective,
     /// Steps of the returns the updates learn from (1: one-step Q-learning).
     pub n_step: usize,
-    /// Rounds of lookahead the trained evader plays with, over every move (0: the Q-network's
-    /// argmax; [`LearnedBestResponse`]). Measured on E1's learned pursuers: 3 rounds find every
-    /// escape the exact best response finds (0.3% success both), 2 miss four in 1000 starts.
+    /// Rounds of lookahead the trained evader plays with (0: the Q-network's argmax;
+    /// [`LearnedBestResponse`]). Measured on E3's learned pursuers at the paper's scale (the
+    /// exact best-response evader is caught from 1.8% of the starts): caught 8.6% with 3 rounds,
+    /// 3.6% with 6, 2.0% with 10, 1.8% with 16 (in 2.8 times 10's time).
     pub lookahead: u32,
-    /// Rounds of lookahead the trained pursuers play with (0: the argmax): every joint move in
-    /// the first round, the network's [`BrConfig::lookahead_width`] best from each state after
-    /// it. Deep and narrow, as the pursuers' aim lies rounds ahead; measured on E1's learned
-    /// evader, capture time over `V-` 0.65 with 2 full rounds, 0.63 with 3 full or 4 of width
-    /// 5, 0.60 with 6 of width 3 (the exact 0.57).
+    /// Rounds of lookahead the trained pursuers play with (0: the argmax). Measured on E1's
+    /// learned evader, capture time over `V-` (the exact 0.572): 0.605 with the network's 3
+    /// best moves from each state for 6 rounds (the tree before the beam), 0.586 with a beam
+    /// of 5,000 for 6 rounds, 0.582 with 2,000 for 10, 0.576 with 5,000 for 10.
     pub lookahead_pursuers: u32,
-    /// Joint moves the pursuers' lookahead follows from each state after its first round (the
-    /// others keep the network's values; every move gives the whole tree).
-    pub lookahead_width: usize,
+    /// The most states a lookahead values in each round (its beam, times the side's moves):
+    /// the `beam / moves` best-valued distinct states of a round go on, the others are valued
+    /// by the Q-network. A beam of every state is the whole tree.
+    pub beam: usize,
 }
 
 impl Default for BrConfig {
@@ -147,9 +148,9 @@ impl Default for BrConfig {
             explore_fraction: 0.5,
             grad_clip: 10.0,
             checkpoint_every: 1000,
-            lookahead: 3,
-            lookahead_pursuers: 6,
-            lookahead_width: 3,
+            lookahead: 10,
+            lookahead_pursuers: 10,
+            beam: 5_000,
             n_step: 1,
             objective_evader: Objective::Discounted,
             objective_pursuers: Objective::Discounted,
@@ -162,12 +163,13 @@ impl Default for BrConfig {
 pub const MAX_BUFFER: usize = 10_000_000;
 
 /// The most rounds of lookahead.
-pub const MAX_LOOKAHEAD: u32 = 8;
+pub const MAX_LOOKAHEAD: u32 = 20;
 
-/// The most states one move's lookahead values (every move of the first round, times the
-/// width to the power of the rounds after it): a lookahead is shortened to fit (two pursuers'
-/// six rounds of width 3 are 6,075 states, three pursuers' four rounds 3,375).
-pub const MAX_LEAVES: u64 = 8_000;
+/// The settings of how a trained player plays, not of how it learns (and of earlier versions).
+const PLAY_SETTINGS: [&str; 4] = ["lookahead", "lookahead_pursuers", "beam", "lookahead_width"];
+
+/// The widest beam of a lookahead (states valued a round).
+pub const MAX_BEAM: usize = 100_000;
 
 /// The most joint moves a Q-network may have outputs for.
 pub const MAX_JOINT_MOVES: usize = 4096;
@@ -275,8 +277,8 @@ impl BrConfig {
                 self.buffer, self.n_envs
             ));
         }
-        if self.lookahead_width == 0 {
-            return Err("learned_br.lookahead_width 0: give at least 1 move".into());
+        if self.beam == 0 || self.beam > MAX_BEAM {
+            return Err(format!("learned_br.beam {}: give 1 to {MAX_BEAM} states a round", self.beam));
         }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
@@ -332,13 +334,23 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 }
 
 /// The policy of a trained Q-network, playing by a lookahead of [`BrConfig::lookahead`] rounds
-/// over its own joint moves: the game's rules are known and the frozen player is deterministic,
-/// so each of its own moves leads to one next state (the opponent's moves in a state are
-/// asked of it); a capture ends a line (`-1` for the evader, `+1` for the pursuers), the round
-/// limit too (0: the evader escaped), and the lines that go on are valued by the Q-network's
-/// best move, discounted. A lookahead of 0 plays the Q-network's argmax. The lookahead mends
-/// the network's errors near capture, where a wrong move is lost at once; the player is still
-/// a policy, so its success stays a lower bound.
+/// (the pursuers: [`BrConfig::lookahead_pursuers`]) over its own joint moves: the game's rules
+/// are known and the frozen player is deterministic, so each of its own moves leads to one next
+/// state (the opponent's moves in a state are asked of it); a capture ends a line (`-1` for the
+/// evader, `+1` for the pursuers), the round limit too (0: the evader escaped), and the lines
+/// that go on are valued by the Q-network's best move, discounted. A lookahead of 0 plays the
+/// Q-network's argmax. The lookahead mends the network's errors near capture, where a wrong
+/// move is lost at once; the player is still a policy, so its success stays a lower bound.
+///
+/// The lookahead is a beam search ([`BrConfig::beam`]): each round, every joint move from each
+/// state kept is played, the states reached are valued by the network in one forward pass, and
+/// the best-valued distinct ones are kept for the next round; a state not kept is a leaf of
+/// its line. Every state reached at one depth is a round from the start, so their values
+/// compare. A move is worth the best of the lines it begins (a single player's tree: its value
+/// is the best of its leaves). With a beam of every state it is the whole tree; a narrow beam
+/// goes deeper for the same states valued, and where the lines' values differ, the pursuers'
+/// aim lies rounds ahead (measured on E1's learned evader, capture time over `V-`: 0.65 with
+/// 2 whole rounds, 0.60 with 6 rounds of the network's 3 best moves from each state).
 ///
 /// The pursuers' player also remembers the positions it has played from in this game, and
 /// never goes back to one while another move leads elsewhere. Both players are deterministic,
@@ -353,7 +365,8 @@ pub struct LearnedBestResponse {
     q: Arc<Mlp>,
     opponent: Box<dyn Policy>,
     lookahead: u32,
-    width: usize,
+    /// The states kept a round.
+    lines: usize,
     values: Values,
     ws: Workspace,
     obs: Vec<f32>,
@@ -369,7 +382,7 @@ impl Clone for LearnedBestResponse {
             q: Arc::clone(&self.q),
             opponent: self.opponent.fresh(),
             lookahead: self.lookahead,
-            width: self.width,
+            lines: self.lines,
             values: self.values,
             ws: Workspace::default(),
             obs: Vec::new(),
@@ -487,9 +500,8 @@ impl Values {
 }
 
 impl LearnedBestResponse {
-    /// The player of `side` in `game` that answers `opponent` with `q`, valuing as `config`
-    /// says (its objective, and a lookahead of `config.lookahead` rounds, fewer for a team
-    /// whose lookahead would value more than [`MAX_LEAVES`] states a move).
+    /// The player of `side` in `game` that answers `opponent` with `q`, valuing and looking
+    /// ahead as `config` says.
     pub fn new(
         name: String,
         side: Side,
@@ -498,22 +510,17 @@ impl LearnedBestResponse {
         game: &Game,
         config: &BrConfig,
     ) -> Self {
-        // As many rounds as asked, while a move's lookahead values at most MAX_LEAVES states:
-        // every move in the first round, `width` in each after it (the evader: every move).
-        let na = q.outputs() as u64;
-        let (rounds, width) = match side {
-            Side::Evader => (config.lookahead, q.outputs()),
-            Side::Pursuers => (config.lookahead_pursuers, config.lookahead_width.min(q.outputs())),
+        let lookahead = match side {
+            Side::Evader => config.lookahead,
+            Side::Pursuers => config.lookahead_pursuers,
         };
-        let leaves = |d: u32| if d == 0 { 1 } else { na.saturating_mul((width as u64).saturating_pow(d - 1)) };
-        let lookahead = (0..=rounds).rev().find(|&d| leaves(d) <= MAX_LEAVES).unwrap_or(0);
         Self {
             name,
             side,
-            q,
+            q: Arc::clone(&q),
             opponent: opponent.fresh(),
             lookahead,
-            width,
+            lines: (config.beam / q.outputs()).max(1),
             values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
@@ -552,66 +559,95 @@ impl LearnedBestResponse {
         order.into_iter().find(|&a| goes_on(a, &mut next)).unwrap_or(best)
     }
 
-    /// The value of each joint move from `state` with `depth` more rounds of lookahead after
-    /// this one (0: the next states are valued by the Q-network).
-    /// At the `root` (the state played in) every move is followed; below it, the network's
-    /// `width` best.
-    fn move_values(&mut self, game: &Game, state: &State, depth: u32, root: bool) -> Vec<f32> {
-        let (na, od) = (self.q.outputs(), game.obs_dim());
-        let width = game.n_agents() - self.side.agents(game).len();
-        let mut theirs = vec![Move::Stay; width];
-        self.opponent.act(game, state, &mut stream_rng_id(0, 0), &mut theirs);
-        let mut moves = vec![Move::Stay; game.n_agents()];
-        let mut values = vec![0.0f32; na];
-        let mut going = Vec::new(); // the moves whose line goes on, and their next states
-        for (a, v) in values.iter_mut().enumerate() {
-            joint_moves(game, self.side, a, &theirs, &mut moves);
-            let mut next = state.clone();
-            let status = game.step(&mut next, &moves);
-            *v = self.values.ended(status);
-            if !status.is_done() {
-                going.push((a, next));
-            }
-        }
-        if depth == 0 {
-            // One forward pass over every next state that goes on.
-            self.obs.resize(going.len() * od, 0.0);
-            let me = observer(game, self.side);
-            for ((_, next), row) in going.iter().zip(self.obs.chunks_exact_mut(od)) {
-                game.observe(&next.positions, me, row);
-            }
-            let q = self.q.forward(&self.obs[..going.len() * od], going.len(), &mut self.ws); // [going, joint moves]
-            for ((a, next), row) in going.iter().zip(q.chunks_exact(na)) {
-                let best = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
-            }
-        } else {
-            // Below the first round, only the network's `width` best moves are followed; the
-            // others keep its values.
-            let follow: Vec<usize> = if root || self.width >= going.len() {
-                going.iter().map(|(a, _)| *a).collect()
-            } else {
-                self.obs.resize(od, 0.0);
-                game.observe(&state.positions, observer(game, self.side), &mut self.obs);
-                let q = self.q.forward(&self.obs[..od], 1, &mut self.ws).to_vec(); // [1, joint moves]
-                let mut order: Vec<usize> = going.iter().map(|(a, _)| *a).collect();
-                order.sort_by(|&a, &b| q[b].total_cmp(&q[a]));
-                for &a in &order[self.width..] {
-                    values[a] = q[a];
+    /// The value of each joint move from `state`, by the beam search of `self.lookahead >= 1`
+    /// rounds.
+    fn move_values(&mut self, game: &Game, state: &State) -> Vec<f32> {
+        let (na, od, n) = (self.q.outputs(), game.obs_dim(), game.n_agents());
+        let width = n - self.side.agents(game).len();
+        let me = observer(game, self.side);
+        let mut best = vec![f32::NEG_INFINITY; na];
+        // The states kept, with the line's value so far: `acc + disc * v` if the state is worth
+        // `v`; the moves that began them (a state reached by several, once).
+        let mut kept = vec![Line { state: state.clone(), roots: Vec::new(), acc: 0.0, disc: 1.0 }];
+        let (mut theirs, mut moves, mut positions) = (Vec::new(), vec![Move::Stay; n], Vec::new());
+        for round in 0..self.lookahead {
+            // The opponent's moves in every state kept, in one batch.
+            positions.clear();
+            positions.extend(kept.iter().flat_map(|l| l.state.positions.iter().copied()));
+            theirs.clear();
+            theirs.resize(kept.len() * width, Move::Stay);
+            self.opponent.act_many(game, &positions, &mut stream_rng_id(0, 0), &mut theirs);
+            // Every joint move from every state kept: a line that ends is valued, the others
+            // go on.
+            let mut reached = Vec::with_capacity(kept.len() * na);
+            for (line, theirs) in kept.iter().zip(theirs.chunks_exact(width)) {
+                for a in 0..na {
+                    joint_moves(game, self.side, a, theirs, &mut moves);
+                    let mut next = line.state.clone();
+                    let status = game.step(&mut next, &moves);
+                    let roots = if round == 0 { vec![a] } else { line.roots.clone() };
+                    if status.is_done() {
+                        let v = self.values.backup(0.0, 1.0, line.acc + line.disc * self.values.ended(status));
+                        roots.iter().for_each(|&r| best[r] = best[r].max(v));
+                    } else {
+                        let acc = line.acc + line.disc * self.values.reward(status);
+                        reached.push(Line { state: next, roots, acc, disc: line.disc * self.values.gamma });
+                    }
                 }
-                order.truncate(self.width);
-                order
-            };
-            for (a, next) in going.iter().filter(|(a, _)| follow.contains(a)) {
-                let best = self
-                    .move_values(game, next, depth - 1, false)
-                    .into_iter()
-                    .fold(f32::NEG_INFINITY, f32::max);
-                values[*a] = self.values.backup(self.values.reward(next.status), self.values.gamma, best);
+            }
+            // One forward pass values them all.
+            self.obs.resize(reached.len() * od, 0.0);
+            for (line, row) in reached.iter().zip(self.obs.chunks_exact_mut(od)) {
+                game.observe(&line.state.positions, me, row);
+            }
+            let q = self.q.forward(&self.obs[..reached.len() * od], reached.len(), &mut self.ws); // [reached, joint moves]
+            let value: Vec<f32> = reached
+                .iter()
+                .zip(q.chunks_exact(na))
+                .map(|(l, row)| {
+                    self.values.backup(l.acc, l.disc, row.iter().copied().fold(f32::NEG_INFINITY, f32::max))
+                })
+                .collect();
+            // The best distinct states go on (all are leaves in the last round); descending by
+            // value, the first reached among equals (a stable sort).
+            let room = if round + 1 == self.lookahead { 0 } else { self.lines };
+            let mut order: Vec<usize> = (0..reached.len()).collect();
+            order.sort_by(|&i, &j| value[j].total_cmp(&value[i]));
+            let mut at: HashMap<&[Pos], usize> = HashMap::new();
+            let mut next: Vec<Line> = Vec::new();
+            for &i in &order {
+                let line = &reached[i];
+                if let Some(&k) = at.get(line.state.positions.as_slice()) {
+                    // Reached again at the same depth: the same lines follow, worth as much.
+                    for &r in &line.roots {
+                        if !next[k].roots.contains(&r) {
+                            next[k].roots.push(r);
+                        }
+                    }
+                } else if next.len() < room {
+                    at.insert(&line.state.positions, next.len());
+                    next.push(line.clone());
+                } else {
+                    line.roots.iter().for_each(|&r| best[r] = best[r].max(value[i]));
+                }
+            }
+            kept = next;
+            if kept.is_empty() {
+                break;
             }
         }
-        values
+        best
     }
+}
+
+/// A line of the lookahead: the state it reached, the root moves that began it, and its value
+/// so far (`acc + disc * v` for a state worth `v`).
+#[derive(Clone)]
+struct Line {
+    state: State,
+    roots: Vec<usize>,
+    acc: f32,
+    disc: f32,
 }
 
 impl Policy for LearnedBestResponse {
@@ -629,7 +665,7 @@ impl Policy for LearnedBestResponse {
             game.observe(&state.positions, observer(game, self.side), &mut self.obs);
             self.q.forward(&self.obs, 1, &mut self.ws).to_vec() // [1, joint moves]
         } else {
-            self.move_values(game, state, self.lookahead - 1, true)
+            self.move_values(game, state)
         };
         let best = match self.side {
             Side::Evader => crate::gumbel::argmax(&values),
@@ -999,18 +1035,21 @@ impl BrLearner {
             .get("learned_br")
             .cloned()
             .ok_or_else(|| r.corrupt("no learned best response".into()))?;
-        let saved: BrConfig = h
-            .get("config")
-            .and_then(|c| serde_json::from_value(c.clone()).ok())
-            .ok_or_else(|| r.corrupt("no settings".into()))?;
         // The lookahead is how the trained player plays, not how it learns: a kept learner
-        // serves any.
-        let saved = BrConfig {
-            lookahead: config.lookahead,
-            lookahead_pursuers: config.lookahead_pursuers,
-            lookahead_width: config.lookahead_width,
-            ..saved
-        };
+        // serves any, and its play-time settings (those of any version: `lookahead_width` was
+        // one) are not read.
+        let mut settings = h.get("config").cloned().ok_or_else(|| r.corrupt("no settings".into()))?;
+        if let Some(fields) = settings.as_object_mut() {
+            fields.retain(|k, _| !PLAY_SETTINGS.contains(&k.as_str()));
+        }
+        let saved: BrConfig = serde_json::from_value(settings)
+            .map(|saved| BrConfig {
+                lookahead: config.lookahead,
+                lookahead_pursuers: config.lookahead_pursuers,
+                beam: config.beam,
+                ..saved
+            })
+            .map_err(|e| r.corrupt(format!("settings: {e}")))?;
         if saved != config {
             // Named by field, as the settings are given.
             let (a, b) = (json!(saved), json!(config));
@@ -1160,6 +1199,68 @@ mod tests {
         assert_eq!(l.target.params, donor.q().params);
         let team = BrLearner::new(game, Side::Pursuers, config).unwrap();
         assert!(l.warm_start(team.q()).unwrap_err().to_string().contains("warm start"));
+    }
+
+    /// The whole tree of `depth` more rounds after this one, move by move, as the lookahead
+    /// was before it was a beam search: the beam search with room for every state must give
+    /// its values.
+    fn tree_values(p: &mut LearnedBestResponse, game: &Game, state: &State, depth: u32) -> Vec<f32> {
+        let (na, od) = (p.q.outputs(), game.obs_dim());
+        let mut theirs = vec![Move::Stay; game.n_agents() - p.side.agents(game).len()];
+        p.opponent.act(game, state, &mut stream_rng_id(0, 0), &mut theirs);
+        let mut moves = vec![Move::Stay; game.n_agents()];
+        (0..na)
+            .map(|a| {
+                joint_moves(game, p.side, a, &theirs, &mut moves);
+                let mut next = state.clone();
+                let status = game.step(&mut next, &moves);
+                if status.is_done() {
+                    return p.values.ended(status);
+                }
+                let best = if depth == 0 {
+                    let mut obs = vec![0.0; od];
+                    game.observe(&next.positions, observer(game, p.side), &mut obs);
+                    p.q.forward(&obs, 1, &mut Workspace::default()).iter().copied().fold(f32::NEG_INFINITY, f32::max)
+                } else {
+                    tree_values(p, game, &next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max)
+                };
+                p.values.backup(p.values.reward(status), p.values.gamma, best)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_beam_with_room_for_every_state_is_the_whole_tree() {
+        let game = pursuit_env::GameConfig { width: 6, height: 5, max_steps: 12, ..Default::default() }
+            .validate()
+            .unwrap();
+        let mut rng = stream_rng_id(3, 0);
+        for (side, rounds) in [(Side::Evader, 4), (Side::Pursuers, 2)] {
+            for objective in [Objective::Discounted, Objective::Time] {
+                let config = BrConfig {
+                    hidden: vec![16],
+                    lookahead: rounds,
+                    lookahead_pursuers: rounds,
+                    beam: MAX_BEAM,
+                    objective_evader: objective,
+                    objective_pursuers: objective,
+                    ..BrConfig::default()
+                };
+                let q = Arc::new(Mlp::new(&config.q_sizes(&game, side).unwrap(), &mut rng));
+                let opponent: Box<dyn Policy> = match side {
+                    Side::Evader => Box::new(pursuit_env::players::GreedyPursuers),
+                    Side::Pursuers => Box::new(pursuit_env::players::GreedyEvader),
+                };
+                let mut p = LearnedBestResponse::new("p".into(), side, q, opponent.as_ref(), &game, &config);
+                for _ in 0..30 {
+                    let state = game.reset(&mut rng);
+                    let (beam, tree) = (p.move_values(&game, &state), tree_values(&mut p, &game, &state, rounds - 1));
+                    for (a, (b, t)) in beam.iter().zip(&tree).enumerate() {
+                        assert!((b - t).abs() <= 1e-6 * t.abs().max(1.0), "{side:?} {objective:?} move {a}: beam {b}, tree {t}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
