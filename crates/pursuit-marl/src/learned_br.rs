@@ -168,6 +168,9 @@ pub const MAX_LOOKAHEAD: u32 = 20;
 /// The settings of how a trained player plays, not of how it learns (and of earlier versions).
 const PLAY_SETTINGS: [&str; 4] = ["lookahead", "lookahead_pursuers", "beam", "lookahead_width"];
 
+/// The most states of a lookahead valued in one forward pass.
+const CHUNK: usize = 1024;
+
 /// The widest beam of a lookahead (states valued a round).
 pub const MAX_BEAM: usize = 100_000;
 
@@ -595,19 +598,19 @@ impl LearnedBestResponse {
                     }
                 }
             }
-            // One forward pass values them all.
-            self.obs.resize(reached.len() * od, 0.0);
-            for (line, row) in reached.iter().zip(self.obs.chunks_exact_mut(od)) {
-                game.observe(&line.state.positions, me, row);
-            }
-            let q = self.q.forward(&self.obs[..reached.len() * od], reached.len(), &mut self.ws); // [reached, joint moves]
-            let value: Vec<f32> = reached
-                .iter()
-                .zip(q.chunks_exact(na))
-                .map(|(l, row)| {
+            // Forward passes of at most CHUNK states value them all (memory bounded whatever the
+            // joint moves).
+            let mut value = Vec::with_capacity(reached.len());
+            for lines in reached.chunks(CHUNK) {
+                self.obs.resize(lines.len() * od, 0.0);
+                for (line, row) in lines.iter().zip(self.obs.chunks_exact_mut(od)) {
+                    game.observe(&line.state.positions, me, row);
+                }
+                let q = self.q.forward(&self.obs[..lines.len() * od], lines.len(), &mut self.ws); // [lines, joint moves]
+                value.extend(lines.iter().zip(q.chunks_exact(na)).map(|(l, row)| {
                     self.values.backup(l.acc, l.disc, row.iter().copied().fold(f32::NEG_INFINITY, f32::max))
-                })
-                .collect();
+                }));
+            }
             // The best distinct states go on (all are leaves in the last round); descending by
             // value, the first reached among equals (a stable sort).
             let room = if round + 1 == self.lookahead { 0 } else { self.lines };
