@@ -346,14 +346,15 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// move is lost at once; the player is still a policy, so its success stays a lower bound.
 ///
 /// The lookahead is a beam search ([`BrConfig::beam`]): each round, every joint move from each
-/// state kept is played, the states reached are valued by the network in one forward pass, and
-/// the best-valued distinct ones are kept for the next round; a state not kept is a leaf of
-/// its line. Every state reached at one depth is a round from the start, so their values
-/// compare. A move is worth the best of the lines it begins (a single player's tree: its value
-/// is the best of its leaves). With a beam of every state it is the whole tree; a narrow beam
-/// goes deeper for the same states valued, and where the lines' values differ, the pursuers'
-/// aim lies rounds ahead (measured on E1's learned evader, capture time over `V-`: 0.65 with
-/// 2 whole rounds, 0.60 with 6 rounds of the network's 3 best moves from each state).
+/// state kept is played, the states reached are valued by the network in batched forward
+/// passes, and the best-valued distinct ones are kept for the next round; a state not kept is
+/// a leaf of its line. Every state reached at one depth is a round from the start, so their
+/// values compare. A move is worth the best of the lines it begins (a single player's tree:
+/// its value is the best of its leaves). With a beam of every state it is the whole tree; a
+/// narrow beam goes deeper for the same states valued, and the pursuers' aim lies rounds
+/// ahead, where the network's values are flattest (measured on E1's learned evader, capture
+/// time over `V-`: 0.65 with 2 whole rounds, 0.60 with 6 rounds of the network's 3 best moves
+/// from each state, 0.576 with the beam's 10 rounds; the exact 0.572).
 ///
 /// The pursuers' player also remembers the positions it has played from in this game, and
 /// never goes back to one while another move leads elsewhere. Both players are deterministic,
@@ -1323,6 +1324,10 @@ mod tests {
         assert!(bad(|c| c.gamma_pursuers = 0.0).starts_with("learned_br.gamma_pursuers"));
         assert!(bad(|c| c.learning_starts = 1).starts_with("learned_br.learning_starts"));
         assert!(bad(|c| c.hidden.clear()).starts_with("learned_br.hidden"));
+        assert!(bad(|c| c.beam = 0).starts_with("learned_br.beam"));
+        assert!(bad(|c| c.beam = MAX_BEAM + 1).starts_with("learned_br.beam"));
+        assert!(bad(|c| c.lookahead = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead "));
+        assert!(bad(|c| c.lookahead_pursuers = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead_pursuers"));
         assert!(BrConfig::default().validate().is_ok());
     }
 }
