@@ -257,6 +257,17 @@ pub(crate) fn br_episodes(trained: u64) -> u64 {
     (trained * 3 / 10).clamp(1, pursuit_marl::learned_br::BrConfig::default().episodes)
 }
 
+/// The episodes of an experiment's learned-exploitability step: [`br_episodes`] times the
+/// board's cells over E1's 100 (at least once), as a larger board takes more to learn. Measured
+/// on E5's learned evaders at the paper's scale, the learned pursuers' capture time over `V-`
+/// against the exact pursuers': 15 x 15, 10.9% longer with 30,000 episodes, 4.8% with 60,000;
+/// 20 x 20, 20.1% longer with 30,000.
+pub(crate) fn learned_exploit_episodes(trained: u64, game: &pursuit_env::Game) -> u64 {
+    let c = game.config();
+    let cells = f64::from(c.width) * f64::from(c.height) * f64::from(c.depth);
+    (br_episodes(trained) as f64 * (cells / 100.0).max(1.0)).round() as u64
+}
+
 /// `suite.json`: the settings a suite folder was started with, every experiment's resolved
 /// configuration included. A second start must give the same, so that a report never mixes the
 /// outputs of two configurations.
@@ -561,14 +572,14 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             "--br-dir".into(),
             s(&e.dir.join("learned-br")),
             "--br-episodes".into(),
-            br_episodes(episodes.unwrap_or(e.scenario.train.episodes)).to_string(),
+            learned_exploit_episodes(episodes.unwrap_or(e.scenario.train.episodes), &e.game).to_string(),
         ]);
         steps.push(Step {
             experiment: e.name.clone(),
             name: StepName::LearnedExploit,
             action: Action::Command(learned),
             done: e.dir.join("exploit-learned"),
-            cost: br_episodes(episodes.unwrap_or(e.scenario.train.episodes)) as f64 / 250.0,
+            cost: learned_exploit_episodes(episodes.unwrap_or(e.scenario.train.episodes), &e.game) as f64 / 250.0,
         });
         // Optimal play, once per game: the experiments of the same rules (E1 and its reward
         // and robust variants) share the first one's games.
@@ -956,6 +967,17 @@ mod tests {
         );
         assert_eq!(oracle(None), vec![("open".to_owned(), None), ("walls".into(), None)]);
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_learned_best_response_trains_longer_on_a_larger_board() {
+        let game = |width, height, depth| GameConfig { width, height, depth, ..GameConfig::default() }.validate().unwrap();
+        assert_eq!(learned_exploit_episodes(100_000, &game(10, 10, 1)), 30_000);
+        assert_eq!(learned_exploit_episodes(100_000, &game(15, 15, 1)), 67_500);
+        assert_eq!(learned_exploit_episodes(100_000, &game(20, 20, 1)), 120_000);
+        assert_eq!(learned_exploit_episodes(100_000, &game(6, 6, 6)), 64_800);
+        assert_eq!(learned_exploit_episodes(100_000, &game(8, 8, 1)), 30_000, "never fewer than E1's");
+        assert_eq!(learned_exploit_episodes(5_000, &game(15, 15, 1)), 3_375, "the quick preset's 1,500, scaled");
     }
 
     #[test]
