@@ -113,17 +113,21 @@ pub struct BrConfig {
     pub n_step: usize,
     /// Rounds of lookahead the trained evader plays with (0: the Q-network's argmax;
     /// [`LearnedBestResponse`]). Measured on E3's learned pursuers at the paper's scale (the
-    /// exact best-response evader is caught from 1.8% of the starts): caught 8.6% with 3 rounds,
-    /// 3.6% with 6, 2.0% with 10, 1.8% with 16 (in 2.8 times 10's time).
+    /// exact best-response evader is caught from 1.8% of the starts), with 1,000 states kept:
+    /// caught 8.6% with 3 rounds, 3.6% with 6, 2.0% with 10, 1.8% with 16 (in 2.8 times 10's
+    /// time).
     pub lookahead: u32,
     /// Rounds of lookahead the trained pursuers play with (0: the argmax). Measured on E1's
     /// learned evader, capture time over `V-` (the exact 0.572): 0.605 with the network's 3
     /// best moves from each state for 6 rounds (the tree before the beam), 0.586 with a beam
-    /// of 5,000 for 6 rounds, 0.582 with 2,000 for 10, 0.576 with 5,000 for 10.
+    /// of 200 states for 6 rounds, 0.582 with 80 for 10, 0.576 with 200 for 10.
     pub lookahead_pursuers: u32,
-    /// The most states a lookahead values in each round (its beam, times the side's moves):
-    /// the `beam / moves` best-valued distinct states of a round go on, the others are valued
-    /// by the Q-network. A beam of every state is the whole tree.
+    /// The states a lookahead keeps each round (its beam): the best-valued distinct states of a
+    /// round go on, the others are valued by the Q-network; at most [`MAX_VALUED`] states are
+    /// valued a round (the beam times the side's joint moves: an evader's 200 states are
+    /// 1,000, two pursuers' 5,000, three pursuers' 25,000). A beam of every state
+    /// is the whole tree. Measured on E3's learned pursuers, the evader's 10 rounds with 1,000
+    /// states kept find no more escapes than with 200.
     pub beam: usize,
 }
 
@@ -150,7 +154,7 @@ impl Default for BrConfig {
             checkpoint_every: 1000,
             lookahead: 10,
             lookahead_pursuers: 10,
-            beam: 5_000,
+            beam: 200,
             n_step: 1,
             objective_evader: Objective::Discounted,
             objective_pursuers: Objective::Discounted,
@@ -171,8 +175,11 @@ const PLAY_SETTINGS: [&str; 4] = ["lookahead", "lookahead_pursuers", "beam", "lo
 /// The most states of a lookahead valued in one forward pass.
 const CHUNK: usize = 1024;
 
-/// The widest beam of a lookahead (states valued a round).
+/// The widest beam of a lookahead (states kept a round).
 pub const MAX_BEAM: usize = 100_000;
+
+/// The most states a lookahead values a round: the beam is cut to fit.
+pub const MAX_VALUED: usize = 100_000;
 
 /// The most joint moves a Q-network may have outputs for.
 pub const MAX_JOINT_MOVES: usize = 4096;
@@ -281,7 +288,7 @@ impl BrConfig {
             ));
         }
         if self.beam == 0 || self.beam > MAX_BEAM {
-            return Err(format!("learned_br.beam {}: give 1 to {MAX_BEAM} states a round", self.beam));
+            return Err(format!("learned_br.beam {}: give 1 to {MAX_BEAM} states kept a round", self.beam));
         }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
@@ -524,7 +531,7 @@ impl LearnedBestResponse {
             q: Arc::clone(&q),
             opponent: opponent.fresh(),
             lookahead,
-            lines: (config.beam / q.outputs()).max(1),
+            lines: config.beam.min(MAX_VALUED / q.outputs()).max(1),
             values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
@@ -591,7 +598,8 @@ impl LearnedBestResponse {
                     let status = game.step(&mut next, &moves);
                     let roots = if round == 0 { vec![a] } else { line.roots.clone() };
                     if status.is_done() {
-                        let v = self.values.backup(0.0, 1.0, line.acc + line.disc * self.values.ended(status));
+                        let v =
+                            self.values.backup(0.0, 1.0, line.acc + line.disc * self.values.ended(status));
                         roots.iter().for_each(|&r| best[r] = best[r].max(v));
                     } else {
                         let acc = line.acc + line.disc * self.values.reward(status);
@@ -1224,7 +1232,10 @@ mod tests {
                 let best = if depth == 0 {
                     let mut obs = vec![0.0; od];
                     game.observe(&next.positions, observer(game, p.side), &mut obs);
-                    p.q.forward(&obs, 1, &mut Workspace::default()).iter().copied().fold(f32::NEG_INFINITY, f32::max)
+                    p.q.forward(&obs, 1, &mut Workspace::default())
+                        .iter()
+                        .copied()
+                        .fold(f32::NEG_INFINITY, f32::max)
                 } else {
                     tree_values(p, game, &next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max)
                 };
@@ -1258,9 +1269,13 @@ mod tests {
                 let mut p = LearnedBestResponse::new("p".into(), side, q, opponent.as_ref(), &game, &config);
                 for _ in 0..30 {
                     let state = game.reset(&mut rng);
-                    let (beam, tree) = (p.move_values(&game, &state), tree_values(&mut p, &game, &state, rounds - 1));
+                    let (beam, tree) =
+                        (p.move_values(&game, &state), tree_values(&mut p, &game, &state, rounds - 1));
                     for (a, (b, t)) in beam.iter().zip(&tree).enumerate() {
-                        assert!((b - t).abs() <= 1e-6 * t.abs().max(1.0), "{side:?} {objective:?} move {a}: beam {b}, tree {t}");
+                        assert!(
+                            (b - t).abs() <= 1e-6 * t.abs().max(1.0),
+                            "{side:?} {objective:?} move {a}: beam {b}, tree {t}"
+                        );
                     }
                 }
             }
@@ -1327,7 +1342,9 @@ mod tests {
         assert!(bad(|c| c.beam = 0).starts_with("learned_br.beam"));
         assert!(bad(|c| c.beam = MAX_BEAM + 1).starts_with("learned_br.beam"));
         assert!(bad(|c| c.lookahead = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead "));
-        assert!(bad(|c| c.lookahead_pursuers = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead_pursuers"));
+        assert!(
+            bad(|c| c.lookahead_pursuers = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead_pursuers")
+        );
         assert!(BrConfig::default().validate().is_ok());
     }
 }

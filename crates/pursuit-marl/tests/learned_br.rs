@@ -141,7 +141,12 @@ fn the_learned_pursuers_never_go_back_to_a_position_while_another_move_leads_on(
         let mut moves = vec![pursuit_env::Move::Stay; n];
         let mut seen = std::collections::HashSet::new();
         while !state.status.is_done() && seen.insert(state.positions.clone()) {
-            GreedyEvader.act(&game, &state, &mut pursuit_env::seed::stream_rng(seed, Stream::Evader), &mut moves[n - 1..]);
+            GreedyEvader.act(
+                &game,
+                &state,
+                &mut pursuit_env::seed::stream_rng(seed, Stream::Evader),
+                &mut moves[n - 1..],
+            );
             game.step(&mut state, &moves);
         }
         cycled_without += usize::from(!state.status.is_done());
@@ -161,18 +166,22 @@ fn a_flat_network_with_a_whole_beam_captures_in_the_exact_best_response_time() {
     let (starts, seeds) = starts(&game, 40);
     let (exact, _) = exploit_evader(&game, &solution, &GreedyEvader, &starts, &seeds).unwrap();
     let longest = exact.starts.iter().filter_map(|s| s.capture_steps).max().unwrap();
-    let config = BrConfig {
-        hidden: vec![4],
-        lookahead_pursuers: longest,
-        beam: learned_br::MAX_BEAM,
-        ..config()
-    };
+    let config =
+        BrConfig { hidden: vec![4], lookahead_pursuers: longest, beam: learned_br::MAX_BEAM, ..config() };
     let sizes = config.q_sizes(&game, Side::Pursuers).unwrap();
     let params: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
     let flat = Arc::new(Mlp::from_params(&sizes, vec![0.0; params]).unwrap());
     let player = LearnedBestResponse::new("flat".into(), Side::Pursuers, flat, &GreedyEvader, &game, &config);
-    let learned =
-        evader_against(&game, Some(&solution), &GreedyEvader, &player, Bound::LowerBound, &starts, &seeds, &mut |_| {});
+    let learned = evader_against(
+        &game,
+        Some(&solution),
+        &GreedyEvader,
+        &player,
+        Bound::LowerBound,
+        &starts,
+        &seeds,
+        &mut |_| {},
+    );
     assert_eq!(exact.captured, exact.games, "the exact pursuers capture from every start");
     for (e, l) in exact.starts.iter().zip(&learned.starts) {
         assert_eq!(l.capture_steps, e.capture_steps, "start {}: searched against exact", e.game);

@@ -579,7 +579,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             name: StepName::LearnedExploit,
             action: Action::Command(learned),
             done: e.dir.join("exploit-learned"),
-            cost: learned_exploit_episodes(episodes.unwrap_or(e.scenario.train.episodes), &e.game) as f64 / 250.0,
+            cost: learned_exploit_episodes(episodes.unwrap_or(e.scenario.train.episodes), &e.game) as f64
+                / 250.0,
         });
         // Optimal play, once per game: the experiments of the same rules (E1 and its reward
         // and robust variants) share the first one's games.
@@ -971,13 +972,19 @@ mod tests {
 
     #[test]
     fn a_learned_best_response_trains_longer_on_a_larger_board() {
-        let game = |width, height, depth| GameConfig { width, height, depth, ..GameConfig::default() }.validate().unwrap();
+        let game = |width, height, depth| {
+            GameConfig { width, height, depth, ..GameConfig::default() }.validate().unwrap()
+        };
         assert_eq!(learned_exploit_episodes(100_000, &game(10, 10, 1)), 30_000);
         assert_eq!(learned_exploit_episodes(100_000, &game(15, 15, 1)), 67_500);
         assert_eq!(learned_exploit_episodes(100_000, &game(20, 20, 1)), 120_000);
         assert_eq!(learned_exploit_episodes(100_000, &game(6, 6, 6)), 64_800);
         assert_eq!(learned_exploit_episodes(100_000, &game(8, 8, 1)), 30_000, "never fewer than E1's");
-        assert_eq!(learned_exploit_episodes(5_000, &game(15, 15, 1)), 3_375, "the quick preset's 1,500, scaled");
+        assert_eq!(
+            learned_exploit_episodes(5_000, &game(15, 15, 1)),
+            3_375,
+            "the quick preset's 1,500, scaled"
+        );
     }
 
     #[test]
