@@ -889,7 +889,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{Args, capacity_passes, experiments};
+    use super::{Args, capacity_passes, experiments, learned_exploit_episodes};
     use pursuit_env::GameConfig;
 
     #[test]
