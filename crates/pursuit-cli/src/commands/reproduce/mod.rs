@@ -250,6 +250,9 @@ impl Experiment {
     }
 }
 
+/// The quick preset's lookahead of the learned best responses (`--br-set`).
+const QUICK_LOOKAHEAD: [&str; 2] = ["lookahead=3", "lookahead_pursuers=2"];
+
 /// The episodes of a learned best response to players trained for `trained` episodes: 30% of
 /// them, at most the learner's default (`learned_br.episodes`, 30,000: the paper's scale of
 /// 100,000 episodes gets it; the quick preset's 5,000 get 1,500).
@@ -574,6 +577,12 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             "--br-episodes".into(),
             learned_exploit_episodes(episodes.unwrap_or(e.scenario.train.episodes), &e.game).to_string(),
         ]);
+        if args.quick {
+            // The quick preset's players look 3 rounds ahead (the pursuers 2, every joint move),
+            // the paper's scale the learner's default 10: on an open board the pursuers' 10
+            // rounds value 50,000 states a move for each of the 50 rounds of an escape.
+            learned.extend(QUICK_LOOKAHEAD.iter().flat_map(|s| ["--br-set".to_owned(), (*s).to_owned()]));
+        }
         steps.push(Step {
             experiment: e.name.clone(),
             name: StepName::LearnedExploit,
@@ -889,7 +898,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{Args, capacity_passes, experiments, learned_exploit_episodes};
+    use super::{Action, Args, StepName, capacity_passes, experiments, learned_exploit_episodes, plan};
     use pursuit_env::GameConfig;
 
     #[test]
@@ -967,6 +976,38 @@ mod tests {
             ]
         );
         assert_eq!(oracle(None), vec![("open".to_owned(), None), ("walls".into(), None)]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_quick_preset_plays_its_learned_best_responses_with_a_short_lookahead() {
+        let dir = std::env::temp_dir().join(format!("pursuit-quick-lookahead-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a.toml"), "name = \"a\"\n").unwrap();
+        let line = |quick: bool| -> Vec<String> {
+            let args = Args {
+                out: dir.join("out"),
+                quick,
+                configs: dir.clone(),
+                only: Vec::new(),
+                episodes: None,
+                games: None,
+                set: Vec::new(),
+            };
+            let (exps, _) = experiments(&args).unwrap();
+            let step = plan(&exps, &args, None, 10)
+                .into_iter()
+                .find(|s| s.name == StepName::LearnedExploit)
+                .unwrap();
+            let Action::Command(line) = step.action else { panic!("the learned step is a command") };
+            line
+        };
+        let (quick, paper) = (line(true), line(false));
+        assert!(quick.windows(2).any(|w| w == ["--br-set", "lookahead_pursuers=2"]), "{quick:?}");
+        assert!(
+            !paper.iter().any(|a| a.starts_with("lookahead")),
+            "the paper's scale plays the default: {paper:?}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
