@@ -900,6 +900,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 mod tests {
     use super::{Action, Args, StepName, capacity_passes, experiments, learned_exploit_episodes, plan};
     use pursuit_env::GameConfig;
+    use std::path::Path;
+
+    /// The suite of the experiment files in `dir`, with the quick preset or not, and `only` those.
+    fn args_in(dir: &Path, quick: bool, only: &[&str]) -> Args {
+        Args {
+            out: dir.join("out"),
+            quick,
+            configs: dir.to_path_buf(),
+            only: only.iter().map(|s| (*s).to_owned()).collect(),
+            episodes: None,
+            games: None,
+            set: Vec::new(),
+        }
+    }
 
     #[test]
     fn the_quick_preset_leaves_out_league_experiments_on_large_games_unless_only_names_them() {
@@ -910,15 +924,7 @@ mod tests {
             .unwrap();
         std::fs::write(dir.join("b.toml"), "name = \"b\"\n[game]\nn_pursuers = 3\n").unwrap();
         std::fs::write(dir.join("c.toml"), format!("name = \"c\"\n{league}")).unwrap();
-        let args = |quick: bool, only: &[&str]| Args {
-            out: dir.join("out"),
-            quick,
-            configs: dir.clone(),
-            only: only.iter().map(|s| (*s).to_owned()).collect(),
-            episodes: None,
-            games: None,
-            set: Vec::new(),
-        };
+        let args = |quick: bool, only: &[&str]| args_in(&dir, quick, only);
         let names = |a: &Args| {
             let (exps, left_out) = experiments(a).unwrap();
             (exps.into_iter().map(|e| e.name).collect::<Vec<_>>(), left_out)
@@ -935,7 +941,6 @@ mod tests {
     /// measurement's budget; at the paper's scale, and on a bounded game, the file's own.
     #[test]
     fn a_preset_budget_scales_the_learned_oracle_of_an_open_boundary_league() {
-        use super::{Action, StepName, plan};
         let dir = std::env::temp_dir().join(format!("pursuit-oracle-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let league =
@@ -946,15 +951,7 @@ mod tests {
         )
         .unwrap();
         std::fs::write(dir.join("walls.toml"), format!("name = \"walls\"\n{league}")).unwrap();
-        let args = Args {
-            out: dir.join("out"),
-            quick: true,
-            configs: dir.clone(),
-            only: Vec::new(),
-            episodes: None,
-            games: None,
-            set: Vec::new(),
-        };
+        let args = args_in(&dir, true, &[]);
         let (exps, _) = experiments(&args).unwrap();
         let oracle = |episodes: Option<u64>| -> Vec<(String, Option<String>)> {
             plan(&exps, &args, episodes, 10)
@@ -985,15 +982,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("a.toml"), "name = \"a\"\n").unwrap();
         let line = |quick: bool| -> Vec<String> {
-            let args = Args {
-                out: dir.join("out"),
-                quick,
-                configs: dir.clone(),
-                only: Vec::new(),
-                episodes: None,
-                games: None,
-                set: Vec::new(),
-            };
+            let args = args_in(&dir, quick, &[]);
             let (exps, _) = experiments(&args).unwrap();
             let step = plan(&exps, &args, None, 10)
                 .into_iter()
