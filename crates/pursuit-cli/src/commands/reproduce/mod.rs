@@ -263,8 +263,8 @@ pub(crate) fn br_episodes(trained: u64) -> u64 {
 /// The episodes of an experiment's learned-exploitability step: [`br_episodes`] times the
 /// board's cells over E1's 100 (at least once), as a larger board takes more to learn. Measured
 /// on E5's learned evaders at the paper's scale, the learned pursuers' capture time over `V-`
-/// against the exact pursuers': 15 x 15, 10.9% longer with 30,000 episodes, 4.8% with 60,000;
-/// 20 x 20, 20.1% longer with 30,000.
+/// against the exact pursuers': 15 x 15, 10.9% longer with 30,000 episodes, 4.8% with 60,000,
+/// 5.1% with 67,500; 20 x 20, 20.1% longer with 30,000.
 pub(crate) fn learned_exploit_episodes(trained: u64, game: &pursuit_env::Game) -> u64 {
     let c = game.config();
     let cells = f64::from(c.width) * f64::from(c.height) * f64::from(c.depth);
