@@ -157,9 +157,9 @@ fn the_learned_pursuers_never_go_back_to_a_position_while_another_move_leads_on(
 }
 
 /// With a network whose values are all equal, the pursuers' lookahead is a breadth-first search
-/// for the shortest capture: with the widest beam (4,000 states for 25 joint moves, room for every
-/// state this game reaches in those rounds) and as many rounds as the longest capture takes, it
-/// captures the greedy evader exactly when the exact best response does, from every start.
+/// for the shortest capture: with the widest beam (4,000 states for 25 joint moves) and as many
+/// rounds as the longest capture takes, it captures the greedy evader exactly when the exact
+/// best response does, from every start (with a beam of 1 it does not).
 #[test]
 fn a_flat_network_with_a_whole_beam_captures_in_the_exact_best_response_time() {
     let game = game();
