@@ -112,6 +112,13 @@ fn the_learned_best_response_pursuers_come_within_the_targets_of_the_exact_ones(
     assert!((l - e).abs() <= 0.05 * e, "capture time over V-: learned {l:.3}, exact {e:.3}");
 }
 
+/// The pursuers' Q-network of `config` with every weight 0: all its values are equal.
+fn flat_network(game: &Game, config: &BrConfig) -> Arc<Mlp> {
+    let sizes = config.q_sizes(game, Side::Pursuers).unwrap();
+    let params: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+    Arc::new(Mlp::from_params(&sizes, vec![0.0; params]).unwrap())
+}
+
 /// A Q-network whose values are all equal: without memory its player makes its first joint
 /// move (both pursuers stay) in every state, and against the greedy evader, which settles
 /// where it is safest, the game cycles to the round limit. The pursuers' player never goes back
@@ -121,9 +128,7 @@ fn the_learned_best_response_pursuers_come_within_the_targets_of_the_exact_ones(
 fn the_learned_pursuers_never_go_back_to_a_position_while_another_move_leads_on() {
     let game = game();
     let config = config();
-    let sizes = config.q_sizes(&game, Side::Pursuers).unwrap();
-    let params: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
-    let flat = Arc::new(Mlp::from_params(&sizes, vec![0.0; params]).unwrap());
+    let flat = flat_network(&game, &config);
     let player = LearnedBestResponse::new("flat".into(), Side::Pursuers, flat, &GreedyEvader, &game, &config);
     assert!(!player.is_deterministic(), "the pursuers' player has memory");
     let (starts, seeds) = starts(&game, 40);
@@ -169,9 +174,7 @@ fn a_flat_network_with_a_whole_beam_captures_in_the_exact_best_response_time() {
     let longest = exact.starts.iter().filter_map(|s| s.capture_steps).max().unwrap();
     let config =
         BrConfig { hidden: vec![4], lookahead_pursuers: longest, beam: learned_br::MAX_BEAM, ..config() };
-    let sizes = config.q_sizes(&game, Side::Pursuers).unwrap();
-    let params: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
-    let flat = Arc::new(Mlp::from_params(&sizes, vec![0.0; params]).unwrap());
+    let flat = flat_network(&game, &config);
     let player = LearnedBestResponse::new("flat".into(), Side::Pursuers, flat, &GreedyEvader, &game, &config);
     let learned = evader_against(
         &game,
