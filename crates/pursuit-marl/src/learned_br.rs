@@ -45,9 +45,9 @@ use pursuit_env::seed::{GameRng, stream_rng_id};
 use pursuit_env::{Game, Move, Policy, Pos, Side, State, Status};
 use pursuit_solver::exploit::{Learned, Stopped};
 use rand::{Rng, RngCore};
+use rustc_hash::{FxHashMap, FxHashSet};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
-use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -363,6 +363,13 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// time over `V-`: 0.65 with 2 whole rounds, 0.60 with 6 rounds of the network's 3 best moves
 /// from each state, 0.576 with the beam's 10 rounds; the exact 0.572).
 ///
+/// A state's value from the network is cut to the values a line that goes on can have
+/// ([`Values::going_on`]: no better than a capture on the next round, for the pursuers, and no
+/// worse than it, for the evader). Then a capture is worth more to the pursuers than every
+/// longer line, and their search stops at the first round where a line captures: every state
+/// reached then is a leaf, and the move it chooses is the whole search's (a later round only
+/// adds lines worth less than the capture). The evader's search runs its rounds.
+///
 /// The pursuers' player also remembers the positions it has played from in this game, and
 /// never goes back to one while another move leads elsewhere. Both players are deterministic,
 /// so returning to a position repeats the rounds since then forever: the game runs to the round
@@ -382,7 +389,7 @@ pub struct LearnedBestResponse {
     ws: Workspace,
     obs: Vec<f32>,
     /// The pursuers' player: the positions it has played from in this game.
-    visited: HashSet<Vec<Pos>>,
+    visited: FxHashSet<Vec<Pos>>,
 }
 
 impl Clone for LearnedBestResponse {
@@ -398,7 +405,7 @@ impl Clone for LearnedBestResponse {
             ws: Workspace::default(),
             obs: Vec::new(),
             // A copy plays a new game ([`Policy::fresh`]).
-            visited: HashSet::new(),
+            visited: FxHashSet::default(),
         }
     }
 }
@@ -499,6 +506,18 @@ impl Values {
         }
     }
 
+    /// The values a state whose game goes on can have, lowest first: the next round's capture
+    /// at one end (`-1` for the evader, `+1` for the pursuers; the time objective's one round,
+    /// `-+1/(H+1)`), never captured at the other (`0`; the time objective's `+-1`). A
+    /// network's value outside them is cut to them.
+    fn going_on(self) -> (f32, f32) {
+        let (capture, never) = match self.objective {
+            Objective::Discounted => (-self.sign(), 0.0),
+            Objective::Time => (self.sign() * self.unit, self.sign()),
+        };
+        (capture.min(never), capture.max(never))
+    }
+
     /// The value of a round's `reward` followed by a line worth `next`, `discount` being the
     /// discount over the rounds between them.
     fn backup(self, reward: f32, discount: f32, next: f32) -> f32 {
@@ -535,7 +554,7 @@ impl LearnedBestResponse {
             values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
-            visited: HashSet::new(),
+            visited: FxHashSet::default(),
         }
     }
 
@@ -581,6 +600,7 @@ impl LearnedBestResponse {
         // `v`; the moves that began them (a state reached by several, once).
         let mut kept = vec![Line { state: state.clone(), roots: Vec::new(), acc: 0.0, disc: 1.0 }];
         let (mut theirs, mut moves, mut positions) = (Vec::new(), vec![Move::Stay; n], Vec::new());
+        let (low, high) = self.values.going_on();
         for round in 0..self.lookahead {
             // The opponent's moves in every state kept, in one batch.
             positions.clear();
@@ -591,6 +611,7 @@ impl LearnedBestResponse {
             // Every joint move from every state kept: a line that ends is valued, the others
             // go on.
             let mut reached = Vec::with_capacity(kept.len() * na);
+            let mut captured = false;
             for (line, theirs) in kept.iter().zip(theirs.chunks_exact(width)) {
                 for a in 0..na {
                     joint_moves(game, self.side, a, theirs, &mut moves);
@@ -598,6 +619,7 @@ impl LearnedBestResponse {
                     let status = game.step(&mut next, &moves);
                     let roots = if round == 0 { vec![a] } else { line.roots.clone() };
                     if status.is_done() {
+                        captured |= matches!(status, Status::Captured { .. });
                         let v =
                             self.values.backup(0.0, 1.0, line.acc + line.disc * self.values.ended(status));
                         roots.iter().for_each(|&r| best[r] = best[r].max(v));
@@ -617,15 +639,18 @@ impl LearnedBestResponse {
                 }
                 let q = self.q.forward(&self.obs[..lines.len() * od], lines.len(), &mut self.ws); // [lines, joint moves]
                 value.extend(lines.iter().zip(q.chunks_exact(na)).map(|(l, row)| {
-                    self.values.backup(l.acc, l.disc, row.iter().copied().fold(f32::NEG_INFINITY, f32::max))
+                    let v = row.iter().copied().fold(f32::NEG_INFINITY, f32::max).clamp(low, high);
+                    self.values.backup(l.acc, l.disc, v)
                 }));
             }
-            // The best distinct states go on (all are leaves in the last round); descending by
-            // value, the first reached among equals (a stable sort).
-            let room = if round + 1 == self.lookahead { 0 } else { self.lines };
+            // The best distinct states go on (all are leaves in the last round, and in the
+            // pursuers' first round that captures); descending by value, the first reached
+            // among equals (a stable sort).
+            let last = round + 1 == self.lookahead || (captured && self.side == Side::Pursuers);
+            let room = if last { 0 } else { self.lines };
             let mut order: Vec<usize> = (0..reached.len()).collect();
             order.sort_by(|&i, &j| value[j].total_cmp(&value[i]));
-            let mut at: HashMap<&[Pos], usize> = HashMap::new();
+            let mut at: FxHashMap<&[Pos], usize> = FxHashMap::default();
             let mut next: Vec<Line> = Vec::new();
             for &i in &order {
                 let line = &reached[i];
@@ -1214,8 +1239,8 @@ mod tests {
     }
 
     /// The whole tree of `depth` more rounds after this one, move by move, as the lookahead
-    /// was before it was a beam search: the beam search with room for every state must give
-    /// its values.
+    /// was before it was a beam search (the network's values cut to those of a line that goes
+    /// on): the beam search with room for every state must give its values.
     fn tree_values(p: &mut LearnedBestResponse, game: &Game, state: &State, depth: u32) -> Vec<f32> {
         let (na, od) = (p.q.outputs(), game.obs_dim());
         let mut theirs = vec![Move::Stay; game.n_agents() - p.side.agents(game).len()];
@@ -1232,10 +1257,12 @@ mod tests {
                 let best = if depth == 0 {
                     let mut obs = vec![0.0; od];
                     game.observe(&next.positions, observer(game, p.side), &mut obs);
+                    let (low, high) = p.values.going_on();
                     p.q.forward(&obs, 1, &mut Workspace::default())
                         .iter()
                         .copied()
                         .fold(f32::NEG_INFINITY, f32::max)
+                        .clamp(low, high)
                 } else {
                     tree_values(p, game, &next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max)
                 };
@@ -1244,13 +1271,17 @@ mod tests {
             .collect()
     }
 
+    /// The evader's search gives every move the whole tree's value. The pursuers' stops at its
+    /// first round that captures: the moves it values less may differ, the best value and the
+    /// move chosen may not.
     #[test]
     fn a_beam_with_room_for_every_state_is_the_whole_tree() {
         let game = pursuit_env::GameConfig { width: 6, height: 5, max_steps: 12, ..Default::default() }
             .validate()
             .unwrap();
         let mut rng = stream_rng_id(3, 0);
-        for (side, rounds) in [(Side::Evader, 4), (Side::Pursuers, 2)] {
+        let (mut stopped, mut starts) = (0, 0);
+        for (side, rounds) in [(Side::Evader, 4), (Side::Pursuers, 3)] {
             for objective in [Objective::Discounted, Objective::Time] {
                 let config = BrConfig {
                     hidden: vec![16],
@@ -1271,15 +1302,23 @@ mod tests {
                     let state = game.reset(&mut rng);
                     let (beam, tree) =
                         (p.move_values(&game, &state), tree_values(&mut p, &game, &state, rounds - 1));
-                    for (a, (b, t)) in beam.iter().zip(&tree).enumerate() {
-                        assert!(
-                            (b - t).abs() <= 1e-6 * t.abs().max(1.0),
-                            "{side:?} {objective:?} move {a}: beam {b}, tree {t}"
-                        );
+                    let close = |b: f32, t: f32| (b - t).abs() <= 1e-6 * t.abs().max(1.0);
+                    let best = |v: &[f32]| v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                    let same = beam.iter().zip(&tree).all(|(&b, &t)| close(b, t));
+                    match side {
+                        Side::Evader => assert!(same, "{objective:?}: beam {beam:?}, tree {tree:?}"),
+                        Side::Pursuers => {
+                            assert!(close(best(&beam), best(&tree)), "{objective:?}: {beam:?}, {tree:?}");
+                            let (b, t) = (crate::gumbel::argmax(&beam), crate::gumbel::argmax(&tree));
+                            assert!(b == t || close(tree[b], tree[t]), "{objective:?}: move {b}, tree's {t}");
+                            (stopped, starts) = (stopped + usize::from(!same), starts + 1);
+                        }
                     }
                 }
             }
         }
+        // The stop was exercised: some searches left a move worth less than the tree says.
+        assert!(stopped > 0 && stopped < starts, "{stopped} of {starts} pursuers' searches stopped early");
     }
 
     #[test]
