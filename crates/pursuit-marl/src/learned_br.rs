@@ -115,7 +115,9 @@ pub struct BrConfig {
     /// [`LearnedBestResponse`]). Measured on E3's learned pursuers at the paper's scale (the
     /// exact best-response evader is caught from 1.8% of the starts), with 1,000 states kept:
     /// caught 8.6% with 3 rounds, 3.6% with 6, 2.0% with 10, 1.8% with 16 (in 2.8 times 10's
-    /// time).
+    /// time); on E7's three learned pursuers (the exact 15.8%), 20.2% with 10 rounds, 17.1%
+    /// with 13, 16.2% with 16, 15.9% with 20 (1000 games: 17, 28, 39 and 57 s with a training
+    /// run beside it).
     pub lookahead: u32,
     /// Rounds of lookahead the trained pursuers play with (0: the argmax). Measured on E1's
     /// learned evader, capture time over `V-` (the exact 0.572): 0.605 with the network's 3
@@ -152,7 +154,7 @@ impl Default for BrConfig {
             explore_fraction: 0.5,
             grad_clip: 10.0,
             checkpoint_every: 1000,
-            lookahead: 10,
+            lookahead: 16,
             lookahead_pursuers: 10,
             beam: 200,
             n_step: 1,
