@@ -574,6 +574,27 @@ impl Game {
         i64::from(p.l1(e)) <= i64::from(self.config.capture_radius)
     }
 
+    /// A lower bound on the rounds to a capture from `positions` (pursuers, then the evader),
+    /// whatever anyone plays: a round closes a pursuer's distance to the evader by at most the
+    /// sum of their speeds (walls and obstacles only stop a move short), so pursuer `i` at L1
+    /// distance `d` needs at least `ceil((d - capture_radius) / (speed_i + evader_speed))`
+    /// rounds. 0 where a pursuer is within the capture radius.
+    pub fn fewest_rounds_to_capture(&self, positions: &[Pos]) -> u64 {
+        let n = self.n_pursuers;
+        let e = positions[n];
+        let radius = i64::from(self.config.capture_radius);
+        let evader_speed = u64::from(self.speed(n));
+        positions[..n]
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                let gap = (i64::from(p.l1(e)) - radius).max(0).unsigned_abs();
+                gap.div_ceil(u64::from(self.speed(i)) + evader_speed)
+            })
+            .min()
+            .unwrap_or(u64::MAX)
+    }
+
     /// The status of positions after `t` rounds: captured by the nearest pursuer within the
     /// capture radius (lowest index on ties), else escaped if `t >= max_steps`, else running.
     #[inline]

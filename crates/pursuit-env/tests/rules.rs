@@ -99,6 +99,23 @@ fn play_random(game: &Game, seed: u64, mut check: impl FnMut(&State, &State, &[M
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
+    /// `fewest_rounds_to_capture` is a lower bound: a game captured on round `T` was at least
+    /// its bound from capture on every earlier round, whatever the boundary, obstacles,
+    /// speeds and radius.
+    #[test]
+    fn no_capture_comes_sooner_than_its_bound(game in arb_game(), seed in any::<u64>()) {
+        let mut bounds = Vec::new();
+        let end = play_random(&game, seed, |before, _, _| {
+            bounds.push(game.fewest_rounds_to_capture(&before.positions));
+        });
+        if matches!(end.status, Status::Captured { .. }) {
+            let rounds = bounds.len() as u64;
+            for (t, &b) in bounds.iter().enumerate() {
+                prop_assert!(b <= rounds - t as u64, "round {t}: bound {b}, captured {} rounds on", rounds - t as u64);
+            }
+        }
+    }
+
     #[test]
     fn agents_stand_only_on_free_cells(game in arb_game(), seed in any::<u64>()) {
         let end = play_random(&game, seed, |_, after, _| {
@@ -451,5 +468,31 @@ proptest! {
         let mut near = near.unwrap();
         let status = game.step(&mut near, &[Move::Right, Move::Stay, Move::Stay]);
         prop_assert!(matches!(status, Status::Captured { .. }), "not captured from an even offset");
+    }
+}
+
+/// Head on, the bound is the capture time: a pursuer and an evader six cells apart on one row,
+/// both of speed 1, radius 1, stepping toward each other, meet on round 3 (distance 4, 2, 0);
+/// a pursuer of speed 2 on round 2 (3, 0).
+#[test]
+fn head_on_the_bound_is_the_capture_time() {
+    for (speed, rounds) in [(1, 3), (2, 2)] {
+        let game = GameConfig {
+            width: 12,
+            height: 5,
+            n_pursuers: 1,
+            pursuer_speed: speed,
+            boundary: Boundary::Free,
+            ..GameConfig::default()
+        }
+        .validate()
+        .unwrap();
+        let mut state = game.state_at(vec![Pos::new(0, 2), Pos::new(6, 2)]).unwrap();
+        assert_eq!(game.fewest_rounds_to_capture(&state.positions), rounds);
+        let mut t = 0;
+        while !game.step(&mut state, &[Move::Right, Move::Left]).is_done() {
+            t += 1;
+        }
+        assert_eq!((t + 1, state.status), (rounds, Status::Captured { capturer: 0 }), "speed {speed}");
     }
 }

@@ -372,6 +372,13 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// reached then is a leaf, and the move it chooses is the whole search's (a later round only
 /// adds lines worth less than the capture). The evader's search runs its rounds.
 ///
+/// Where the pursuers are farther from the evader than the search's rounds can close (each
+/// round closes a pursuer's distance by at most its speed and the evader's:
+/// [`Game::fewest_rounds_to_capture`]), no line can capture and the player plays the network's
+/// argmax, as with no lookahead: on an open board, where an escape runs its 50 rounds far
+/// from the pursuers, the pursuers' search would value 50,000 states a move for nothing but
+/// the network's values ten rounds on.
+///
 /// The pursuers' player also remembers the positions it has played from in this game, and
 /// never goes back to one while another move leads elsewhere. Both players are deterministic,
 /// so returning to a position repeats the rounds since then forever: the game runs to the round
@@ -699,7 +706,10 @@ impl Policy for LearnedBestResponse {
     }
 
     fn act(&mut self, game: &Game, state: &State, _rng: &mut dyn RngCore, moves: &mut [Move]) {
-        let values = if self.lookahead == 0 {
+        // Where no line of the search can capture, its lines are all valued by the network:
+        // the network's own values decide instead.
+        let out_of_reach = game.fewest_rounds_to_capture(&state.positions) > u64::from(self.lookahead);
+        let values = if self.lookahead == 0 || out_of_reach {
             self.obs.resize(game.obs_dim(), 0.0);
             game.observe(&state.positions, observer(game, self.side), &mut self.obs);
             self.q.forward(&self.obs, 1, &mut self.ws).to_vec() // [1, joint moves]
@@ -1321,6 +1331,53 @@ mod tests {
         }
         // The stop was exercised: some searches left a move worth less than the tree says.
         assert!(stopped > 0 && stopped < starts, "{stopped} of {starts} pursuers' searches stopped early");
+    }
+
+    /// Out of the search's reach the player plays the network's argmax (as with no
+    /// lookahead), within it the search: random networks, either side, 30 x 30.
+    #[test]
+    fn out_of_reach_of_a_capture_the_network_alone_decides() {
+        let game =
+            pursuit_env::GameConfig { width: 30, height: 30, ..Default::default() }.validate().unwrap();
+        let mut rng = stream_rng_id(4, 0);
+        let (mut far, mut near_differs) = (0, 0);
+        for side in [Side::Evader, Side::Pursuers] {
+            let config =
+                BrConfig { hidden: vec![16], lookahead: 4, lookahead_pursuers: 4, ..BrConfig::default() };
+            let q = Arc::new(Mlp::new(&config.q_sizes(&game, side).unwrap(), &mut rng));
+            let opponent: Box<dyn Policy> = match side {
+                Side::Evader => Box::new(pursuit_env::players::GreedyPursuers),
+                Side::Pursuers => Box::new(pursuit_env::players::GreedyEvader),
+            };
+            let plain = BrConfig { lookahead: 0, lookahead_pursuers: 0, ..config.clone() };
+            for _ in 0..200 {
+                let state = game.reset(&mut rng);
+                let play = |c: &BrConfig| {
+                    let mut p = LearnedBestResponse::new(
+                        "p".into(),
+                        side,
+                        Arc::clone(&q),
+                        opponent.as_ref(),
+                        &game,
+                        c,
+                    );
+                    let mut moves = vec![Move::Stay; side.agents(&game).len()];
+                    p.act(&game, &state, &mut stream_rng_id(0, 0), &mut moves);
+                    moves
+                };
+                let (searched, alone) = (play(&config), play(&plain));
+                if game.fewest_rounds_to_capture(&state.positions) > 4 {
+                    assert_eq!(searched, alone, "{side:?} out of reach");
+                    far += 1;
+                } else {
+                    near_differs += usize::from(searched != alone);
+                }
+            }
+        }
+        assert!(
+            far > 0 && near_differs > 0,
+            "{far} starts out of reach, {near_differs} near where the search chose otherwise"
+        );
     }
 
     #[test]
