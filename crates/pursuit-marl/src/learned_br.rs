@@ -48,6 +48,7 @@ use rand::{Rng, RngCore};
 use rustc_hash::{FxHashMap, FxHashSet};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
+use std::collections::hash_map::Entry;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -638,6 +639,10 @@ impl LearnedBestResponse {
                     }
                 }
             }
+            // A state reached twice at this depth is valued once, for every move that reached it:
+            // the same lines follow, and every line at one depth has the same reward so far and
+            // discount, so each copy would be worth as much.
+            let reached = distinct(reached);
             // Forward passes of at most CHUNK states value them all (memory bounded whatever the
             // joint moves).
             let mut value = Vec::with_capacity(reached.len());
@@ -652,27 +657,19 @@ impl LearnedBestResponse {
                     self.values.backup(l.acc, l.disc, v)
                 }));
             }
-            // The best distinct states go on (all are leaves in the last round, and in the
-            // pursuers' first round that captures); descending by value, the first reached
-            // among equals (a stable sort).
+            // The best states go on (all are leaves in the last round, and in the pursuers' first
+            // round that captures); descending by value, the first reached among equals (a
+            // stable sort).
             let last = round + 1 == self.lookahead || (captured && self.side == Side::Pursuers);
             let room = if last { 0 } else { self.lines };
             let mut order: Vec<usize> = (0..reached.len()).collect();
             order.sort_by(|&i, &j| value[j].total_cmp(&value[i]));
-            let mut at: FxHashMap<&[Pos], usize> = FxHashMap::default();
-            let mut next: Vec<Line> = Vec::new();
-            for &i in &order {
-                let line = &reached[i];
-                if let Some(&k) = at.get(line.state.positions.as_slice()) {
-                    // Reached again at the same depth: the same lines follow, worth as much.
-                    for &r in &line.roots {
-                        if !next[k].roots.contains(&r) {
-                            next[k].roots.push(r);
-                        }
-                    }
-                } else if next.len() < room {
-                    at.insert(&line.state.positions, next.len());
-                    next.push(line.clone());
+            let mut reached: Vec<Option<Line>> = reached.into_iter().map(Some).collect();
+            let mut next: Vec<Line> = Vec::with_capacity(room.min(order.len()));
+            for (rank, &i) in order.iter().enumerate() {
+                let line = reached[i].take().expect("each state once in the order");
+                if rank < room {
+                    next.push(line);
                 } else {
                     line.roots.iter().for_each(|&r| best[r] = best[r].max(value[i]));
                 }
@@ -684,6 +681,42 @@ impl LearnedBestResponse {
         }
         best
     }
+}
+
+/// The distinct states of `lines`, in the order first reached, each with the root moves of
+/// every line that reached it (the first line's first, then the others' in order).
+fn distinct(lines: Vec<Line>) -> Vec<Line> {
+    let mut at: FxHashMap<&[Pos], usize> = FxHashMap::default();
+    // For each distinct state: the line that reached it first, and the roots the others add.
+    let (mut first, mut more): (Vec<usize>, Vec<Vec<usize>>) = (Vec::new(), Vec::new());
+    for (i, line) in lines.iter().enumerate() {
+        match at.entry(&line.state.positions) {
+            Entry::Occupied(k) => {
+                let k = *k.get();
+                for &r in &line.roots {
+                    if !lines[first[k]].roots.contains(&r) && !more[k].contains(&r) {
+                        more[k].push(r);
+                    }
+                }
+            }
+            Entry::Vacant(slot) => {
+                slot.insert(first.len());
+                first.push(i);
+                more.push(Vec::new());
+            }
+        }
+    }
+    drop(at);
+    let mut lines: Vec<Option<Line>> = lines.into_iter().map(Some).collect();
+    first
+        .into_iter()
+        .zip(more)
+        .map(|(i, more)| {
+            let mut line = lines[i].take().expect("a line is first of one state");
+            line.roots.extend(more);
+            line
+        })
+        .collect()
 }
 
 /// A line of the lookahead: the state it reached, the root moves that began it, and its value
