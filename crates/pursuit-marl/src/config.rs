@@ -138,6 +138,8 @@ impl LeagueConfig {
             lookahead: 0,
             lookahead_pursuers: 0,
             buffer: 100_000,
+            // The oracle as R4 was trained (the shaping came after it).
+            shaping_pursuers: 0.0,
             ..BrConfig::default()
         }
     }

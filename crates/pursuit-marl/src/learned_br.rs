@@ -132,6 +132,19 @@ pub struct BrConfig {
     /// is the whole tree. Measured on E3's learned pursuers, the evader's 10 rounds with 1,000
     /// states kept find no more escapes than with 200.
     pub beam: usize,
+    /// Potential-based shaping of the pursuers' rewards (Ng, Harada and Russell 1999): each
+    /// round adds `gamma * phi(s') - phi(s)`, `phi(s) = -shaping_pursuers * d / (w + h + depth)`
+    /// with `d` the nearest pursuer's L1 distance to the evader (`phi` = 0 at a capture). It
+    /// leaves the optimal policy as it is and rewards closing in long before a capture, which
+    /// against an evader that escapes most games is the only reward the learner would see.
+    /// The network then learns values less `phi`; the player adds `phi` back. 0: off; 1 by
+    /// default. Measured against R1's robust evader (the exact best-response pursuers catch it
+    /// in 0.930 x V-): without shaping the learned pursuers let it escape from 83.2% of the
+    /// starts, with 1 from none, in 0.973 x V-; on E1's evader 0.576 without, 0.575 with (the
+    /// exact 0.572). Missing from a table (a kept learner's file of an earlier version, the
+    /// league's `learned_br`): 0, as those were trained.
+    #[serde(default)]
+    pub shaping_pursuers: f32,
 }
 
 impl Default for BrConfig {
@@ -161,6 +174,7 @@ impl Default for BrConfig {
             n_step: 1,
             objective_evader: Objective::Discounted,
             objective_pursuers: Objective::Discounted,
+            shaping_pursuers: 1.0,
         }
     }
 }
@@ -281,6 +295,12 @@ impl BrConfig {
             ));
         }
         positive_f("grad_clip", self.grad_clip)?;
+        if !(self.shaping_pursuers.is_finite() && self.shaping_pursuers >= 0.0) {
+            return Err(format!(
+                "learned_br.shaping_pursuers {}: give a weight of 0 (off) or more",
+                self.shaping_pursuers
+            ));
+        }
         if self.n_step == 0 || self.n_step > 100 {
             return Err(format!("learned_br.n_step {}: give 1 to 100 steps", self.n_step));
         }
@@ -472,6 +492,8 @@ struct Values {
     objective: Objective,
     gamma: f32,
     unit: f32,
+    /// The potential's weight over the board's scale (0: no shaping).
+    shaping: f32,
 }
 
 impl Values {
@@ -484,8 +506,29 @@ impl Values {
             Objective::Discounted => config.gamma(side),
             Objective::Time => 1.0,
         };
+        let shaping = match side {
+            Side::Evader => 0.0,
+            Side::Pursuers => config.shaping_pursuers / (game.width() + game.height() + game.depth()) as f32,
+        };
         // A capture on the last round (H) stays below escaping (1).
-        Self { side, objective, gamma, unit: 1.0 / (game.config().max_steps + 1) as f32 }
+        Self { side, objective, gamma, unit: 1.0 / (game.config().max_steps + 1) as f32, shaping }
+    }
+
+    /// The shaping potential of `positions` (`BrConfig::shaping_pursuers`): minus the weighted
+    /// distance from the evader to its nearest pursuer; 0 without shaping.
+    fn potential(self, game: &Game, positions: &[Pos]) -> f32 {
+        if self.shaping == 0.0 {
+            return 0.0;
+        }
+        let e = positions[game.n_pursuers()];
+        let d = positions[..game.n_pursuers()].iter().map(|p| p.l1(e)).min().unwrap_or(0);
+        -self.shaping * d as f32
+    }
+
+    /// The shaped reward of a round from `before` that ended in `status` at `after`.
+    fn shaped(self, game: &Game, before: &[Pos], status: Status, after: &[Pos]) -> f32 {
+        let next = if matches!(status, Status::Captured { .. }) { 0.0 } else { self.potential(game, after) };
+        self.reward(status) + self.gamma * next - self.potential(game, before)
     }
 
     /// The sign of the side's values: `+1` for the evader (longer is better), `-1` for the
@@ -652,9 +695,12 @@ impl LearnedBestResponse {
                     game.observe(&line.state.positions, me, row);
                 }
                 let q = self.q.forward(&self.obs[..lines.len() * od], lines.len(), &mut self.ws); // [lines, joint moves]
+                let values = self.values;
                 value.extend(lines.iter().zip(q.chunks_exact(na)).map(|(l, row)| {
-                    let v = row.iter().copied().fold(f32::NEG_INFINITY, f32::max).clamp(low, high);
-                    self.values.backup(l.acc, l.disc, v)
+                    // The network learns the value less the shaping potential.
+                    let v = row.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+                        + values.potential(game, &l.state.positions);
+                    values.backup(l.acc, l.disc, v.clamp(low, high))
                 }));
             }
             // The best states go on (all are leaves in the last round, and in the pursuers' first
@@ -943,6 +989,7 @@ impl BrLearner {
         let values = Values::of(game, self.side, &self.config);
         for (e, state) in self.envs.iter_mut().enumerate() {
             joint_moves(game, self.side, actions[e], &theirs[e * width..(e + 1) * width], &mut moves);
+            let before = &positions[e * agents..(e + 1) * agents];
             let status = game.step(state, &moves);
             let captured = matches!(status, Status::Captured { .. });
             game.observe(&state.positions, me, &mut next);
@@ -951,7 +998,7 @@ impl BrLearner {
             b.obs[at * od..(at + 1) * od].copy_from_slice(&obs[e * od..(e + 1) * od]);
             b.next[at * od..(at + 1) * od].copy_from_slice(&next);
             b.actions[at] = actions[e] as i32;
-            b.rewards[at] = values.reward(status);
+            b.rewards[at] = values.shaped(game, before, status, &state.positions);
             b.done[at] = if captured { 1.0 } else { 0.0 };
             b.ended[at] = if status.is_done() { 1.0 } else { 0.0 };
             b.cursor = (at + 1) % self.config.buffer;
@@ -1413,6 +1460,45 @@ mod tests {
         );
     }
 
+    /// Potential-based shaping changes a game's discounted return by `-phi(start)` alone, so
+    /// every line from a start keeps its order (the optimal policy is the same): greedy
+    /// pursuers against a random evader, with and without shaping.
+    #[test]
+    fn shaping_shifts_every_return_from_a_start_by_its_potential() {
+        let game = pursuit_env::GameConfig::default().validate().unwrap();
+        let plain = Values::of(&game, Side::Pursuers, &BrConfig::default());
+        let shaped =
+            Values::of(&game, Side::Pursuers, &BrConfig { shaping_pursuers: 2.0, ..BrConfig::default() });
+        let mut rng = stream_rng_id(6, 0);
+        let (mut shifted, mut captures) = (0, 0);
+        for _ in 0..50 {
+            let mut state = game.reset(&mut rng);
+            let start = state.positions.clone();
+            let (mut with, mut without, mut discount) = (0.0f64, 0.0f64, 1.0f64);
+            let mut moves = vec![Move::Stay; game.n_agents()];
+            while !state.status.is_done() {
+                let before = state.positions.clone();
+                pursuit_env::players::GreedyPursuers.act(&game, &state, &mut rng, &mut moves[..2]);
+                moves[2] = game.move_at(rng.random_range(0..game.n_moves())).unwrap();
+                let status = game.step(&mut state, &moves);
+                with += discount * f64::from(shaped.shaped(&game, &before, status, &state.positions));
+                without += discount * f64::from(plain.reward(status));
+                discount *= f64::from(plain.gamma);
+            }
+            if !matches!(state.status, Status::Captured { .. }) {
+                continue; // an escape bootstraps from the last state's value
+            }
+            captures += 1;
+            let expected = without - f64::from(shaped.potential(&game, &start));
+            assert!(
+                (with - expected).abs() < 1e-4,
+                "shaped {with}, plain {without} less the start's potential"
+            );
+            shifted += usize::from(shaped.potential(&game, &start) != 0.0);
+        }
+        assert!(captures > 10 && shifted == captures, "{shifted} of {captures} captures shifted");
+    }
+
     #[test]
     fn joint_moves_decode_digit_by_digit() {
         let game = pursuit_env::GameConfig::default().validate().unwrap();
@@ -1468,6 +1554,8 @@ mod tests {
         assert!(bad(|c| c.lr = f32::NAN).starts_with("learned_br.lr"));
         assert!(bad(|c| c.gamma_evader = 1.0).starts_with("learned_br.gamma_evader"));
         assert!(bad(|c| c.gamma_pursuers = 0.0).starts_with("learned_br.gamma_pursuers"));
+        assert!(bad(|c| c.shaping_pursuers = -1.0).starts_with("learned_br.shaping_pursuers"));
+        assert!(bad(|c| c.shaping_pursuers = f32::NAN).starts_with("learned_br.shaping_pursuers"));
         assert!(bad(|c| c.learning_starts = 1).starts_with("learned_br.learning_starts"));
         assert!(bad(|c| c.hidden.clear()).starts_with("learned_br.hidden"));
         assert!(bad(|c| c.beam = 0).starts_with("learned_br.beam"));

@@ -22,9 +22,20 @@ fn starts(game: &Game, n: u64) -> (Vec<Vec<Pos>>, Vec<u64>) {
     (starts, seeds)
 }
 
-/// The learner alone (no lookahead), on a small budget.
+/// The learner alone (no lookahead, no shaping), on a small budget. The shaping is the
+/// default for the strong evaders a lookahead plays against (R1's: without it the learned
+/// pursuers let it escape from 83.2% of the starts); here, where the greedy evader is caught
+/// in a few rounds and the network alone decides, it costs a little (capture time over V-
+/// 1.039 with it, 1.005 without, the exact 0.963).
 fn config() -> BrConfig {
-    BrConfig { episodes: 15_000, lookahead: 0, lookahead_pursuers: 0, seed: 5, ..BrConfig::default() }
+    BrConfig {
+        episodes: 15_000,
+        lookahead: 0,
+        lookahead_pursuers: 0,
+        shaping_pursuers: 0.0,
+        seed: 5,
+        ..BrConfig::default()
+    }
 }
 
 /// The game's exact solution and 500 starts.
