@@ -134,15 +134,18 @@ pub struct BrConfig {
     pub beam: usize,
     /// Potential-based shaping of the pursuers' rewards (Ng, Harada and Russell 1999): each
     /// round adds `gamma * phi(s') - phi(s)`, `phi(s) = -shaping_pursuers * d / (w + h + depth)`
-    /// with `d` the nearest pursuer's L1 distance to the evader (`phi` = 0 at a capture). It
-    /// leaves the optimal policy as it is and rewards closing in long before a capture, which
-    /// against an evader that escapes most games is the only reward the learner would see.
-    /// The network then learns values less `phi`; the player adds `phi` back. 0: off; 1 by
-    /// default. Measured against R1's robust evader (the exact best-response pursuers catch it
-    /// in 0.930 x V-): without shaping the learned pursuers let it escape from 83.2% of the
-    /// starts, with 1 from none, in 0.973 x V-; on E1's evader 0.576 without, 0.575 with (the
-    /// exact 0.572). Missing from a table (a kept learner's file of an earlier version, the
-    /// league's `learned_br`): 0, as those were trained.
+    /// with `d` the mean of the nearest pursuer's L1 distance to the evader and all the
+    /// pursuers' mean distance (`phi` = 0 at a capture). It leaves the optimal policy as it is
+    /// and rewards closing in long before a capture, which against an evader that escapes most
+    /// games is the only reward the learner would see. The network then learns values less
+    /// `phi`; the player adds `phi` back. 0: off; 1 by default. Measured, the learned pursuers'
+    /// capture time over `V-` against the exact one's (the same learner's seed and episodes):
+    /// R1's robust evader (exact 0.930) escapes the unshaped learner from 83.2% of the starts,
+    /// is caught from all in 0.973 with the nearest distance alone, 0.981 with the mean alone,
+    /// 0.968 with both; E7's three pursuers (exact 0.569) 0.588 unshaped, 0.600, 0.586 and
+    /// 0.593; E5 15 x 15 (exact 0.556) 0.586, 0.583, - and 0.573; E1 (exact 0.572) 0.576,
+    /// 0.575, - and 0.575. Missing from a table (a kept learner's file of an earlier version,
+    /// the league's `learned_br`): 0, as those were trained.
     #[serde(default)]
     pub shaping_pursuers: f32,
 }
@@ -515,14 +518,16 @@ impl Values {
     }
 
     /// The shaping potential of `positions` (`BrConfig::shaping_pursuers`): minus the weighted
-    /// distance from the evader to its nearest pursuer; 0 without shaping.
+    /// mean of the nearest pursuer's distance to the evader and the pursuers' mean distance; 0
+    /// without shaping.
     fn potential(self, game: &Game, positions: &[Pos]) -> f32 {
         if self.shaping == 0.0 {
             return 0.0;
         }
-        let e = positions[game.n_pursuers()];
-        let d = positions[..game.n_pursuers()].iter().map(|p| p.l1(e)).min().unwrap_or(0);
-        -self.shaping * d as f32
+        let (e, n) = (positions[game.n_pursuers()], game.n_pursuers());
+        let (nearest, sum) =
+            positions[..n].iter().map(|p| p.l1(e)).fold((i32::MAX, 0), |(m, s), d| (m.min(d), s + d));
+        -self.shaping * 0.5 * (nearest as f32 + sum as f32 / n as f32)
     }
 
     /// The shaped reward of a round from `before` that ended in `status` at `after`.

@@ -579,9 +579,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
         ]);
         if args.quick {
             // The quick preset's players look 3 rounds ahead (the pursuers 2, every joint move),
-            // the paper's scale the learner's defaults (16 and 10): on an open board the
-            // pursuers' 10 rounds value 50,000 states a move for each of the 50 rounds of an
-            // escape.
+            // the paper's scale the learner's defaults (16 and 10): the pursuers' 10 rounds
+            // value up to 50,000 states a move wherever a capture is in their reach.
             learned.extend(QUICK_LOOKAHEAD.iter().flat_map(|s| ["--br-set".to_owned(), (*s).to_owned()]));
         }
         steps.push(Step {
