@@ -1336,8 +1336,9 @@ mod tests {
     }
 
     /// The whole tree of `depth` more rounds after this one, move by move, as the lookahead
-    /// was before it was a beam search (the network's values cut to those of a line that goes
-    /// on): the beam search with room for every state must give its values.
+    /// was before it was a beam search (the network's values with the shaping potential, cut
+    /// to those of a line that goes on): the beam search with room for every state must give
+    /// its values.
     fn tree_values(p: &mut LearnedBestResponse, game: &Game, state: &State, depth: u32) -> Vec<f32> {
         let (na, od) = (p.q.outputs(), game.obs_dim());
         let mut theirs = vec![Move::Stay; game.n_agents() - p.side.agents(game).len()];
@@ -1355,11 +1356,10 @@ mod tests {
                     let mut obs = vec![0.0; od];
                     game.observe(&next.positions, observer(game, p.side), &mut obs);
                     let (low, high) = p.values.going_on();
-                    p.q.forward(&obs, 1, &mut Workspace::default())
-                        .iter()
-                        .copied()
-                        .fold(f32::NEG_INFINITY, f32::max)
-                        .clamp(low, high)
+                    let mut ws = Workspace::default();
+                    let q = p.q.forward(&obs, 1, &mut ws).iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                    // The network learned the value less the shaping potential.
+                    (q + p.values.potential(game, &next.positions)).clamp(low, high)
                 } else {
                     tree_values(p, game, &next, depth - 1).into_iter().fold(f32::NEG_INFINITY, f32::max)
                 };
