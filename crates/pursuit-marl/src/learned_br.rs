@@ -1177,10 +1177,16 @@ impl BrLearner {
             fields.retain(|k, _| !PLAY_SETTINGS.contains(&k.as_str()));
         }
         let saved: BrConfig = serde_json::from_value(settings)
-            .map(|saved| BrConfig {
+            .map(|saved: BrConfig| BrConfig {
                 lookahead: config.lookahead,
                 lookahead_pursuers: config.lookahead_pursuers,
                 beam: config.beam,
+                // The shaping is the pursuers' alone: an evader trained before it was a
+                // setting, or with another weight, learned the same.
+                shaping_pursuers: match side {
+                    Side::Evader => config.shaping_pursuers,
+                    Side::Pursuers => saved.shaping_pursuers,
+                },
                 ..saved
             })
             .map_err(|e| r.corrupt(format!("settings: {e}")))?;

@@ -229,9 +229,22 @@ fn a_killed_learned_best_response_resumes_to_the_same_bytes() {
         (record.episodes, record.updates, record.env_steps),
         (again.episodes, again.updates, again.env_steps)
     );
-    // A finished one is reused as it is; another opponent is refused.
+    // A finished one is reused as it is, whatever the pursuers' shaping (not the evader's
+    // setting); another opponent is refused.
     let (reused, _) = train(Some(&path), None).unwrap();
     assert_eq!(reused.network().params, straight.network().params);
+    let shaped = BrConfig { shaping_pursuers: 0.5, ..config.clone() };
+    let (reused, _) = learned_br::train(
+        &game,
+        Side::Evader,
+        &GreedyPursuers,
+        &shaped,
+        "x".into(),
+        Some(Keep { path: &path }),
+        &mut |_| true,
+    )
+    .unwrap();
+    assert_eq!(reused.network().params, straight.network().params, "the evader's file serves any shaping");
     let other = learned_br::train(
         &game,
         Side::Evader,
