@@ -713,19 +713,12 @@ impl LearnedBestResponse {
             // stable sort).
             let last = round + 1 == self.lookahead || (captured && self.side == Side::Pursuers);
             let room = if last { 0 } else { self.lines };
-            let mut order: Vec<usize> = (0..reached.len()).collect();
-            order.sort_by(|&i, &j| value[j].total_cmp(&value[i]));
-            let mut reached: Vec<Option<Line>> = reached.into_iter().map(Some).collect();
-            let mut next: Vec<Line> = Vec::with_capacity(room.min(order.len()));
-            for (rank, &i) in order.iter().enumerate() {
-                let line = reached[i].take().expect("each state once in the order");
-                if rank < room {
-                    next.push(line);
-                } else {
-                    line.roots.iter().for_each(|&r| best[r] = best[r].max(value[i]));
-                }
+            let mut ranked: Vec<(f32, Line)> = value.into_iter().zip(reached).collect();
+            ranked.sort_by(|(a, _), (b, _)| b.total_cmp(a));
+            for (v, leaf) in ranked.split_off(room.min(ranked.len())) {
+                leaf.roots.iter().for_each(|&r| best[r] = best[r].max(v));
             }
-            kept = next;
+            kept = ranked.into_iter().map(|(_, line)| line).collect();
             if kept.is_empty() {
                 break;
             }
