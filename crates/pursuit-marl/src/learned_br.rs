@@ -125,12 +125,12 @@ pub struct BrConfig {
     /// best moves from each state for 6 rounds (the tree before the beam), 0.586 with a beam
     /// of 200 states for 6 rounds, 0.582 with 80 for 10, 0.576 with 200 for 10.
     pub lookahead_pursuers: u32,
-    /// The states a lookahead keeps each round (its beam): the best-valued distinct states of a
-    /// round go on, the others are valued by the Q-network; at most [`MAX_VALUED`] states are
-    /// valued a round (the beam times the side's joint moves: an evader's 200 states are
-    /// 1,000, two pursuers' 5,000, three pursuers' 25,000). A beam of every state
-    /// is the whole tree. Measured on E3's learned pursuers, the evader's 10 rounds with 1,000
-    /// states kept find no more escapes than with 200.
+    /// The states the evader's lookahead keeps each round (its beam): the best-valued distinct
+    /// states of a round go on, the others are valued by the Q-network; at most
+    /// [`MAX_VALUED`] states are valued a round (the beam times the side's joint moves: an
+    /// evader's 200 states are 1,000). A beam of every state is the whole tree. Measured on
+    /// E3's learned pursuers, the evader's 10 rounds with 1,000 states kept find no more
+    /// escapes than with 200.
     pub beam: usize,
     /// Potential-based shaping of the pursuers' rewards (Ng, Harada and Russell 1999): each
     /// round adds `gamma * phi(s') - phi(s)`, `phi(s) = -shaping_pursuers * d / (w + h + depth)`
@@ -148,6 +148,21 @@ pub struct BrConfig {
     /// the league's `learned_br`): 0, as those were trained.
     #[serde(default)]
     pub shaping_pursuers: f32,
+    /// The states the pursuers' lookahead keeps each round, as [`BrConfig::beam`] (two
+    /// pursuers' 200 states are 5,000 valued a round, three pursuers' 25,000). A larger board
+    /// needs more: on E5 20 x 20's learned evader (the exact best-response pursuers' capture
+    /// time over `V-` 0.514), the learned pursuers took 12.6% longer with 200 states and 10
+    /// rounds, 12.5% with 200 and 16, 8.6% with 1,000 and 10, 5.3% with 1,000 and 14, 3.9%
+    /// with 2,000 and 14 (`pursuit reproduce` scales both with the board:
+    /// `pursuit_cli`'s `learned_exploit_settings`). Missing from a table (a file of an earlier
+    /// version, where [`BrConfig::beam`] served both sides): 200.
+    #[serde(default = "default_beam")]
+    pub beam_pursuers: usize,
+}
+
+/// [`BrConfig::beam`]'s and [`BrConfig::beam_pursuers`]' default.
+fn default_beam() -> usize {
+    200
 }
 
 impl Default for BrConfig {
@@ -173,11 +188,12 @@ impl Default for BrConfig {
             checkpoint_every: 1000,
             lookahead: 16,
             lookahead_pursuers: 10,
-            beam: 200,
+            beam: default_beam(),
             n_step: 1,
             objective_evader: Objective::Discounted,
             objective_pursuers: Objective::Discounted,
             shaping_pursuers: 1.0,
+            beam_pursuers: default_beam(),
         }
     }
 }
@@ -190,7 +206,8 @@ pub const MAX_BUFFER: usize = 10_000_000;
 pub const MAX_LOOKAHEAD: u32 = 20;
 
 /// The settings of how a trained player plays, not of how it learns (and of earlier versions).
-const PLAY_SETTINGS: [&str; 4] = ["lookahead", "lookahead_pursuers", "beam", "lookahead_width"];
+const PLAY_SETTINGS: [&str; 5] =
+    ["lookahead", "lookahead_pursuers", "beam", "beam_pursuers", "lookahead_width"];
 
 /// The most states of a lookahead valued in one forward pass.
 const CHUNK: usize = 1024;
@@ -316,6 +333,12 @@ impl BrConfig {
         if self.beam == 0 || self.beam > MAX_BEAM {
             return Err(format!("learned_br.beam {}: give 1 to {MAX_BEAM} states kept a round", self.beam));
         }
+        if self.beam_pursuers == 0 || self.beam_pursuers > MAX_BEAM {
+            return Err(format!(
+                "learned_br.beam_pursuers {}: give 1 to {MAX_BEAM} states kept a round",
+                self.beam_pursuers
+            ));
+        }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
         }
@@ -378,7 +401,7 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// Q-network's argmax. The lookahead mends the network's errors near capture, where a wrong
 /// move is lost at once; the player is still a policy, so its success stays a lower bound.
 ///
-/// The lookahead is a beam search ([`BrConfig::beam`]): each round, every joint move from each
+/// The lookahead is a beam search ([`BrConfig::beam`], [`BrConfig::beam_pursuers`]): each round, every joint move from each
 /// state kept is played, the states reached are valued by the network in batched forward
 /// passes, and the best-valued distinct ones are kept for the next round; a state not kept is
 /// a leaf of its line. Every state reached at one depth is a round from the start, so their
@@ -598,9 +621,9 @@ impl LearnedBestResponse {
         game: &Game,
         config: &BrConfig,
     ) -> Self {
-        let lookahead = match side {
-            Side::Evader => config.lookahead,
-            Side::Pursuers => config.lookahead_pursuers,
+        let (lookahead, beam) = match side {
+            Side::Evader => (config.lookahead, config.beam),
+            Side::Pursuers => (config.lookahead_pursuers, config.beam_pursuers),
         };
         Self {
             name,
@@ -608,7 +631,7 @@ impl LearnedBestResponse {
             q: Arc::clone(&q),
             opponent: opponent.fresh(),
             lookahead,
-            lines: config.beam.min(MAX_VALUED / q.outputs()).max(1),
+            lines: beam.min(MAX_VALUED / q.outputs()).max(1),
             values: Values::of(game, side, config),
             ws: Workspace::default(),
             obs: Vec::new(),
@@ -1174,6 +1197,7 @@ impl BrLearner {
                 lookahead: config.lookahead,
                 lookahead_pursuers: config.lookahead_pursuers,
                 beam: config.beam,
+                beam_pursuers: config.beam_pursuers,
                 // The shaping is the pursuers' alone: an evader trained before it was a
                 // setting, or with another weight, learned the same.
                 shaping_pursuers: match side {
@@ -1384,6 +1408,7 @@ mod tests {
                     lookahead: rounds,
                     lookahead_pursuers: rounds,
                     beam: MAX_BEAM,
+                    beam_pursuers: MAX_BEAM,
                     objective_evader: objective,
                     objective_pursuers: objective,
                     ..BrConfig::default()
@@ -1563,7 +1588,8 @@ mod tests {
         assert!(bad(|c| c.learning_starts = 1).starts_with("learned_br.learning_starts"));
         assert!(bad(|c| c.hidden.clear()).starts_with("learned_br.hidden"));
         assert!(bad(|c| c.beam = 0).starts_with("learned_br.beam"));
-        assert!(bad(|c| c.beam = MAX_BEAM + 1).starts_with("learned_br.beam"));
+        assert!(bad(|c| c.beam = MAX_BEAM + 1).starts_with("learned_br.beam "));
+        assert!(bad(|c| c.beam_pursuers = 0).starts_with("learned_br.beam_pursuers"));
         assert!(bad(|c| c.lookahead = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead "));
         assert!(
             bad(|c| c.lookahead_pursuers = MAX_LOOKAHEAD + 1).starts_with("learned_br.lookahead_pursuers")

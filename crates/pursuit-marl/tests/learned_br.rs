@@ -183,8 +183,12 @@ fn a_flat_network_with_a_whole_beam_captures_in_the_exact_best_response_time() {
     let (starts, seeds) = starts(&game, 40);
     let (exact, _) = exploit_evader(&game, &solution, &GreedyEvader, &starts, &seeds).unwrap();
     let longest = exact.starts.iter().filter_map(|s| s.capture_steps).max().unwrap();
-    let config =
-        BrConfig { hidden: vec![4], lookahead_pursuers: longest, beam: learned_br::MAX_BEAM, ..config() };
+    let config = BrConfig {
+        hidden: vec![4],
+        lookahead_pursuers: longest,
+        beam_pursuers: learned_br::MAX_BEAM,
+        ..config()
+    };
     let flat = flat_network(&game, &config);
     let player = LearnedBestResponse::new("flat".into(), Side::Pursuers, flat, &GreedyEvader, &game, &config);
     let learned = evader_against(

@@ -266,9 +266,34 @@ pub(crate) fn br_episodes(trained: u64) -> u64 {
 /// against the exact pursuers': 15 x 15, 10.9% longer with 30,000 episodes, 4.8% with 60,000,
 /// 5.1% with 67,500; 20 x 20, 20.1% longer with 30,000.
 pub(crate) fn learned_exploit_episodes(trained: u64, game: &pursuit_env::Game) -> u64 {
+    (br_episodes(trained) as f64 * larger_than_e1(game)).round() as u64
+}
+
+/// How many times E1's 100 cells the board has, at least 1.
+fn larger_than_e1(game: &pursuit_env::Game) -> f64 {
     let c = game.config();
     let cells = f64::from(c.width) * f64::from(c.height) * f64::from(c.depth);
-    (br_episodes(trained) as f64 * (cells / 100.0).max(1.0)).round() as u64
+    (cells / 100.0).max(1.0)
+}
+
+/// The learned pursuers' search at the paper's scale (`--br-set` settings): the learner's
+/// defaults (10 rounds, 200 states kept a round) on a board of E1's 100 cells or fewer, and
+/// on `r` times as many `10 r^(1/4)` rounds and `200 r^(5/3)` states, through the defaults and
+/// the settings measured on E5 20 x 20 (`r` = 4: 14 rounds and 2,000 states; the learned
+/// pursuers' capture time over `V-` 3.9% longer than the exact best response's, where the
+/// defaults gave 12.6%: `BrConfig::beam_pursuers` has the other settings measured). Far from a
+/// capture the network alone decides, so the deeper search costs only near one.
+pub(crate) fn learned_exploit_search(game: &pursuit_env::Game) -> Vec<String> {
+    let r = larger_than_e1(game);
+    if r <= 1.0 {
+        return Vec::new();
+    }
+    let rounds = (10.0 * r.powf(0.25)).round() as u32;
+    let beam = (200.0 * r.powf(5.0 / 3.0)).round() as usize;
+    [format!("lookahead_pursuers={rounds}"), format!("beam_pursuers={beam}")]
+        .into_iter()
+        .flat_map(|s| ["--br-set".to_owned(), s])
+        .collect()
 }
 
 /// `suite.json`: the settings a suite folder was started with, every experiment's resolved
@@ -582,6 +607,8 @@ fn plan(exps: &[Experiment], args: &Args, episodes: Option<u64>, games: usize) -
             // the paper's scale the learner's defaults (16 and 10): the pursuers' 10 rounds
             // value up to 50,000 states a move wherever a capture is in their reach.
             learned.extend(QUICK_LOOKAHEAD.iter().flat_map(|s| ["--br-set".to_owned(), (*s).to_owned()]));
+        } else {
+            learned.extend(learned_exploit_search(&e.game));
         }
         steps.push(Step {
             experiment: e.name.clone(),
@@ -981,22 +1008,30 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pursuit-quick-lookahead-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("a.toml"), "name = \"a\"\n").unwrap();
-        let line = |quick: bool| -> Vec<String> {
+        std::fs::write(dir.join("b.toml"), "name = \"b\"\n[game]\nwidth = 20\nheight = 20\n").unwrap();
+        let line = |quick: bool, name: &str| -> Vec<String> {
             let args = args_in(&dir, quick, &[]);
             let (exps, _) = experiments(&args).unwrap();
             let step = plan(&exps, &args, None, 10)
                 .into_iter()
-                .find(|s| s.name == StepName::LearnedExploit)
+                .find(|s| s.name == StepName::LearnedExploit && s.experiment == name)
                 .unwrap();
             let Action::Command(line) = step.action else { panic!("the learned step is a command") };
             line
         };
-        let (quick, paper) = (line(true), line(false));
+        let (quick, paper) = (line(true, "a"), line(false, "a"));
         assert!(quick.windows(2).any(|w| w == ["--br-set", "lookahead_pursuers=2"]), "{quick:?}");
         assert!(
-            !paper.iter().any(|a| a.starts_with("lookahead")),
-            "the paper's scale plays the default: {paper:?}"
+            !paper.iter().any(|a| a.starts_with("lookahead") || a.starts_with("beam")),
+            "the paper's scale plays the default on E1's board: {paper:?}"
         );
+        // A board of four times E1's cells searches deeper and wider at the paper's scale.
+        let large = line(false, "b");
+        for set in ["lookahead_pursuers=14", "beam_pursuers=2016"] {
+            assert!(large.windows(2).any(|w| w == ["--br-set", set]), "{set}: {large:?}");
+        }
+        let quick_large = line(true, "b");
+        assert!(!quick_large.iter().any(|a| a.starts_with("beam")), "{quick_large:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
