@@ -261,12 +261,16 @@ pub(crate) fn br_episodes(trained: u64) -> u64 {
 }
 
 /// The episodes of an experiment's learned-exploitability step: [`br_episodes`] times the
-/// board's cells over E1's 100 (at least once), as a larger board takes more to learn. Measured
-/// on E5's learned evaders at the paper's scale, the learned pursuers' capture time over `V-`
-/// against the exact pursuers': 15 x 15, 10.9% longer with 30,000 episodes, 4.8% with 60,000,
-/// 5.1% with 67,500; 20 x 20, 20.1% longer with 30,000.
+/// board's cells over E1's 100 (at least once), as a larger board takes more to learn, and
+/// twice that for each pursuer past two (three pursuers' 125 joint moves against two's 25).
+/// Measured at the paper's scale, the learned pursuers' capture time over `V-` against the
+/// exact pursuers' (before the shaping of their rewards): E5 15 x 15, 10.9% longer with
+/// 30,000 episodes, 4.8% with 60,000, 5.1% with 67,500; 20 x 20, 20.1% longer with 30,000;
+/// with it, R7's robust evader (three pursuers, 10 x 10): 10.5% longer with 30,000, 4.9%
+/// with 60,000.
 pub(crate) fn learned_exploit_episodes(trained: u64, game: &pursuit_env::Game) -> u64 {
-    (br_episodes(trained) as f64 * larger_than_e1(game)).round() as u64
+    let pursuers = 2f64.powi(game.n_pursuers().saturating_sub(2) as i32);
+    (br_episodes(trained) as f64 * larger_than_e1(game) * pursuers).round() as u64
 }
 
 /// How many times E1's 100 cells the board has, at least 1.
@@ -1036,7 +1040,7 @@ mod tests {
     }
 
     #[test]
-    fn a_learned_best_response_trains_longer_on_a_larger_board() {
+    fn a_learned_best_response_trains_longer_on_a_larger_board_and_with_more_pursuers() {
         let game = |width, height, depth| {
             GameConfig { width, height, depth, ..GameConfig::default() }.validate().unwrap()
         };
@@ -1045,6 +1049,8 @@ mod tests {
         assert_eq!(learned_exploit_episodes(100_000, &game(20, 20, 1)), 120_000);
         assert_eq!(learned_exploit_episodes(100_000, &game(6, 6, 6)), 64_800);
         assert_eq!(learned_exploit_episodes(100_000, &game(8, 8, 1)), 30_000, "never fewer than E1's");
+        let three = GameConfig { n_pursuers: 3, ..GameConfig::default() }.validate().unwrap();
+        assert_eq!(learned_exploit_episodes(100_000, &three), 60_000, "three pursuers' 125 joint moves");
         assert_eq!(
             learned_exploit_episodes(5_000, &game(15, 15, 1)),
             3_375,
