@@ -153,9 +153,9 @@ pub struct BrConfig {
     /// needs more: on E5 20 x 20's learned evader (the exact best-response pursuers' capture
     /// time over `V-` 0.514), the learned pursuers took 12.6% longer with 200 states and 10
     /// rounds, 12.5% with 200 and 16, 8.6% with 1,000 and 10, 5.3% with 1,000 and 14, 3.9%
-    /// with 2,000 and 14 (`pursuit reproduce` scales both with the board:
-    /// `pursuit_cli`'s `learned_exploit_settings`). Missing from a table (a file of an earlier
-    /// version, where [`BrConfig::beam`] served both sides): 200.
+    /// with 2,000 and 14 (`pursuit reproduce` scales both with the board, in the CLI's
+    /// `learned_exploit_search`). Missing from a table (a file of an earlier version, where
+    /// [`BrConfig::beam`] served both sides): 200.
     #[serde(default = "default_beam")]
     pub beam_pursuers: usize,
 }
@@ -401,10 +401,10 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// Q-network's argmax. The lookahead mends the network's errors near capture, where a wrong
 /// move is lost at once; the player is still a policy, so its success stays a lower bound.
 ///
-/// The lookahead is a beam search ([`BrConfig::beam`], [`BrConfig::beam_pursuers`]): each round, every joint move from each
-/// state kept is played, the states reached are valued by the network in batched forward
-/// passes, and the best-valued distinct ones are kept for the next round; a state not kept is
-/// a leaf of its line. Every state reached at one depth is a round from the start, so their
+/// The lookahead is a beam search ([`BrConfig::beam`], [`BrConfig::beam_pursuers`]): each
+/// round, every joint move from each state kept is played, the states reached are valued by
+/// the network in batched forward passes, and the best-valued distinct ones are kept for the
+/// next round; a state not kept is a leaf of its line. Every state reached at one depth is a round from the start, so their
 /// values compare. A move is worth the best of the lines it begins (a single player's tree:
 /// its value is the best of its leaves). With a beam of every state it is the whole tree; a
 /// narrow beam goes deeper for the same states valued, and the pursuers' aim lies rounds
