@@ -330,14 +330,10 @@ impl BrConfig {
                 self.buffer, self.n_envs
             ));
         }
-        if self.beam == 0 || self.beam > MAX_BEAM {
-            return Err(format!("learned_br.beam {}: give 1 to {MAX_BEAM} states kept a round", self.beam));
-        }
-        if self.beam_pursuers == 0 || self.beam_pursuers > MAX_BEAM {
-            return Err(format!(
-                "learned_br.beam_pursuers {}: give 1 to {MAX_BEAM} states kept a round",
-                self.beam_pursuers
-            ));
+        for (field, beam) in [("beam", self.beam), ("beam_pursuers", self.beam_pursuers)] {
+            if beam == 0 || beam > MAX_BEAM {
+                return Err(format!("learned_br.{field} {beam}: give 1 to {MAX_BEAM} states kept a round"));
+            }
         }
         if self.lookahead > MAX_LOOKAHEAD {
             return Err(format!("learned_br.lookahead {}: give 0 to {MAX_LOOKAHEAD} rounds", self.lookahead));
@@ -404,9 +400,9 @@ pub fn behaviour_fingerprint(game: &Game, player: &dyn Policy) -> String {
 /// The lookahead is a beam search ([`BrConfig::beam`], [`BrConfig::beam_pursuers`]): each
 /// round, every joint move from each state kept is played, the states reached are valued by
 /// the network in batched forward passes, and the best-valued distinct ones are kept for the
-/// next round; a state not kept is a leaf of its line. Every state reached at one depth is a round from the start, so their
-/// values compare. A move is worth the best of the lines it begins (a single player's tree:
-/// its value is the best of its leaves). With a beam of every state it is the whole tree; a
+/// next round; a state not kept is a leaf of its line. Every state reached at one depth is a
+/// round from the start, so their values compare. A move is worth the best of the lines it
+/// begins (a single player's tree: its value is the best of its leaves). With a beam of every state it is the whole tree; a
 /// narrow beam goes deeper for the same states valued, and the pursuers' aim lies rounds
 /// ahead, where the network's values are flattest (measured on E1's learned evader, capture
 /// time over `V-`: 0.65 with 2 whole rounds, 0.60 with 6 rounds of the network's 3 best moves

@@ -285,8 +285,8 @@ fn larger_than_e1(game: &pursuit_env::Game) -> f64 {
 /// on `r` times as many `10 r^(1/4)` rounds and `200 r^(5/3)` states, through the defaults and
 /// the settings measured on E5 20 x 20 (`r` = 4: 14 rounds and 2,016 states; the learned
 /// pursuers' capture time over `V-` 3.9% longer than the exact best response's, as with 2,000,
-/// where the defaults gave 12.6%: `BrConfig::beam_pursuers` has the other settings measured). Far from a
-/// capture the network alone decides, so the deeper search costs only near one.
+/// where the defaults gave 12.6%: `BrConfig::beam_pursuers` has the other settings measured).
+/// Far from a capture the network alone decides, so the deeper search costs only near one.
 pub(crate) fn learned_exploit_search(game: &pursuit_env::Game) -> Vec<String> {
     let r = larger_than_e1(game);
     if r <= 1.0 {
